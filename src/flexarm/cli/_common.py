@@ -1,0 +1,107 @@
+"""Shared pieces of the subcommands: the arm argument, JSON output, atomic output folders."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from ..arm import ArmSpec, load_arm
+from ..errors import ConfigError
+
+__all__ = ["add_arm_argument", "add_json_flag", "add_out_option", "arm_from_args", "jsonable",
+           "emit", "output_dir", "table"]
+
+
+def add_arm_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("arm", nargs="?", default=None,
+                        help="arm description (TOML); the built-in paper arm without one")
+
+
+def add_json_flag(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print one JSON object to standard output")
+
+
+def add_out_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", metavar="DIR", default=None, help="folder to write figures and data to")
+
+
+def arm_from_args(args: argparse.Namespace) -> ArmSpec:
+    return load_arm(args.arm)
+
+
+def jsonable(value: Any) -> Any:
+    """Plain JSON types from numpy values; non-finite floats become ``None`` (null)."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    return value
+
+
+def emit(args: argparse.Namespace, payload: dict, text: str) -> None:
+    """Print ``payload`` as JSON with ``--json``, else the readable ``text``."""
+    if getattr(args, "json", False):
+        json.dump(jsonable(payload), sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write(text.rstrip("\n") + "\n")
+
+
+@contextlib.contextmanager
+def output_dir(path: str | Path) -> Iterator[Path]:
+    """Write into a temporary folder beside ``path``; move the files in only on success.
+
+    Nothing half-written is left behind when the body raises.
+    """
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise ConfigError("--out", str(target), "a folder (a file of that name exists)")
+    parent = target.resolve().parent
+    if not parent.exists():
+        raise ConfigError("--out", str(target), f"a folder whose parent {parent} exists")
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    try:
+        yield tmp
+        target.mkdir(exist_ok=True)
+        for item in tmp.iterdir():
+            dest = target / item.name
+            if dest.is_dir():
+                shutil.rmtree(dest)
+            item.replace(dest)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def table(rows: list[list[Any]], header: list[str], floatfmt: str = "{:.4g}") -> str:
+    """A plain-text table with right-aligned columns."""
+    def cell(v: Any) -> str:
+        if isinstance(v, (float, np.floating)):
+            return "inf" if math.isinf(v) else floatfmt.format(v)
+        return str(v)
+
+    cells = [[cell(v) for v in row] for row in rows]
+    widths = [max(len(h), *(len(r[i]) for r in cells)) if cells else len(h) for i, h in enumerate(header)]
+    lines = ["  ".join(h.rjust(w) for h, w in zip(header, widths)),
+             "  ".join("-" * w for w in widths)]
+    lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
+    return "\n".join(lines)

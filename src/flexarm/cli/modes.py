@@ -1,0 +1,72 @@
+"""``flexarm modes [ARM] [--json] [-n N] [--method analytic|fem]``: modes, sag, sensor placement."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..beam import beam_modes, sensor_placement, static_sag
+from ..errors import ConfigError
+from ._common import add_arm_argument, add_json_flag, arm_from_args, emit, table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("modes", help="beam modes, static sag and where the tilt sensors go")
+    add_arm_argument(p)
+    add_json_flag(p)
+    p.add_argument("-n", "--modes", type=int, default=3, metavar="N", help="number of modes (2..8, default 3)")
+    p.add_argument("--method", choices=["analytic", "fem"], default="analytic",
+                   help="analytic uniform cantilever (default) or Hermite finite elements")
+    p.set_defaults(run=run)
+
+
+def _static(arm, sag, placement) -> dict:
+    return {
+        "elevation_sensor2_deg": math.degrees(float(sag.elevation_at(placement.A2))),
+        "elevation_tip_deg": math.degrees(sag.tip_elevation),
+        "tip_deflection": sag.tip_deflection,
+        "root_moment": sag.root_moment,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    if not 2 <= args.modes <= 8:
+        raise ConfigError("--modes", args.modes, "a number of modes in [2, 8]")
+    arm = arm_from_args(args)
+    modes = beam_modes(arm, args.modes, args.method)
+    place = sensor_placement(modes)
+    lin = _static(arm, static_sag(arm, "linear"), place)
+    exact = _static(arm, static_sag(arm, "elastica"), place)
+    payload = {
+        "arm": arm.source,
+        "method": modes.method,
+        "omega": modes.omega,
+        "freq_hz": modes.freq_hz,
+        "A1": place.A1,
+        "A2": place.A2,
+        "R": list(place.R[:2]),
+        "R_all": list(place.R),
+        "elevation_deg": arm.elevation_deg,
+        "static": lin,
+        "static_exact": exact,
+    }
+    rows = [[n + 1, modes.omega[n], modes.freq_hz[n], place.R[n]] for n in range(modes.count)]
+    text = [
+        f"arm: {arm.source}   ({modes.method} modes, beam {arm.beam.length:g} m, EI = {arm.beam.EI:.4g} N m^2, "
+        f"rhoA = {arm.beam.rhoA:.4g} kg/m, tip mass {arm.tip_mass:g} kg)",
+        "",
+        table(rows, ["mode", "omega [rad/s]", "f [Hz]", "R = phi'(L)/phi'(A2)"]),
+        "",
+        f"hinge A1 (mode-2 slope = 0)       {place.A1:.4f} m from O'   (paper: 1.98 m)",
+        f"sensor 2 A2 (mode-2 curvature = 0) {place.A2:.4f} m from O'   (paper: 0.91 m)",
+        f"R1 = {place.R[0]:.3f}, R2 = {place.R[1]:.3f}   (paper: 1.47, -2.05; its R1 does not follow from "
+        "its beam, see README)",
+        "",
+        f"static sag at {arm.elevation_deg:g} deg:",
+        table([["linear", lin["elevation_sensor2_deg"], lin["elevation_tip_deg"], lin["tip_deflection"], lin["root_moment"]],
+               ["elastica", exact["elevation_sensor2_deg"], exact["elevation_tip_deg"], exact["tip_deflection"],
+                exact["root_moment"]]],
+              ["theory", "sensor 2 [deg]", "tip [deg]", "tip deflection [m]", "root moment [N m]"]),
+    ]
+    emit(args, payload, "\n".join(text))
+    return 0

@@ -1,0 +1,46 @@
+"""Exceptions raised by flexarm.
+
+Every error a user can cause names the field, the value and what was expected,
+in one line.  The CLI prints ``str(error)`` and exits with status 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "FlexArmError",
+    "ConfigError",
+    "PhysicsError",
+    "FitError",
+    "NotFlatError",
+    "DivergenceError",
+]
+
+
+class FlexArmError(Exception):
+    """Base class of every error flexarm raises on purpose."""
+
+
+class ConfigError(FlexArmError, ValueError):
+    """An arm file or a parameter is missing, misspelt, of the wrong type or out of range."""
+
+    def __init__(self, field: str, value: object, expected: str):
+        self.field = field
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{field} = {value!r}: expected {expected}")
+
+
+class PhysicsError(FlexArmError, ValueError):
+    """The described arm is not physical (for example a section with no material)."""
+
+
+class FitError(FlexArmError, RuntimeError):
+    """The equivalent-model fit has no admissible solution or did not converge."""
+
+
+class NotFlatError(FlexArmError, ValueError):
+    """A linear model is not differentially flat (not controllable) from its input."""
+
+
+class DivergenceError(FlexArmError, RuntimeError):
+    """A simulation or an iterative solver diverged."""
