@@ -1,0 +1,1 @@
+"""The high-fidelity test arm, its actuator, sensors and disturbances."""
