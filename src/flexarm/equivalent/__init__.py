@@ -1,0 +1,37 @@
+"""The equivalent mechanism: three rigid rods and two torsion springs (paper Sec. 2-3).
+
+Pipeline: ``fit_equivalent(arm)`` -> :class:`EquivalentFit` (``model``, ``static``, ``linear``,
+the residual of every condition); or build an :class:`EquivalentModel` by hand and use
+:func:`static_state` and :func:`linearize`.
+"""
+
+from .fit import (CONDITIONS, DEFAULT_METHOD, METHODS, BeamTargets, ClampedModes, EquivalentFit,
+                  beam_targets, clamped_modes, condition_residuals, fit_equivalent)
+from .linearize import linearize
+from .mechanism import (EquivalentModel, accelerations, bias_forces, energy, equations, mass_matrix,
+                        potential_gradient, state_derivative)
+from .statics import StaticState, static_state
+
+__all__ = [
+    "BeamTargets",
+    "CONDITIONS",
+    "ClampedModes",
+    "DEFAULT_METHOD",
+    "EquivalentFit",
+    "EquivalentModel",
+    "METHODS",
+    "StaticState",
+    "accelerations",
+    "beam_targets",
+    "bias_forces",
+    "clamped_modes",
+    "condition_residuals",
+    "energy",
+    "equations",
+    "fit_equivalent",
+    "linearize",
+    "mass_matrix",
+    "potential_gradient",
+    "state_derivative",
+    "static_state",
+]

@@ -1,0 +1,457 @@
+"""The equivalence fit: ``m2, m3, k1, k2`` of the three-rod model from the beam (MATH.md Sec. 3).
+
+Rod 1 is the measured root segment (``arm.root``).  Rods 2 and 3 split the beam at ``A1`` (the
+zero of mode 2's slope): ``l2 = A1``, ``l3 = L - A1``; they are uniform (centroid ``l/2``,
+inertia ``m l^2/12``) and a tip mass, when the arm has one, is a known point mass at the end of
+rod 3 (so ``masses[2] = m3 + m_tip``; the fit finds the distributed ``m3``).
+
+The seven conditions, each a dimensionless residual (equivalent minus beam, over a scale):
+
+======  ===================================================================  ==========================
+name    condition                                                            scale
+======  ===================================================================  ==========================
+S2      static elevation of rod 2 = beam elevation at sensor 2 (A2)          beam sag angle at A2
+S3      static elevation of rod 3 = beam elevation at the tip                beam sag angle at the tip
+M       static moment at O', ``k1 (th1 - th2)`` = beam root moment          beam root moment
+w1, w2  clamped two-rod natural frequencies = beam's first two               beam frequency
+R1, R2  clamped two-rod mode ratios ``dth3/dth2`` = beam ``phi'(L)/phi'(A2)``  beam ratio
+======  ===================================================================  ==========================
+
+Beam targets.  The static targets come from the geometrically exact elastica
+(:func:`flexarm.beam.static_sag_elastica`): the mechanism's statics are exact (finite
+rotations, moments from the true horizontal lever arms), so the like-for-like target is the
+exact beam; this arm is soft and linear theory under-predicts its sag by 6-7 %.  The modal
+targets are the beam's clamped-free modes without gravity about the straight beam, so the
+equivalent's clamped frequencies and ratios are computed the same way: rod 1 held, rods
+collinear, no gravity stiffness (``M_c`` = the ``a_ij`` block of rods 2-3, ``K_c`` = the spring
+block).  :attr:`EquivalentFit.clamped_loaded` gives them about the static state with gravity.
+
+Methods (``fit_equivalent(arm, method=...)``):
+
+- ``"static-w1"`` (default): the square set S2, S3, M, w1, solved exactly.  With the beam's
+  angles, S3 gives ``k2``, S2 with M gives ``k1`` and one linear relation between ``m2`` and ``m3``;
+  ``w1`` then fixes ``m3`` (a scalar root).  Why the default: the statics fix the holding torque
+  and the static angles every controller linearises about, the first mode is the one the
+  controllers fight, and a square set has a unique, exact answer; the modal conditions cannot
+  all hold anyway (the hinge is fixed at A1 and the modal conditions are scale-free).  It leaves
+  ``w2`` about 30 % low and ``R1``, ``R2`` 6 % and 15 % off on the paper arm (reported).
+- ``"paper"``: the paper's reading, eqs. (9), (15), (16): the two static balances written with
+  the beam's angles, the root moment, and per mode one row of the adjugate of
+  ``B(w) = K_c - w^2 M_c`` at the beam's ``w_n`` set to the beam's ``R_n``
+  (see below for the row).  These are five equations in four unknowns, so "solved
+  numerically" is read as least squares; the unknowns are not constrained, and a negative mass
+  or stiffness is a :class:`~flexarm.errors.FitError`.  The row used is row 2,
+  ``(-B21, B11)``, i.e. rod 2's equation of motion, which holds all four unknowns; row 1 is rod
+  3's equation alone (no ``k1``, no ``m2``) and its least-squares answer degenerates (``m3 -> 0``,
+  ``w1`` 70 % high on the paper arm).
+- ``"lsq"``: weighted least squares of all seven residuals (equal weights by default; pass
+  ``weights``), in log-parameters (admissible by construction), started from ``"static-w1"``.
+
+Joint dampers: ``(c1, c2)`` solve ``phi_n^T C_c phi_n = 2 zeta w_n`` (mass-normalised clamped
+modes, ``zeta = arm.modal_damping``) for both modes; if that needs a negative damper, both are
+stiffness-proportional, ``c_i = 2 zeta k_i / w1`` (mode 1 gets ``zeta``, mode 2 more).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import eigh
+from scipy.optimize import brentq, least_squares
+
+from ..arm import ArmSpec
+from ..beam import beam_modes, sensor_placement, static_sag
+from ..errors import ConfigError, DivergenceError, FitError, PhysicsError
+from ..linear import LinearModel
+from .linearize import linearize
+from .mechanism import EquivalentModel
+from .statics import StaticState, static_state
+
+__all__ = ["BeamTargets", "ClampedModes", "EquivalentFit", "beam_targets", "clamped_modes",
+           "condition_residuals", "fit_equivalent", "METHODS", "DEFAULT_METHOD", "CONDITIONS"]
+
+log = logging.getLogger(__name__)
+
+CONDITIONS = ("S2", "S3", "M", "w1", "w2", "R1", "R2")
+METHODS = ("static-w1", "paper", "lsq")
+DEFAULT_METHOD = "static-w1"
+
+
+@dataclass(frozen=True)
+class BeamTargets:
+    """What the equivalent model is fitted to, from the continuous beam.
+
+    Attributes
+    ----------
+    elevation : float
+        Root elevation ``theta0`` (rod 1) [rad].
+    A1, A2, length : float
+        Hinge 2-3, sensor 2 and the tip along the beam from O' [m].
+    angle_sensor2, angle_tip : float
+        Static section elevations at A2 and at the tip [rad].
+    root_moment : float
+        Static gravity moment at O' [N m].
+    omega : tuple of float
+        First two clamped-free frequencies [rad/s].
+    ratios : tuple of float
+        ``(R1, R2)``, ``R_n = phi_n'(L) / phi_n'(A2)`` [-].
+    sag_method : str
+        ``"elastica"`` or ``"linear"``.
+    """
+
+    elevation: float
+    A1: float
+    A2: float
+    length: float
+    angle_sensor2: float
+    angle_tip: float
+    root_moment: float
+    omega: tuple[float, float]
+    ratios: tuple[float, float]
+    sag_method: str = "elastica"
+
+
+@dataclass(frozen=True)
+class ClampedModes:
+    """Modes of the two-rod part with rod 1 held.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        ``(w1, w2)`` [rad/s].
+    ratios : numpy.ndarray
+        ``dth3/dth2`` of each mode [-].
+    shapes : numpy.ndarray
+        ``(2, 2)`` mass-normalised mode shapes (columns) in ``(th2, th3)``.
+    """
+
+    omega: np.ndarray
+    ratios: np.ndarray
+    shapes: np.ndarray
+
+
+@dataclass(frozen=True)
+class EquivalentFit:
+    """A fitted equivalent model with the evidence.
+
+    Attributes
+    ----------
+    model : EquivalentModel
+    method : str
+    residuals : dict
+        Condition name (:data:`CONDITIONS`) -> dimensionless residual.
+    targets : BeamTargets
+    clamped : ClampedModes
+        The equivalent's clamped modes, unloaded (comparable with ``targets.omega``, ``targets.ratios``).
+    clamped_loaded : ClampedModes
+        The same about the static state, with gravity stiffness.
+    static : StaticState
+        At ``arm.elevation``.
+    linear : LinearModel
+        About ``static``.
+    conditions_used : tuple of str
+        The conditions the method imposes (or fits).
+    """
+
+    model: EquivalentModel
+    method: str
+    residuals: dict
+    targets: BeamTargets
+    clamped: ClampedModes
+    clamped_loaded: ClampedModes
+    static: StaticState
+    linear: LinearModel
+    conditions_used: tuple[str, ...] = field(default=())
+
+
+# ----------------------------------------------------------------------------- targets
+
+
+def beam_targets(arm: ArmSpec, sag_method: str = "elastica") -> BeamTargets:
+    """The beam's static elevations at A2 and the tip, root moment, first two modes and ratios.
+
+    Parameters
+    ----------
+    arm : ArmSpec
+    sag_method : str
+        ``"elastica"`` (default; see the module docstring) or ``"linear"``.
+    """
+    modes = beam_modes(arm, 3)
+    place = sensor_placement(modes)
+    sag = static_sag(arm, sag_method)
+    return BeamTargets(
+        elevation=float(arm.elevation), A1=place.A1, A2=place.A2, length=arm.beam.length,
+        angle_sensor2=float(sag.elevation_at(place.A2)), angle_tip=float(sag.tip_elevation),
+        root_moment=float(sag.root_moment), omega=(float(modes.omega[0]), float(modes.omega[1])),
+        ratios=(float(place.R[0]), float(place.R[1])), sag_method=sag_method)
+
+
+# ----------------------------------------------------------------------------- model pieces
+
+
+def _rods(arm: ArmSpec, targets: BeamTargets, m2: float, m3: float, k1: float, k2: float,
+          damping=(0.0, 0.0)) -> EquivalentModel:
+    """Model with uniform rods 2, 3 (distributed masses m2, m3) plus the tip mass on rod 3."""
+    l1, l2, l3 = arm.root.length, targets.A1, targets.length - targets.A1
+    mt = arm.tip_mass
+    m3_total = m3 + mt
+    d3 = (m3 * l3 / 2 + mt * l3) / m3_total
+    ic3 = m3 * l3**2 / 12 + m3 * (l3 / 2 - d3) ** 2 + mt * (l3 - d3) ** 2
+    return EquivalentModel(
+        lengths=(l1, l2, l3), masses=(arm.root.mass, m2, m3_total),
+        centroids=(arm.root.centroid, l2 / 2, d3),
+        inertias=(arm.root.inertia, m2 * l2**2 / 12, ic3),
+        stiffness=(k1, k2), damping=tuple(damping), gravity=arm.gravity)
+
+
+def _clamped_matrices(model: EquivalentModel, angles=None, gravity: bool = False):
+    a = model.inertia_coefficients[1:, 1:]
+    k1, k2 = model.stiffness
+    K = np.array([[k1 + k2, -k2], [-k2, k2]])
+    if angles is None:
+        return K, a
+    th2, th3 = angles[1], angles[2]
+    M = a * np.array([[1.0, math.cos(th2 - th3)], [math.cos(th2 - th3), 1.0]])
+    if gravity:
+        G = model.first_moments
+        K = K - model.gravity * np.diag([G[1] * math.sin(th2), G[2] * math.sin(th3)])
+    return K, M
+
+
+def clamped_modes(model: EquivalentModel, state: StaticState | None = None) -> ClampedModes:
+    """Modes of rods 2-3 with rod 1 held: unloaded (``state=None``) or about ``state`` with gravity.
+
+    Raises
+    ------
+    PhysicsError
+        The loaded clamped part is unstable (a non-positive eigenvalue).
+    """
+    K, M = _clamped_matrices(model, None if state is None else state.angles, gravity=state is not None)
+    w2, v = eigh(K, M)
+    if np.min(w2) <= 0.0:
+        raise PhysicsError(f"the clamped two-rod part is unstable (omega^2 = {w2})")
+    return ClampedModes(np.sqrt(w2), v[1] / v[0], v)
+
+
+def _dampers(model: EquivalentModel, zeta: float) -> tuple[float, float]:
+    if zeta == 0.0:
+        return (0.0, 0.0)
+    modes = clamped_modes(model)
+    # phi^T C_c phi with C_c = c1 [[1,0],[0,0]] + c2 [[1,-1],[-1,1]]
+    A = np.array([[phi[0] ** 2, (phi[0] - phi[1]) ** 2] for phi in modes.shapes.T])
+    c = np.linalg.solve(A, 2 * zeta * modes.omega)
+    if np.all(c >= 0):
+        return float(c[0]), float(c[1])
+    beta = 2 * zeta / modes.omega[0]
+    return beta * model.stiffness[0], beta * model.stiffness[1]
+
+
+def condition_residuals(model: EquivalentModel, targets: BeamTargets,
+                        state: StaticState | None = None) -> dict[str, float]:
+    """Dimensionless residual of every condition (:data:`CONDITIONS`) of ``model`` against ``targets``."""
+    if state is None:
+        state = static_state(model, targets.elevation)
+    th1, th2, th3 = state.angles
+    modes = clamped_modes(model)
+    t = targets
+    return {
+        "S2": (th2 - t.angle_sensor2) / (t.elevation - t.angle_sensor2),
+        "S3": (th3 - t.angle_tip) / (t.elevation - t.angle_tip),
+        "M": (state.spring_moments[0] - t.root_moment) / t.root_moment,
+        "w1": (modes.omega[0] - t.omega[0]) / t.omega[0],
+        "w2": (modes.omega[1] - t.omega[1]) / t.omega[1],
+        "R1": (modes.ratios[0] - t.ratios[0]) / t.ratios[0],
+        "R2": (modes.ratios[1] - t.ratios[1]) / t.ratios[1],
+    }
+
+
+# ----------------------------------------------------------------------------- methods
+
+
+def _check_sag(arm: ArmSpec, t: BeamTargets) -> None:
+    if not (t.elevation - t.angle_sensor2 > 1e-9 and t.angle_sensor2 - t.angle_tip > 1e-9 and t.root_moment > 0):
+        raise FitError(f"the beam at elevation {math.degrees(t.elevation):.2f} deg has no downward static sag "
+                       "to fit the springs to (it must sag: elevation below 90 deg)")
+
+
+def _static_line(arm: ArmSpec, t: BeamTargets):
+    """S2, S3 and M with the beam's angles: k1, k2(m3) and m2(m3)."""
+    g, l2, l3, mt = arm.gravity, t.A1, t.length - t.A1, arm.tip_mass
+    c2, c3 = math.cos(t.angle_sensor2), math.cos(t.angle_tip)
+    k1 = t.root_moment / (t.elevation - t.angle_sensor2)
+
+    def parameters(m3: float) -> tuple[float, float, float, float]:
+        G3 = m3 * l3 / 2 + mt * l3
+        # g (G2 c2 + G3 c3) = M0 with G2 = m2 l2/2 + (m3 + mt) l2
+        m2 = (t.root_moment / g - (m3 + mt) * l2 * c2 - G3 * c3) / (l2 / 2 * c2)
+        k2 = g * G3 * c3 / (t.angle_sensor2 - t.angle_tip)
+        return m2, m3, k1, k2
+
+    # m2 > 0  <=>  m3 < m3_max
+    m3_max = (t.root_moment / g - mt * l2 * c2 - mt * l3 * c3) / (l2 * c2 + l3 / 2 * c3)
+    return parameters, m3_max
+
+
+def _fit_static_w1(arm: ArmSpec, t: BeamTargets) -> tuple[float, float, float, float]:
+    _check_sag(arm, t)
+    parameters, m3_max = _static_line(arm, t)
+    if m3_max <= 0:
+        raise FitError(f"no admissible static fit: the root moment {t.root_moment:.4g} N m is smaller than "
+                       f"the tip mass alone gives (m2 would be negative)")
+
+    def w1_error(m3: float) -> float:
+        return clamped_modes(_rods(arm, t, *parameters(m3))).omega[0] / t.omega[0] - 1.0
+
+    grid = m3_max * np.linspace(1e-4, 1 - 1e-4, 200)
+    values = np.array([w1_error(m3) for m3 in grid])
+    roots = [brentq(w1_error, grid[i], grid[i + 1], xtol=1e-14 * m3_max, rtol=1e-14)
+             for i in np.nonzero(np.sign(values[:-1]) != np.sign(values[1:]))[0]]
+    if not roots:
+        raise FitError(f"no admissible S2-S3-M-w1 fit: with the static conditions met the clamped w1 ranges "
+                       f"{(values.min() + 1) * t.omega[0]:.4g}..{(values.max() + 1) * t.omega[0]:.4g} rad/s, "
+                       f"the beam's is {t.omega[0]:.4g} rad/s")
+
+    def others(m3: float) -> float:
+        r = condition_residuals(_rods(arm, t, *parameters(m3)), t)
+        return r["w2"] ** 2 + r["R1"] ** 2 + r["R2"] ** 2
+
+    best = min(roots, key=others)
+    if len(roots) > 1:
+        log.info("static-w1: %d roots in m3 %s; kept %.6g (best w2, R1, R2)", len(roots), roots, best)
+    return parameters(best)
+
+
+def _paper_equations(arm: ArmSpec, t: BeamTargets, x: np.ndarray) -> np.ndarray:
+    """The paper's five equations with the beam's angles and frequencies, dimensionless.
+
+    Polynomial in the signed unknowns ``x = (m2, m3, k1, k2)``, so a negative root is visible.
+    """
+    m2, m3, k1, k2 = x
+    l2, l3, mt, g = t.A1, t.length - t.A1, arm.tip_mass, arm.gravity
+    G2 = m2 * l2 / 2 + (m3 + mt) * l2
+    G3 = m3 * l3 / 2 + mt * l3
+    c2, c3 = math.cos(t.angle_sensor2), math.cos(t.angle_tip)
+    M0 = t.root_moment
+    res = [(k1 * (t.elevation - t.angle_sensor2) - k2 * (t.angle_sensor2 - t.angle_tip) - g * G2 * c2) / M0,
+           (k2 * (t.angle_sensor2 - t.angle_tip) - g * G3 * c3) / M0,
+           (g * (G2 * c2 + G3 * c3) - M0) / M0]
+    # clamped, collinear: M_c = [[a22, a23], [a23, a33]], B(w) = K_c - w^2 M_c.
+    a22 = m2 * l2**2 / 3 + (m3 + mt) * l2**2
+    a23 = G3 * l2
+    for w, R in zip(t.omega, t.ratios):
+        B11 = k1 + k2 - w**2 * a22
+        B12 = -k2 - w**2 * a23
+        # adj(B) row 2 = (-B21, B11): dth3/dth2 = -B11/B12 = R  (rod 2's equation, all four unknowns;
+        # row 1 holds rod 3's equation only, without k1 and m2, and drives m3 to zero).
+        res.append((B11 + R * B12) / (abs(k1 + k2) + w**2 * abs(a22)))
+    return np.array(res)
+
+
+def _fit_paper(arm: ArmSpec, t: BeamTargets) -> tuple[float, float, float, float]:
+    _check_sag(arm, t)
+    start = np.array(_fit_static_w1(arm, t))
+    scale = np.abs(start)
+    sol = least_squares(lambda z: _paper_equations(arm, t, z * scale), np.ones(4), method="lm",
+                        xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=4000)
+    if not sol.success:
+        raise FitError(f"the paper's equations (9), (15), (16) did not converge: {sol.message}")
+    x = sol.x * scale
+    if np.any(x <= 0):
+        names = ("m2", "m3", "k1", "k2")
+        bad = ", ".join(f"{n} = {v:.4g}" for n, v in zip(names, x) if v <= 0)
+        raise FitError(f"the paper's equations (9), (15), (16) have no admissible solution ({bad})")
+    log.info("paper: least-squares cost %.3g of its five equations", sol.cost)
+    return tuple(float(v) for v in x)
+
+
+def _fit_lsq(arm: ArmSpec, t: BeamTargets, weights: dict | None) -> tuple[float, float, float, float]:
+    _check_sag(arm, t)
+    w = {name: 1.0 for name in CONDITIONS}
+    if weights:
+        for name, value in weights.items():
+            if name not in w:
+                raise ConfigError("weights", name, f"a condition among {', '.join(CONDITIONS)}")
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ConfigError(f"weights[{name}]", value, "a finite weight >= 0")
+            w[name] = float(value)
+    wv = np.array([w[n] for n in CONDITIONS])
+    try:
+        start = np.array(_fit_static_w1(arm, t))
+    except FitError:
+        l2, l3 = t.A1, t.length - t.A1
+        rhoA = arm.beam.rhoA
+        start = np.array([rhoA * l2, rhoA * l3, 3 * arm.beam.EI / l2, 3 * arm.beam.EI / l3])
+    big = 1e3
+
+    def residuals(z: np.ndarray) -> np.ndarray:
+        try:
+            r = condition_residuals(_rods(arm, t, *np.exp(z)), t)
+        except (DivergenceError, PhysicsError, ConfigError):
+            return np.full(len(CONDITIONS), big)
+        return wv * np.array([r[n] for n in CONDITIONS])
+
+    sol = least_squares(residuals, np.log(start), method="trf", x_scale=1.0, xtol=1e-12, ftol=1e-12,
+                        gtol=1e-12, max_nfev=2000)
+    if not sol.success or np.any(np.abs(sol.fun) >= big):
+        raise FitError(f"weighted least squares of the seven conditions did not converge: {sol.message}")
+    return tuple(float(v) for v in np.exp(sol.x))
+
+
+def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | None = None,
+                   sag_method: str = "elastica", damping: bool = True) -> EquivalentFit:
+    """Fit the three-rod / two-spring model to ``arm`` (``m2, m3, k1, k2``; see the module docstring).
+
+    Parameters
+    ----------
+    arm : ArmSpec
+    method : str
+        ``"static-w1"`` (default), ``"paper"`` or ``"lsq"``.
+    weights : dict, optional
+        ``"lsq"`` only: condition name -> weight (default 1 each).
+    sag_method : str
+        Static targets from the ``"elastica"`` (default) or ``"linear"`` sag.
+    damping : bool
+        Add joint dampers for ``arm.modal_damping`` on the clamped modes (else ``c = 0``).
+
+    Returns
+    -------
+    EquivalentFit
+
+    Raises
+    ------
+    ConfigError
+        Unknown ``method`` or bad ``weights``.
+    FitError
+        No admissible solution (negative mass or stiffness, no root, no convergence, an
+        unstable static state).
+    """
+    if method not in METHODS:
+        raise ConfigError("method", method, f"one of {', '.join(METHODS)}")
+    if weights is not None and method != "lsq":
+        raise ConfigError("weights", weights, 'None unless method = "lsq"')
+    try:
+        t = beam_targets(arm, sag_method)
+    except (DivergenceError, PhysicsError) as exc:
+        raise FitError(f"no beam targets to fit: {exc}") from None
+    if method == "static-w1":
+        params, used = _fit_static_w1(arm, t), ("S2", "S3", "M", "w1")
+    elif method == "paper":
+        params, used = _fit_paper(arm, t), ("S2", "S3", "M", "R1", "R2")
+    else:
+        params, used = _fit_lsq(arm, t, weights), CONDITIONS
+    model = _rods(arm, t, *params)
+    if damping:
+        model = _rods(arm, t, *params, damping=_dampers(model, arm.modal_damping))
+    try:
+        state = static_state(model, arm.elevation)
+        loaded = clamped_modes(model, state)
+    except (DivergenceError, PhysicsError) as exc:
+        raise FitError(f"the {method} fit gives an inadmissible model: {exc}") from None
+    residuals = condition_residuals(model, t, state)
+    log.info("equivalent fit (%s): %s", method, {k: round(v, 6) for k, v in residuals.items()})
+    return EquivalentFit(model=model, method=method, residuals=residuals, targets=t,
+                         clamped=clamped_modes(model), clamped_loaded=loaded, static=state,
+                         linear=linearize(model, state), conditions_used=used)

@@ -1,0 +1,290 @@
+"""The equivalent mechanism: three rigid rods on a base hinge O, two torsion springs.
+
+Coordinates are the absolute elevations ``q = (th1, th2, th3)`` [rad] of the rods from the
+horizontal, counter-clockwise positive (MATH.md Sec. 0, 2).  Rod ``i`` has length ``l_i``, mass
+``m_i``, centroid ``d_i`` from its lower hinge and centroidal inertia ``Ic_i``.  Spring ``k1`` joins
+rods 1 and 2 at O', spring ``k2`` joins rods 2 and 3 at A1; both are unstressed when the rods are
+collinear.  Optional joint dampers ``c1``, ``c2`` act on the same relative rates.  The input is the
+torque ``tau`` [N m] on rod 1 at O, positive raising the arm.
+
+The equations of motion are derived once per process with sympy by Euler-Lagrange,
+
+    d/dt dL/dq' - dL/dq + dD/dq' = (tau, 0, 0),   L = T - V,
+
+and lambdified to numpy; the numeric functions below never touch sympy.  The result has the
+form ``M(q) q'' + h(q, q') = e1 tau`` with ``h`` the centripetal, gravity, spring and damper terms.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Callable, NamedTuple
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ConfigError
+
+__all__ = [
+    "EquivalentModel",
+    "Equations",
+    "equations",
+    "symbolic_equations",
+    "mass_matrix",
+    "bias_forces",
+    "accelerations",
+    "energy",
+    "potential_gradient",
+    "state_derivative",
+]
+
+# Order of the numeric parameter vector handed to the lambdified functions.
+PARAMETERS = ("l1", "l2", "d1", "d2", "d3", "m1", "m2", "m3", "Ic1", "Ic2", "Ic3",
+              "k1", "k2", "c1", "c2", "g")
+
+
+def _triple(name: str, value, count: int, positive: bool) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in value)
+    except TypeError:
+        raise ConfigError(name, value, f"a sequence of {count} numbers") from None
+    if len(values) != count:
+        raise ConfigError(name, value, f"a sequence of {count} numbers")
+    for v in values:
+        if not math.isfinite(v) or (v <= 0.0 if positive else v < 0.0):
+            raise ConfigError(name, value, f"{count} finite numbers {'> 0' if positive else '>= 0'}")
+    return values
+
+
+@dataclass(frozen=True)
+class EquivalentModel:
+    """Three rods and two torsion springs (the paper's Table 1 plus centroids, inertias, dampers).
+
+    Attributes
+    ----------
+    lengths : tuple of float
+        ``(l1, l2, l3)`` [m]; rod 1 is O-O', rods 2 and 3 split the beam at A1.
+    masses : tuple of float
+        ``(m1, m2, m3)`` [kg].
+    centroids : tuple of float
+        ``(d1, d2, d3)``: centre of mass of each rod from its lower hinge [m].
+    inertias : tuple of float
+        ``(Ic1, Ic2, Ic3)``: moment of inertia of each rod about its centre of mass [kg m^2].
+    stiffness : tuple of float
+        ``(k1, k2)``: torsion springs at O' and at A1 [N m/rad].
+    damping : tuple of float
+        ``(c1, c2)``: joint dampers at O' and at A1 [N m s/rad].
+    gravity : float
+        [m/s^2], along -Y.
+    """
+
+    lengths: tuple[float, float, float]
+    masses: tuple[float, float, float]
+    centroids: tuple[float, float, float]
+    inertias: tuple[float, float, float]
+    stiffness: tuple[float, float]
+    damping: tuple[float, float] = (0.0, 0.0)
+    gravity: float = 9.81
+
+    def __post_init__(self):
+        object.__setattr__(self, "lengths", _triple("lengths", self.lengths, 3, True))
+        object.__setattr__(self, "masses", _triple("masses", self.masses, 3, True))
+        object.__setattr__(self, "centroids", _triple("centroids", self.centroids, 3, False))
+        object.__setattr__(self, "inertias", _triple("inertias", self.inertias, 3, False))
+        object.__setattr__(self, "stiffness", _triple("stiffness", self.stiffness, 2, True))
+        object.__setattr__(self, "damping", _triple("damping", self.damping, 2, False))
+        if not (isinstance(self.gravity, (int, float)) and math.isfinite(self.gravity) and self.gravity >= 0):
+            raise ConfigError("gravity", self.gravity, "a finite number >= 0 [m/s^2]")
+        for i, (d, l) in enumerate(zip(self.centroids, self.lengths), start=1):
+            if d > l:
+                raise ConfigError(f"centroids[{i - 1}]", d, f"a distance in [0, {l:g}] m (rod {i}'s length)")
+
+    @classmethod
+    def from_rods(cls, lengths, masses, stiffness, damping=(0.0, 0.0), gravity: float = 9.81,
+                  root_centroid: float | None = None, root_inertia: float | None = None) -> "EquivalentModel":
+        """Uniform rods (centroid ``l/2``, inertia ``m l^2/12``), rod 1 optionally as measured.
+
+        Parameters
+        ----------
+        lengths, masses : sequence of 3 float
+            [m], [kg].
+        stiffness, damping : sequence of 2 float
+            [N m/rad], [N m s/rad].
+        gravity : float
+            [m/s^2].
+        root_centroid, root_inertia : float, optional
+            Rod 1's centroid from O [m] and centroidal inertia [kg m^2].
+        """
+        l = _triple("lengths", lengths, 3, True)
+        m = _triple("masses", masses, 3, True)
+        d = [li / 2.0 for li in l]
+        ic = [mi * li**2 / 12.0 for mi, li in zip(m, l)]
+        if root_centroid is not None:
+            d[0] = root_centroid
+        if root_inertia is not None:
+            ic[0] = root_inertia
+        return cls(l, m, tuple(d), tuple(ic), tuple(stiffness), tuple(damping), gravity)
+
+    @property
+    def first_moments(self) -> np.ndarray:
+        """``(G1, G2, G3)`` [kg m]: ``G1 = m1 d1 + (m2+m3) l1``, ``G2 = m2 d2 + m3 l2``, ``G3 = m3 d3``."""
+        (l1, l2, _), (m1, m2, m3), (d1, d2, d3) = self.lengths, self.masses, self.centroids
+        return np.array([m1 * d1 + (m2 + m3) * l1, m2 * d2 + m3 * l2, m3 * d3])
+
+    @property
+    def inertia_coefficients(self) -> np.ndarray:
+        """The symmetric ``a_ij`` [kg m^2] of MATH.md Sec. 2 (``M(q) = [a_ij cos(th_i - th_j)]``)."""
+        (l1, l2, _), (m1, m2, m3), (d1, d2, d3), (I1, I2, I3) = (self.lengths, self.masses,
+                                                                   self.centroids, self.inertias)
+        G = self.first_moments
+        a11 = m1 * d1**2 + I1 + (m2 + m3) * l1**2
+        a22 = m2 * d2**2 + I2 + m3 * l2**2
+        a33 = m3 * d3**2 + I3
+        return np.array([[a11, G[1] * l1, G[2] * l1], [G[1] * l1, a22, G[2] * l2], [G[2] * l1, G[2] * l2, a33]])
+
+    def parameter_vector(self) -> np.ndarray:
+        """The numbers in the order :data:`PARAMETERS` for the lambdified equations."""
+        (l1, l2, _), (m1, m2, m3), (d1, d2, d3) = self.lengths, self.masses, self.centroids
+        return np.array([l1, l2, d1, d2, d3, m1, m2, m3, *self.inertias, *self.stiffness,
+                         *self.damping, self.gravity])
+
+
+class Equations(NamedTuple):
+    """Lambdified equations of motion (numeric arguments ``q, qd, p`` as flat arrays).
+
+    ``mass(q, p)`` (3, 3); ``bias(q, qd, p)`` (3,); ``dbias_dq(q, qd, p)`` and
+    ``dbias_dqd(q, qd, p)`` (3, 3); ``kinetic(q, qd, p)`` and ``potential(q, p)`` scalars [J].
+    """
+
+    mass: Callable
+    bias: Callable
+    dbias_dq: Callable
+    dbias_dqd: Callable
+    kinetic: Callable
+    potential: Callable
+
+
+def _tidy(expr):
+    """Expand only: simplify()/trigsimp() cost seconds per process and change nothing numerically."""
+    return sp.expand(expr)
+
+
+@functools.lru_cache(maxsize=1)
+def symbolic_equations():
+    """The sympy derivation (cached): ``(q, qd, p, M, h, T, V)`` as sympy objects.
+
+    Kept separate from :func:`equations` so that tests can inspect the symbolic form.
+    """
+    t = sp.Symbol("t")
+    th = [sp.Function(f"th{i}")(t) for i in (1, 2, 3)]
+    p = sp.symbols(PARAMETERS, real=True)
+    l1, l2, d1, d2, d3, m1, m2, m3, I1, I2, I3, k1, k2, c1, c2, g = p
+
+    def e(a):
+        return sp.Matrix([sp.cos(a), sp.sin(a)])
+
+    r = [d1 * e(th[0]),
+         l1 * e(th[0]) + d2 * e(th[1]),
+         l1 * e(th[0]) + l2 * e(th[1]) + d3 * e(th[2])]
+    masses, inertias = (m1, m2, m3), (I1, I2, I3)
+    T = sum(m * r_i.diff(t).dot(r_i.diff(t)) / 2 + I * th_i.diff(t) ** 2 / 2
+            for m, I, r_i, th_i in zip(masses, inertias, r, th))
+    V = g * sum(m * r_i[1] for m, r_i in zip(masses, r)) \
+        + k1 * (th[1] - th[0]) ** 2 / 2 + k2 * (th[2] - th[1]) ** 2 / 2
+    D = c1 * (th[1].diff(t) - th[0].diff(t)) ** 2 / 2 + c2 * (th[2].diff(t) - th[1].diff(t)) ** 2 / 2
+    Lag = T - V
+    lhs = sp.Matrix([Lag.diff(th_i.diff(t)).diff(t) - Lag.diff(th_i) + D.diff(th_i.diff(t)) for th_i in th])
+
+    # Replace the functions of time by plain symbols: q, qd, qdd.
+    q = sp.symbols("q1:4", real=True)
+    qd = sp.symbols("qd1:4", real=True)
+    qdd = sp.symbols("qdd1:4", real=True)
+    subs = {}
+    for i in range(3):
+        subs[th[i].diff(t, 2)] = qdd[i]
+    for i in range(3):
+        subs[th[i].diff(t)] = qd[i]
+    for i in range(3):
+        subs[th[i]] = q[i]
+    lhs = lhs.subs(subs)
+    M = lhs.jacobian(qdd).applyfunc(_tidy)
+    h = (lhs - lhs.jacobian(qdd) * sp.Matrix(qdd)).applyfunc(_tidy)
+    T = sp.expand(T.subs(subs))
+    V = sp.expand(V.subs(subs))
+    return q, qd, p, M, h, T, V
+
+
+@functools.lru_cache(maxsize=1)
+def equations() -> Equations:
+    """Derive the equations of motion once per process and lambdify them to numpy."""
+    q, qd, p, M, h, T, V = symbolic_equations()
+    args_q = (q, p)
+    args_qqd = (q, qd, p)
+    return Equations(
+        mass=sp.lambdify(args_q, M, "numpy", cse=True),
+        bias=sp.lambdify(args_qqd, h, "numpy", cse=True),
+        dbias_dq=sp.lambdify(args_qqd, h.jacobian(q), "numpy", cse=True),
+        dbias_dqd=sp.lambdify(args_qqd, h.jacobian(qd), "numpy", cse=True),
+        kinetic=sp.lambdify(args_qqd, T, "numpy", cse=True),
+        potential=sp.lambdify(args_q, V, "numpy", cse=True),
+    )
+
+
+def _vec(x, name: str) -> np.ndarray:
+    v = np.asarray(x, dtype=float).reshape(-1)
+    if v.shape != (3,):
+        raise ConfigError(name, np.shape(x), "3 numbers (th1, th2, th3)")
+    return v
+
+
+def mass_matrix(model: EquivalentModel, q) -> np.ndarray:
+    """Mass matrix ``M(q)`` [kg m^2] at the angles ``q`` [rad]."""
+    return np.array(equations().mass(_vec(q, "q"), model.parameter_vector()), dtype=float)
+
+
+def bias_forces(model: EquivalentModel, q, qd) -> np.ndarray:
+    """``h(q, q')`` [N m]: centripetal, gravity, spring and damper terms, ``M q'' + h = e1 tau``."""
+    return np.array(equations().bias(_vec(q, "q"), _vec(qd, "qd"), model.parameter_vector()),
+                    dtype=float).reshape(3)
+
+
+def potential_gradient(model: EquivalentModel, q) -> np.ndarray:
+    """``dV/dq`` [N m]: the gravity and spring part of :func:`bias_forces` (at rest)."""
+    return bias_forces(model, q, np.zeros(3))
+
+
+def accelerations(model: EquivalentModel, q, qd, tau: float) -> np.ndarray:
+    """Angular accelerations ``q''`` [rad/s^2] under the base torque ``tau`` [N m]."""
+    rhs = -bias_forces(model, q, qd)
+    rhs[0] += tau
+    return np.linalg.solve(mass_matrix(model, q), rhs)
+
+
+def energy(model: EquivalentModel, q, qd) -> tuple[float, float]:
+    """Kinetic and potential energy ``(T, V)`` [J]; ``V`` is zero with the rods horizontal and relaxed."""
+    eq, pv = equations(), model.parameter_vector()
+    qv, qdv = _vec(q, "q"), _vec(qd, "qd")
+    return float(eq.kinetic(qv, qdv, pv)), float(eq.potential(qv, pv))
+
+
+def state_derivative(model: EquivalentModel, tau: Callable[[float, np.ndarray], float] | float = 0.0):
+    """``f(t, x)`` for :func:`scipy.integrate.solve_ivp`, ``x = (q, q')``.
+
+    Parameters
+    ----------
+    model : EquivalentModel
+    tau : float or callable
+        Base torque [N m], constant or ``tau(t, x)``.
+    """
+    eq, pv = equations(), model.parameter_vector()
+    torque = tau if callable(tau) else (lambda t, x, _v=float(tau): _v)
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        q, qd = x[:3], x[3:]
+        rhs = -np.asarray(eq.bias(q, qd, pv), dtype=float).reshape(3)
+        rhs[0] += torque(t, x)
+        return np.concatenate([qd, np.linalg.solve(np.asarray(eq.mass(q, pv), dtype=float), rhs)])
+
+    return f
