@@ -59,7 +59,7 @@ BAD = [
     ('shape = "rect_tube"', 'shape = "round"', r"beam\.section\.shape = 'round': expected one of"),
     ("[tip]", "[tipp]", r"\[tipp\] = .*unknown table"),
     ("mass = 0.0 ", "mass = -1.0 ", r"tip\.mass = -1\.0: expected a number >= 0"),
-    ("modal_ratio = 0.004", "modal_ratio = 1.5", r"damping\.modal_ratio = 1\.5: expected a damping ratio"),
+    ("modal_ratio = 0.0033", "modal_ratio = 1.5", r"damping\.modal_ratio = 1\.5: expected a damping ratio"),
     ("elements = 20", "elements = 2.5", r"beam\.elements = 2\.5: expected a whole number"),
     ("youngs_modulus = 27e9", "youngs_modulus = true", r"beam\.youngs_modulus = True: expected a finite number"),
     ("rate = 1000.0", "rate = 0", r"sensors\.rate = 0: expected a number > 0"),
