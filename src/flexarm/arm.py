@@ -254,7 +254,7 @@ class ArmSpec:
     root: RootSpec
     beam: BeamSpec
     tip_mass: float = 0.0
-    modal_damping: float = 0.004
+    modal_damping: float = 0.0033
     cylinder: CylinderSpec = field(default_factory=lambda: CylinderSpec(5.0e4, 50.0))
     actuator: ActuatorSpec = field(default_factory=lambda: ActuatorSpec(40.0))
     sensors: SensorSpec = field(default_factory=SensorSpec)
@@ -374,7 +374,7 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "second_moment": (False, None, _positive),
     },
     "tip": {"mass": (False, 0.0, _nonnegative)},
-    "damping": {"modal_ratio": (False, 0.004, _damping_ratio)},
+    "damping": {"modal_ratio": (False, 0.0033, _damping_ratio)},
     "cylinder": {
         "stiffness": (False, 5.0e4, _positive),
         "damping": (False, 50.0, _nonnegative),
