@@ -1,0 +1,151 @@
+"""The impact: a short half-sine force normal to the beam (paper Sec. 6.2).
+
+``F(t) = F_peak sin(pi (t - t0) / T)`` for ``t0 <= t <= t0 + T``, zero elsewhere, acting along the
+upward normal of the sagged beam at arc length ``position`` from O'.  Its impulse is
+``int F dt = 2 F_peak T / pi``.  The sampled loop applies it as the exact mean force over each
+sample (zero-order hold), so the discrete impulse equals the continuous one.
+
+Sizing the peak force for a given tip swing needs a simulation; see
+:func:`flexarm.sim.scenarios.size_impact`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..arm import ArmSpec
+from ..errors import ConfigError
+
+__all__ = ["HalfSineImpact", "impact_from_arm"]
+
+
+@dataclass(frozen=True)
+class HalfSineImpact:
+    """A half-sine force pulse.
+
+    Attributes
+    ----------
+    peak_force : float
+        [N]; the sign gives the direction along the beam's upward normal.
+    duration : float
+        Length of the half sine ``T`` [s].
+    start : float
+        Time of onset ``t0`` [s].
+    position : float
+        Point of application, arc length from O' [m].
+    """
+
+    peak_force: float
+    duration: float
+    start: float = 0.0
+    position: float = 2.1
+
+    def __post_init__(self):
+        if not np.isfinite(self.peak_force):
+            raise ConfigError("impact.peak_force", self.peak_force, "a finite force [N]")
+        if not self.duration > 0.0:
+            raise ConfigError("impact.duration", self.duration, "a duration > 0 s")
+        if not self.start >= 0.0:
+            raise ConfigError("impact.start", self.start, "a time >= 0 s")
+        if not self.position > 0.0:
+            raise ConfigError("impact.position", self.position, "an arc length > 0 m")
+
+    @property
+    def impulse(self) -> float:
+        """``int F dt = 2 F_peak T / pi`` [N s]."""
+        return 2.0 * self.peak_force * self.duration / np.pi
+
+    def force(self, t) -> np.ndarray:
+        """Force at the times ``t`` [s] [N]."""
+        t = np.asarray(t, dtype=float)
+        tau = (t - self.start) / self.duration
+        return np.where((tau >= 0.0) & (tau <= 1.0), self.peak_force * np.sin(np.pi * np.clip(tau, 0.0, 1.0)), 0.0)
+
+    def _primitive(self, t: np.ndarray) -> np.ndarray:
+        tau = np.clip((np.asarray(t, dtype=float) - self.start) / self.duration, 0.0, 1.0)
+        return self.peak_force * self.duration / np.pi * (1.0 - np.cos(np.pi * tau))
+
+    def sample_means(self, dt: float, n_samples: int) -> np.ndarray:
+        """Mean force over each sample ``[k dt, (k+1) dt)`` for ``k = 0..n_samples-1`` [N]."""
+        edges = np.arange(n_samples + 1) * dt
+        return np.diff(self._primitive(edges)) / dt
+
+    def scaled(self, peak_force: float) -> "HalfSineImpact":
+        """The same pulse with another peak force [N]."""
+        return HalfSineImpact(float(peak_force), self.duration, self.start, self.position)
+
+
+def impact_from_arm(arm: ArmSpec, peak_force: float | None = None, start: float = 0.0) -> HalfSineImpact:
+    """The arm file's impact (``[impact]``); ``peak_force`` [N] overrides the file's.
+
+    A file without ``peak_force`` gives a unit pulse (1 N) that
+    :func:`flexarm.sim.scenarios.size_impact` scales to ``tip_swing_deg``.
+    """
+    imp = arm.impact
+    force = peak_force if peak_force is not None else (imp.peak_force if imp.peak_force is not None else 1.0)
+    return HalfSineImpact(float(force), imp.duration, start, imp.position_fraction * arm.beam.length)
+
+
+def impact_response(test_arm, impact: HalfSineImpact, t: np.ndarray, outputs=(2,)) -> np.ndarray:
+    """Open-loop response to the impact (``u = 0``) by modal superposition, in closed form.
+
+    For each eigenvalue ``lam`` of the continuous plant, with ``w = pi / T`` and ``t' = t - t0``:
+
+    - during the pulse: ``z(t') = b F (w e^{lam t'} - lam sin(w t') - w cos(w t')) / (lam^2 + w^2)``,
+    - after it: ``z(t') = e^{lam (t' - T)} z(T)``, ``z(T) = b F w (1 + e^{lam T}) / (lam^2 + w^2)``.
+
+    This is independent of the sampled loop (no zero-order hold), which is why the tests use it.
+
+    Parameters
+    ----------
+    test_arm : flexarm.plant.arm.TestArm
+    impact : HalfSineImpact
+    t : numpy.ndarray
+        Times [s].
+    outputs : sequence of int
+        Rows of ``test_arm.linear.C_out`` (default 2: the tip-angle deviation [rad]).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(len(outputs), len(t))``.
+    """
+    lin = test_arm.linear
+    n = lin.n
+    A = lin.state_space()[0]
+    bf = np.concatenate([np.zeros(n), np.linalg.solve(lin.M, test_arm.B_force)])
+    lam, V = np.linalg.eig(A)
+    b = np.linalg.solve(V, bf) * impact.peak_force
+    C = np.hstack([lin.C_out, np.zeros_like(lin.C_out)])[list(outputs)] @ V
+    w = np.pi / impact.duration
+    T = impact.duration
+    tt = np.asarray(t, dtype=float) - impact.start
+    den = lam**2 + w**2
+    zT = b * w * (1.0 + np.exp(lam * T)) / den
+    out = np.zeros((len(outputs), len(tt)))
+    during = (tt >= 0.0) & (tt <= T)
+    after = tt > T
+    if np.any(during):
+        td = tt[during][None, :]
+        z = (b / den)[:, None] * (w * np.exp(lam[:, None] * td) - lam[:, None] * np.sin(w * td) - w * np.cos(w * td))
+        out[:, during] = np.real(C @ z)
+    if np.any(after):
+        ta = tt[after][None, :] - T
+        out[:, after] = np.real(C @ (zT[:, None] * np.exp(lam[:, None] * ta)))
+    return out
+
+
+def size_impact(test_arm, impact: HalfSineImpact, tip_swing: float, window: float = 3.0) -> HalfSineImpact:
+    """Scale ``impact`` so that the peak tip-angle deviation is ``tip_swing`` [rad] (linear plant).
+
+    The peak is taken over ``window`` [s] after the onset (sampled at 1 ms), by
+    :func:`impact_response` on ``test_arm`` (normally the motor-locked arm).
+    """
+    if not tip_swing > 0.0:
+        raise ConfigError("tip_swing", tip_swing, "an angle > 0 rad")
+    t = impact.start + np.arange(0.0, window, 1e-3)
+    unit = impact.scaled(1.0)
+    peak = float(np.max(np.abs(impact_response(test_arm, unit, t)[0])))
+    return impact.scaled(tip_swing / peak)
