@@ -312,10 +312,13 @@ def _fit_static_w1(arm: ArmSpec, t: BeamTargets) -> tuple[float, float, float, f
     if not roots:
         raise FitError(f"no admissible S2-S3-M-w1 fit: with the static conditions met the clamped w1 ranges "
                        f"{(values.min() + 1) * t.omega[0]:.4g}..{(values.max() + 1) * t.omega[0]:.4g} rad/s, "
-                       f"the beam's is {t.omega[0]:.4g} rad/s")
+                       f"the beam's is {t.omega[0]:.4g} rad/s (try method 'lsq')")
 
     def others(m3: float) -> float:
-        r = condition_residuals(_rods(arm, t, *parameters(m3)), t)
+        try:
+            r = condition_residuals(_rods(arm, t, *parameters(m3)), t)
+        except (DivergenceError, PhysicsError):
+            return math.inf
         return r["w2"] ** 2 + r["R1"] ** 2 + r["R2"] ** 2
 
     best = min(roots, key=others)
@@ -350,9 +353,18 @@ def _paper_equations(arm: ArmSpec, t: BeamTargets, x: np.ndarray) -> np.ndarray:
     return np.array(res)
 
 
+def _uniform_start(arm: ArmSpec, t: BeamTargets) -> np.ndarray:
+    """Beam mass split at A1 and the clamped springs of each piece, ``3 EI / l``."""
+    l2, l3 = t.A1, t.length - t.A1
+    return np.array([arm.beam.rhoA * l2, arm.beam.rhoA * l3, 3 * arm.beam.EI / l2, 3 * arm.beam.EI / l3])
+
+
 def _fit_paper(arm: ArmSpec, t: BeamTargets) -> tuple[float, float, float, float]:
     _check_sag(arm, t)
-    start = np.array(_fit_static_w1(arm, t))
+    try:
+        start = np.array(_fit_static_w1(arm, t))
+    except FitError:
+        start = _uniform_start(arm, t)
     scale = np.abs(start)
     sol = least_squares(lambda z: _paper_equations(arm, t, z * scale), np.ones(4), method="lm",
                         xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=4000)
@@ -381,9 +393,7 @@ def _fit_lsq(arm: ArmSpec, t: BeamTargets, weights: dict | None) -> tuple[float,
     try:
         start = np.array(_fit_static_w1(arm, t))
     except FitError:
-        l2, l3 = t.A1, t.length - t.A1
-        rhoA = arm.beam.rhoA
-        start = np.array([rhoA * l2, rhoA * l3, 3 * arm.beam.EI / l2, 3 * arm.beam.EI / l3])
+        start = _uniform_start(arm, t)
     big = 1e3
 
     def residuals(z: np.ndarray) -> np.ndarray:
@@ -395,8 +405,11 @@ def _fit_lsq(arm: ArmSpec, t: BeamTargets, weights: dict | None) -> tuple[float,
 
     sol = least_squares(residuals, np.log(start), method="trf", x_scale=1.0, xtol=1e-12, ftol=1e-12,
                         gtol=1e-12, max_nfev=2000)
-    if not sol.success or np.any(np.abs(sol.fun) >= big):
+    if not sol.success:
         raise FitError(f"weighted least squares of the seven conditions did not converge: {sol.message}")
+    if np.any(np.abs(sol.fun) >= big):
+        raise FitError("weighted least squares of the seven conditions ends on a model whose static state "
+                       "is unstable or not found")
     return tuple(float(v) for v in np.exp(sol.x))
 
 

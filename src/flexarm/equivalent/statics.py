@@ -7,7 +7,8 @@ With rod 1 held, rods 2 and 3 are at rest where the gravity and spring moments b
     k2 (th2 - th3)                  = g G3 cos th3   ... about A1
 
 solved exactly by Newton's method on ``dV/d(th2, th3) = 0`` with its exact Jacobian (the
-clamped block of ``K_el + K_g``) and a backtracking line search.  The torque that holds rod 1 is
+clamped block of ``K_el + K_g``) and a backtracking line search, from the straight arm; if that
+fails (very soft, heavily loaded arms), by continuation in gravity (10 steps from 10 % to 100 %).  The torque that holds rod 1 is
 ``tau_s = dV/dth1 = g G1 cos th1 + k1 (th1 - th2)``.
 """
 
@@ -15,7 +16,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -75,6 +76,34 @@ def clamped_stiffness(model: EquivalentModel, th23: np.ndarray, gravity: bool = 
     return K
 
 
+def _newton(model: EquivalentModel, theta1: float, x0: np.ndarray, tol: float,
+            max_iterations: int) -> tuple[np.ndarray, int]:
+    """Newton's method with backtracking on ``dV/d(th2, th3) = 0`` from ``x0``."""
+    x = np.array(x0, dtype=float)
+    r = clamped_residual(model, theta1, x)
+    scale = max(1.0, model.gravity * float(np.sum(model.first_moments[1:])))
+    for it in range(1, max_iterations + 1):
+        try:
+            step = np.linalg.solve(clamped_stiffness(model, x), -r)
+        except np.linalg.LinAlgError:
+            break
+        norm0 = float(np.linalg.norm(r))
+        alpha = 1.0
+        while True:
+            trial = x + alpha * step
+            r_trial = clamped_residual(model, theta1, trial)
+            if np.linalg.norm(r_trial) < norm0 or alpha < 1e-6:
+                break
+            alpha /= 2.0
+        x, r = trial, r_trial
+        if np.max(np.abs(alpha * step)) < tol or np.linalg.norm(r) < 1e-15 * scale:
+            if np.all(np.isfinite(x)) and np.linalg.norm(r) <= 1e-9 * scale:
+                return x, it
+            break
+    raise DivergenceError(f"static equilibrium at theta1 = {math.degrees(theta1):.3f} deg: "
+                          f"Newton did not converge (residual {np.linalg.norm(r):.3g} N m)")
+
+
 def static_state(model: EquivalentModel, theta1: float, tol: float = 1e-13,
                  max_iterations: int = 100) -> StaticState:
     """Static equilibrium of rods 2 and 3 with rod 1 held at ``theta1``, by Newton's method.
@@ -104,28 +133,15 @@ def static_state(model: EquivalentModel, theta1: float, tol: float = 1e-13,
     if not (isinstance(theta1, (int, float, np.floating)) and math.isfinite(theta1)
             and abs(theta1) <= math.pi / 2 + 1e-12):
         raise ConfigError("theta1", theta1, "an elevation in [-pi/2, pi/2] rad")
-    x = np.array([theta1, theta1], dtype=float)
-    r = clamped_residual(model, theta1, x)
-    scale = max(1.0, model.gravity * float(np.sum(model.first_moments[1:])))
-    for it in range(1, max_iterations + 1):
-        step = np.linalg.solve(clamped_stiffness(model, x), -r)
-        norm0 = float(np.linalg.norm(r))
-        alpha = 1.0
-        while True:
-            trial = x + alpha * step
-            r_trial = clamped_residual(model, theta1, trial)
-            if np.linalg.norm(r_trial) < norm0 or alpha < 1e-6:
-                break
-            alpha /= 2.0
-        x, r = trial, r_trial
-        if np.max(np.abs(alpha * step)) < tol or np.linalg.norm(r) < 1e-15 * scale:
-            break
-    else:
-        raise DivergenceError(f"static equilibrium at theta1 = {math.degrees(theta1):.3f} deg: "
-                              f"Newton did not converge in {max_iterations} iterations")
-    if not np.all(np.isfinite(x)) or np.linalg.norm(r) > 1e-9 * scale:
-        raise DivergenceError(f"static equilibrium at theta1 = {math.degrees(theta1):.3f} deg: "
-                              f"Newton stopped with residual {np.linalg.norm(r):.3g} N m")
+    x, it = None, 0
+    try:
+        x, it = _newton(model, theta1, np.array([theta1, theta1]), tol, max_iterations)
+    except DivergenceError:
+        # gravity continuation: from the straight arm without weight to the full weight
+        x = np.array([theta1, theta1])
+        for fraction in np.linspace(0.1, 1.0, 10):
+            x, n = _newton(replace(model, gravity=model.gravity * fraction), theta1, x, tol, max_iterations)
+            it += n
     if np.min(np.linalg.eigvalsh(clamped_stiffness(model, x))) <= 0.0:
         raise PhysicsError(f"the equilibrium at theta1 = {math.degrees(theta1):.3f} deg is unstable: "
                            f"springs k = {model.stiffness} N m/rad cannot carry the rods")
