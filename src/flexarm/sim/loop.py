@@ -1,0 +1,447 @@
+"""The fixed-step sampled-data closed loop on the test arm.
+
+The plant ``x' = A x + B_u u_a + B_f f`` (``x = [dq, dq']``, plus the actuator-lag state when
+``lag > 0``) is discretised *exactly* for a zero-order-hold command and force
+(:func:`scipy.linalg.expm` of the augmented matrix), once per ``(test arm, dt, lag)`` and cached.
+For speed, the discrete plant is brought to real modal (block-diagonal) form
+``z = V^-1 x`` (:func:`scipy.linalg.cdf2rdf`), so that one sample costs a few flops per state, and
+the whole per-sample loop (plant, sensors, controller in its split form, saturation, actuator)
+runs compiled (:mod:`flexarm.sim._kernel`, numba).  The reference loop (``method="reference"``)
+does the same in Python with the dense matrices and ``controller.step()``; the tests hold the two
+together.
+
+Controller protocol: ``dt`` [s], ``u_limit`` [N m] or None, ``reset(angles, u=0.0)``,
+``step(angles) -> u`` (limited), ``theta_ref`` (3,) [rad], and for the compiled loop
+``discrete_matrices()``: ``x_c[k+1] = Ac x_c + By y + Bu u``, ``u_raw = Cc x_c + Dy y`` with
+``y = angles - theta_ref`` and ``u`` the limited command.  The compiled loop needs the state
+``x_c`` right after ``reset``; it reads ``controller.state`` (or ``x``/``x_c``).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import cdf2rdf, eig, expm
+
+from ..errors import ConfigError, DivergenceError
+from ..plant.actuator import Actuator, actuator_from_arm
+from ..plant.arm import TestArm
+from ..plant.impact import HalfSineImpact
+from ..plant.sensors import SensorChain, Sensors, sensors_from_arm
+from .result import SIGNAL_UNITS, SimulationResult
+
+__all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS"]
+
+log = logging.getLogger(__name__)
+
+# rows of the plant's signal matrix, in kernel order (the first three are the sensor angles)
+PLANT_SIGNALS = ("dtheta1", "dtheta_A2", "dtheta_tip", "tip_deflection", "root_angle", "torque")
+
+
+@dataclass(frozen=True, eq=False)
+class DiscretePlant:
+    """The test arm discretised for a zero-order-hold input at sample period ``dt``.
+
+    Attributes
+    ----------
+    test_arm : TestArm
+    dt : float
+        [s].
+    lag : float
+        Actuator time constant folded into the plant [s].
+    Ad, Bd : numpy.ndarray
+        ``x[k+1] = Ad x[k] + Bd [u_a, f]``; ``Bd`` is ``(nx, 2)``.
+    Cs, Ds : numpy.ndarray
+        Signals :data:`PLANT_SIGNALS` ``= Cs x + Ds u_a``.
+    V, V_inv : numpy.ndarray or None
+        Real modal transformation ``x = V z`` (None when the dense form is used).
+    d0, dsup, dsub : numpy.ndarray
+        Diagonal, super- and sub-diagonal of the block-diagonal modal ``Ad``.
+    Bm, Cm : numpy.ndarray
+        Input and signal matrices in the coordinates the kernel steps (modal or original).
+    """
+
+    test_arm: TestArm
+    dt: float
+    lag: float
+    Ad: np.ndarray
+    Bd: np.ndarray
+    Cs: np.ndarray
+    Ds: np.ndarray
+    V: np.ndarray | None
+    V_inv: np.ndarray | None
+    d0: np.ndarray
+    dsup: np.ndarray
+    dsub: np.ndarray
+    Bm: np.ndarray
+    Cm: np.ndarray
+
+    @property
+    def modal(self) -> bool:
+        return self.V is not None
+
+    @property
+    def nx(self) -> int:
+        return self.Ad.shape[0]
+
+    def to_kernel(self, x: np.ndarray) -> np.ndarray:
+        """Original state ``x`` to the kernel's coordinates."""
+        return self.V_inv @ x if self.modal else np.array(x, dtype=float)
+
+
+_CACHE: dict = {}
+
+
+def continuous_plant(test_arm: TestArm, lag: float = 0.0):
+    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state last when ``lag > 0``)."""
+    lin = test_arm.linear
+    n = lin.n
+    A, Bu, _, _ = lin.state_space()
+    Bf = np.concatenate([np.zeros(n), np.linalg.solve(lin.M, test_arm.B_force)])
+    torque_row = np.zeros(2 * n)
+    Ds = np.zeros(len(PLANT_SIGNALS))
+    if test_arm.root == "locked":
+        cyl = test_arm.arm.cylinder
+        torque_row[0], torque_row[n] = -cyl.stiffness, -cyl.damping
+    Cq = np.hstack([lin.C_out, np.zeros_like(lin.C_out)])
+    if lag > 0.0:
+        nx = 2 * n + 1
+        Aa = np.zeros((nx, nx))
+        Aa[:2 * n, :2 * n] = A
+        Aa[:2 * n, 2 * n] = Bu[:, 0]
+        Aa[2 * n, 2 * n] = -1.0 / lag
+        B = np.zeros((nx, 2))
+        B[2 * n, 0] = 1.0 / lag
+        B[:2 * n, 1] = Bf
+        Cs = np.zeros((len(PLANT_SIGNALS), nx))
+        Cs[:5, :2 * n] = Cq
+        Cs[5, :2 * n] = torque_row
+        Cs[5, 2 * n] = 1.0
+        return Aa, B, Cs, Ds
+    B = np.column_stack([Bu[:, 0], Bf])
+    Cs = np.vstack([Cq, torque_row])
+    Ds[5] = 1.0
+    return A, B, Cs, Ds
+
+
+def discretise(test_arm: TestArm, dt: float, lag: float = 0.0) -> DiscretePlant:
+    """Exact zero-order-hold discretisation of the test arm, cached per ``(test_arm, dt, lag)``.
+
+    Parameters
+    ----------
+    test_arm : TestArm
+    dt : float
+        Sample period [s].
+    lag : float
+        Actuator first-order time constant [s] (0: none).
+    """
+    if not (np.isfinite(dt) and dt > 0.0):
+        raise ConfigError("dt", dt, "a sample period > 0 s")
+    key = (id(test_arm), float(dt), float(lag))
+    hit = _CACHE.get(key)
+    if hit is not None and hit.test_arm is test_arm:
+        return hit
+    A, B, Cs, Ds = continuous_plant(test_arm, lag)
+    nx = A.shape[0]
+    aug = np.zeros((nx + 2, nx + 2))
+    aug[:nx, :nx] = A
+    aug[:nx, nx:] = B
+    E = expm(aug * dt)
+    Ad, Bd = E[:nx, :nx], E[:nx, nx:]
+    V = V_inv = None
+    try:
+        w, v = eig(Ad)
+        lam_r, V_r = cdf2rdf(w, v)
+        V_inv_r = np.linalg.inv(V_r)
+        err = np.linalg.norm(V_r @ lam_r @ V_inv_r - Ad) / np.linalg.norm(Ad)
+        cond = np.linalg.cond(V_r)
+        if err < 1e-10 and cond < 1e8:
+            V, V_inv = V_r, V_inv_r
+            d0 = np.ascontiguousarray(np.diag(lam_r))
+            dsup = np.concatenate([np.diag(lam_r, 1), [0.0]])
+            dsub = np.concatenate([[0.0], np.diag(lam_r, -1)])
+            Bm = V_inv @ Bd
+            Cm = Cs @ V
+        else:
+            log.info("modal form rejected (reconstruction %.2g, condition %.2g): dense loop", err, cond)
+    except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - defensive
+        log.info("modal form failed (%s): dense loop", exc)
+    if V is None:
+        d0 = dsup = dsub = np.zeros(nx)
+        Bm, Cm = Bd.copy(), Cs.copy()
+    plant = DiscretePlant(test_arm, float(dt), float(lag), Ad, Bd, Cs, Ds, V, V_inv, d0, dsup, dsub,
+                          np.ascontiguousarray(Bm), np.ascontiguousarray(Cm))
+    if len(_CACHE) > 64:
+        _CACHE.clear()
+    _CACHE[key] = plant
+    return plant
+
+
+# ----------------------------------------------------------------------------- controllers
+
+
+@dataclass(frozen=True)
+class SplitForm:
+    """A linear controller in the split form the compiled loop runs (see module docstring)."""
+
+    Ac: np.ndarray
+    By: np.ndarray
+    Bu: np.ndarray
+    Cc: np.ndarray
+    Dy: np.ndarray
+    x0: np.ndarray
+
+
+def _get(obj, *names):
+    for name in names:
+        if isinstance(obj, dict) and name in obj:
+            return obj[name]
+        if hasattr(obj, name):
+            return getattr(obj, name)
+    return None
+
+
+def controller_split_form(controller) -> SplitForm:
+    """Read ``controller.discrete_matrices()`` and the state after ``reset`` into a :class:`SplitForm`."""
+    dm = controller.discrete_matrices()
+    if isinstance(dm, (tuple, list)) and not hasattr(dm, "Ac"):
+        parts = list(dm)
+        if len(parts) < 5:
+            raise ConfigError("controller.discrete_matrices()", f"{len(parts)} items", "(Ac, By, Bu, Cc, Dy)")
+        Ac, By, Bu, Cc, Dy = parts[:5]
+        x0 = parts[5] if len(parts) > 5 else None
+    else:
+        Ac, By, Bu, Cc, Dy = (_get(dm, n) for n in ("Ac", "By", "Bu", "Cc", "Dy"))
+        x0 = _get(dm, "x0", "x_c", "state")
+    if x0 is None:
+        x0 = _get(controller, "state", "x_c", "x")
+    if any(m is None for m in (Ac, By, Bu, Cc, Dy)) or x0 is None:
+        raise ConfigError("controller", type(controller).__name__,
+                          "a controller with discrete_matrices() (Ac, By, Bu, Cc, Dy) and its state after reset()")
+    Ac = np.atleast_2d(np.asarray(Ac, dtype=float))
+    nc = Ac.shape[0]
+    By = np.asarray(By, dtype=float).reshape(nc, 3)
+    Bu = np.asarray(Bu, dtype=float).reshape(nc)
+    Cc = np.asarray(Cc, dtype=float).reshape(nc)
+    Dy = np.asarray(Dy, dtype=float).reshape(3)
+    x0 = np.asarray(x0, dtype=float).reshape(nc)
+    return SplitForm(*(np.ascontiguousarray(a) for a in (Ac, By, Bu, Cc, Dy, x0)))
+
+
+# ----------------------------------------------------------------------------- the loop
+
+
+def _force_samples(impact, force, dt: float, n_steps: int) -> np.ndarray:
+    if impact is not None and force is not None:
+        raise ConfigError("force", "both", "either impact or force, not both")
+    if impact is not None:
+        if not isinstance(impact, HalfSineImpact):
+            raise ConfigError("impact", type(impact).__name__, "a HalfSineImpact")
+        return impact.sample_means(dt, n_steps)
+    if force is None:
+        return np.zeros(n_steps)
+    f = np.asarray(force, dtype=float)
+    if f.shape != (n_steps,) or not np.all(np.isfinite(f)):
+        raise ConfigError("force", f.shape, f"{n_steps} finite samples [N] (the mean force of each sample)")
+    return f
+
+
+def simulate(test_arm: TestArm, controller=None, duration: float = 10.0, *, dt: float | None = None,
+             impact: HalfSineImpact | None = None, force: np.ndarray | None = None,
+             actuator: Actuator | None = None, sensors: Sensors | None = None,
+             initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
+             method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
+             impact_position_check: bool = True) -> SimulationResult:
+    """Run the sampled closed loop from the static state (or ``initial_state``).
+
+    Parameters
+    ----------
+    test_arm : TestArm
+        The plant (its ``root`` decides torque-driven or motor-locked).
+    controller : object or None
+        A controller following the protocol of this module; None runs with ``u = 0``.
+    duration : float
+        Simulated time [s].
+    dt : float, optional
+        Sample period [s]; defaults to ``controller.dt``, else the arm's sensor rate.
+    impact : HalfSineImpact, optional
+        The impact force (its ``position`` must be the test arm's ``force_position``).
+    force : numpy.ndarray, optional
+        Instead of ``impact``: the mean force of each sample [N], ``(n_steps,)``.
+    actuator : Actuator, optional
+        Default: the arm file's (limit and lag).
+    sensors : Sensors, optional
+        Default: the arm file's.
+    initial_state : numpy.ndarray, optional
+        ``x(0) = [dq, dq']`` (``(2n,)``) deviation from the static state.
+    divergence_angle : float
+        A tilt-angle deviation beyond this [rad] (or a non-finite value) ends the run as diverged.
+    method : str
+        ``"compiled"`` (numba, default) or ``"reference"`` (Python, calls ``controller.step``).
+    raise_on_divergence : bool
+        Raise :class:`DivergenceError` instead of flagging the result.
+    name : str, optional
+        Controller name in the result.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    if method not in ("compiled", "reference"):
+        raise ConfigError("method", method, 'one of "compiled", "reference"')
+    if controller is not None:
+        cdt = float(controller.dt)
+        if dt is not None and abs(dt - cdt) > 1e-12 * cdt:
+            raise ConfigError("dt", dt, f"the controller's sample period {cdt:g} s")
+        dt = cdt
+    elif dt is None:
+        dt = test_arm.arm.sensors.dt
+    if not (np.isfinite(duration) and duration > 0.0):
+        raise ConfigError("duration", duration, "a duration > 0 s")
+    if not divergence_angle > 0.0:
+        raise ConfigError("divergence_angle", divergence_angle, "an angle > 0 rad")
+    if impact is not None and impact_position_check and abs(impact.position - test_arm.force_position) > 1e-9:
+        raise ConfigError("impact.position", impact.position,
+                          f"the test arm's force position {test_arm.force_position:g} m (build it with that point)")
+    actuator = actuator_from_arm(test_arm.arm) if actuator is None else actuator
+    sensors = sensors_from_arm(test_arm.arm) if sensors is None else sensors
+    n_steps = int(round(duration / dt))
+    plant = discretise(test_arm, dt, actuator.lag)
+    f = _force_samples(impact, force, dt, n_steps)
+    n = test_arm.n
+    x0 = np.zeros(plant.nx)
+    if initial_state is not None:
+        init = np.asarray(initial_state, dtype=float)
+        if init.shape != (2 * n,):
+            raise ConfigError("initial_state", init.shape, f"shape ({2 * n},)")
+        x0[:2 * n] = init
+    y_static = np.asarray(test_arm.static_angles, dtype=float)
+    u_lim_ctrl = np.inf
+    theta_ref = y_static.copy()
+    if controller is not None:
+        if controller.u_limit is not None:
+            u_lim_ctrl = float(controller.u_limit)
+        theta_ref = np.asarray(controller.theta_ref, dtype=float).reshape(3)
+    u_lim_act = float(actuator.torque_limit)
+
+    started = time.perf_counter()
+    if method == "compiled":
+        S, MEAS, URAW, UC, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
+                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle)
+    else:
+        S, MEAS, URAW, UC, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
+                                                    u_lim_act, sensors, divergence_angle)
+    elapsed = time.perf_counter() - started
+    code, k_div, i_div = status
+    t = np.arange(n_steps + 1) * dt
+    diverged = code != 0
+    if diverged:
+        S[k_div:] = np.nan
+        MEAS[k_div:] = np.nan
+        URAW[k_div:] = np.nan
+        UC[k_div:] = np.nan
+    signals = {
+        "theta1": y_static[0] + S[:, 0], "theta_A2": y_static[1] + S[:, 1], "theta_tip": y_static[2] + S[:, 2],
+        "dtheta1": S[:, 0], "dtheta_A2": S[:, 1], "dtheta_tip": S[:, 2],
+        "tip_deflection": S[:, 3], "root_angle": S[:, 4],
+        "meas1": MEAS[:, 0], "meas2": MEAS[:, 1], "meas3": MEAS[:, 2],
+        "u_raw": URAW, "u": UC, "torque": S[:, 5],
+        "force": np.concatenate([f, [0.0]]),
+    }
+    ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
+    div_signal = PLANT_SIGNALS[i_div] if diverged else None
+    div_time = float(t[k_div]) if diverged else float("nan")
+    log.info("simulated %s on %s arm: %.4g s in %.3g s wall (%s)%s", ctrl_name, test_arm.root, duration,
+             elapsed, method, f", diverged at {div_time:.3f} s ({div_signal})" if diverged else "")
+    if diverged and raise_on_divergence:
+        raise DivergenceError(f"simulation with controller {ctrl_name} diverged at t = {div_time:.3f} s: "
+                              f"{div_signal} beyond {np.degrees(divergence_angle):.3g} deg")
+    info = {
+        "wall_time_s": elapsed,
+        "impact": None if impact is None else {"peak_force": impact.peak_force, "duration": impact.duration,
+                                               "start": impact.start, "position": impact.position,
+                                               "impulse": impact.impulse},
+        "actuator": {"torque_limit": actuator.torque_limit, "lag": actuator.lag},
+        "sensors": {"rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
+                    "delay": sensors.delay, "seed": sensors.seed},
+        "theta_ref": theta_ref,
+        "modal": plant.modal,
+    }
+    return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
+                            controller=ctrl_name, root=test_arm.root, holding_torque=test_arm.holding_torque,
+                            static_angles=y_static, u_limit=min(u_lim_ctrl, u_lim_act), diverged=diverged,
+                            diverged_time=div_time, diverged_signal=div_signal, method=method, info=info)
+
+
+def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_ctrl, u_lim_act, sensors,
+                  divergence_angle):
+    from ._kernel import run_loop
+
+    ns = len(PLANT_SIGNALS)
+    S = np.empty((n_steps + 1, ns))
+    MEAS = np.empty((n_steps + 1, 3))
+    URAW = np.empty(n_steps + 1)
+    UC = np.empty(n_steps + 1)
+    if controller is not None:
+        meas0 = _initial_reading(plant, x0, y_static, sensors)
+        controller.reset(meas0, 0.0)
+        split = controller_split_form(controller)
+        ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
+    else:
+        z1 = np.zeros(1)
+        ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
+    noise = sensors.noise_samples(n_steps + 1)
+    z0 = plant.to_kernel(x0)
+    # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
+    arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
+    status = run_loop(bool(plant.modal), arr(plant.d0), arr(plant.dsup), arr(plant.dsub), arr(plant.Ad),
+                      arr(plant.Bm[:, 0]), arr(plant.Bm[:, 1]), arr(plant.Cm), arr(plant.Ds), arr(z0), arr(f),
+                      int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
+                      arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
+                      int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
+                      float(divergence_angle), S, MEAS, URAW, UC)
+    return S, MEAS, URAW, UC, status
+
+
+def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
+    """The sensor reading at ``k = 0`` (noise sample 0 included), for the controller's bumpless reset."""
+    v = y_static + (plant.Cs @ x0)[:3] + sensors.noise_samples(1)[0]
+    q = sensors.quantisation
+    return np.round(v / q) * q if q > 0.0 else v
+
+
+def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_act, sensors,
+                   divergence_angle):
+    ns = len(PLANT_SIGNALS)
+    S = np.full((n_steps + 1, ns), np.nan)
+    MEAS = np.full((n_steps + 1, 3), np.nan)
+    URAW = np.full(n_steps + 1, np.nan)
+    UC = np.full(n_steps + 1, np.nan)
+    chain = SensorChain(sensors, plant.dt, n_steps + 1)
+    Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
+    x = x0.copy()
+    for k in range(n_steps + 1):
+        s = Cs @ x
+        S[k] = s
+        bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
+        if np.any(bad):
+            return S, MEAS, URAW, UC, (1, k, int(np.argmax(bad)))
+        meas = chain.read(k, y_static + s[:3])
+        MEAS[k] = meas
+        if controller is None:
+            u = 0.0
+        else:
+            if k == 0:
+                controller.reset(meas, 0.0)
+            u = float(controller.step(meas))
+        ua = min(max(u, -u_lim_act), u_lim_act)
+        URAW[k] = float(controller.signals.get("u_raw", u)) if controller is not None and hasattr(controller, "signals") else u
+        UC[k] = u
+        S[k] += Ds * ua
+        if k == n_steps:
+            break
+        x = Ad @ x + Bd[:, 0] * ua + Bd[:, 1] * f[k]
+    return S, MEAS, URAW, UC, (0, n_steps, -1)

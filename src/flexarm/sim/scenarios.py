@@ -1,0 +1,174 @@
+"""The paper's impact experiment (Sec. 6.2) and its cases, as plain functions on finished objects.
+
+Every case starts at the static state; at ``t = 0`` the arm file's half-sine impact hits the beam
+(default: mid-span, 20 ms), sized so that the tip swings by ``tip_swing_deg`` with the motor
+locked (or with the file's ``peak_force``).  Cases:
+
+- ``free``: motor locked (the cylinder as a spring and damper), no control;
+- ``pid_paper`` / ``adrc_paper``: the torque-driven arm under the paper's gains;
+- ``pid_tuned`` / ``adrc_tuned``: the best stable gains the controllers module offers
+  (only when it offers them).
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import math
+from dataclasses import dataclass
+
+from ..arm import ArmSpec
+from ..errors import ConfigError
+from ..plant.arm import build_test_arm
+from ..plant.impact import HalfSineImpact, impact_from_arm, size_impact
+from .loop import simulate
+from .result import SimulationResult
+
+__all__ = ["CASES", "ControllerChoice", "experiment_impact", "impact_experiment", "make_controller", "run_case",
+           "available_cases", "size_impact"]
+
+log = logging.getLogger(__name__)
+
+CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc_tuned")
+
+
+@dataclass(frozen=True)
+class ControllerChoice:
+    """Which controller and gains: ``kind`` ``"none" | "pid" | "adrc"`` and a gain dict (None: paper)."""
+
+    kind: str
+    gains: dict | None = None
+
+
+def _controllers():
+    try:
+        return importlib.import_module("flexarm.controllers")
+    except ImportError as exc:
+        raise ConfigError("controller", "pid/adrc", f"the flexarm.controllers module ({exc})") from None
+
+
+def _flat(arm: ArmSpec):
+    from ..equivalent import fit_equivalent  # noqa: PLC0415 - optional upstream stage
+    from ..flatness import flat_output  # noqa: PLC0415
+
+    return flat_output(fit_equivalent(arm).linear)
+
+
+def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: float | None = None,
+                    u_limit: float | None = None):
+    """A controller for ``arm`` designed on its equivalent model.
+
+    Parameters
+    ----------
+    arm : ArmSpec
+    kind : str
+        ``"pid"`` or ``"adrc"``.
+    gains : dict, optional
+        PID ``kp, ki, kd, tf``; ADRC ``omega_o, omega_c`` [rad/s]; missing keys take the paper's.
+    dt : float, optional
+        Sample period [s] (default: the arm's sensor rate).
+    u_limit : float, optional
+        Command limit [N m] (default: the arm's actuator limit).
+    """
+    ctl = _controllers()
+    dt = arm.sensors.dt if dt is None else dt
+    u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
+    flat = _flat(arm)
+    if kind == "pid":
+        g = dict(getattr(ctl, "PAPER_PID"))
+        g.update(gains or {})
+        return ctl.design_pid(flat, g["kp"], g["ki"], g["kd"], g.get("tf", 0.05), dt, u_limit)
+    if kind == "adrc":
+        g = dict(getattr(ctl, "PAPER_ADRC"))
+        g.update(gains or {})
+        return ctl.design_adrc(flat, g["omega_o"], g["omega_c"], dt, u_limit)
+    raise ConfigError("controller", kind, 'one of "none", "pid", "adrc"')
+
+
+def tuned_gains(kind: str) -> dict | None:
+    """The controllers module's best stable gains for ``kind`` (``TUNED_PID`` / ``TUNED_ADRC``), if any."""
+    try:
+        ctl = importlib.import_module("flexarm.controllers")
+    except ImportError:
+        return None
+    for name in (f"TUNED_{kind.upper()}", f"{kind.upper()}_TUNED"):
+        if hasattr(ctl, name):
+            return dict(getattr(ctl, name))
+    return None
+
+
+def available_cases() -> list[str]:
+    """The cases this installation can run (``free`` always; controller cases when the module exists)."""
+    try:
+        importlib.import_module("flexarm.controllers")
+    except ImportError:
+        return ["free"]
+    cases = ["free", "pid_paper", "adrc_paper"]
+    cases += [f"{k}_tuned" for k in ("pid", "adrc") if tuned_gains(k) is not None]
+    return cases
+
+
+def experiment_impact(arm: ArmSpec, peak_force: float | None = None) -> HalfSineImpact:
+    """The arm file's impact at ``t = 0``: ``peak_force`` [N] if given (or in the file), else sized
+    for ``tip_swing_deg`` on the motor-locked arm."""
+    impact = impact_from_arm(arm, peak_force)
+    if peak_force is None and arm.impact.peak_force is None:
+        impact = size_impact(build_test_arm(arm, "locked"), impact, math.radians(arm.impact.tip_swing_deg))
+    return impact
+
+
+def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0, *, dt: float | None = None,
+             impact: HalfSineImpact | None = None, method: str = "compiled", **kwargs) -> SimulationResult:
+    """Run one case of the impact experiment on the test arm.
+
+    Parameters
+    ----------
+    arm : ArmSpec
+    case : str or ControllerChoice
+        One of :data:`CASES`, or an explicit controller choice.
+    duration : float
+        [s].
+    dt : float, optional
+        Controller sample period [s] (default: the arm's sensor rate).
+    impact : HalfSineImpact, optional
+        Default :func:`experiment_impact`.
+    **kwargs
+        Passed to :func:`flexarm.sim.loop.simulate` (``sensors``, ``actuator``, ...).
+    """
+    if isinstance(case, str):
+        if case not in CASES:
+            raise ConfigError("case", case, f"one of {', '.join(CASES)}")
+        if case == "free":
+            choice = ControllerChoice("none")
+        else:
+            kind, variant = case.split("_")
+            gains = None if variant == "paper" else tuned_gains(kind)
+            if variant == "tuned" and gains is None:
+                raise ConfigError("case", case, "tuned gains from flexarm.controllers (none offered)")
+            choice = ControllerChoice(kind, gains)
+        name = case
+    else:
+        choice = case
+        name = choice.kind
+    impact = experiment_impact(arm) if impact is None else impact
+    if choice.kind == "none":
+        plant = build_test_arm(arm, "locked", force_position=impact.position)
+        return simulate(plant, None, duration, dt=dt, impact=impact, method=method, name=name, **kwargs)
+    plant = build_test_arm(arm, "torque", force_position=impact.position)
+    controller = make_controller(arm, choice.kind, choice.gains, dt)
+    return simulate(plant, controller, duration, impact=impact, method=method, name=name, **kwargs)
+
+
+def impact_experiment(arm: ArmSpec, cases=None, duration: float = 100.0, progress=None, **kwargs) -> dict:
+    """Run several cases (default :func:`available_cases`) with one impact; ``{name: SimulationResult}``.
+
+    ``progress(name, index, count)`` is called before each case (the CLI shows it).
+    """
+    cases = available_cases() if cases is None else list(cases)
+    impact = kwargs.pop("impact", None) or experiment_impact(arm)
+    results = {}
+    for i, case in enumerate(cases):
+        if progress is not None:
+            progress(case, i, len(cases))
+        results[case] = run_case(arm, case, duration, impact=impact, **kwargs)
+    return results
