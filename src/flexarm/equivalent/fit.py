@@ -48,8 +48,9 @@ Methods (``fit_equivalent(arm, method=...)``):
   ``weights``), in log-parameters (admissible by construction), started from ``"static-w1"``.
 
 Joint dampers: ``(c1, c2)`` solve ``phi_n^T C_c phi_n = 2 zeta w_n`` (mass-normalised clamped
-modes, ``zeta = arm.modal_damping``) for both modes; if that needs a negative damper, both are
-stiffness-proportional, ``c_i = 2 zeta k_i / w1`` (mode 1 gets ``zeta``, mode 2 more).
+modes, ``zeta = arm.modal_damping``) for both modes; if that needs a negative damper, that one is
+zero and the other is sized so that mode 1 gets ``zeta`` exactly (mode 2 then gets more: on the
+paper arm ``c = (0.80, 0)`` N m s/rad and mode 2 gets about twice ``zeta``).
 """
 
 from __future__ import annotations
@@ -242,11 +243,15 @@ def _dampers(model: EquivalentModel, zeta: float) -> tuple[float, float]:
     modes = clamped_modes(model)
     # phi^T C_c phi with C_c = c1 [[1,0],[0,0]] + c2 [[1,-1],[-1,1]]
     A = np.array([[phi[0] ** 2, (phi[0] - phi[1]) ** 2] for phi in modes.shapes.T])
-    c = np.linalg.solve(A, 2 * zeta * modes.omega)
+    target = 2 * zeta * modes.omega
+    c = np.linalg.solve(A, target)
     if np.all(c >= 0):
         return float(c[0]), float(c[1])
-    beta = 2 * zeta / modes.omega[0]
-    return beta * model.stiffness[0], beta * model.stiffness[1]
+    # infeasible with two non-negative dampers: keep the one that the exact answer keeps positive
+    # and size it for mode 1 exactly (mode 2 then gets what it gets; reported by the damped poles)
+    if c[0] >= 0:
+        return float(target[0] / A[0, 0]), 0.0
+    return 0.0, float(target[0] / A[0, 1])
 
 
 def condition_residuals(model: EquivalentModel, targets: BeamTargets,

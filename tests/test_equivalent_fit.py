@@ -1,0 +1,176 @@
+"""The equivalence fit: the paper arm, the methods, the dampers, a family of arms, the CLI."""
+
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.linalg import eig
+
+from flexarm.arm import Section
+from flexarm.beam import beam_modes, sensor_placement, static_sag_elastica
+from flexarm.cli import main
+from flexarm.equivalent import CONDITIONS, METHODS, beam_targets, condition_residuals, fit_equivalent
+from flexarm.equivalent.fit import _paper_equations
+from flexarm.errors import ConfigError, FitError
+
+
+@pytest.fixture(scope="module")
+def fits(paper_arm):
+    return {m: fit_equivalent(paper_arm, m) for m in METHODS}
+
+
+def test_default_fit_matches_first_mode_and_statics(paper_arm, fits):
+    fit = fits["static-w1"]
+    modes = beam_modes(paper_arm, 3)
+    place = sensor_placement(modes)
+    sag = static_sag_elastica(paper_arm)
+    assert fit.clamped.omega[0] == pytest.approx(modes.omega[0], rel=0.01)
+    th = fit.static.angles
+    assert abs(math.degrees(th[1] - sag.elevation_at(place.A2))) < 0.1
+    assert abs(math.degrees(th[2] - sag.tip_elevation)) < 0.1
+    assert fit.static.spring_moments[0] == pytest.approx(sag.root_moment, rel=1e-9)
+    assert set(fit.residuals) == set(CONDITIONS)
+    for name in ("S2", "S3", "M", "w1"):
+        assert abs(fit.residuals[name]) < 1e-9
+    # geometry from the beam's mode 2
+    assert fit.model.lengths == pytest.approx((paper_arm.root.length, place.A1, paper_arm.beam.length - place.A1))
+
+
+def test_rod_split_resembles_the_beam(paper_arm, fits):
+    """Not imposed: the fitted distributed masses add up to about the beam's mass."""
+    m = fits["static-w1"].model.masses
+    assert m[1] + m[2] == pytest.approx(paper_arm.beam.mass, rel=0.1)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_reports_every_condition_consistently(paper_arm, fits, method):
+    fit = fits[method]
+    assert all(np.isfinite(fit.residuals[c]) for c in CONDITIONS)
+    again = condition_residuals(fit.model, beam_targets(paper_arm))
+    for c in CONDITIONS:
+        assert again[c] == pytest.approx(fit.residuals[c], abs=1e-10)
+    assert all(v > 0 for v in fit.model.masses + fit.model.stiffness)
+    lin = fit.linear
+    assert np.all(np.linalg.eigvalsh(lin.M) > 0)
+    poles = lin.poles()
+    assert np.sum(poles.real > 1e-9) == 1            # the inverted-pendulum pole of the elevated arm
+
+
+def test_lsq_is_no_worse_than_its_start(fits):
+    """lsq minimises the sum of squares of the seven residuals; static-w1 is a feasible point."""
+    cost = {m: sum(fits[m].residuals[c] ** 2 for c in CONDITIONS) for m in METHODS}
+    assert cost["lsq"] <= cost["static-w1"] + 1e-12
+    assert cost["lsq"] <= cost["paper"] + 1e-12
+
+
+def test_paper_method_is_the_least_squares_point_of_its_equations(paper_arm, fits):
+    t = beam_targets(paper_arm)
+    m = fits["paper"].model
+    x = np.array([m.masses[1], m.masses[2] - paper_arm.tip_mass, *m.stiffness])
+    base = np.sum(_paper_equations(paper_arm, t, x) ** 2)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        trial = x * (1 + 1e-3 * rng.standard_normal(4))
+        assert np.sum(_paper_equations(paper_arm, t, trial) ** 2) >= base - 1e-14
+
+
+def test_dampers_give_the_modal_damping(paper_arm, fits):
+    fit = fits["static-w1"]
+    M = fit.model.inertia_coefficients[1:, 1:]
+    c1, c2 = fit.model.damping
+    k1, k2 = fit.model.stiffness
+    K = np.array([[k1 + k2, -k2], [-k2, k2]])
+    C = np.array([[c1 + c2, -c2], [-c2, c2]])
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    lam = eig(A)[0]
+    lam = sorted(lam[lam.imag > 0], key=abs)
+    zeta = [-x.real / abs(x) for x in lam]
+    assert zeta[0] == pytest.approx(paper_arm.modal_damping, rel=0.05)
+    assert paper_arm.modal_damping * 0.95 < zeta[1] < 5 * paper_arm.modal_damping
+    assert min(c1, c2) >= 0.0
+    undamped = fit_equivalent(paper_arm, damping=False)
+    assert undamped.model.damping == (0.0, 0.0)
+
+
+def test_linear_sag_target_differs_from_elastica(paper_arm):
+    lin = fit_equivalent(paper_arm, sag_method="linear")
+    exact = fit_equivalent(paper_arm)
+    # elastica sags more (MATH.md: 6-7 % at the tip); the fitted springs are then softer
+    assert exact.targets.angle_tip < lin.targets.angle_tip
+    assert exact.model.stiffness[1] < lin.model.stiffness[1]
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"method": "nope"}, "method"),
+    ({"method": "paper", "weights": {"w1": 1.0}}, "weights"),
+    ({"method": "lsq", "weights": {"w9": 1.0}}, "weights"),
+    ({"method": "lsq", "weights": {"w1": -1.0}}, "weights"),
+])
+def test_bad_arguments(paper_arm, kwargs, match):
+    with pytest.raises(ConfigError, match=match):
+        fit_equivalent(paper_arm, **kwargs)
+
+
+def test_vertical_arm_has_nothing_to_fit(paper_arm):
+    with pytest.raises(FitError, match="sag"):
+        fit_equivalent(replace(paper_arm, elevation=math.pi / 2))
+
+
+MATERIALS = {
+    "aluminium": (69e9, 2700.0, Section.rect_tube(0.030, 0.020, 0.002)),
+    "steel": (210e9, 7850.0, Section.rect_tube(0.040, 0.030, 0.002)),
+    "carbon": (120e9, 1600.0, Section.rect_tube(0.030, 0.020, 0.002)),
+}
+
+
+@pytest.mark.parametrize("length", [2.0, 4.2, 10.0])
+@pytest.mark.parametrize("material", sorted(MATERIALS))
+@pytest.mark.parametrize("tip_mass", [0.0, 5.0])
+@pytest.mark.parametrize("elevation_deg", [0.0, 70.0])
+def test_family_fits_or_fails_clearly(paper_arm, length, material, tip_mass, elevation_deg):
+    E, rho, section = MATERIALS[material]
+    arm = replace(paper_arm, beam=replace(paper_arm.beam, length=length, youngs_modulus=E, density=rho,
+                                          section=section),
+                  tip_mass=tip_mass, elevation=math.radians(elevation_deg))
+    try:
+        fit = fit_equivalent(arm)
+    except FitError as exc:
+        message = str(exc)
+        assert "\n" not in message and ("no admissible" in message or "converge" in message)
+        assert tip_mass > 0        # without a tip mass the default fit has always been found
+        return
+    t = fit.targets
+    assert all(v > 0 for v in fit.model.masses + fit.model.stiffness)
+    assert fit.clamped.omega[0] == pytest.approx(t.omega[0], rel=1e-6)
+    assert abs(math.degrees(fit.static.angles[1] - t.angle_sensor2)) < 0.1
+    assert abs(math.degrees(fit.static.angles[2] - t.angle_tip)) < 0.1
+    assert fit.static.angles[0] > fit.static.angles[1] > fit.static.angles[2]
+    assert np.all(np.linalg.eigvalsh(fit.linear.M) > 0)
+
+
+def test_cli_text(capsys):
+    assert main(["equivalent"]) == 0
+    out = capsys.readouterr().out
+    assert "Table 1" in out and "R2" in out and "1.47" in out
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_cli_json(capsys, paper_arm, fits, method):
+    assert main(["equivalent", "--method", method, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("rods", "springs", "residuals", "static_angles_deg", "holding_torque", "frequencies", "linear"):
+        assert key in data
+    assert set(data["residuals"]) == set(CONDITIONS)
+    assert data["springs"]["stiffness"] == pytest.approx(list(fits[method].model.stiffness))
+    assert np.array(data["linear"]["M"]).shape == (3, 3)
+    assert data["linear"]["B"] == [1.0, 0.0, 0.0]
+    assert np.array(data["linear"]["C_out"]).tolist() == np.eye(3).tolist()
+    assert len(data["frequencies"]["equivalent"]) == 2 and len(data["frequencies"]["beam"]) == 2
+
+
+def test_cli_errors_exit_2(capsys, tmp_path):
+    assert main(["equivalent", str(tmp_path / "missing.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error" in err
