@@ -6,16 +6,23 @@ locked (or with the file's ``peak_force``).  Cases:
 
 - ``free``: motor locked (the cylinder as a spring and damper), no control;
 - ``pid_paper`` / ``adrc_paper``: the torque-driven arm under the paper's gains;
-- ``pid_tuned`` / ``adrc_tuned``: the best stable gains the controllers module offers
-  (only when it offers them).
+- ``pid_tuned`` (/ ``adrc_tuned``): the best stable design the controllers module offers
+  (only when it offers one).
+
+The controllers' target is the test arm's tilt readings at rest (``reference="static"``) unless
+``reference="uniform"`` (the paper's single target elevation).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import importlib
 import logging
 import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
@@ -24,8 +31,8 @@ from ..plant.impact import HalfSineImpact, impact_from_arm, size_impact
 from .loop import simulate
 from .result import SimulationResult
 
-__all__ = ["CASES", "ControllerChoice", "experiment_impact", "impact_experiment", "make_controller", "run_case",
-           "available_cases", "size_impact"]
+__all__ = ["CASES", "ControllerChoice", "controller_reference", "experiment_impact", "impact_experiment",
+           "make_controller", "run_case", "available_cases", "size_impact"]
 
 log = logging.getLogger(__name__)
 
@@ -34,7 +41,8 @@ CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc_tuned")
 
 @dataclass(frozen=True)
 class ControllerChoice:
-    """Which controller and gains: ``kind`` ``"none" | "pid" | "adrc"`` and a gain dict (None: paper)."""
+    """Which controller and gains: ``kind`` ``"none" | "pid" | "adrc" | "pid_tuned"`` and a gain dict
+    (None: the paper's)."""
 
     kind: str
     gains: dict | None = None
@@ -47,64 +55,79 @@ def _controllers():
         raise ConfigError("controller", "pid/adrc", f"the flexarm.controllers module ({exc})") from None
 
 
-def _flat(arm: ArmSpec):
-    from ..equivalent import fit_equivalent  # noqa: PLC0415 - optional upstream stage
+@functools.lru_cache(maxsize=16)
+def _design_model(arm: ArmSpec):
+    """``(equivalent linear model, flat output)`` of ``arm`` (cached: the fit takes a second)."""
+    from ..equivalent import fit_equivalent  # noqa: PLC0415 - upstream stage, imported when needed
     from ..flatness import flat_output  # noqa: PLC0415
 
-    return flat_output(fit_equivalent(arm).linear)
+    linear = fit_equivalent(arm).linear
+    return linear, flat_output(linear)
+
+
+def controller_reference(arm: ArmSpec, reference: str = "static"):
+    """Target angles ``theta_ref`` [rad] (3,): ``"static"`` = the test arm's tilt readings at rest
+    (the arm is held where it hangs), ``"uniform"`` = the paper's one target elevation ``theta0``
+    for all three (the controller then also lifts the arm by the weighted static sag)."""
+    if reference == "static":
+        return np.array(build_test_arm(arm, "torque").static_angles)
+    if reference == "uniform":
+        return np.full(3, arm.elevation)
+    raise ConfigError("reference", reference, 'one of "static", "uniform"')
 
 
 def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: float | None = None,
-                    u_limit: float | None = None):
-    """A controller for ``arm`` designed on its equivalent model.
+                    u_limit: float | None = None, reference: str = "static"):
+    """A controller for ``arm`` designed on its equivalent model (``flexarm.controllers``).
 
     Parameters
     ----------
     arm : ArmSpec
     kind : str
-        ``"pid"`` or ``"adrc"``.
+        ``"pid"``, ``"adrc"`` or ``"pid_tuned"`` (:func:`flexarm.controllers.design_pid_tuned`).
     gains : dict, optional
-        PID ``kp, ki, kd, tf``; ADRC ``omega_o, omega_c`` [rad/s]; missing keys take the paper's.
+        PID ``kp, ki, kd, tf`` [N m/rad, N m/(rad s), N m s/rad, s]; ADRC ``omega_o, omega_c``
+        [rad/s]; missing keys take the paper's.
     dt : float, optional
         Sample period [s] (default: the arm's sensor rate).
     u_limit : float, optional
         Command limit [N m] (default: the arm's actuator limit).
+    reference : str
+        See :func:`controller_reference`.
     """
     ctl = _controllers()
     dt = arm.sensors.dt if dt is None else dt
     u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
-    flat = _flat(arm)
+    linear, flat = _design_model(arm)
+    ref = controller_reference(arm, reference)
     if kind == "pid":
-        g = dict(getattr(ctl, "PAPER_PID"))
+        g = dataclasses.asdict(ctl.PAPER_PID)
         g.update(gains or {})
-        return ctl.design_pid(flat, g["kp"], g["ki"], g["kd"], g.get("tf", 0.05), dt, u_limit)
+        return ctl.design_pid(flat, g["kp"], g["ki"], g["kd"], g["tf"], dt, u_limit=u_limit, theta_ref=ref)
+    if kind == "pid_tuned":
+        return ctl.design_pid_tuned(linear, flat, dt, u_limit=u_limit, theta_ref=ref)[0]
     if kind == "adrc":
-        g = dict(getattr(ctl, "PAPER_ADRC"))
+        g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
-        return ctl.design_adrc(flat, g["omega_o"], g["omega_c"], dt, u_limit)
+        return ctl.design_adrc(flat, g["omega_o"], g["omega_c"], dt, u_limit=u_limit, theta_ref=ref)
     raise ConfigError("controller", kind, 'one of "none", "pid", "adrc"')
 
 
-def tuned_gains(kind: str) -> dict | None:
-    """The controllers module's best stable gains for ``kind`` (``TUNED_PID`` / ``TUNED_ADRC``), if any."""
+def available_cases() -> list[str]:
+    """The cases this installation can run (``free`` always; controller cases when the module exists).
+
+    ``pid_tuned`` is the controllers module's tuned PID; it offers no tuned ADRC (yet), so
+    ``adrc_tuned`` is not listed.
+    """
     try:
         ctl = importlib.import_module("flexarm.controllers")
     except ImportError:
-        return None
-    for name in (f"TUNED_{kind.upper()}", f"{kind.upper()}_TUNED"):
-        if hasattr(ctl, name):
-            return dict(getattr(ctl, name))
-    return None
-
-
-def available_cases() -> list[str]:
-    """The cases this installation can run (``free`` always; controller cases when the module exists)."""
-    try:
-        importlib.import_module("flexarm.controllers")
-    except ImportError:
         return ["free"]
     cases = ["free", "pid_paper", "adrc_paper"]
-    cases += [f"{k}_tuned" for k in ("pid", "adrc") if tuned_gains(k) is not None]
+    if hasattr(ctl, "design_pid_tuned"):
+        cases.append("pid_tuned")
+    if hasattr(ctl, "design_adrc_tuned"):
+        cases.append("adrc_tuned")
     return cases
 
 
@@ -118,7 +141,8 @@ def experiment_impact(arm: ArmSpec, peak_force: float | None = None) -> HalfSine
 
 
 def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0, *, dt: float | None = None,
-             impact: HalfSineImpact | None = None, method: str = "compiled", **kwargs) -> SimulationResult:
+             impact: HalfSineImpact | None = None, method: str = "compiled", reference: str = "static",
+             **kwargs) -> SimulationResult:
     """Run one case of the impact experiment on the test arm.
 
     Parameters
@@ -132,6 +156,8 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
         Controller sample period [s] (default: the arm's sensor rate).
     impact : HalfSineImpact, optional
         Default :func:`experiment_impact`.
+    reference : str
+        The controllers' target, see :func:`controller_reference`.
     **kwargs
         Passed to :func:`flexarm.sim.loop.simulate` (``sensors``, ``actuator``, ...).
     """
@@ -141,11 +167,10 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
         if case == "free":
             choice = ControllerChoice("none")
         else:
+            if case not in available_cases():
+                raise ConfigError("case", case, f"one of the cases offered here: {', '.join(available_cases())}")
             kind, variant = case.split("_")
-            gains = None if variant == "paper" else tuned_gains(kind)
-            if variant == "tuned" and gains is None:
-                raise ConfigError("case", case, "tuned gains from flexarm.controllers (none offered)")
-            choice = ControllerChoice(kind, gains)
+            choice = ControllerChoice(kind if variant == "paper" else case)
         name = case
     else:
         choice = case
@@ -155,7 +180,7 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
         plant = build_test_arm(arm, "locked", force_position=impact.position)
         return simulate(plant, None, duration, dt=dt, impact=impact, method=method, name=name, **kwargs)
     plant = build_test_arm(arm, "torque", force_position=impact.position)
-    controller = make_controller(arm, choice.kind, choice.gains, dt)
+    controller = make_controller(arm, choice.kind, choice.gains, dt, reference=reference)
     return simulate(plant, controller, duration, impact=impact, method=method, name=name, **kwargs)
 
 
