@@ -1,0 +1,330 @@
+"""Loop analysis of a sampled controller on a linear plant: poles, margins, gain window, Bode.
+
+The plant (any :class:`~flexarm.linear.LinearModel` whose ``C_out`` rows 0..2 are the three tilt
+angles [rad]) is discretised exactly (zero-order hold) at the controller's period and closed with
+the controller's unlimited linear form.  The loop is broken at the plant input:
+``L(z) = -K(z) G(z)`` with ``G`` from ``u`` [N m] to the angles and ``K`` the controller from the
+angle deviations to ``u``; the loop is stable when every closed-loop ``|z| < 1``.
+
+Margins follow python-control's definitions (the gain margin closest to 1 in ``|log GM|``, the
+phase margin smallest in magnitude) but are computed on a dense logarithmic frequency grid up
+to the Nyquist frequency, with extra points at the plant's lightly damped resonances, and each
+crossing refined by root finding on the exact response.  python-control's own
+``stability_margins`` is run beside it for the record (it has been seen to miss crossings of
+lightly damped sampled loops).  The *gain window* ``[low, high]`` is the range of actuator-gain
+multipliers ``g`` (plant input scaled by ``g``) around ``g = 1`` over which the loop stays
+stable, found from the closed-loop poles directly (not from the margins).
+
+Computation and drawing are separate: :func:`loop_analysis` returns data, :func:`bode_plot`
+draws it.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..controllers.design import SampledPlant, closed_loop_matrix, sample_plant
+from ..errors import ConfigError
+from ..linear import LinearModel
+
+__all__ = ["LoopAnalysis", "loop_analysis", "loop_response", "gain_window", "bode_plot"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class LoopAnalysis:
+    """The sampled loop's poles, margins and frequency response.
+
+    Attributes
+    ----------
+    dt : float
+        Sample period [s].
+    poles_z : numpy.ndarray
+        Discrete closed-loop poles.
+    poles : numpy.ndarray
+        Their continuous equivalents ``log(z)/dt`` [rad/s].
+    stable : bool
+        Every ``|z| < 1``.
+    max_real_pole : float
+        ``max log|z| / dt`` [1/s]; < 0 when stable.
+    omega : numpy.ndarray
+        Frequency grid [rad/s] up to the Nyquist frequency ``pi/dt``.
+    loop : numpy.ndarray
+        ``L(exp(j omega dt))`` on the grid (complex).
+    gain_margin : float
+        Gain factor at the phase crossover whose ``|log GM|`` is smallest [-] (inf if none).
+    gain_margin_db : float
+        ``20 log10(gain_margin)`` [dB].
+    phase_margin_deg : float
+        Smallest-magnitude phase margin [deg] (inf if no gain crossover).
+    phase_crossover : float
+        Frequency of ``gain_margin`` [rad/s] (nan if none).
+    gain_crossover : float
+        Frequency of ``phase_margin_deg`` [rad/s] (nan if none).
+    stability_margin : float
+        ``min |1 + L|`` on the grid [-].
+    gain_window : tuple of float
+        ``(low, high)`` actuator-gain multipliers bounding stability around 1; ``(nan, nan)``
+        when unstable at 1; ``0`` / ``inf`` when stable to the end of the scan.
+    all_gain_margins, all_phase_margins_deg : numpy.ndarray
+        Every crossing found.
+    python_control : dict
+        ``gain_margin_db``, ``phase_margin_deg`` from ``control.stability_margins`` (nan on failure).
+    """
+
+    dt: float
+    poles_z: np.ndarray
+    poles: np.ndarray
+    stable: bool
+    max_real_pole: float
+    omega: np.ndarray
+    loop: np.ndarray
+    gain_margin: float
+    gain_margin_db: float
+    phase_margin_deg: float
+    phase_crossover: float
+    gain_crossover: float
+    stability_margin: float
+    gain_window: tuple[float, float]
+    all_gain_margins: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    all_phase_margins_deg: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    python_control: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """JSON-ready summary (poles as ``[re, im]`` of ``log(z)/dt`` [rad/s])."""
+        return {
+            "stable": bool(self.stable),
+            "poles": [[float(p.real), float(p.imag)] for p in self.poles],
+            "max_real_pole": self.max_real_pole,
+            "phase_margin_deg": self.phase_margin_deg,
+            "gain_margin_db": self.gain_margin_db,
+            "phase_crossover": self.phase_crossover,
+            "gain_crossover": self.gain_crossover,
+            "stability_margin": self.stability_margin,
+            "gain_window": list(self.gain_window),
+            "python_control": dict(self.python_control),
+        }
+
+
+# ----------------------------------------------------------------------------- response
+
+
+class _Response:
+    """Evaluate ``L(z) = -K(z) G(z)`` at any frequency, with a modal plant for speed."""
+
+    def __init__(self, plant: SampledPlant, controller):
+        m = controller.discrete_matrices()
+        self.dt = plant.dt
+        self.Ak = m.Ac + np.outer(m.Bu, m.Cc)
+        self.Bk = m.By + np.outer(m.Bu, m.Dy)
+        self.Ck, self.Dk = m.Cc, m.Dy
+        lam, V = np.linalg.eig(plant.Phi)
+        self.modal = np.linalg.cond(V) < 1e8
+        if self.modal:
+            self.lam = lam
+            self.CV = plant.Cy @ V
+            self.ViG = np.linalg.solve(V, plant.Gam)
+        self.plant = plant
+
+    def __call__(self, omega) -> np.ndarray:
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        z = np.exp(1j * w * self.dt)
+        if self.modal:
+            G = (self.CV[None, :, :] * (self.ViG[None, None, :] / (z[:, None, None] - self.lam[None, None, :]))).sum(-1)
+        else:
+            n = self.plant.Phi.shape[0]
+            Zs = z[:, None, None] * np.eye(n)[None] - self.plant.Phi[None]
+            G = np.einsum("ij,kj->ki", self.plant.Cy, np.linalg.solve(Zs, np.broadcast_to(self.plant.Gam, (len(z), n))[..., None])[..., 0])
+        nk = self.Ak.shape[0]
+        Zk = z[:, None, None] * np.eye(nk)[None] - self.Ak[None]
+        X = np.linalg.solve(Zk, np.broadcast_to(self.Bk, (len(z),) + self.Bk.shape))  # (N, nk, 3)
+        K = np.einsum("j,kji->ki", self.Ck, X) + self.Dk[None, :]
+        return -(K * G).sum(-1)
+
+
+def _grid(plant: SampledPlant, points: int) -> np.ndarray:
+    nyq = math.pi / plant.dt
+    w = np.logspace(-3, math.log10(nyq * 0.9999), points)
+    # Resolve lightly damped resonances: add points around every plant pole frequency.
+    s = np.log(np.linalg.eigvals(plant.Phi).astype(complex)) / plant.dt
+    extra = []
+    for p in s:
+        wn = abs(p.imag)
+        if 1e-3 < wn < nyq:
+            width = max(abs(p.real), 1e-4 * wn)
+            extra.append(wn + width * np.linspace(-20, 20, 81))
+    if extra:
+        w = np.concatenate([w, np.concatenate(extra)])
+    w = np.unique(w[(w > 0) & (w < nyq)])
+    return w
+
+
+def loop_response(model: LinearModel, controller, omega=None, points: int = 20000):
+    """``(omega, L)``: the loop broken at the plant input on a grid [rad/s] (default: dense)."""
+    plant = sample_plant(model, controller.dt)
+    resp = _Response(plant, controller)
+    w = _grid(plant, points) if omega is None else np.asarray(omega, dtype=float)
+    return w, resp(w)
+
+
+# ----------------------------------------------------------------------------- margins
+
+
+def _crossings(resp: _Response, w: np.ndarray, L: np.ndarray):
+    mag = np.abs(L) - 1.0
+    wgc = []
+    for i in np.nonzero(np.sign(mag[:-1]) * np.sign(mag[1:]) < 0)[0]:
+        wgc.append(brentq(lambda x: abs(resp(x)[0]) - 1.0, w[i], w[i + 1], xtol=1e-12, rtol=1e-12))
+    im = L.imag
+    wpc = []
+    for i in np.nonzero(np.sign(im[:-1]) * np.sign(im[1:]) < 0)[0]:
+        if L.real[i] < 0 or L.real[i + 1] < 0:
+            x = brentq(lambda x: resp(x)[0].imag, w[i], w[i + 1], xtol=1e-12, rtol=1e-12)
+            if resp(x)[0].real < 0:
+                wpc.append(x)
+    return np.array(wgc), np.array(wpc)
+
+
+def _python_control_margins(plant: SampledPlant, controller) -> dict:
+    import control as ct
+
+    try:
+        G = ct.ss(plant.Phi, plant.Gam[:, None], plant.Cy, np.zeros((3, 1)), plant.dt)
+        Lsys = -(controller.linear_system() * G)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            gm, pm, *_ = ct.stability_margins(Lsys)
+        gm_db = 20 * math.log10(gm) if gm > 0 and math.isfinite(gm) else (math.inf if gm == math.inf else math.nan)
+        return {"gain_margin_db": float(gm_db), "phase_margin_deg": float(pm)}
+    except Exception as exc:  # noqa: BLE001 - record, never fail the analysis on the cross-check
+        log.warning("python-control stability_margins failed: %s", exc)
+        return {"gain_margin_db": math.nan, "phase_margin_deg": math.nan}
+
+
+def _stable_at(plant: SampledPlant, ctrl_m, gain: float) -> bool:
+    return bool(np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(plant, ctrl_m, gain)))) < 1.0)
+
+
+def gain_window(plant: SampledPlant, controller, low: float = 1e-3, high: float = 1e3,
+                points: int = 121) -> tuple[float, float]:
+    """Actuator-gain multipliers ``(low, high)`` bounding closed-loop stability around ``g = 1``.
+
+    Scans ``g`` logarithmically in ``[low, high]``, then bisects each edge (40 steps).
+    ``(nan, nan)`` when the loop is unstable at ``g = 1``; ``0`` or ``inf`` when it stays stable
+    to the end of the scan.
+    """
+    m = controller.discrete_matrices()
+    if not _stable_at(plant, m, 1.0):
+        return (math.nan, math.nan)
+    gains = np.logspace(math.log10(low), math.log10(high), points)
+    below, above = gains[gains < 1.0][::-1], gains[gains > 1.0]
+
+    def edge(seq) -> float | None:
+        prev = 1.0
+        for g in seq:
+            if not _stable_at(plant, m, g):
+                a, b = prev, g  # stable at a, unstable at b
+                for _ in range(40):
+                    mid = math.sqrt(a * b)
+                    if _stable_at(plant, m, mid):
+                        a = mid
+                    else:
+                        b = mid
+                return math.sqrt(a * b)
+            prev = g
+        return None
+
+    lo, hi = edge(below), edge(above)
+    return (0.0 if lo is None else lo, math.inf if hi is None else hi)
+
+
+def loop_analysis(model: LinearModel, controller, points: int = 20000) -> LoopAnalysis:
+    """Closed-loop poles, stability, margins and gain window of ``controller`` on ``model``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        The plant; ``C_out`` rows 0..2 must be the tilt angles [rad] (deviations).
+    controller
+        A flexarm controller (``dt``, ``discrete_matrices()``, ``linear_system()``).
+    points : int
+        Logarithmic grid points (resonance points are added) [-].
+    """
+    if points < 100:
+        raise ConfigError("points", points, "a frequency grid of >= 100 points")
+    plant = sample_plant(model, controller.dt)
+    m = controller.discrete_matrices()
+    z = np.linalg.eigvals(closed_loop_matrix(plant, m))
+    s = np.log(z.astype(complex)) / plant.dt
+    max_real = float(np.max(np.log(np.abs(z))) / plant.dt)
+    resp = _Response(plant, controller)
+    w = _grid(plant, points)
+    L = resp(w)
+    wgc, wpc = _crossings(resp, w, L)
+    with np.errstate(divide="ignore"):
+        gms = 1.0 / np.abs(resp(wpc)) if wpc.size else np.zeros(0)
+    pms = (np.remainder(np.angle(resp(wgc), deg=True), 360.0) - 180.0) if wgc.size else np.zeros(0)
+    if gms.size:
+        i = int(np.argmin(np.abs(np.log(gms))))
+        gm, w_pc = float(gms[i]), float(wpc[i])
+    else:
+        gm, w_pc = math.inf, math.nan
+    if pms.size:
+        j = int(np.argmin(np.abs(pms)))
+        pm, w_gc = float(pms[j]), float(wgc[j])
+    else:
+        pm, w_gc = math.inf, math.nan
+    gm_db = 20 * math.log10(gm) if 0 < gm < math.inf else (math.inf if gm == math.inf else -math.inf)
+    order = np.argsort(-s.real)
+    return LoopAnalysis(
+        dt=plant.dt, poles_z=z[order], poles=s[order], stable=bool(np.max(np.abs(z)) < 1.0),
+        max_real_pole=max_real, omega=w, loop=L, gain_margin=gm, gain_margin_db=gm_db,
+        phase_margin_deg=pm, phase_crossover=w_pc, gain_crossover=w_gc,
+        stability_margin=float(np.min(np.abs(1.0 + L))), gain_window=gain_window(plant, controller),
+        all_gain_margins=gms, all_phase_margins_deg=pms,
+        python_control=_python_control_margins(plant, controller))
+
+
+# ----------------------------------------------------------------------------- drawing
+
+
+def bode_plot(analysis: LoopAnalysis, path: str | Path, title: str = "") -> Path:
+    """Write the Bode diagram of ``analysis.loop`` to a PNG at ``path`` (matplotlib, Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    path = Path(path)
+    fig = Figure(figsize=(8, 6), dpi=110)
+    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    f_hz = analysis.omega / (2 * math.pi)
+    ax_m.semilogx(f_hz, 20 * np.log10(np.abs(analysis.loop)), lw=1)
+    ax_m.axhline(0.0, color="k", lw=0.6)
+    ax_m.set_ylabel("|L| [dB]")
+    phase = np.degrees(np.unwrap(np.angle(analysis.loop)))
+    ax_p.semilogx(f_hz, phase, lw=1)
+    for k in range(-5, 3):
+        ax_p.axhline(-180.0 + 360.0 * k, color="k", lw=0.4, ls=":")
+    ax_p.set_ylabel("phase of L [deg]")
+    ax_p.set_xlabel("frequency [Hz]")
+    if math.isfinite(analysis.gain_crossover):
+        ax_m.axvline(analysis.gain_crossover / (2 * math.pi), color="C1", lw=0.8, ls="--")
+    if math.isfinite(analysis.phase_crossover):
+        ax_p.axvline(analysis.phase_crossover / (2 * math.pi), color="C2", lw=0.8, ls="--")
+    verdict = "stable" if analysis.stable else "UNSTABLE"
+    fig.suptitle(f"{title}  ({verdict}; PM {analysis.phase_margin_deg:.1f} deg, "
+                 f"GM {analysis.gain_margin_db:.1f} dB, slowest pole {analysis.max_real_pole:.3g} 1/s)")
+    for ax in (ax_m, ax_p):
+        ax.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    return path

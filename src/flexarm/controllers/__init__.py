@@ -1,0 +1,21 @@
+"""Discrete controllers on the flat output: grey-box ADRC and PID, and their design helpers.
+
+Every controller has ``dt`` [s], ``u_limit`` [N m], ``theta_ref`` [rad], ``reset(angles, u)``,
+``step(angles) -> u``, ``F(angles)``, ``signals``, ``discrete_matrices()`` and
+``linear_system()`` (see :mod:`flexarm.controllers.base`).
+"""
+
+from .adrc import ADRC, ADRCGains, PAPER_ADRC, design_adrc
+from .base import DiscreteController, DiscreteMatrices, uniform_reference
+from .design import (TUNED_PID_ZETA, SampledPlant, closed_loop_matrix, closed_loop_poles, design_pid_tuned,
+                     sample_plant, tune_pid, with_modal_damping)
+from .eso import ExtendedStateObserver, continuous_eso, design_eso
+from .pid import PAPER_PID, PID, PIDGains, design_pid
+
+__all__ = [
+    "ADRC", "ADRCGains", "PAPER_ADRC", "design_adrc",
+    "PID", "PIDGains", "PAPER_PID", "design_pid", "design_pid_tuned", "tune_pid", "TUNED_PID_ZETA",
+    "DiscreteController", "DiscreteMatrices", "uniform_reference",
+    "ExtendedStateObserver", "design_eso", "continuous_eso",
+    "SampledPlant", "sample_plant", "closed_loop_matrix", "closed_loop_poles", "with_modal_damping",
+]
