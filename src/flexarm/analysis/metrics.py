@@ -1,0 +1,102 @@
+"""Metrics of one impact run, as the paper reports them (Sec. 6.2).
+
+All on the tip-angle deviation ``dtheta_tip`` from the static state, in degrees at the edge:
+
+- ``peak_tip_deg``: ``max |dtheta_tip|``;
+- ``settle_3deg_s`` / ``settle_1deg_s``: the time after which ``|dtheta_tip|`` stays below 3 / 1 deg
+  (``inf`` when it is still beyond at the end, or the run diverged);
+- ``peak_command`` / ``rms_command``: of the controller's limited command ``u`` [N m];
+- ``saturated_fraction``: share of samples with ``|u|`` at the limit;
+- ``root_excursion_deg``: ``max |root_angle|``;
+- ``peak_torque``: ``max |torque|`` at O (the cylinder's reaction when the motor is locked) [N m];
+- ``stable``: the run did not diverge and its tip vibration is not growing: the peak over the
+  last tenth of the run is below 0.1 deg or at most 1.05 times the peak over the tenth before.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["RunMetrics", "settling_time", "run_metrics"]
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """See the module text; angles [deg], times [s], torques [N m]."""
+
+    stable: bool
+    diverged: bool
+    diverged_time_s: float
+    peak_tip_deg: float
+    settle_3deg_s: float
+    settle_1deg_s: float
+    peak_command: float
+    rms_command: float
+    saturated_fraction: float
+    root_excursion_deg: float
+    peak_torque: float
+    final_tip_offset_deg: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float) -> float:
+    """Time [s] after which ``|deviation| < bound`` for good; ``inf`` if it never settles.
+
+    The returned time is the first sample after the last one at or beyond ``bound``
+    (``t[0]`` when none is); a NaN (diverged) sample counts as beyond.
+    """
+    t = np.asarray(t, dtype=float)
+    d = np.abs(np.asarray(deviation, dtype=float))
+    if t.shape != d.shape or t.ndim != 1 or len(t) == 0:
+        raise ConfigError("deviation", d.shape, f"the shape of t {t.shape}")
+    if not bound > 0.0:
+        raise ConfigError("bound", bound, "a bound > 0")
+    beyond = np.nonzero(~(d < bound))[0]
+    if len(beyond) == 0:
+        return float(t[0])
+    if beyond[-1] == len(t) - 1:
+        return math.inf
+    return float(t[beyond[-1] + 1])
+
+
+def run_metrics(result) -> RunMetrics:
+    """The metrics of a :class:`flexarm.sim.SimulationResult`."""
+    t = result.t
+    tip = result["dtheta_tip"]
+    u = result["u"]
+    ok = np.isfinite(tip)
+    tip_deg = np.degrees(tip)
+    limit = result.u_limit
+    finite_u = u[np.isfinite(u)]
+    if np.isfinite(limit) and len(finite_u):
+        saturated = float(np.mean(np.abs(finite_u) >= limit * (1.0 - 1e-9)))
+    else:
+        saturated = 0.0
+    n = len(t)
+    tenth = max(n // 10, 1)
+    last = np.nanmax(np.abs(tip_deg[-tenth:])) if np.any(ok[-tenth:]) else math.inf
+    before = np.nanmax(np.abs(tip_deg[-2 * tenth:-tenth])) if n >= 2 * tenth and np.any(ok[-2 * tenth:-tenth]) else last
+    growing = not (last < 0.1 or last <= 1.05 * before)
+    stable = (not result.diverged) and not growing
+    tail = tip_deg[-max(int(round(5.0 / result.dt)), 1):]
+    return RunMetrics(
+        stable=bool(stable),
+        diverged=bool(result.diverged),
+        diverged_time_s=float(result.diverged_time),
+        peak_tip_deg=float(np.nanmax(np.abs(tip_deg))) if np.any(ok) else math.nan,
+        settle_3deg_s=settling_time(t, tip_deg, 3.0),
+        settle_1deg_s=settling_time(t, tip_deg, 1.0),
+        peak_command=float(np.max(np.abs(finite_u))) if len(finite_u) else math.nan,
+        rms_command=float(np.sqrt(np.mean(finite_u**2))) if len(finite_u) else math.nan,
+        saturated_fraction=saturated,
+        root_excursion_deg=float(np.nanmax(np.abs(np.degrees(result["root_angle"])))) if np.any(ok) else math.nan,
+        peak_torque=float(np.nanmax(np.abs(result["torque"]))) if np.any(ok) else math.nan,
+        final_tip_offset_deg=float(np.mean(tail)) if np.all(np.isfinite(tail)) else math.nan,
+    )
