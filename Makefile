@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/flexarm modes
+	$(BIN)/flexarm compare --out results/
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

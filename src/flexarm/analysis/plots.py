@@ -1,0 +1,88 @@
+"""Figures of impact runs in the manner of the paper's Figs. 5, 7 and 8 (matplotlib, Agg).
+
+Plotting is kept here: the simulation never imports matplotlib.  Angles in degrees.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_run", "plot_tip_overlay"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _every(result, points: int = 20000) -> int:
+    return max(1, len(result.t) // points)
+
+
+def plot_run(result, path: str | Path, title: str | None = None) -> Path:
+    """The three tilt angles (rod 1, A2, tip; deviation from static) and the command against time.
+
+    Parameters
+    ----------
+    result : flexarm.sim.SimulationResult
+    path : str or Path
+        PNG file to write.
+    title : str, optional
+    """
+    plt = _pyplot()
+    k = _every(result)
+    t = result.t[::k]
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    labels = (("dtheta1", "sensor 1 (rod 1)"), ("dtheta_A2", "sensor 2 (A2)"), ("dtheta_tip", "sensor 3 (tip)"))
+    for ax, (name, label) in zip(axes[:3], labels):
+        ax.plot(t, np.degrees(result[name][::k]), lw=0.7)
+        ax.set_ylabel(f"{label}\n[deg]")
+        ax.grid(True, alpha=0.3)
+    for bound in (1.0, 3.0):
+        axes[2].axhline(bound, color="0.5", lw=0.5, ls="--")
+        axes[2].axhline(-bound, color="0.5", lw=0.5, ls="--")
+    torque_name = "torque" if result.root == "locked" else "u"
+    axes[3].plot(t, result[torque_name][::k], lw=0.7, color="C3")
+    if np.isfinite(result.u_limit) and result.root != "locked":
+        for s in (1, -1):
+            axes[3].axhline(s * result.u_limit, color="0.5", lw=0.5, ls="--")
+    axes[3].set_ylabel("cylinder torque [N m]" if result.root == "locked" else "command u [N m]")
+    axes[3].set_xlabel("time [s]")
+    axes[3].grid(True, alpha=0.3)
+    status = f", diverged at {result.diverged_time:.2f} s" if result.diverged else ""
+    fig.suptitle(title or f"{result.controller} ({result.root} root){status}")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_tip_overlay(results: dict, path: str | Path, window: float | None = 30.0) -> Path:
+    """Tip-angle deviation of several runs on one axis (first ``window`` [s], None for all)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for name, result in results.items():
+        k = _every(result)
+        t = result.t[::k]
+        mask = t <= window if window is not None else slice(None)
+        label = name + (" (diverged)" if result.diverged else "")
+        ax.plot(t[mask], np.degrees(result["dtheta_tip"][::k][mask]), lw=0.8, label=label)
+    for bound in (1.0, 3.0):
+        ax.axhline(bound, color="0.5", lw=0.5, ls="--")
+        ax.axhline(-bound, color="0.5", lw=0.5, ls="--")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("tip angle deviation [deg]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,82 @@
+"""``flexarm compare [ARM] [--out DIR] [--json]``: the paper's impact experiment, all cases in one table.
+
+Cases: ``free`` (motor locked), ``pid_paper``, ``adrc_paper`` and the tuned designs the controllers
+module offers (``pid_tuned``).  With ``--out``: one figure per case (three tilt angles and the
+command, as the paper's Figs. 5, 7, 8), ``tip_overlay.png``, CSV time series and ``metrics.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from ..analysis.metrics import run_metrics
+from ..sim.scenarios import available_cases, experiment_impact, run_case
+from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_args, emit, jsonable, output_dir, table
+from .simulate import METRIC_COLUMNS, add_run_options, case_row, check_run_options
+
+
+def register(sub) -> None:
+    p = sub.add_parser("compare", help="the paper's impact experiment: free, PID and ADRC on the test arm")
+    add_arm_argument(p)
+    add_run_options(p)
+    p.add_argument("--quiet", action="store_true", help="no progress display on standard error")
+    add_json_flag(p)
+    add_out_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    check_run_options(args)
+    arm = arm_from_args(args)
+    impact = experiment_impact(arm, args.peak_force)
+    cases = available_cases()
+    started = time.perf_counter()
+    results, metrics = {}, {}
+    for i, case in enumerate(cases):
+        if not args.quiet:
+            print(f"\r[{i + 1}/{len(cases)}] {case:<12} ({time.perf_counter() - started:5.1f} s)", end="",
+                  file=sys.stderr, flush=True)
+        results[case] = run_case(arm, case, args.duration, dt=args.dt, impact=impact, reference=args.reference)
+        metrics[case] = run_metrics(results[case]).as_dict()
+    if not args.quiet:
+        print(f"\r[{len(cases)}/{len(cases)}] done         ({time.perf_counter() - started:5.1f} s)",
+              file=sys.stderr, flush=True)
+    payload = {
+        "arm": arm.source,
+        "duration": args.duration,
+        "reference": args.reference,
+        "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
+                   "impulse": impact.impulse},
+        "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
+                         "u_limit": results[name].u_limit} for name in cases},
+    }
+    if args.out:
+        from ..analysis.plots import plot_run, plot_tip_overlay
+
+        with output_dir(args.out) as tmp:
+            for name, result in results.items():
+                plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root)")
+                result.to_csv(tmp / f"timeseries_{name}.csv", every=args.csv_every)
+            plot_tip_overlay(results, tmp / "tip_overlay.png")
+            (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
+        print(f"flexarm compare: wrote {len(results)} figures, tip_overlay.png, CSV and metrics.json to {args.out}",
+              file=sys.stderr)
+    text = [
+        f"arm: {arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
+        f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
+        "",
+        table([case_row(name, metrics[name]) for name in cases], ["case"] + [h for _, h in METRIC_COLUMNS]),
+        "",
+        "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
+        f"limited to +-{arm.actuator.torque_limit:g} N m about the holding torque.",
+    ]
+    unstable = [n for n in cases if not metrics[n]["stable"]]
+    if unstable:
+        text.append("NOT stable on the test arm: " + ", ".join(
+            f"{n} (diverged at {metrics[n]['diverged_time_s']:.2f} s)" if metrics[n]["diverged"] else n
+            for n in unstable))
+    emit(args, payload, "\n".join(text))
+    return 0
