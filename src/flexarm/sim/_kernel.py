@@ -24,7 +24,7 @@ __all__ = ["run_loop"]
 def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
              ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
              y_static, theta_ref, noise, quant, delay, hold, div_limit,
-             S, MEAS, URAW, UC):
+             S, MEAS, URAW, UC, ZF):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -45,6 +45,8 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
         for i in range(3):
             v = S[k, i]
             if not np.isfinite(v) or abs(v) > div_limit:
+                for j in range(nz):
+                    ZF[j] = z[j]
                 return 1, k, i
         # 3. sensors
         if k % hold == 0:
@@ -117,4 +119,6 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
             if abs(v) < 1e-200:
                 v = 0.0
             z[i] = v
+    for i in range(nz):
+        ZF[i] = z[i]
     return 0, n_steps, -1

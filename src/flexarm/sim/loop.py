@@ -289,6 +289,8 @@ def simulate(test_arm: TestArm, controller=None, duration: float = 10.0, *, dt: 
     Returns
     -------
     SimulationResult
+        ``info["final_state"]`` holds the plant state (``[dq, dq']``, plus the lag state) at the
+        last sample (or at the divergence).
     """
     if method not in ("compiled", "reference"):
         raise ConfigError("method", method, 'one of "compiled", "reference"')
@@ -335,7 +337,7 @@ def simulate(test_arm: TestArm, controller=None, duration: float = 10.0, *, dt: 
         S, MEAS, URAW, UC, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
                                                     u_lim_act, sensors, divergence_angle)
     elapsed = time.perf_counter() - started
-    code, k_div, i_div = status
+    (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
     diverged = code != 0
     if diverged:
@@ -369,6 +371,7 @@ def simulate(test_arm: TestArm, controller=None, duration: float = 10.0, *, dt: 
                     "delay": sensors.delay, "seed": sensors.seed},
         "theta_ref": theta_ref,
         "modal": plant.modal,
+        "final_state": np.asarray(final_state, dtype=float),
     }
     return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
                             controller=ctrl_name, root=test_arm.root, holding_torque=test_arm.holding_torque,
@@ -385,6 +388,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
     MEAS = np.empty((n_steps + 1, 3))
     URAW = np.empty(n_steps + 1)
     UC = np.empty(n_steps + 1)
+    ZF = np.empty(plant.nx)
     if controller is not None:
         meas0 = _initial_reading(plant, x0, y_static, sensors)
         controller.reset(meas0, 0.0)
@@ -402,8 +406,9 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
                       arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
-                      float(divergence_angle), S, MEAS, URAW, UC)
-    return S, MEAS, URAW, UC, status
+                      float(divergence_angle), S, MEAS, URAW, UC, ZF)
+    final = plant.V @ ZF if plant.modal else ZF
+    return S, MEAS, URAW, UC, (status, final)
 
 
 def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
@@ -428,7 +433,7 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         S[k] = s
         bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
         if np.any(bad):
-            return S, MEAS, URAW, UC, (1, k, int(np.argmax(bad)))
+            return S, MEAS, URAW, UC, ((1, k, int(np.argmax(bad))), x)
         meas = chain.read(k, y_static + s[:3])
         MEAS[k] = meas
         if controller is None:
@@ -444,4 +449,4 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         if k == n_steps:
             break
         x = Ad @ x + Bd[:, 0] * ua + Bd[:, 1] * f[k]
-    return S, MEAS, URAW, UC, (0, n_steps, -1)
+    return S, MEAS, URAW, UC, ((0, n_steps, -1), x)
