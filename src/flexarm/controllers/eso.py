@@ -17,9 +17,9 @@ Sampled (period ``T``), ``v`` held constant over each sample (zero-order hold),
     correct   zhat[k] = xbar[k] + L (F[k] - xbar1[k])
 
 whose error evolves as ``e[k] = (I - L C) Phi e[k-1]``; ``L`` places its three eigenvalues at
-``exp(-wo T)`` (closed form of Miklosovic, Radke and Gao 2006: ``L = [1 - b^3,
-(3/2)(1 - b)^2 (1 + b)/T, (1 - b)^3/T^2]`` with ``b = exp(-wo T)``; computed here with
-``control.acker``, which accepts repeated poles).
+``exp(-wo T)``: the closed form of Miklosovic, Radke and Gao (2006), ``L = [1 - b^3,
+(3/2)(1 - b)^2 (1 + b)/T, (1 - b)^3/T^2]`` with ``b = exp(-wo T)`` (the tests check it against
+``control.acker``, which accepts repeated poles but loses digits when ``wo T`` is small).
 """
 
 from __future__ import annotations
@@ -90,16 +90,15 @@ def design_eso(omega_o: float, dt: float) -> ExtendedStateObserver:
         raise ConfigError("omega_o", omega_o, "an observer bandwidth > 0 rad/s")
     if not (np.isfinite(dt) and dt > 0):
         raise ConfigError("dt", dt, "a sample period > 0 s")
-    import control as ct
-
     aug = np.zeros((4, 4))
     aug[:3, :3] = _A
     aug[:3, 3] = _G
     E = expm(aug * dt)
     Phi, Gam = E[:3, :3], E[:3, 3]
-    poles = np.full(3, np.exp(-omega_o * dt))
-    # eig(Phi - L C Phi) = poles  <=>  eig(Phi^T - (C Phi)^T L^T) = poles
-    L = np.asarray(ct.acker(Phi.T, (_C @ Phi)[:, None], poles), dtype=float).ravel()
+    # Closed form of the current-observer gain (exact; acker loses digits when omega_o dt << 1).
+    b = np.exp(-omega_o * dt)
+    one_minus_b = -np.expm1(-omega_o * dt)
+    L = np.array([1.0 - b**3, 1.5 * one_minus_b**2 * (1.0 + b) / dt, one_minus_b**3 / dt**2])
     return ExtendedStateObserver(float(omega_o), float(dt), Phi, Gam, L)
 
 

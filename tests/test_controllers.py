@@ -1,0 +1,257 @@
+"""ESO, grey-box ADRC and PID: discretisation, pole placement, split form, bumpless start, saturation."""
+
+import math
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from flexarm.controllers import (PAPER_ADRC, PAPER_PID, SampledPlant, closed_loop_poles, design_adrc, design_eso,
+                                 design_pid, uniform_reference)
+from flexarm.errors import ConfigError
+from flexarm.flatness import flat_output
+from test_flatness import three_rod_model
+
+
+@pytest.fixture(scope="module")
+def hand():
+    model, th = three_rod_model()
+    return model, th, flat_output(model)
+
+
+def _reduced_plant(flat, dt):
+    """The reduced model F'' = -(a0/a2) F + b0 u, ZOH, with outputs y such that c^T y = F."""
+    m, b0 = flat.model_term, flat.b0
+    aug = np.zeros((3, 3))
+    aug[:2, :2] = [[0.0, 1.0], [-m, 0.0]]
+    aug[1, 2] = b0
+    E = expm(aug * dt)
+    Cy = np.outer(flat.c / (flat.c @ flat.c), [1.0, 0.0])
+    return SampledPlant(E[:2, :2], E[:2, 2], Cy, dt)
+
+
+# ----------------------------------------------------------------------------- ESO
+
+
+@pytest.mark.parametrize("wo, dt", [(1.1, 1e-3), (1.1, 0.05), (20.0, 1e-3), (5.0, 0.02)])
+def test_eso_gain_matches_the_closed_form_and_poles_sit_at_exp(wo, dt):
+    eso = design_eso(wo, dt)
+    b = math.exp(-wo * dt)
+    # Miklosovic, Radke & Gao (2006), current-observer ESO of order 3
+    L_ref = [1 - b**3, 1.5 * (1 - b) ** 2 * (1 + b) / dt, (1 - b) ** 3 / dt**2]
+    np.testing.assert_allclose(eso.L, L_ref, rtol=1e-9)
+    if wo * dt >= 0.05:  # acker's controllability matrix is well conditioned here
+        L_acker = ct.acker(eso.Phi.T, (eso.Phi[0])[:, None], [b, b, b])
+        np.testing.assert_allclose(eso.L, np.ravel(L_acker), rtol=1e-9)
+    # characteristic polynomial of the error map = (z - b)^3 (robust to the repeated root)
+    np.testing.assert_allclose(np.poly(eso.error_matrix), np.poly([b, b, b]), atol=1e-12)
+    # the ZOH matrices agree with python-control's c2d of the integrator chain
+    chain = ct.ss([[0, 1, 0], [0, 0, 1], [0, 0, 0]], [[0], [1], [0]], [[1, 0, 0]], 0)
+    d = ct.c2d(chain, dt, "zoh")
+    np.testing.assert_allclose(eso.Phi, d.A, atol=1e-14)
+    np.testing.assert_allclose(eso.Gam, d.B[:, 0], atol=1e-14)
+
+
+def test_eso_error_obeys_the_triple_pole_recurrence():
+    """On an exactly sampled double integrator with a constant disturbance (model term 0)."""
+    wo, dt, b0, f_true = 3.0, 0.01, 0.7, 0.4
+    eso = design_eso(wo, dt)
+    rng = np.random.default_rng(3)
+    x = np.array([0.2, -0.1])  # F, F'
+    xbar = np.zeros(3)
+    errs = []
+    for _ in range(60):
+        zhat = eso.correct(xbar, x[0])
+        errs.append(x[0] - zhat[0])
+        u = rng.normal()
+        xbar = eso.predict(zhat, b0 * u)
+        v = b0 * u + f_true  # exact ZOH step of the double integrator with constant input v
+        x = np.array([x[0] + dt * x[1] + 0.5 * dt**2 * v, x[1] + dt * v])
+    e = np.array(errs)
+    p = math.exp(-wo * dt)
+    rec = e[3:] - 3 * p * e[2:-1] + 3 * p**2 * e[1:-2] - p**3 * e[:-3]
+    assert np.max(np.abs(rec)) < 1e-12 * np.max(np.abs(e))
+    assert np.max(np.abs(e)) > 1e-4  # the test is not vacuous
+
+
+# ----------------------------------------------------------------------------- ADRC design
+
+
+def test_continuous_adrc_on_reduced_model_has_poles_at_minus_wc_and_minus_wo(hand):
+    _, _, flat = hand
+    wo, wc = 2.0, 1.5  # distinct bandwidths so the two clusters are told apart
+    ad = design_adrc(flat, wo, wc, 1e-3)
+    m, b0 = flat.model_term, flat.b0
+    red = ct.ss([[0, 1], [-m, 0]], [[0], [b0]], np.outer(flat.c / (flat.c @ flat.c), [1, 0]), 0)
+    loop = ct.feedback(red, ad.continuous_system(), sign=+1)
+    np.testing.assert_allclose(np.poly(loop.poles()).real, np.poly([-wc] * 2 + [-wo] * 3), rtol=1e-9, atol=1e-9)
+
+
+def test_sampled_adrc_on_reduced_model_converges_to_the_design_poles(hand):
+    _, _, flat = hand
+    wo, wc = PAPER_ADRC.omega_o, PAPER_ADRC.omega_c
+    target = np.poly([-wc] * 2 + [-wo] * 3)
+    errs = []
+    for dt in (1e-2, 1e-3):
+        ad = design_adrc(flat, wo, wc, dt)
+        s = np.log(closed_loop_poles(_reduced_plant(flat, dt), ad.discrete_matrices()).astype(complex)) / dt
+        errs.append(np.max(np.abs(np.poly(s).real - target)))
+    assert errs[1] < 0.02 * np.max(np.abs(target))
+    assert errs[1] / errs[0] == pytest.approx(0.1, rel=0.3)  # first order in dt
+
+
+def test_paper_gains_by_name():
+    assert (PAPER_ADRC.omega_o, PAPER_ADRC.omega_c) == (1.1, 1.32)
+    assert (PAPER_PID.kp, PAPER_PID.ki, PAPER_PID.kd) == (8.0, 0.2, 4.0)
+
+
+def test_grey_box_terms_come_from_the_flat_model(hand):
+    _, _, flat = hand
+    ad = design_adrc(flat, 1.1, 1.32, 1e-3)
+    assert ad.b0 == pytest.approx(1 / flat.a[1])
+    assert ad.model_term == pytest.approx(flat.a[0] / flat.a[1])
+
+
+# ----------------------------------------------------------------------------- split form and step()
+
+
+def _controllers(flat, ref, u_limit):
+    return {
+        "adrc": design_adrc(flat, 3.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref),
+        "pid1": design_pid(flat, 60.0, 5.0, 20.0, 0.05, 0.01, u_limit=u_limit, theta_ref=ref),
+        "pid2": design_pid(flat, 60.0, 5.0, 20.0, 0.05, 0.01, u_limit=u_limit, theta_ref=ref, filter_order=2),
+    }
+
+
+@pytest.mark.parametrize("name", ["adrc", "pid1", "pid2"])
+def test_split_form_with_clipping_reproduces_step(hand, name):
+    _, th, flat = hand
+    ctrl = _controllers(flat, th, u_limit=2.0)[name]
+    rng = np.random.default_rng(7)
+    y = np.cumsum(rng.normal(scale=0.01, size=(400, 3)), axis=0)  # random walk of deviations
+    start = th + y[0]
+    ctrl.reset(start, u=0.5)
+    m = ctrl.discrete_matrices()
+    xc = ctrl.state.copy()
+    clipped = 0
+    for k in range(len(y)):
+        u_step = ctrl.step(th + y[k])
+        u_raw = m.Cc @ xc + m.Dy @ y[k]
+        u = float(np.clip(u_raw, -2.0, 2.0))
+        clipped += abs(u) == 2.0
+        xc = m.Ac @ xc + m.By @ y[k] + m.Bu * u
+        assert u_step == pytest.approx(u, rel=1e-10, abs=1e-12)
+        assert ctrl.signals["u_raw"] == pytest.approx(u_raw, rel=1e-10, abs=1e-12)
+    assert 20 < clipped < len(y)  # both regimes were exercised
+
+
+@pytest.mark.parametrize("name", ["adrc", "pid1", "pid2"])
+def test_linear_system_matches_unlimited_step(hand, name):
+    _, th, flat = hand
+    ctrl = _controllers(flat, th, u_limit=None)[name]
+    rng = np.random.default_rng(11)
+    y = rng.normal(scale=0.01, size=(200, 3))
+    ctrl.reset(th)
+    x0 = ctrl.state
+    u = np.array([ctrl.step(th + yk) for yk in y])
+    resp = ct.forced_response(ctrl.linear_system(), U=y.T, X0=x0)
+    np.testing.assert_allclose(resp.outputs[0], u, rtol=1e-9, atol=1e-12 * np.abs(u).max())
+
+
+@pytest.mark.parametrize("name", ["adrc", "pid1", "pid2"])
+@pytest.mark.parametrize("u0", [0.0, 1.7])
+def test_bumpless_start(hand, name, u0):
+    _, th, flat = hand
+    ctrl = _controllers(flat, th, u_limit=None)[name]
+    measured = th + np.array([0.01, -0.02, 0.03])
+    ctrl.reset(measured, u=u0)
+    assert ctrl.step(measured) == pytest.approx(u0, abs=1e-12)
+
+
+def test_uniform_reference_shifts_F_by_the_static_sag(hand):
+    _, th, flat = hand
+    ctrl = design_adrc(flat, 1.1, 1.32, 1e-3, theta_ref=uniform_reference(th[0]))
+    assert ctrl.F(th) == pytest.approx(flat.c @ (th - th[0]))
+    assert ctrl.F(th) < 0  # the sagged arm sits below the uniform target
+
+
+# ----------------------------------------------------------------------------- saturation
+
+
+def test_saturated_eso_disturbance_estimate_stays_bounded(hand):
+    """Reduced plant (true f = 0), unstable model term, a bump that drives the limit for 0.3 s."""
+    _, _, flat = hand
+    dt, lim = 1e-3, 3.0
+    plant = _reduced_plant(flat, dt)
+    F0 = 0.03
+    assert flat.b0 * lim > abs(flat.model_term) * F0  # the limited torque can still win
+    ad = design_adrc(flat, 5.0, 2.0, dt, u_limit=lim)
+    x = np.array([F0, 0.0])
+    ad.reset(np.zeros(3))  # the arm is bumped to F0 just before the first sample
+    z3, us, raw, Fs = [], [], [], []
+    for _ in range(int(20 / dt)):
+        us.append(ad.step(plant.Cy @ x))
+        z3.append(ad.signals["z3"])
+        raw.append(ad.signals["u_raw"])
+        Fs.append(x[0])
+        x = plant.Phi @ x + plant.Gam * us[-1]
+    z3, us, raw, Fs = map(np.array, (z3, us, raw, Fs))
+    saturated = np.abs(us) == lim
+    assert saturated.sum() > 200  # saturated for more than 0.2 s
+    # An observer fed u_raw would book the excess b0 (u_raw - u) as disturbance; this one does not.
+    excess = flat.b0 * np.max(np.abs(raw) - lim)
+    assert np.max(np.abs(z3)) < 0.5 * excess
+    # After the transient the estimate returns to the true disturbance (0) and F to 0.
+    assert np.max(np.abs(z3[int(2 / dt):])) < 0.05 * abs(flat.model_term) * F0
+    assert abs(Fs[-1]) < 1e-3 * F0
+
+
+def test_pid_back_calculation_keeps_the_integrator_bounded(hand):
+    _, _, flat = hand
+    dt, lim = 1e-3, 1.0
+    pid = design_pid(flat, 100.0, 50.0, 5.0, 0.02, dt, u_limit=lim)
+    bounded = []
+    for kaw in (pid.kaw, 0.0):
+        p = design_pid(flat, 100.0, 50.0, 5.0, 0.02, dt, u_limit=lim, kaw=kaw)
+        y = np.full(3, 0.05)  # a constant error the limited torque cannot remove
+        for _ in range(5000):
+            p.step(y)
+        bounded.append(abs(p.signals["I"]))
+    # with back-calculation, I settles where u_raw - u balances Ki F: |I| ~ lim + kp F + Ki F / kaw
+    F = flat.c @ np.full(3, 0.05)
+    assert bounded[0] < lim + 100.0 * F + 50.0 * F / pid.kaw + 1e-6
+    assert bounded[1] == pytest.approx(50.0 * F * 5.0, rel=1e-3)  # no anti-windup: pure ramp Ki F t
+
+
+# ----------------------------------------------------------------------------- validation
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"omega_o": 0.0}, "omega_o"),
+    ({"omega_c": -1.0}, "omega_c"),
+    ({"dt": 0.0}, "dt"),
+    ({"u_limit": -2.0}, "u_limit"),
+    ({"theta_ref": [0.1, 0.2]}, "theta_ref"),
+])
+def test_adrc_rejects_bad_parameters(hand, kwargs, match):
+    _, _, flat = hand
+    args = {"omega_o": 1.1, "omega_c": 1.32, "dt": 1e-3} | kwargs
+    with pytest.raises(ConfigError, match=match):
+        design_adrc(flat, **args)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"kp": -1.0}, "kp"), ({"tf": 0.0}, "tf"), ({"kaw": 1e6}, "kaw"), ({"filter_order": 3}, "filter_order"),
+])
+def test_pid_rejects_bad_parameters(hand, kwargs, match):
+    _, _, flat = hand
+    args = {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02, "dt": 1e-3} | kwargs
+    with pytest.raises(ConfigError, match=match):
+        design_pid(flat, **args)
+
+
+def test_step_rejects_wrong_shape(hand):
+    _, _, flat = hand
+    with pytest.raises(ConfigError, match="angles"):
+        design_adrc(flat, 1.1, 1.32, 1e-3).step([0.1, 0.2])
