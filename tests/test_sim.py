@@ -1,0 +1,209 @@
+"""The sampled closed loop: against scipy.signal.lsim, closed forms, and its own reference path."""
+
+import math
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from flexarm.errors import ConfigError, DivergenceError
+from flexarm.plant.actuator import Actuator
+from flexarm.plant.arm import build_test_arm
+from flexarm.plant.impact import HalfSineImpact, impact_response
+from flexarm.plant.sensors import Sensors
+from flexarm.sim.loop import PLANT_SIGNALS, continuous_plant, discretise, simulate
+
+
+class RootPD:
+    """A test controller following the protocol: PD on the root angle, filtered derivative."""
+
+    def __init__(self, theta_ref, kp=3000.0, kd=400.0, tf=0.01, dt=1e-3, u_limit=40.0):
+        self.dt, self.u_limit = dt, u_limit
+        self.theta_ref = np.asarray(theta_ref, dtype=float)
+        a = math.exp(-dt / tf)
+        self.Ac, self.By, self.Bu = np.array([[a]]), np.array([[1 - a, 0.0, 0.0]]), np.zeros(1)
+        self.Cc, self.Dy = np.array([kd / tf]), np.array([-(kp + kd / tf), 0.0, 0.0])
+        self.state, self.signals = np.zeros(1), {}
+
+    def reset(self, angles, u=0.0):
+        self.state = np.array([np.asarray(angles)[0] - self.theta_ref[0]])
+
+    def step(self, angles):
+        y = np.asarray(angles) - self.theta_ref
+        raw = float(self.Cc @ self.state + self.Dy @ y)
+        u = raw if self.u_limit is None else min(max(raw, -self.u_limit), self.u_limit)
+        self.state = self.Ac @ self.state + self.By @ y + self.Bu * u
+        self.signals = {"u_raw": raw}
+        return u
+
+    def discrete_matrices(self):
+        return self.Ac, self.By, self.Bu, self.Cc, self.Dy
+
+
+class ConstantCommand(RootPD):
+    """Commands a constant ``u0`` (an integrator state that never moves)."""
+
+    def __init__(self, u0, dt=1e-3):
+        super().__init__(np.zeros(3), dt=dt, u_limit=None)
+        self.u0 = u0
+        self.Ac, self.By, self.Cc, self.Dy = np.eye(1), np.zeros((1, 3)), np.ones(1), np.zeros(3)
+
+    def reset(self, angles, u=0.0):
+        self.state = np.array([self.u0])
+
+
+@pytest.fixture(scope="module")
+def locked(paper_arm):
+    return build_test_arm(paper_arm, "locked")
+
+
+@pytest.fixture(scope="module")
+def torque(paper_arm):
+    return build_test_arm(paper_arm, "torque")
+
+
+@pytest.fixture(scope="module")
+def impact(locked):
+    return HalfSineImpact(120.0, 0.02, 0.0, locked.force_position)
+
+
+def test_linear_run_agrees_with_lsim(locked):
+    dt, n = 1e-3, 3000
+    rng = np.random.default_rng(3)
+    force = np.repeat(rng.normal(0.0, 2.0, n // 50), 50)           # piecewise constant [N]
+    result = simulate(locked, None, n * dt, force=force)
+    assert not result.diverged
+    A, B, Cs, Ds = continuous_plant(locked)
+    t = np.arange(n + 1) * dt
+    sys = signal.StateSpace(A, B[:, 1:2], Cs, np.zeros((Cs.shape[0], 1)))
+    _, y, _ = signal.lsim(sys, np.concatenate([force, [0.0]]), t, interp=False)
+    for i, name in enumerate(PLANT_SIGNALS):
+        scale = np.max(np.abs(y[:, i]))
+        assert np.max(np.abs(result[name] - y[:, i])) <= 1e-7 * scale, name
+
+
+def test_impact_run_agrees_with_the_closed_form_modal_response(locked, impact):
+    result = simulate(locked, None, 5.0, impact=impact)
+    exact = impact_response(locked, impact, result.t)[0]
+    # the loop holds the mean force of each sample; the closed form has the smooth half sine
+    assert np.max(np.abs(result["dtheta_tip"] - exact)) < 2e-3 * np.max(np.abs(exact))
+
+
+def test_impact_momentum_matches_the_force_integral(paper_arm):
+    """Weightless, torque-free arm: the angular momentum about O after the blow equals the impulse
+    of the force's moment, (l1 + s_F) * 2 F T / pi."""
+    arm = replace(paper_arm, gravity=1e-12)
+    plant = build_test_arm(arm, "torque")
+    imp = HalfSineImpact(50.0, 0.02, 0.003, plant.force_position)
+    result = simulate(plant, None, 0.05, impact=imp, actuator=Actuator())
+    x = result.info["final_state"]
+    n = plant.n
+    momentum = (plant.linear.M @ x[n:2 * n])[0]
+    assert momentum == pytest.approx((arm.root.length + plant.force_position) * imp.impulse, rel=1e-9)
+
+
+@pytest.mark.parametrize("sensors,actuator", [
+    (Sensors(), Actuator(40.0)),
+    (Sensors(rate=250.0, noise=math.radians(0.05), quantisation=math.radians(0.01), delay=0.004, seed=7),
+     Actuator(25.0, lag=0.02)),
+])
+def test_compiled_loop_matches_the_reference_loop(torque, impact, sensors, actuator):
+    ctl = RootPD(torque.static_angles)
+    fast = simulate(torque, ctl, 3.0, impact=impact, sensors=sensors, actuator=actuator)
+    slow = simulate(torque, RootPD(torque.static_angles), 3.0, impact=impact, sensors=sensors, actuator=actuator,
+                    method="reference")
+    assert not fast.diverged and np.max(np.abs(fast["u"])) > 1.0
+    for name in ("dtheta_tip", "dtheta1", "tip_deflection", "u", "torque", "meas3"):
+        scale = max(np.max(np.abs(slow[name])), 1e-12)
+        assert np.max(np.abs(fast[name] - slow[name])) <= 1e-8 * scale, name
+
+
+def test_paper_controllers_compiled_match_reference(paper_arm, torque, impact):
+    scenarios = pytest.importorskip("flexarm.sim.scenarios")
+    pytest.importorskip("flexarm.controllers")
+    for kind in ("adrc", "pid"):
+        fast = simulate(torque, scenarios.make_controller(paper_arm, kind), 1.5, impact=impact)
+        slow = simulate(torque, scenarios.make_controller(paper_arm, kind), 1.5, impact=impact, method="reference")
+        assert np.max(np.abs(fast["u"] - slow["u"])) <= 1e-8 * max(np.max(np.abs(slow["u"])), 1.0), kind
+        assert np.max(np.abs(fast["dtheta_tip"] - slow["dtheta_tip"])) <= 1e-9, kind
+
+
+def test_saturation_holds_the_limit(torque, impact):
+    ctl = RootPD(torque.static_angles, kp=3000.0, kd=400.0, u_limit=None)
+    result = simulate(torque, ctl, 2.0, impact=impact, actuator=Actuator(5.0))
+    assert np.max(np.abs(result["torque"])) <= 5.0 + 1e-12
+    assert np.max(np.abs(result["u"])) > 5.0          # the command asked for more
+    assert np.any(np.abs(result["torque"]) == 5.0)
+
+
+def test_actuator_lag_is_first_order(torque):
+    lag, u0 = 0.05, 2.0
+    result = simulate(torque, ConstantCommand(u0), 0.3, actuator=Actuator(40.0, lag=lag))
+    assert np.allclose(result["torque"], u0 * (1.0 - np.exp(-result.t / lag)), atol=1e-12)
+
+
+def test_sensor_delay_quantisation_and_noise(locked, impact):
+    dt = 1e-3
+    ideal = simulate(locked, None, 1.0, impact=impact, sensors=Sensors())
+    delayed = simulate(locked, None, 1.0, impact=impact, sensors=Sensors(delay=0.005))
+    assert np.array_equal(delayed["meas3"][5:], ideal["theta_tip"][:-5])
+    q = math.radians(0.1)
+    quant = simulate(locked, None, 1.0, impact=impact, sensors=Sensors(quantisation=q))
+    assert np.allclose(np.round(quant["meas2"] / q) * q, quant["meas2"], atol=1e-15, rtol=0)
+    assert np.max(np.abs(quant["meas2"] - ideal["theta_A2"])) <= q / 2 + 1e-12
+    sigma = math.radians(0.2)
+    a = simulate(locked, None, 2.0, sensors=Sensors(noise=sigma, seed=11))
+    b = simulate(locked, None, 2.0, sensors=Sensors(noise=sigma, seed=11))
+    c = simulate(locked, None, 2.0, sensors=Sensors(noise=sigma, seed=12))
+    err = a["meas1"] - a["theta1"]
+    assert np.std(err) == pytest.approx(sigma, rel=0.05)
+    assert np.array_equal(a["meas1"], b["meas1"]) and not np.array_equal(a["meas1"], c["meas1"])
+    held = simulate(locked, None, 0.1, impact=impact, sensors=Sensors(rate=100.0))
+    assert np.all(held["meas3"][1:10] == held["meas3"][0]) and held["meas3"][10] == held["theta_tip"][10]
+    assert dt == ideal.dt
+
+
+def test_divergence_is_reported_not_overflowed(torque, impact):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = simulate(torque, None, 30.0, impact=impact)
+    assert result.diverged and result.diverged_signal in PLANT_SIGNALS[:3]
+    # the inverted pendulum pole sqrt(-K/M) sets the time scale: well inside 30 s
+    assert 0.1 < result.diverged_time < 30.0
+    k = int(round(result.diverged_time / result.dt))
+    assert np.isnan(result["dtheta_tip"][k]) and np.isfinite(result["dtheta_tip"][k - 1])
+    with pytest.raises(DivergenceError, match=r"diverged at t = \d+\.\d+ s: dtheta"):
+        simulate(torque, None, 30.0, impact=impact, raise_on_divergence=True)
+
+
+def test_discretisation_is_exact_and_cached(locked):
+    p1 = discretise(locked, 1e-3)
+    assert discretise(locked, 1e-3) is p1
+    assert discretise(locked, 2e-3) is not p1
+    import control as ct
+    A, B, Cs, Ds = continuous_plant(locked)
+    sysd = ct.c2d(ct.ss(A, B, Cs, np.zeros((Cs.shape[0], 2))), 1e-3, method="zoh")
+    assert np.allclose(p1.Ad, sysd.A, atol=1e-12) and np.allclose(p1.Bd, sysd.B, atol=1e-14)
+    assert p1.modal
+    assert np.allclose(p1.V @ np.diag(p1.d0) @ p1.V_inv + p1.V @ np.diag(p1.dsup[:-1], 1) @ p1.V_inv
+                       + p1.V @ np.diag(p1.dsub[1:], -1) @ p1.V_inv, p1.Ad, atol=1e-10)
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"duration": -1.0}, r"duration = -1\.0: expected a duration > 0"),
+    ({"method": "euler"}, r"method = 'euler': expected one of"),
+    ({"force": np.zeros(3)}, r"force = \(3,\): expected 1000 finite samples"),
+    ({"initial_state": np.zeros(2)}, r"initial_state = \(2,\): expected shape"),
+    ({"impact": HalfSineImpact(1.0, 0.02, 0.0, 1.0)}, r"impact\.position = 1\.0: expected the test arm's force"),
+])
+def test_simulate_rejects_bad_input(locked, kwargs, message):
+    args = {"duration": 1.0, **kwargs}
+    with pytest.raises(ConfigError, match=message):
+        simulate(locked, None, **args)
+
+
+def test_controller_sample_period_must_match(torque):
+    with pytest.raises(ConfigError, match=r"dt = 0\.002: expected the controller's sample period 0\.001"):
+        simulate(torque, RootPD(torque.static_angles), 1.0, dt=2e-3)
