@@ -1,0 +1,192 @@
+"""The lower bound that the actuator limit puts on the settling time (issue 6).
+
+Question: on the linear torque-driven test arm, hit by the known impact at ``t = 0``, how soon can
+*any* command sequence ``|u_j| <= u_limit`` (causal or not: it may know the impact in advance)
+make the tip-angle deviation stay below ``bound`` (1 deg)?  No controller can beat that time.
+
+Set-up (all relaxations point the right way, so the answer is a true lower bound):
+
+- the plant is the test arm's :class:`~flexarm.linear.LinearModel` with its impact force vector,
+  discretised exactly (ZOH) at the *input* period ``input_dt`` (default: the arm's controller
+  period, 1 ms): the same held-command family as the sampled loop, no modal truncation;
+- the tip deviation is affine in the inputs, ``tip_i = free_i + sum_j H_ij u_j`` (``free`` the
+  impact response with ``u = 0``, ``H`` the Toeplitz impulse response), checked only on a coarse
+  grid ``t_i = i check_dt`` (default 20 ms) and only up to a horizon ``horizon`` (default 4 s):
+  checking fewer instants relaxes the problem;
+- for a candidate ``N``, feasibility of ``|tip_i| <= bound`` for every check ``i >= N`` with
+  ``|u_j| <= u_limit`` is a linear program (:func:`scipy.optimize.linprog`, HiGHS, zero cost);
+  feasibility is monotone in ``N``, so bisection finds the smallest feasible ``N_min``.
+
+Every controller's settling time ``t_s`` satisfies ``t_s > (N_min - 1) check_dt``: a controller
+settled at ``t_s`` makes the LP feasible at ``N = ceil(t_s / check_dt)``.  That is the bound
+reported.  Assumptions: the linear model (no large-angle effects), the actuator limit only
+(no rate limit or lag), perfect knowledge of the impact and of the state; so it is optimistic,
+and real controllers sit above it.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+from scipy.optimize import linprog
+
+from ..errors import ConfigError
+
+__all__ = ["SettlingBound", "settling_lower_bound"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class SettlingBound:
+    """Result of :func:`settling_lower_bound`.
+
+    Attributes
+    ----------
+    lower_bound_s : float
+        ``(N_min - 1) check_dt``: every controller settles later than this [s]; ``inf`` when no
+        input settles within the horizon.
+    feasible_from_s : float
+        ``N_min check_dt``: the earliest check instant after which an admissible input keeps the
+        tip inside the bound [s].
+    bound_deg : float
+        The settling band [deg].
+    u_limit : float
+        Command limit [N m].
+    input_dt, check_dt, horizon : float
+        Input period, check period and horizon [s].
+    free_settle_s : float
+        The same measure with ``u = 0`` (torque-driven arm, unstable: usually ``inf``) [s].
+    u : numpy.ndarray
+        A feasible input sequence at ``N_min`` [N m] (empty when none).
+    lp_solves : int
+        Linear programs solved.
+    """
+
+    lower_bound_s: float
+    feasible_from_s: float
+    bound_deg: float
+    u_limit: float
+    input_dt: float
+    check_dt: float
+    horizon: float
+    free_settle_s: float
+    u: np.ndarray
+    lp_solves: int
+
+    def summary(self) -> dict:
+        return {"lower_bound_s": self.lower_bound_s, "feasible_from_s": self.feasible_from_s,
+                "bound_deg": self.bound_deg, "u_limit": self.u_limit, "input_dt": self.input_dt,
+                "check_dt": self.check_dt, "horizon": self.horizon, "lp_solves": self.lp_solves,
+                "peak_u": float(np.max(np.abs(self.u))) if self.u.size else math.nan}
+
+
+def _responses(test_arm, impact, input_dt: float, n_in: int, output_row: int):
+    """``(free, h)``: tip response to the impact with ``u = 0`` and to a unit held input, per input sample."""
+    lin = test_arm.linear
+    A, Bs, Cs, _ = lin.state_space()
+    n = lin.n
+    Bf = np.concatenate([np.zeros(n), np.linalg.solve(lin.M, test_arm.B_force)])
+    nx = A.shape[0]
+    aug = np.zeros((nx + 2, nx + 2))
+    aug[:nx, :nx], aug[:nx, nx], aug[:nx, nx + 1] = A, Bs[:, 0], Bf
+    E = expm(aug * input_dt)
+    Phi, gu, gf = E[:nx, :nx], E[:nx, nx], E[:nx, nx + 1]
+    c = Cs[output_row]
+    f = impact.sample_means(input_dt, n_in)
+    free = np.empty(n_in + 1)
+    h = np.empty(n_in + 1)   # h[m] = tip at sample m after a unit input held over sample 0
+    x = np.zeros(nx)
+    xu = gu.copy()
+    free[0], h[0] = c @ x, 0.0
+    for k in range(n_in):
+        x = Phi @ x + gf * f[k]
+        free[k + 1] = c @ x
+        h[k + 1] = c @ xu
+        xu = Phi @ xu
+    return free, h
+
+
+def settling_lower_bound(test_arm, impact, u_limit: float, bound: float = math.radians(1.0),
+                         input_dt: float | None = None, check_dt: float = 0.02, horizon: float = 4.0,
+                         output_row: int = 2) -> SettlingBound:
+    """The actuator limit's lower bound on the settling time (see the module text).
+
+    Parameters
+    ----------
+    test_arm : flexarm.plant.arm.TestArm
+        The torque-driven test arm (its ``linear`` model and ``B_force``).
+    impact : flexarm.plant.impact.HalfSineImpact
+        The known impact (at ``test_arm.force_position``).
+    u_limit : float
+        Command limit +- [N m].
+    bound : float
+        Settling band [rad] (default 1 deg).
+    input_dt : float, optional
+        Input (hold) period [s]; default the arm's controller period.
+    check_dt : float
+        Check period [s], a whole multiple of ``input_dt``.
+    horizon : float
+        Last check instant [s].
+    output_row : int
+        Row of ``C_out`` to bound (2: the tip angle).
+    """
+    input_dt = test_arm.arm.sensors.dt if input_dt is None else float(input_dt)
+    for name, v in (("u_limit", u_limit), ("bound", bound), ("input_dt", input_dt), ("check_dt", check_dt),
+                    ("horizon", horizon)):
+        if not (np.isfinite(v) and v > 0):
+            raise ConfigError(name, v, "a finite value > 0")
+    ratio = check_dt / input_dt
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ConfigError("check_dt", check_dt, f"a whole multiple of input_dt = {input_dt:g} s")
+    if horizon < 2 * check_dt:
+        raise ConfigError("horizon", horizon, f"at least two check periods ({2 * check_dt:g} s)")
+    step = int(round(ratio))
+    n_chk = int(math.floor(horizon / check_dt + 1e-9))
+    n_in = n_chk * step
+    free, h = _responses(test_arm, impact, input_dt, n_in, output_row)
+    # check i (time i check_dt, sample m = i step) depends on u_0..u_{m-1}: tip_m = free_m + sum_j h[m-j] u_j
+    idx = np.arange(n_chk + 1) * step
+    j = np.arange(n_in)
+    lag = idx[:, None] - j[None, :]
+    H = np.where(lag >= 1, h[np.clip(lag, 0, n_in)], 0.0)
+    F = free[idx]
+    solves = 0
+
+    def feasible(N: int):
+        nonlocal solves
+        solves += 1
+        rows = slice(N, n_chk + 1)
+        Hs, Fs = H[rows], F[rows]
+        A_ub = np.vstack([Hs, -Hs])
+        b_ub = np.concatenate([bound - Fs, bound + Fs])
+        res = linprog(np.zeros(n_in), A_ub=A_ub, b_ub=b_ub, bounds=[(-u_limit, u_limit)] * n_in, method="highs")
+        log.info("bound LP: N = %d (%.3f s): %s", N, N * check_dt, res.message)
+        return res.x if res.status == 0 else None
+
+    free_bad = np.nonzero(~(np.abs(F) < bound))[0]
+    free_settle = math.inf if len(free_bad) and free_bad[-1] == n_chk else (
+        float((free_bad[-1] + 1) * check_dt) if len(free_bad) else 0.0)
+    hi_u = feasible(n_chk)
+    if hi_u is None:
+        return SettlingBound(math.inf, math.inf, math.degrees(bound), float(u_limit), input_dt, check_dt,
+                             horizon, free_settle, np.zeros(0), solves)
+    lo, hi = 0, n_chk          # invariant: hi feasible; lo infeasible or 0 untested
+    u_hi = hi_u
+    u0 = feasible(0)
+    if u0 is not None:
+        return SettlingBound(0.0, 0.0, math.degrees(bound), float(u_limit), input_dt, check_dt, horizon,
+                             free_settle, u0, solves)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        u_mid = feasible(mid)
+        if u_mid is None:
+            lo = mid
+        else:
+            hi, u_hi = mid, u_mid
+    return SettlingBound((hi - 1) * check_dt, hi * check_dt, math.degrees(bound), float(u_limit), input_dt,
+                         check_dt, horizon, free_settle, u_hi, solves)

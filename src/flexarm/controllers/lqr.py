@@ -1,0 +1,238 @@
+"""LQR / LQG from the three tilt angles, designed on any :class:`~flexarm.linear.LinearModel`.
+
+This is the *reference* controller of issue 6: pass it the high-fidelity arm's own model
+(``build_test_arm(arm, "torque").linear``) and it is the best a model-based controller with full
+knowledge of that model does with the same three sensors and the same actuator limit.
+
+Design (discrete, at the controller's sample period ``dt``, plant ZOH-discretised exactly):
+
+- state ``x = [q, q']`` of the model (deviation from the static state), ``y = C_out[:3] q``;
+- LQR: minimise ``sum x^T Q x + r u^2`` with ``Q = Cy^T diag(q_angles) Cy + Cv^T diag(q_rates) Cv``
+  (``Cv`` the angle *rates*), gain ``K`` from :func:`scipy.linalg.solve_discrete_are`;
+- Kalman filter (current-estimator form): process noise of standard deviation ``sigma_w`` [N m]
+  on the input channel (and optionally ``sigma_f`` [N] through a disturbance vector ``B_dist``,
+  e.g. the impact point's), white measurement noise ``sigma_y`` [rad] on each angle.
+
+One sample of :meth:`LQG.step`::
+
+    xhat = xbar + L (y - Cy xbar)          (correct with the angle deviations y)
+    u_raw = -K xhat;   u = clip(u_raw)
+    xbar  = Phi xhat + Gam u               (predict with the *applied* u: no windup)
+
+Split form: ``Cc = -K (I - L Cy)``, ``Dy = -K L``, ``Ac = Phi (I - L Cy)``, ``By = Phi L``,
+``Bu = Gam``.  With ``modes`` the observer and regulator use only the slowest ``modes``
+modes of ``(K, M)`` (modal truncation, the damping projected), which keeps the controller small.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import eig, expm, solve_discrete_are
+
+from ..errors import ConfigError
+from ..linear import LinearModel
+from .base import DiscreteController, DiscreteMatrices, check_common
+
+__all__ = ["LQG", "LQGWeights", "design_lqg", "DEFAULT_LQG"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class LQGWeights:
+    """Weights of the LQG design.
+
+    Attributes
+    ----------
+    q_angles : tuple of float
+        Weights on the three tilt-angle deviations (rod 1, A2, tip) [1/rad^2].
+    q_rates : tuple of float
+        Weights on their rates [1/(rad/s)^2].
+    r : float
+        Weight on the command [1/(N m)^2].
+    sigma_w : float
+        Process-noise standard deviation on the input channel [N m] (Kalman design).
+    sigma_f : float
+        Process-noise standard deviation of a force through ``B_dist`` [N] (0: none).
+    sigma_y : float
+        Measurement-noise standard deviation of each angle [rad].
+    modes : int or None
+        Keep only the slowest ``modes`` modes for the controller (None: the full model).
+    """
+
+    q_angles: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    q_rates: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    r: float = 1e-5
+    sigma_w: float = 5.0
+    sigma_f: float = 20.0
+    sigma_y: float = 1e-3
+    modes: int | None = 10
+
+
+#: The default reference design (weights picked once by hand on the built-in arm, see docs/tuning.md).
+DEFAULT_LQG = LQGWeights()
+
+
+def _truncate(model: LinearModel, modes: int | None, B_dist):
+    """``(A, Bu, Bd, Cy, Cv)`` of the first-order model, optionally in the slowest ``modes`` modes."""
+    n = model.n
+    Cy = np.asarray(model.C_out[:3], dtype=float)
+    Bdist = np.zeros(n) if B_dist is None else np.asarray(B_dist, dtype=float).reshape(n)
+    if modes is None or modes >= n:
+        A, Bs, _, _ = model.state_space()
+        Minv = np.linalg.inv(model.M)
+        Bd = np.concatenate([np.zeros(n), Minv @ Bdist])
+        Cq = np.hstack([Cy, np.zeros_like(Cy)])
+        Cv = np.hstack([np.zeros_like(Cy), Cy])
+        return A, Bs[:, 0], Bd, Cq, Cv
+    if modes < 1:
+        raise ConfigError("modes", modes, "a number of modes >= 1, or None")
+    lam, V = eig(model.K, model.M)
+    lam = lam.real
+    order = np.argsort(lam)
+    V = np.real(V[:, order[:modes]])
+    V = V / np.sqrt(np.einsum("ij,ik,kj->j", V, model.M, V))   # mass-normalised: V^T M V = I
+    Kr = V.T @ model.K @ V
+    Cr = V.T @ model.C @ V
+    m = modes
+    A = np.block([[np.zeros((m, m)), np.eye(m)], [-Kr, -Cr]])
+    Bu = np.concatenate([np.zeros(m), V.T @ model.B])
+    Bd = np.concatenate([np.zeros(m), V.T @ Bdist])
+    Cq = np.hstack([Cy @ V, np.zeros((3, m))])
+    Cv = np.hstack([np.zeros((3, m)), Cy @ V])
+    return A, Bu, Bd, Cq, Cv
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    nx, nb = A.shape[0], B.shape[1]
+    aug = np.zeros((nx + nb, nx + nb))
+    aug[:nx, :nx], aug[:nx, nx:] = A, B
+    E = expm(aug * dt)
+    return E[:nx, :nx], E[:nx, nx:]
+
+
+class LQG(DiscreteController):
+    """Discrete LQG from the three tilt angles; build it with :func:`design_lqg`.
+
+    Attributes
+    ----------
+    dt, u_limit, theta_ref
+        As for every controller (:mod:`flexarm.controllers.base`).
+    c : numpy.ndarray
+        ``(0, 0, 1)``: :meth:`F` reports the tip-angle deviation (there is no flat output here).
+    K : numpy.ndarray
+        ``(nx,)`` regulator row [N m per state unit].
+    L : numpy.ndarray
+        ``(nx, 3)`` Kalman gain (current-estimator form).
+    Phi, Gam, Cy : numpy.ndarray
+        The controller's discrete model.
+    weights : LQGWeights
+    signals : dict
+        Last ``F`` (tip), ``u_raw``, ``u``.
+    """
+
+    def __init__(self, Phi, Gam, Cy, K, L, dt, u_limit, theta_ref, weights):
+        self.Phi, self.Gam, self.Cy = Phi, Gam, Cy
+        self.K, self.L = K, L
+        self.dt, self.u_limit, self.theta_ref = dt, u_limit, theta_ref
+        self.weights = weights
+        self.c = np.array([0.0, 0.0, 1.0])
+        self.signals: dict[str, float] = {}
+        self.reset(theta_ref)
+
+    @property
+    def nx(self) -> int:
+        return self.Phi.shape[0]
+
+    def reset(self, angles, u: float = 0.0) -> None:
+        """Start from rest: the prediction ``xbar = 0`` (the arm at its static state).
+
+        ``u`` is recorded only; the estimator starts at rest, so the first command is ``-K L y``.
+        """
+        self._xbar = np.zeros(self.nx)
+        self.signals = {"F": self.F(angles), "u_raw": float(u), "u": float(u)}
+
+    def step(self, angles) -> float:
+        """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
+        y = self._angles(angles) - self.theta_ref
+        xhat = self._xbar + self.L @ (y - self.Cy @ self._xbar)
+        u_raw = float(-self.K @ xhat)
+        u = self.limit(u_raw)
+        self._xbar = self.Phi @ xhat + self.Gam * u
+        self.signals = {"F": float(y[2]), "u_raw": u_raw, "u": u}
+        return u
+
+    @property
+    def state(self) -> np.ndarray:
+        """The controller state ``x_c`` (the estimator's prediction for the next sample)."""
+        return self._xbar.copy()
+
+    def discrete_matrices(self) -> DiscreteMatrices:
+        """The split form of one sample (see the module text)."""
+        ILC = np.eye(self.nx) - self.L @ self.Cy
+        return DiscreteMatrices(Ac=self.Phi @ ILC, By=self.Phi @ self.L, Bu=self.Gam.copy(),
+                                Cc=-self.K @ ILC, Dy=-self.K @ self.L, dt=self.dt,
+                                states=tuple(f"xhat{i}" for i in range(self.nx)))
+
+
+def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG, u_limit: float | None = None,
+               theta_ref=None, B_dist=None) -> LQG:
+    """An LQG controller on ``model`` from its three tilt angles.
+
+    Parameters
+    ----------
+    model : LinearModel
+        Plant; ``C_out`` rows 0..2 = the tilt-angle deviations [rad], input ``u`` [N m].  Pass the
+        high-fidelity arm's model for the issue-6 reference.
+    dt : float
+        Sample period [s].
+    weights : LQGWeights
+    u_limit : float or None
+        Command limit +- [N m]; None = unlimited.  (LQR itself is unconstrained; the limit is
+        applied to its command and the estimator is fed the applied value.)
+    theta_ref : array_like or None
+        Target absolute angles [rad] (the static readings); None = zeros.
+    B_dist : array_like or None
+        ``(n,)`` generalised force of a unit disturbance force (e.g. ``TestArm.B_force``) for the
+        Kalman design; None: input-channel noise only.
+
+    Raises
+    ------
+    ConfigError
+        On bad weights, or when a Riccati equation has no stabilising solution.
+    """
+    if model.C_out.shape[0] < 3:
+        raise ConfigError("model.C_out", model.C_out.shape, "at least 3 rows (the tilt angles)")
+    qa, qv = np.asarray(weights.q_angles, float), np.asarray(weights.q_rates, float)
+    if qa.shape != (3,) or qv.shape != (3,) or np.any(qa < 0) or np.any(qv < 0) or not (np.all(np.isfinite(qa))
+                                                                                      and np.all(np.isfinite(qv))):
+        raise ConfigError("weights.q_angles/q_rates", (weights.q_angles, weights.q_rates), "three finite weights >= 0 each")
+    for name in ("r", "sigma_w", "sigma_y"):
+        v = getattr(weights, name)
+        if not (np.isfinite(v) and v > 0):
+            raise ConfigError(f"weights.{name}", v, "a finite value > 0")
+    if not (np.isfinite(weights.sigma_f) and weights.sigma_f >= 0):
+        raise ConfigError("weights.sigma_f", weights.sigma_f, "a finite value >= 0")
+    dt, u_limit, ref = check_common(dt, u_limit, theta_ref, 3)
+    A, Bu, Bd, Cq, Cv = _truncate(model, weights.modes, B_dist)
+    Phi, G = _zoh(A, np.column_stack([Bu, Bd]), dt)
+    Gam, Gam_d = G[:, 0], G[:, 1]
+    nx = Phi.shape[0]
+    Q = Cq.T @ np.diag(qa) @ Cq + Cv.T @ np.diag(qv) @ Cv + 1e-9 * np.eye(nx)
+    R = np.array([[weights.r]])
+    try:
+        P = solve_discrete_are(Phi, Gam[:, None], Q, R)
+        K = np.linalg.solve(R + Gam[None, :] @ P @ Gam[:, None], Gam[None, :] @ P @ Phi)[0]
+        W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d) + 1e-12 * np.eye(nx)
+        V = weights.sigma_y**2 * np.eye(3)
+        S = solve_discrete_are(Phi.T, Cq.T, W, V)       # a-priori error covariance
+        L = S @ Cq.T @ np.linalg.inv(Cq @ S @ Cq.T + V)  # current-estimator gain
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise ConfigError("weights", weights, f"weights with a stabilising Riccati solution ({exc})") from None
+    rho_c = np.max(np.abs(np.linalg.eigvals(Phi - np.outer(Gam, K))))
+    rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cq @ Phi)))
+    log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", nx, dt, rho_c, rho_o)
+    return LQG(Phi, Gam, Cq, K, L, dt, u_limit, ref, weights)
