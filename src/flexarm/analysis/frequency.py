@@ -77,7 +77,8 @@ class LoopAnalysis:
     all_gain_margins, all_phase_margins_deg : numpy.ndarray
         Every crossing found.
     python_control : dict
-        ``gain_margin_db``, ``phase_margin_deg`` from ``control.stability_margins`` (nan on failure).
+        ``gain_margin_db``, ``phase_margin_deg`` from ``control.stability_margins`` with its
+        default method, and ``..._frd`` with ``method="frd"`` (nan on failure).
     """
 
     dt: float
@@ -194,19 +195,29 @@ def _crossings(resp: _Response, w: np.ndarray, L: np.ndarray):
 
 
 def _python_control_margins(plant: SampledPlant, controller) -> dict:
+    """python-control's margins with its default ('best') and its 'frd' method, for the record."""
     import control as ct
 
+    out = {}
     try:
         G = ct.ss(plant.Phi, plant.Gam[:, None], plant.Cy, np.zeros((3, 1)), plant.dt)
         Lsys = -(controller.linear_system() * G)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            gm, pm, *_ = ct.stability_margins(Lsys)
-        gm_db = 20 * math.log10(gm) if gm > 0 and math.isfinite(gm) else (math.inf if gm == math.inf else math.nan)
-        return {"gain_margin_db": float(gm_db), "phase_margin_deg": float(pm)}
     except Exception as exc:  # noqa: BLE001 - record, never fail the analysis on the cross-check
-        log.warning("python-control stability_margins failed: %s", exc)
-        return {"gain_margin_db": math.nan, "phase_margin_deg": math.nan}
+        log.warning("python-control loop construction failed: %s", exc)
+        Lsys = None
+    for method, suffix in (("best", ""), ("frd", "_frd")):
+        gm_db = pm = math.nan
+        if Lsys is not None:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    gm, pm, *_ = ct.stability_margins(Lsys, method=method)
+                gm_db = 20 * math.log10(gm) if 0 < gm < math.inf else (math.inf if gm == math.inf else math.nan)
+            except Exception as exc:  # noqa: BLE001
+                log.warning("python-control stability_margins(%s) failed: %s", method, exc)
+        out[f"gain_margin_db{suffix}"] = float(gm_db)
+        out[f"phase_margin_deg{suffix}"] = float(pm)
+    return out
 
 
 def _stable_at(plant: SampledPlant, ctrl_m, gain: float) -> bool:

@@ -1,0 +1,155 @@
+"""Loop analysis: closed-loop poles, margins vs python-control, gain window, Bode PNG, the CLI."""
+
+import json
+import math
+
+import control as ct
+import numpy as np
+import pytest
+
+from flexarm.analysis import bode_plot, loop_analysis, loop_response
+from flexarm.cli import main
+from flexarm.controllers import PAPER_ADRC, PAPER_PID, closed_loop_poles, design_adrc, design_pid, sample_plant
+from flexarm.errors import ConfigError
+from flexarm.flatness import flat_output
+from flexarm.linear import LinearModel
+from test_flatness import three_rod_model
+
+
+@pytest.fixture(scope="module")
+def damped():
+    """A stable (hanging-like, K > 0) damped 3-dof model: margins are well defined."""
+    model, _ = three_rod_model(theta1=math.radians(-60.0), dampers=(2.0, 1.0))
+    return model, flat_output(model)
+
+
+@pytest.fixture(scope="module")
+def paper(paper_arm):
+    from flexarm.equivalent import fit_equivalent
+
+    eq = fit_equivalent(paper_arm)
+    return eq, flat_output(eq.linear)
+
+
+def _ct_loop(model, ctrl):
+    p = sample_plant(model, ctrl.dt)
+    G = ct.ss(p.Phi, p.Gam[:, None], p.Cy, np.zeros((3, 1)), ctrl.dt)
+    return G, -(ctrl.linear_system() * G)
+
+
+@pytest.mark.parametrize("kind", ["pid", "adrc"])
+def test_poles_and_response_agree_with_python_control(damped, kind):
+    model, flat = damped
+    ctrl = (design_pid(flat, 5.0, 1.0, 2.0, 0.05, 0.01) if kind == "pid"
+            else design_adrc(flat, 4.0, 2.0, 0.01))
+    an = loop_analysis(model, ctrl, points=2000)
+    G, L = _ct_loop(model, ctrl)
+    cl = ct.feedback(G, ctrl.linear_system(), sign=+1)
+    np.testing.assert_allclose(np.sort_complex(an.poles_z), np.sort_complex(cl.poles()), atol=1e-9)
+    assert an.stable == bool(np.max(np.abs(cl.poles())) < 1)
+    w = an.omega[::97]
+    ref = L(np.exp(1j * w * ctrl.dt))
+    np.testing.assert_allclose(an.loop[::97], np.ravel(ref), rtol=1e-8, atol=1e-12)
+
+
+def test_margins_agree_with_a_brute_force_grid_and_python_control_frd(damped):
+    """python-control's polynomial method returns spurious crossings on this sampled loop (its
+    PM 60.9 deg is not a crossing of |L| = 1); its 'frd' method and a 200 000-point grid agree."""
+    model, flat = damped
+    ctrl = design_pid(flat, 5.0, 1.0, 2.0, 0.05, 0.01)
+    an = loop_analysis(model, ctrl)
+    _, L = _ct_loop(model, ctrl)
+    w = np.logspace(-3, math.log10(math.pi / ctrl.dt * 0.999), 200_000)
+    Lw = np.ravel(L(np.exp(1j * w * ctrl.dt)))
+    i = np.nonzero(np.diff(np.sign(np.abs(Lw) - 1)))[0]
+    pms = np.remainder(np.angle(Lw[i], deg=True), 360) - 180
+    assert len(pms) == len(an.all_phase_margins_deg)
+    np.testing.assert_allclose(np.sort(an.all_phase_margins_deg), np.sort(pms), atol=0.01)
+    gm, pm, *_ = ct.stability_margins(L, method="frd")
+    assert an.phase_margin_deg == pytest.approx(pm, abs=0.5)  # frd interpolates on its own grid
+    assert an.gain_margin_db == pytest.approx(20 * math.log10(gm), abs=0.05)
+    assert an.python_control["phase_margin_deg_frd"] == pytest.approx(pm)
+
+
+@pytest.mark.parametrize("kind", ["adrc_paper", "pid_tuned_like"])
+def test_gain_window_edges_are_where_a_pole_reaches_the_unit_circle(paper, kind):
+    eq, flat = paper
+    ref = eq.static.angles
+    ctrl = (design_adrc(flat, PAPER_ADRC.omega_o, PAPER_ADRC.omega_c, 1e-3, theta_ref=ref) if kind == "adrc_paper"
+            else design_pid(flat, 60.0, 1.0, 20.0, 2.0, 1e-3, theta_ref=ref))
+    an = loop_analysis(eq.linear, ctrl, points=4000)
+    if not an.stable:
+        pytest.skip("loop unstable at gain 1: no window")  # pragma: no cover - reported by the CLI test
+    plant = sample_plant(eq.linear, ctrl.dt)
+    m = ctrl.discrete_matrices()
+    for edge in an.gain_window:
+        if 0 < edge < math.inf:
+            rad = [np.max(np.abs(closed_loop_poles(plant, m, g))) for g in (edge * 0.999, edge * 1.001)]
+            assert min(rad) < 1.0 < max(rad)
+    # the gain margin is one of the window edges (a second route: frequency response vs poles)
+    edges_db = [20 * math.log10(e) for e in an.gain_window if 0 < e < math.inf]
+    assert min(abs(an.gain_margin_db - e) for e in edges_db) < 1e-3
+
+
+def test_paper_pid_is_unstable_because_kp_does_not_beat_gravity(paper):
+    eq, flat = paper
+    assert PAPER_PID.kp < -flat.a[0]  # DC: a0 + kp < 0, so a real pole lies in the right half plane
+    ctrl = design_pid(flat, PAPER_PID.kp, PAPER_PID.ki, PAPER_PID.kd, PAPER_PID.tf, 1e-3)
+    an = loop_analysis(eq.linear, ctrl, points=1000)
+    assert not an.stable
+    real_unstable = [p for p in an.poles if p.real > 0 and abs(p.imag) < 1e-9]
+    assert real_unstable
+    assert all(math.isnan(x) for x in an.gain_window)
+
+
+@pytest.mark.parametrize("gains", [(40.0, 1.0, 10.0, 0.02), (80.0, 5.0, 30.0, 0.1), (50.0, 0.5, 3.0, 1.0)])
+def test_no_first_order_filtered_pid_stabilises_an_undamped_model(gains):
+    """Hurwitz determinant Delta_2 = 0 for every gain (controllers.pid module text)."""
+    model, _ = three_rod_model(k=(80.0, 40.0))
+    flat = flat_output(model)
+    kp, ki, kd, tf = gains
+    s = ct.tf("s")
+    loop = ct.feedback(flat.transfer_function(), kp + ki / s + kd * s / (tf * s + 1))
+    assert np.max(np.real(loop.poles())) > -1e-6
+
+
+def test_bode_plot_writes_a_png(damped, tmp_path):
+    model, flat = damped
+    an = loop_analysis(model, design_adrc(flat, 4.0, 2.0, 0.01), points=500)
+    path = bode_plot(an, tmp_path / "bode.png", title="test")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_loop_response_and_analysis_validate_input(damped):
+    model, flat = damped
+    ctrl = design_adrc(flat, 4.0, 2.0, 0.01)
+    w, L = loop_response(model, ctrl, omega=[1.0, 2.0])
+    assert L.shape == (2,)
+    with pytest.raises(ConfigError, match="points"):
+        loop_analysis(model, ctrl, points=10)
+    two = LinearModel(np.eye(2), np.zeros((2, 2)), np.eye(2), np.array([1.0, 0.0]), np.eye(2))
+    with pytest.raises(ConfigError, match="C_out"):
+        loop_analysis(two, ctrl)
+
+
+def test_cli_design_json_and_figures(tmp_path, capsys):
+    out = tmp_path / "figs"
+    assert main(["design", "--json", "--out", str(out)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data["flat_output"]) >= {"c", "a", "normalisation"}
+    assert sum(data["flat_output"]["c"]) == pytest.approx(1.0)
+    assert set(data["adrc"]) >= {"omega_o", "omega_c", "b0", "model_term", "dt"}
+    assert data["adrc"]["b0"] == pytest.approx(1 / data["flat_output"]["a"][1])
+    assert set(data["pid"]) >= {"kp", "ki", "kd", "tf", "dt"}
+    for name in ("adrc_paper", "pid_paper", "pid_tuned"):
+        entry = data["closed_loop"][name]
+        assert set(entry) >= {"stable", "poles", "max_real_pole", "phase_margin_deg", "gain_margin_db", "gain_window"}
+        assert entry["stable"] == (entry["max_real_pole"] < 0)
+        assert (out / f"bode_{name}.png").exists()
+    assert data["closed_loop"]["pid_paper"]["stable"] is False
+    assert data["closed_loop"]["pid_tuned"]["stable"] is True
+
+
+def test_cli_design_bad_dt_exits_2(capsys):
+    assert main(["design", "--dt", "-1"]) == 2
+    assert "--dt" in capsys.readouterr().err
