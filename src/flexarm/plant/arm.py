@@ -108,6 +108,8 @@ class TestArm:
     static_x: np.ndarray
     static_y: np.ndarray
 
+    __test__ = False  # not a pytest test class, despite the name
+
     @property
     def n(self) -> int:
         """Number of coordinates ``1 + elements``."""
