@@ -22,7 +22,7 @@ from .base import DiscreteMatrices
 from .pid import PID, PIDGains, design_pid
 
 __all__ = ["SampledPlant", "sample_plant", "closed_loop_matrix", "closed_loop_poles",
-           "with_modal_damping", "tune_pid", "design_pid_tuned", "TUNED_PID_ZETA"]
+           "with_modal_damping", "tune_pid", "design_pid_tuned", "TUNED_PID_ZETA", "TUNING_GAIN_BAND"]
 
 log = logging.getLogger(__name__)
 
@@ -100,18 +100,35 @@ def with_modal_damping(model: LinearModel, zeta: float) -> LinearModel:
     return replace(model, C=C)
 
 
-def _max_log_pole(plant: SampledPlant, ctrl: DiscreteMatrices) -> float:
-    z = closed_loop_poles(plant, ctrl)
+#: Actuator-gain multipliers over which the tuned PID's slowest pole is minimised (robustness).
+TUNING_GAIN_BAND = (0.7, 1.0, 1.4)
+
+
+def _max_log_pole(plant: SampledPlant, ctrl: DiscreteMatrices, gain: float = 1.0) -> float:
+    z = closed_loop_poles(plant, ctrl, gain)
     return float(np.max(np.log(np.maximum(np.abs(z), 1e-300))) / plant.dt)
 
 
-def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float = TUNED_PID_ZETA,
-             start: PIDGains | None = None, starts: int = 6, seed: int = 0) -> PIDGains:
+def _design_model(model: LinearModel, zeta: float | None) -> LinearModel:
+    """The model as given when it has damping and ``zeta`` is None; else with modal damping."""
+    if zeta is None:
+        if np.any(np.asarray(model.C) != 0.0):
+            return model
+        zeta = TUNED_PID_ZETA
+    return with_modal_damping(model, zeta)
+
+
+def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float | None = None,
+             start: PIDGains | None = None, starts: int = 4, seed: int = 0) -> PIDGains:
     """PID gains that maximise the decay rate of the sampled loop on the damped design model.
 
-    Criterion: minimise ``max log|z| / dt`` (the slowest closed-loop pole, continuous
-    equivalent [1/s]) of ``model`` with modal damping ``zeta`` (:func:`with_modal_damping`)
-    closed by a first-order-filtered PID; Nelder-Mead on the logarithms of ``kp, ki, kd, tf``
+    Criterion: minimise the slowest closed-loop pole ``max log|z| / dt`` (continuous
+    equivalent [1/s]) of the design model closed by a first-order-filtered PID, taken as the
+    worst over the actuator-gain multipliers :data:`TUNING_GAIN_BAND` (0.7, 1, 1.4): without
+    that band the optimum sits on a stability boundary.  The design
+    model is ``model`` itself when it has damping and ``zeta`` is None, else ``model`` with
+    modal damping ``zeta`` (:func:`with_modal_damping`; default :data:`TUNED_PID_ZETA`): an
+    undamped model admits no stable PID at all (see :mod:`flexarm.controllers.pid`). Nelder-Mead on the logarithms of ``kp, ki, kd, tf``
     from ``starts`` seeded starting points (``tf`` kept >= 2 dt).
 
     Parameters
@@ -122,8 +139,8 @@ def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float = TUNE
         Its flat output.
     dt : float
         Sample period [s].
-    zeta : float
-        Modal damping ratio added for the design [-].
+    zeta : float or None
+        Modal damping ratio imposed for the design [-]; None = keep the model's own damping.
     start : PIDGains or None
         An extra starting point.
     starts : int
@@ -131,14 +148,14 @@ def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float = TUNE
     seed : int
         Seed of their generator.
     """
-    plant = sample_plant(with_modal_damping(model, zeta), dt)
+    plant = sample_plant(_design_model(model, zeta), dt)
     scale = max(abs(flat.a[0]), 1e-12)  # gains relative to the gravity term |a0|
 
     def cost(x):
         kp, ki, kd, tf = np.exp(x)
         tf = max(tf, 2 * dt)
         ctrl = design_pid(flat, kp, ki, kd, tf, dt).discrete_matrices()
-        return _max_log_pole(plant, ctrl)
+        return max(_max_log_pole(plant, ctrl, g) for g in TUNING_GAIN_BAND)
 
     rng = np.random.default_rng(seed)
     x0s = [np.log([2.0 * scale, 0.1 * scale, 0.2 * scale, 0.05])]
@@ -149,7 +166,7 @@ def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float = TUNE
                            rng.uniform(0.01, 2) * scale, rng.uniform(4 * dt, 0.5)]))
     best = None
     for x0 in x0s:
-        r = minimize(cost, x0, method="Nelder-Mead", options={"maxiter": 800, "xatol": 1e-4, "fatol": 1e-8})
+        r = minimize(cost, x0, method="Nelder-Mead", options={"maxiter": 600, "xatol": 1e-4, "fatol": 1e-8})
         if best is None or r.fun < best.fun:
             best = r
     kp, ki, kd, tf = np.exp(best.x)
@@ -158,7 +175,7 @@ def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float = TUNE
 
 
 def design_pid_tuned(model: LinearModel, flat: FlatOutput, dt: float, u_limit: float | None = None,
-                     theta_ref=None, zeta: float = TUNED_PID_ZETA, seed: int = 0) -> tuple[PID, PIDGains]:
+                     theta_ref=None, zeta: float | None = None, seed: int = 0) -> tuple[PID, PIDGains]:
     """:func:`tune_pid` then :func:`~flexarm.controllers.design_pid`; returns the PID and its gains."""
     gains = tune_pid(model, flat, dt, zeta=zeta, seed=seed)
     pid = design_pid(flat, gains.kp, gains.ki, gains.kd, gains.tf, dt, u_limit=u_limit, theta_ref=theta_ref)
