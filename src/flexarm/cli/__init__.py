@@ -16,7 +16,7 @@ from ..errors import FlexArmError
 __all__ = ["main", "build_parser"]
 
 # Subcommand modules, in the order of the pipeline.
-COMMANDS = ["init", "modes", "equivalent", "design", "simulate", "compare"]
+COMMANDS = ["init", "modes", "equivalent", "design", "simulate", "compare", "tune"]
 
 
 def build_parser() -> argparse.ArgumentParser:
