@@ -1,0 +1,102 @@
+"""``flexarm tune [ARM] --controller adrc|pid [--json] [--out DIR]``: search gains for settling time.
+
+Designs once on the nominal arm, tests at every operating point of the robustness set
+(elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to
+a stable loop, an actuator-gain window of at least [0.7, 1.5] and the actuator limit.  Writes
+the winner to ``tuned_gains.toml`` in ``--out`` (default: prints only), usable by
+``flexarm compare --gains FILE`` and ``flexarm simulate --gains FILE``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import sys
+
+from ..errors import ConfigError
+from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_args, emit, jsonable, output_dir, table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("tune", help="search ADRC/PID gains for the shortest worst-case settling time")
+    add_arm_argument(p)
+    p.add_argument("--controller", choices=["adrc", "pid"], default="adrc", help="what to tune (default adrc)")
+    p.add_argument("--duration", type=float, default=20.0, metavar="S", help="simulated time per run [s] (default 20)")
+    p.add_argument("--elevations", type=float, nargs="+", default=[15.0, 30.0, 45.0], metavar="DEG",
+                   help="root elevations of the robustness set [deg] (default 15 30 45)")
+    p.add_argument("--tip-masses", type=float, nargs="+", default=[0.0, 0.25, 0.5], metavar="KG",
+                   help="tip masses of the robustness set [kg] (default 0 0.25 0.5)")
+    p.add_argument("--maxiter", type=int, default=40, help="Nelder-Mead iterations after the grid (default 40)")
+    p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    p.add_argument("--gain-window-at", choices=["nominal", "all"], default="nominal",
+                   help="check the [0.7, 1.5] actuator-gain window at the nominal point (default) or at all")
+    p.add_argument("--gains-in", default=None, metavar="FILE",
+                   help="merge the result into this gains file's other cases (default: the packaged file)")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    add_json_flag(p)
+    add_out_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..tuning.gains import load_gains, write_gains
+    from ..tuning.points import robustness_set
+    from ..tuning.search import tune
+
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise ConfigError("--duration", args.duration, "a duration > 0 s")
+    if args.maxiter < 0:
+        raise ConfigError("--maxiter", args.maxiter, "a whole number >= 0")
+    arm = arm_from_args(args)
+    points = robustness_set(args.elevations, args.tip_masses)
+
+    def progress(stage, done, total, best):
+        if not args.quiet:
+            b = "none feasible" if best >= 1e3 else f"{best:.3f} s"
+            print(f"\r{stage:6s} {done:4d}/{total:<4d} best worst-case {b:<14s}", end="", file=sys.stderr, flush=True)
+
+    res = tune(arm, args.controller, points, args.duration, args.workers, maxiter=args.maxiter,
+               gain_window_at=args.gain_window_at, progress=progress)
+    if not args.quiet:
+        print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
+    best = res.best
+    case = f"{args.controller}_tuned"
+    params = dict(best.candidate.params)
+    payload = {
+        "arm": arm.source, "controller": args.controller, "case": case, "params": params,
+        "feasible": best.feasible, "worst_settle_1deg_s": best.worst_settle_1deg_s,
+        "grid_best": {"params": res.grid_best.candidate.params, "cost": res.grid_best.cost},
+        "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
+        "points": [p.as_dict() for p in best.points],
+    }
+    cmd = "flexarm tune " + " ".join(sys.argv[2:] if sys.argv[0].endswith("flexarm") else [f"--controller {args.controller}"])
+    if args.out:
+        doc = load_gains(args.gains_in)
+        doc = {k: v for k, v in doc.items()}
+        doc[case] = {**params, "result": {"worst_settle_1deg_s": best.worst_settle_1deg_s,
+                                          "feasible": best.feasible,
+                                          "points": [p.label for p in points],
+                                          "settle_1deg_s": [p.settle_1deg_s for p in best.points]}}
+        header = (f"flexarm tuned gains. [{case}] produced by: {cmd}\n"
+                  f"on {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, arm {arm.source}, "
+                  f"points {', '.join(p.label for p in points)}; designed once on the nominal arm.\n"
+                  "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad].")
+        with output_dir(args.out) as tmp:
+            write_gains(tmp / "tuned_gains.toml", doc, header)
+            (tmp / "tune.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
+        print(f"flexarm tune: wrote tuned_gains.toml and tune.json to {args.out}", file=sys.stderr)
+    rows = [[p.point.label, "yes" if p.stable else "NO", "yes" if p.gain_window_ok else "NO", p.settle_3deg_s,
+             p.settle_1deg_s, p.peak_tip_deg, p.peak_command, p.saturated_fraction] for p in best.points]
+    text = [
+        f"arm: {arm.source}   tuned: {args.controller} (designed once on the nominal arm)",
+        "winner: " + ", ".join(f"{k} = {v:.5g}" for k, v in params.items()),
+        f"worst case below 1 deg after {best.worst_settle_1deg_s:.3f} s"
+        + ("" if best.feasible else "  (NOT feasible at every point)"),
+        "",
+        table(rows, ["point", "stable", "gain window", "< 3 deg [s]", "< 1 deg [s]", "peak tip [deg]",
+                     "peak u [N m]", "at limit [-]"]),
+    ]
+    emit(args, payload, "\n".join(text))
+    return 0

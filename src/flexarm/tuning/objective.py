@@ -1,0 +1,234 @@
+"""One candidate controller evaluated over the robustness set: the objective of the search.
+
+Design once, test everywhere (what a deployed controller does): the ADRC/PID are designed on the
+*nominal* arm's equivalent model (its flat output ``c``, ``b0``, ``a0/a2``), the LQG on the
+nominal high-fidelity arm's model; the same gains then run at every operating point.  The only
+thing taken from the operating point is the target: the tilt readings at rest just before the
+impact (``theta_ref = static angles``), which a machine holding its pose reads off its sensors.
+
+At each point, on the torque-driven test arm with that point's impact (sized, as in the
+experiment, for the arm file's tip swing with the motor locked):
+
+- the impact run (compiled loop, ``duration`` s) gives ``settle_1deg_s`` and the other metrics;
+- *constraints*: the run is stable (:func:`~flexarm.analysis.metrics.run_metrics`), the
+  unlimited sampled loop on the test arm's linear model is stable for every actuator-gain
+  multiplier of :data:`GAIN_CHECKS` (0.7 .. 1.5; the definition of
+  :func:`flexarm.analysis.frequency.gain_window`, sampled) at the *nominal* point (the design
+  margin; ``gain_window_at="all"`` asks it at every point), and the command is limited to the
+  actuator's ``+-u_limit`` (the loop clips it; saturation is allowed, as on the machine).
+
+Objective: the worst ``settle_1deg_s`` over the points; an infeasible candidate costs
+``INFEASIBLE + (number of failed points)`` so that a local search is pushed back.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..arm import ArmSpec
+from ..errors import ConfigError
+from .points import OperatingPoint, robustness_set
+
+__all__ = ["Candidate", "PointResult", "Evaluation", "Context", "build_context", "make_candidate",
+           "evaluate", "GAIN_CHECKS", "INFEASIBLE", "KINDS"]
+
+log = logging.getLogger(__name__)
+
+#: Actuator-gain multipliers at which the unlimited loop must be stable (window >= [0.7, 1.5]).
+GAIN_CHECKS = (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
+#: Cost of an infeasible candidate (plus one per failed point) [s].
+INFEASIBLE = 1000.0
+KINDS = ("adrc", "pid", "lqr")
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A controller kind and its parameters (SI).
+
+    ``adrc``: ``omega_o, omega_c`` [rad/s], ``dt`` [s].  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
+    N m s/rad], ``tf`` [s], ``dt``.  ``lqr``: ``r`` [1/(N m)^2], ``q_rate`` [1/(rad/s)^2], ``modes``, ``dt``.
+    """
+
+    kind: str
+    params: dict
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ConfigError("controller", self.kind, f"one of {', '.join(KINDS)}")
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """Metrics of one candidate at one operating point (times [s], angles [deg], torque [N m])."""
+
+    point: OperatingPoint
+    stable: bool
+    gain_window_ok: bool
+    settle_1deg_s: float
+    settle_3deg_s: float
+    peak_tip_deg: float
+    peak_command: float
+    saturated_fraction: float
+
+    @property
+    def feasible(self) -> bool:
+        return self.stable and self.gain_window_ok and math.isfinite(self.settle_1deg_s)
+
+    def as_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["point"] = {"elevation_deg": self.point.elevation_deg, "tip_mass": self.point.tip_mass}
+        return d
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """A candidate over the whole set."""
+
+    candidate: Candidate
+    points: tuple[PointResult, ...]
+    cost: float
+
+    @property
+    def feasible(self) -> bool:
+        return all(p.feasible for p in self.points)
+
+    @property
+    def worst_settle_1deg_s(self) -> float:
+        return max(p.settle_1deg_s for p in self.points)
+
+
+@dataclass(eq=False)
+class Context:
+    """Everything an evaluation needs, built once (per process) by :func:`build_context`."""
+
+    arm: ArmSpec
+    points: tuple[OperatingPoint, ...]
+    duration: float
+    u_limit: float
+    flat: object
+    nominal_model: object
+    test_arms: list = field(default_factory=list)
+    impacts: list = field(default_factory=list)
+    gain_window_at: str = "nominal"
+    nominal_index: int = 0
+    _sampled: dict = field(default_factory=dict)
+
+    def sampled(self, i: int, dt: float):
+        from ..controllers.design import sample_plant
+
+        key = (i, float(dt))
+        if key not in self._sampled:
+            self._sampled[key] = sample_plant(self.test_arms[i].linear, dt)
+        return self._sampled[key]
+
+
+def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window_at: str = "nominal") -> Context:
+    """Design model (nominal), test arms and impacts of every operating point.
+
+    Parameters
+    ----------
+    arm : ArmSpec
+        The nominal arm (the design point).
+    points : sequence of OperatingPoint, optional
+        Default :func:`~flexarm.tuning.points.robustness_set`.
+    duration : float
+        Simulated time after the impact per run [s].
+    gain_window_at : str
+        ``"nominal"`` (the point nearest the nominal arm) or ``"all"``.
+    """
+    from ..equivalent import fit_equivalent
+    from ..flatness import flat_output
+    from ..plant.arm import build_test_arm
+    from ..sim.scenarios import experiment_impact
+
+    if not (math.isfinite(duration) and duration > 0):
+        raise ConfigError("duration", duration, "a duration > 0 s")
+    points = robustness_set() if points is None else tuple(points)
+    if gain_window_at not in ("nominal", "all"):
+        raise ConfigError("gain_window_at", gain_window_at, 'one of "nominal", "all"')
+    linear = fit_equivalent(arm).linear
+    flat = flat_output(linear)
+    imp0 = experiment_impact(arm)
+    nominal = build_test_arm(arm, "torque", force_position=imp0.position)
+    dist = [abs(p.elevation_deg - arm.elevation_deg) + 10.0 * abs(p.tip_mass - arm.tip_mass) for p in points]
+    ctx = Context(arm, points, float(duration), float(arm.actuator.torque_limit), flat, nominal.linear,
+                  gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)))
+    for p in points:
+        a = p.apply(arm)
+        imp = experiment_impact(a)
+        ctx.impacts.append(imp)
+        ctx.test_arms.append(build_test_arm(a, "torque", force_position=imp.position))
+    return ctx
+
+
+
+
+def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
+    """The controller of ``cand`` designed on the nominal arm, aimed at ``theta_ref`` [rad]."""
+    from ..controllers import design_adrc, design_pid
+    from ..controllers.lqr import LQGWeights, design_lqg
+
+    p = cand.params
+    dt = float(p.get("dt", ctx.arm.sensors.dt))
+    if cand.kind == "adrc":
+        return design_adrc(ctx.flat, float(p["omega_o"]), float(p["omega_c"]), dt, u_limit=ctx.u_limit,
+                           theta_ref=theta_ref)
+    if cand.kind == "pid":
+        return design_pid(ctx.flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
+                          u_limit=ctx.u_limit, theta_ref=theta_ref)
+    w = LQGWeights(q_rates=(0.0, 0.0, float(p.get("q_rate", 0.0))), r=float(p["r"]),
+                   modes=None if p.get("modes") is None else int(p["modes"]))
+    return design_lqg(ctx.nominal_model, dt, w, u_limit=ctx.u_limit, theta_ref=theta_ref)
+
+
+def _gain_ok(ctx: Context, i: int, controller) -> bool:
+    from ..controllers.design import closed_loop_matrix
+
+    plant = ctx.sampled(i, controller.dt)
+    m = controller.discrete_matrices()
+    for g in GAIN_CHECKS:
+        if np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(plant, m, g)))) >= 1.0:
+            return False
+    return True
+
+
+def evaluate(ctx: Context, cand: Candidate, check_gain: bool = True, stop_early: bool = True) -> Evaluation:
+    """Run ``cand`` at every operating point of ``ctx`` (see the module text).
+
+    ``stop_early``: after the first failed point the remaining points are reported as failed
+    without running them (the search only needs the cost).
+    """
+    from ..analysis.metrics import run_metrics
+    from ..sim.loop import simulate
+
+    results = []
+    failed = 0
+    for i, (point, ta, imp) in enumerate(zip(ctx.points, ctx.test_arms, ctx.impacts)):
+        if stop_early and failed:
+            results.append(PointResult(point, False, False, math.inf, math.inf, math.nan, math.nan, math.nan))
+            failed += 1
+            continue
+        try:
+            ctrl = make_candidate(ctx, cand, np.array(ta.static_angles))
+        except (ConfigError, np.linalg.LinAlgError, ValueError) as exc:
+            log.debug("candidate %s not designable: %s", cand, exc)
+            return Evaluation(cand, tuple(PointResult(p, False, False, math.inf, math.inf, math.nan, math.nan,
+                                                      math.nan) for p in ctx.points), INFEASIBLE + len(ctx.points))
+        need = check_gain and (ctx.gain_window_at == "all" or i == ctx.nominal_index)
+        gain_ok = _gain_ok(ctx, i, ctrl) if need else True
+        if not gain_ok and stop_early:
+            results.append(PointResult(point, False, False, math.inf, math.inf, math.nan, math.nan, math.nan))
+            failed += 1
+            continue
+        m = run_metrics(simulate(ta, ctrl, ctx.duration, impact=imp))
+        pr = PointResult(point, bool(m.stable), gain_ok, m.settle_1deg_s, m.settle_3deg_s, m.peak_tip_deg,
+                         m.peak_command, m.saturated_fraction)
+        results.append(pr)
+        failed += 0 if pr.feasible else 1
+    cost = max(r.settle_1deg_s for r in results) if failed == 0 else INFEASIBLE + failed
+    return Evaluation(cand, tuple(results), float(cost))

@@ -1,0 +1,165 @@
+"""The search: a coarse grid on both cores, then Nelder-Mead on the worst case.
+
+Parameters are searched in logarithms.  ADRC: ``omega_o``, ``omega_c`` on a grid, for each sample
+period of ``dts`` (the sample rate's effect), then Nelder-Mead on ``(log omega_o, log omega_c)`` at
+the best period.  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
+The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
+robustness set, infeasible candidates pushed back).  Every process builds its own
+:class:`~flexarm.tuning.objective.Context` once (``multiprocessing`` initializer).
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..arm import ArmSpec
+from ..errors import ConfigError
+from .objective import Candidate, Evaluation, build_context, evaluate
+
+__all__ = ["SearchResult", "default_grid", "tune"]
+
+log = logging.getLogger(__name__)
+
+_CTX = None
+
+
+def _init(arm, points, duration, gain_window_at):
+    global _CTX
+    _CTX = build_context(arm, points, duration, gain_window_at)
+
+
+def _eval(cand: Candidate) -> Evaluation:
+    return evaluate(_CTX, cand)
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """The winner and the search's record.
+
+    Attributes
+    ----------
+    best : Evaluation
+        The winner, re-evaluated at every point (no early stop).
+    grid_best : Evaluation
+        The best grid point (before the local refinement).
+    evaluations : int
+        Candidates evaluated.
+    wall_time_s : float
+    """
+
+    best: Evaluation
+    grid_best: Evaluation
+    evaluations: int
+    wall_time_s: float
+
+
+def default_grid(kind: str, dt: float) -> list[Candidate]:
+    """The coarse grid of ``kind`` (``"adrc"`` or ``"pid"``)."""
+    if kind == "adrc":
+        wos = np.geomspace(1.0, 20.0, 8)
+        wcs = np.geomspace(0.5, 8.0, 7)
+        dts = sorted({dt, 2 * dt, 5 * dt})
+        return [Candidate("adrc", {"omega_o": float(a), "omega_c": float(b), "dt": float(d)})
+                for d, a, b in itertools.product(dts, wos, wcs)]
+    if kind == "pid":
+        kps = np.geomspace(2.0, 60.0, 5)
+        kds = np.geomspace(0.5, 20.0, 5)
+        kis = (0.0, 0.5, 3.0)
+        tfs = (0.01, 0.05, 0.2)
+        return [Candidate("pid", {"kp": float(a), "ki": float(c), "kd": float(b), "tf": float(f), "dt": float(dt)})
+                for a, b, c, f in itertools.product(kps, kds, kis, tfs)]
+    raise ConfigError("controller", kind, 'one of "adrc", "pid"')
+
+
+def _keys(kind):
+    return ("omega_o", "omega_c") if kind == "adrc" else ("kp", "ki", "kd", "tf")
+
+
+def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: int = 2, grid=None,
+         maxiter: int = 60, gain_window_at: str = "nominal", progress=None) -> SearchResult:
+    """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
+
+    Parameters
+    ----------
+    arm : ArmSpec
+        The nominal arm (design point).
+    kind : {"adrc", "pid"}
+    points : sequence of OperatingPoint, optional
+        Robustness set (default :func:`~flexarm.tuning.points.robustness_set`).
+    duration : float
+        Simulated time per run [s].
+    workers : int
+        Processes for the grid (1: in this process).
+    grid : list of Candidate, optional
+        Default :func:`default_grid`.
+    maxiter : int
+        Nelder-Mead iterations of the refinement (0: none).
+    gain_window_at : str
+        See :func:`~flexarm.tuning.objective.build_context`.
+    progress : callable, optional
+        ``progress(stage, done, total, best_cost)``.
+    """
+    if kind not in ("adrc", "pid"):
+        raise ConfigError("controller", kind, 'one of "adrc", "pid"')
+    if workers < 1:
+        raise ConfigError("workers", workers, "at least 1 process")
+    started = time.perf_counter()
+    grid = default_grid(kind, arm.sensors.dt) if grid is None else list(grid)
+    if not grid:
+        raise ConfigError("grid", grid, "at least one candidate")
+    results: list[Evaluation] = []
+    best = math.inf
+    if workers == 1:
+        _init(arm, points, duration, gain_window_at)
+        it = map(_eval, grid)
+        pool = None
+    else:
+        pool = ProcessPoolExecutor(workers, initializer=_init, initargs=(arm, points, duration, gain_window_at))
+        it = pool.map(_eval, grid, chunksize=max(1, len(grid) // (8 * workers)))
+    try:
+        for i, ev in enumerate(it):
+            results.append(ev)
+            best = min(best, ev.cost)
+            if progress is not None:
+                progress("grid", i + 1, len(grid), best)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    grid_best = min(results, key=lambda e: e.cost)
+    log.info("grid: best cost %.4g s at %s", grid_best.cost, grid_best.candidate.params)
+    if _CTX is None or workers > 1:
+        _init(arm, points, duration, gain_window_at)
+    keys = _keys(kind)
+    fixed = {k: v for k, v in grid_best.candidate.params.items() if k not in keys}
+    count = [len(results)]
+    best_ev = [grid_best]
+
+    def cost(x):
+        params = dict(fixed)
+        params.update({k: float(v) for k, v in zip(keys, np.exp(x))})
+        if kind == "pid" and params["tf"] < 2 * params["dt"]:
+            return 2e3
+        ev = _eval(Candidate(kind, params))
+        count[0] += 1
+        if ev.cost < best_ev[0].cost:
+            best_ev[0] = ev
+        if progress is not None:
+            progress("refine", count[0] - len(results), maxiter, best_ev[0].cost)
+        return ev.cost
+
+    if maxiter > 0 and grid_best.cost < 1e3:
+        x0 = np.log([max(grid_best.candidate.params[k], 1e-6) for k in keys])
+        simplex = [x0] + [x0 + 0.15 * e for e in np.eye(len(keys))]
+        minimize(cost, x0, method="Nelder-Mead",
+                 options={"maxiter": maxiter, "maxfev": maxiter * 2, "initial_simplex": np.array(simplex),
+                          "xatol": 1e-3, "fatol": 1e-3})
+    winner = evaluate(_CTX, best_ev[0].candidate, stop_early=False)
+    return SearchResult(winner, grid_best, count[0], time.perf_counter() - started)
