@@ -207,3 +207,14 @@ def test_simulate_rejects_bad_input(locked, kwargs, message):
 def test_controller_sample_period_must_match(torque):
     with pytest.raises(ConfigError, match=r"dt = 0\.002: expected the controller's sample period 0\.001"):
         simulate(torque, RootPD(torque.static_angles), 1.0, dt=2e-3)
+
+
+def test_free_decay_through_the_loop_takes_about_ninety_seconds(paper_arm):
+    """The paper: about 9 deg at the tip, below 1 deg after about 90 s, motor locked."""
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.sim.scenarios import run_case
+
+    m = run_metrics(run_case(paper_arm, "free", 110.0))
+    assert m.peak_tip_deg == pytest.approx(9.0, rel=0.01)
+    assert 80.0 <= m.settle_1deg_s <= 100.0
+    assert m.settle_3deg_s < m.settle_1deg_s
