@@ -36,7 +36,7 @@ __all__ = ["CASES", "ControllerChoice", "controller_reference", "experiment_impa
 
 log = logging.getLogger(__name__)
 
-CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc_tuned")
+CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc_tuned", "lqr")
 
 
 @dataclass(frozen=True)
@@ -76,8 +76,15 @@ def controller_reference(arm: ArmSpec, reference: str = "static"):
     raise ConfigError("reference", reference, 'one of "static", "uniform"')
 
 
+def _tuned_params(case: str, gains_file) -> dict | None:
+    """``case``'s parameters from the gains file (:mod:`flexarm.tuning.gains`; default: packaged)."""
+    from ..tuning.gains import case_params  # noqa: PLC0415 - leaf module, reads a TOML file
+
+    return case_params(case, gains_file)
+
+
 def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: float | None = None,
-                    u_limit: float | None = None, reference: str = "static"):
+                    u_limit: float | None = None, reference: str = "static", gains_file=None):
     """A controller for ``arm`` designed on its equivalent model (``flexarm.controllers``).
 
     Parameters
@@ -96,6 +103,10 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
         See :func:`controller_reference`.
     """
     ctl = _controllers()
+    if kind in ("adrc_tuned", "pid_tuned", "lqr"):
+        tuned = _tuned_params(kind, gains_file) if gains is None else dict(gains)
+        if tuned is not None and dt is None and "dt" in tuned:
+            dt = float(tuned["dt"])
     dt = arm.sensors.dt if dt is None else dt
     u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
     linear, flat = _design_model(arm)
@@ -105,7 +116,22 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
         g.update(gains or {})
         return ctl.design_pid(flat, g["kp"], g["ki"], g["kd"], g["tf"], dt, u_limit=u_limit, theta_ref=ref)
     if kind == "pid_tuned":
+        if tuned is not None:  # the gains file's (flexarm tune); else the controllers module's own design
+            return ctl.design_pid(flat, tuned["kp"], tuned["ki"], tuned["kd"], tuned["tf"], dt, u_limit=u_limit,
+                                  theta_ref=ref)
         return ctl.design_pid_tuned(linear, flat, dt, u_limit=u_limit, theta_ref=ref)[0]
+    if kind == "adrc_tuned":
+        if tuned is None:
+            raise ConfigError("case", kind, "a gains file with an [adrc_tuned] table (flexarm tune --out)")
+        return ctl.design_adrc(flat, tuned["omega_o"], tuned["omega_c"], dt, u_limit=u_limit, theta_ref=ref)
+    if kind == "lqr":  # the reference: LQG on the test arm's own model (full knowledge)
+        from ..controllers.lqr import DEFAULT_LQG, design_lqg  # noqa: PLC0415
+
+        t = tuned or {}
+        w = dataclasses.replace(DEFAULT_LQG, r=float(t.get("r", DEFAULT_LQG.r)),
+                                q_rates=(0.0, 0.0, float(t.get("q_rate", DEFAULT_LQG.q_rates[2]))),
+                                modes=int(t["modes"]) if "modes" in t else DEFAULT_LQG.modes)
+        return design_lqg(build_test_arm(arm, "torque").linear, dt, w, u_limit=u_limit, theta_ref=ref)
     if kind == "adrc":
         g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
@@ -126,8 +152,9 @@ def available_cases() -> list[str]:
     cases = ["free", "pid_paper", "adrc_paper"]
     if hasattr(ctl, "design_pid_tuned"):
         cases.append("pid_tuned")
-    if hasattr(ctl, "design_adrc_tuned"):
+    if hasattr(ctl, "design_adrc_tuned") or _tuned_params("adrc_tuned", None) is not None:
         cases.append("adrc_tuned")
+    cases.append("lqr")
     return cases
 
 
@@ -142,7 +169,7 @@ def experiment_impact(arm: ArmSpec, peak_force: float | None = None) -> HalfSine
 
 def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0, *, dt: float | None = None,
              impact: HalfSineImpact | None = None, method: str = "compiled", reference: str = "static",
-             **kwargs) -> SimulationResult:
+             gains_file=None, **kwargs) -> SimulationResult:
     """Run one case of the impact experiment on the test arm.
 
     Parameters
@@ -158,6 +185,8 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
         Default :func:`experiment_impact`.
     reference : str
         The controllers' target, see :func:`controller_reference`.
+    gains_file : str or Path, optional
+        Gains file for ``adrc_tuned`` / ``pid_tuned`` / ``lqr`` (default: the packaged one).
     **kwargs
         Passed to :func:`flexarm.sim.loop.simulate` (``sensors``, ``actuator``, ...).
     """
@@ -169,7 +198,7 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
         else:
             if case not in available_cases():
                 raise ConfigError("case", case, f"one of the cases offered here: {', '.join(available_cases())}")
-            kind, variant = case.split("_")
+            kind, _, variant = case.partition("_")
             choice = ControllerChoice(kind if variant == "paper" else case)
         name = case
     else:
@@ -180,7 +209,7 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
         plant = build_test_arm(arm, "locked", force_position=impact.position)
         return simulate(plant, None, duration, dt=dt, impact=impact, method=method, name=name, **kwargs)
     plant = build_test_arm(arm, "torque", force_position=impact.position)
-    controller = make_controller(arm, choice.kind, choice.gains, dt, reference=reference)
+    controller = make_controller(arm, choice.kind, choice.gains, dt, reference=reference, gains_file=gains_file)
     return simulate(plant, controller, duration, impact=impact, method=method, name=name, **kwargs)
 
 
