@@ -72,7 +72,9 @@ def run(args: argparse.Namespace) -> int:
         "points": [p.as_dict() for p in best.points],
     }
     cmd = "flexarm tune " + " ".join(sys.argv[2:] if sys.argv[0].endswith("flexarm") else [f"--controller {args.controller}"])
-    if args.out:
+    if args.out and not best.feasible:
+        print(f"flexarm tune: no candidate is feasible at every point; {args.out} not written", file=sys.stderr)
+    elif args.out:
         doc = load_gains(args.gains_in)
         doc = {k: v for k, v in doc.items()}
         doc[case] = {**params, "result": {"worst_settle_1deg_s": best.worst_settle_1deg_s,
