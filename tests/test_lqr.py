@@ -1,0 +1,69 @@
+"""LQG: split form against step(), gains against python-control, closed loop on a small model."""
+
+import control as ct
+import numpy as np
+import pytest
+
+from flexarm.controllers.lqr import LQGWeights, design_lqg
+from flexarm.controllers.design import closed_loop_poles, sample_plant
+from flexarm.errors import ConfigError
+from flexarm.linear import LinearModel
+
+
+def _pendulum_beam():
+    # an unstable 3-dof chain (inverted-pendulum-like), torque at coordinate 0
+    M = np.array([[3.0, 0.5, 0.1], [0.5, 2.0, 0.3], [0.1, 0.3, 1.0]])
+    K = np.array([[-4.0, -1.0, 0.0], [-1.0, 60.0, -20.0], [0.0, -20.0, 20.0]])
+    return LinearModel(M, np.diag([0.0, 0.05, 0.05]), K, np.array([1.0, 0.0, 0.0]), np.eye(3))
+
+
+def test_split_form_equals_step():
+    model = _pendulum_beam()
+    ctl = design_lqg(model, 0.01, LQGWeights(modes=None), u_limit=0.5)
+    m = ctl.discrete_matrices()
+    rng = np.random.default_rng(1)
+    x = ctl.state
+    for _ in range(50):
+        y = rng.normal(scale=0.2, size=3)
+        u = ctl.step(y)
+        u_raw = m.Cc @ x + m.Dy @ y
+        assert u == pytest.approx(np.clip(u_raw, -0.5, 0.5), abs=1e-12)
+        x = m.Ac @ x + m.By @ y + m.Bu * u
+        np.testing.assert_allclose(ctl.state, x, atol=1e-12)
+
+
+def test_regulator_gain_matches_python_control_dlqr():
+    model = _pendulum_beam()
+    w = LQGWeights(q_angles=(1.0, 0.5, 2.0), q_rates=(0.1, 0.0, 0.1), r=0.01, modes=None)
+    ctl = design_lqg(model, 0.02, w)
+    A, B, Cs, _ = model.state_space()
+    sysd = ct.c2d(ct.ss(A, B, Cs, np.zeros((3, 1))), 0.02, method="zoh")
+    Cq = np.hstack([np.eye(3), np.zeros((3, 3))])
+    Cv = np.hstack([np.zeros((3, 3)), np.eye(3)])
+    Q = Cq.T @ np.diag(w.q_angles) @ Cq + Cv.T @ np.diag(w.q_rates) @ Cv + 1e-9 * np.eye(6)
+    K, _, _ = ct.dlqr(sysd.A, sysd.B, Q, np.array([[w.r]]))
+    np.testing.assert_allclose(ctl.K, K[0], rtol=1e-6, atol=1e-9)
+
+
+def test_closed_loop_stable_on_unstable_plant():
+    model = _pendulum_beam()
+    assert np.max(model.poles().real) > 0
+    ctl = design_lqg(model, 0.01, LQGWeights(modes=None))
+    z = closed_loop_poles(sample_plant(model, 0.01), ctl.discrete_matrices())
+    assert np.max(np.abs(z)) < 1.0
+
+
+def test_modal_truncation_keeps_the_slow_poles():
+    model = _pendulum_beam()
+    ctl = design_lqg(model, 0.01, LQGWeights(modes=2))
+    assert ctl.nx == 4
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(model.M, model.K)).real)[:2]
+    mu = np.log(np.linalg.eigvals(ctl.Phi).astype(complex)) / 0.01
+    # undamped-ish modes: |s|^2 of each retained pair = |lambda| (rough: damping is small)
+    got = np.sort(np.unique(np.round(np.abs(mu) ** 2, 3)))
+    np.testing.assert_allclose(np.sort(np.abs(lam)), got[:2], rtol=0.05)
+
+
+def test_bad_weights_raise():
+    with pytest.raises(ConfigError, match="weights.r"):
+        design_lqg(_pendulum_beam(), 0.01, LQGWeights(r=0.0))

@@ -1,0 +1,83 @@
+"""Tuning: the robustness set, the objective's constraints, the gains file round trip, the search."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flexarm.analysis.frequency import gain_window
+from flexarm.analysis.metrics import run_metrics
+from flexarm.controllers.design import sample_plant
+from flexarm.errors import ConfigError
+from flexarm.sim.loop import simulate
+from flexarm.tuning.gains import case_params, load_gains, write_gains
+from flexarm.tuning.objective import Candidate, build_context, evaluate, make_candidate
+from flexarm.tuning.points import OperatingPoint, robustness_set
+from flexarm.tuning.search import tune
+
+
+def test_robustness_set_is_the_grid(paper_arm):
+    pts = robustness_set((15, 45), (0, 0.5))
+    assert [(p.elevation_deg, p.tip_mass) for p in pts] == [(15, 0), (15, 0.5), (45, 0), (45, 0.5)]
+    a = pts[3].apply(paper_arm)
+    assert a.elevation == pytest.approx(math.radians(45)) and a.tip_mass == 0.5
+    with pytest.raises(ConfigError, match="tip_masses"):
+        robustness_set((30,), (-1,))
+
+
+@pytest.fixture(scope="module")
+def ctx(paper_arm):
+    return build_context(paper_arm, robustness_set((30.0, 45.0), (0.0,)), duration=12.0)
+
+
+def test_objective_is_the_worst_point_of_independent_runs(ctx):
+    cand = Candidate("adrc", {"omega_o": 3.0, "omega_c": 1.32})
+    ev = evaluate(ctx, cand, stop_early=False)
+    times = []
+    for ta, imp in zip(ctx.test_arms, ctx.impacts):
+        ctl = make_candidate(ctx, cand, ta.static_angles)
+        times.append(run_metrics(simulate(ta, ctl, 12.0, impact=imp)).settle_1deg_s)
+    assert [p.settle_1deg_s for p in ev.points] == times
+    if ev.feasible:
+        assert ev.cost == max(times)
+
+
+def test_gain_window_flag_agrees_with_analysis_gain_window(ctx):
+    for cand in (Candidate("adrc", {"omega_o": 1.1, "omega_c": 1.32}), Candidate("adrc", {"omega_o": 3.0, "omega_c": 1.32})):
+        ev = evaluate(ctx, cand, stop_early=False)
+        i = ctx.nominal_index
+        ctl = make_candidate(ctx, cand, ctx.test_arms[i].static_angles)
+        lo, hi = gain_window(sample_plant(ctx.test_arms[i].linear, ctl.dt), ctl)
+        assert ev.points[i].gain_window_ok == (lo <= 0.7 and hi >= 1.5)
+
+
+def test_unstable_candidate_is_infeasible(ctx):
+    ev = evaluate(ctx, Candidate("adrc", {"omega_o": 20.0, "omega_c": 5.0}))
+    assert not ev.feasible and ev.cost >= 1000.0
+
+
+def test_gains_file_round_trip(tmp_path):
+    doc = {"adrc_tuned": {"omega_o": 2.5, "omega_c": 3.0, "dt": 0.005,
+                          "result": {"worst_settle_1deg_s": math.inf, "points": ["a", "b"]}}}
+    p = write_gains(tmp_path / "g.toml", doc, "made by a test\nsecond line")
+    assert p.read_text().startswith("# made by a test\n# second line")
+    back = load_gains(p)
+    assert back["adrc_tuned"]["omega_o"] == 2.5 and back["adrc_tuned"]["result"]["worst_settle_1deg_s"] == math.inf
+    assert case_params("adrc_tuned", p) == {"omega_o": 2.5, "omega_c": 3.0, "dt": 0.005}
+    (tmp_path / "bad.toml").write_text("[adrc_tuned]\nomega_o = 1\n")
+    with pytest.raises(ConfigError, match="omega_c"):
+        load_gains(tmp_path / "bad.toml")
+
+
+def test_packaged_gains_file_has_adrc_tuned():
+    assert set(case_params("adrc_tuned")) >= {"omega_o", "omega_c"}
+
+
+def test_search_never_returns_worse_than_its_grid(paper_arm):
+    pts = (OperatingPoint(30.0, 0.0),)
+    grid = [Candidate("adrc", {"omega_o": wo, "omega_c": wc, "dt": 0.001}) for wo in (1.1, 3.0) for wc in (1.32, 2.0)]
+    res = tune(paper_arm, "adrc", pts, duration=12.0, workers=1, grid=grid, maxiter=8)
+    assert res.best.cost <= res.grid_best.cost
+    ctx1 = build_context(paper_arm, pts, 12.0)
+    brute = min(evaluate(ctx1, c).cost for c in grid)
+    assert res.grid_best.cost == pytest.approx(brute)
