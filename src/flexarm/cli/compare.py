@@ -39,17 +39,24 @@ def run(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(f"\r[{i + 1}/{len(cases)}] {case:<12} ({time.perf_counter() - started:5.1f} s)", end="",
                   file=sys.stderr, flush=True)
-        results[case] = run_case(arm, case, args.duration, dt=args.dt, impact=impact, reference=args.reference)
+        results[case] = run_case(arm, case, args.duration, dt=args.dt, impact=impact, reference=args.reference,
+                                 gains_file=args.gains)
         metrics[case] = run_metrics(results[case]).as_dict()
     if not args.quiet:
         print(f"\r[{len(cases)}/{len(cases)}] done         ({time.perf_counter() - started:5.1f} s)",
               file=sys.stderr, flush=True)
+    from ..analysis.bounds import settling_lower_bound
+    from ..plant.arm import build_test_arm
+
+    bound = settling_lower_bound(build_test_arm(arm, "torque", force_position=impact.position), impact,
+                                 arm.actuator.torque_limit).summary()
     payload = {
         "arm": arm.source,
         "duration": args.duration,
         "reference": args.reference,
         "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
                    "impulse": impact.impulse},
+        "bounds": {"settle_1deg_lower_bound": bound},
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
                          "u_limit": results[name].u_limit} for name in cases},
     }
@@ -69,6 +76,8 @@ def run(args: argparse.Namespace) -> int:
         f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
         "",
         table([case_row(name, metrics[name]) for name in cases], ["case"] + [h for _, h in METRIC_COLUMNS]),
+        f"lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
+        f"{bound['lower_bound_s']:.3g} s",
         "",
         "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
         f"limited to +-{arm.actuator.torque_limit:g} N m about the holding torque.",

@@ -31,6 +31,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help="controller target: the tilt readings at rest (default) or the paper's single elevation")
     p.add_argument("--peak-force", type=float, default=None, metavar="N",
                    help="impact peak force [N] (default: sized for the arm file's tip swing, motor locked)")
+    p.add_argument("--gains", default=None, metavar="FILE",
+                   help="gains file of the tuned cases (flexarm tune --out); default: the packaged one")
     p.add_argument("--csv-every", type=int, default=10, metavar="K",
                    help="write every K-th sample to the CSV time series (default 10)")
 
@@ -38,7 +40,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="one impact run on the high-fidelity arm (free, PID or ADRC)")
     add_arm_argument(p)
-    p.add_argument("--controller", choices=["none", "pid", "adrc"], default="adrc",
+    p.add_argument("--controller", choices=["none", "pid", "adrc", "adrc_tuned", "pid_tuned", "lqr"], default="adrc",
                    help="none = motor locked, free decay; pid / adrc on the torque-driven arm (default adrc)")
     g = p.add_argument_group("gains (default: the paper's)")
     g.add_argument("--kp", type=float, help="PID proportional gain [N m/rad]")
@@ -79,6 +81,8 @@ def _choice(args) -> ControllerChoice:
         raise ConfigError("--tuned", True, "either --tuned or PID gains, not both")
     if args.controller == "none":
         return ControllerChoice("none")
+    if args.controller in ("adrc_tuned", "pid_tuned", "lqr"):
+        return ControllerChoice(args.controller)
     if args.tuned:
         return ControllerChoice("pid_tuned")
     return ControllerChoice(args.controller, pid or adrc or None)
@@ -93,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
     arm = arm_from_args(args)
     choice = _choice(args)
     impact = experiment_impact(arm, args.peak_force)
-    result = run_case(arm, choice, args.duration, dt=args.dt, impact=impact, reference=args.reference)
+    result = run_case(arm, choice, args.duration, dt=args.dt, impact=impact, reference=args.reference,
+                      gains_file=args.gains)
     metrics = run_metrics(result).as_dict()
     locked = build_test_arm(arm, "locked", force_position=impact.position)
     payload = {
