@@ -1,0 +1,44 @@
+"""Settling below 1 deg [s] of every case over the robustness set (elevation x tip mass), one table.
+
+ADRC/PID are designed once on the nominal arm (gains: packaged tuned_gains.toml for adrc_tuned);
+lqr is re-designed on each point's own test-arm model (the full-knowledge reference); the bound
+is the LP lower bound of :mod:`flexarm.analysis.bounds` at each point (5 ms input hold).
+Run: ``.venv/bin/python benchmarks/bench_robustness.py [duration_s]``.
+"""
+
+import sys
+
+from flexarm.analysis.bounds import settling_lower_bound
+from flexarm.analysis.metrics import run_metrics
+from flexarm.arm import default_arm
+from flexarm.plant.arm import build_test_arm
+from flexarm.sim.scenarios import available_cases, experiment_impact, run_case
+from flexarm.tuning.objective import Candidate, build_context, make_candidate
+from flexarm.tuning.gains import case_params
+from flexarm.sim.loop import simulate
+
+duration = float(sys.argv[1]) if len(sys.argv) > 1 else 20.0
+arm = default_arm()
+ctx = build_context(arm, duration=duration)
+cases = {"adrc_paper": Candidate("adrc", {"omega_o": 1.1, "omega_c": 1.32}),
+         "pid_paper": Candidate("pid", {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02})}
+tuned = case_params("adrc_tuned")
+if tuned:
+    cases["adrc_tuned"] = Candidate("adrc", tuned)
+rows = []
+for i, p in enumerate(ctx.points):
+    a = p.apply(arm)
+    ta, imp = ctx.test_arms[i], ctx.impacts[i]
+    row = {"free": run_metrics(run_case(a, "free", duration, impact=imp)).settle_1deg_s}
+    for name, c in cases.items():
+        row[name] = run_metrics(simulate(ta, make_candidate(ctx, c, ta.static_angles), duration, impact=imp)).settle_1deg_s
+    row["lqr (own model)"] = run_metrics(run_case(a, "lqr", duration, impact=imp)).settle_1deg_s
+    row["bound"] = settling_lower_bound(ta, imp, arm.actuator.torque_limit, input_dt=0.005, horizon=4.0).lower_bound_s
+    rows.append((p.label, row))
+    print(f"{p.label} done", file=sys.stderr, flush=True)
+names = list(rows[0][1])
+print(f"settling below 1 deg [s] after the impact ({duration:g} s runs; inf = not within the run)")
+print(f"{'point':>13s} " + " ".join(f"{n:>16s}" for n in names))
+for label, row in rows:
+    print(f"{label:>13s} " + " ".join(f"{row[n]:16.3f}" for n in names))
+print(f"{'worst':>13s} " + " ".join(f"{max(r[n] for _, r in rows):16.3f}" for n in names))
