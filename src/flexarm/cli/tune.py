@@ -28,6 +28,11 @@ def register(sub) -> None:
                    help="root elevations of the robustness set [deg] (default 15 30 45)")
     p.add_argument("--tip-masses", type=float, nargs="+", default=[0.0, 0.25, 0.5], metavar="KG",
                    help="tip masses of the robustness set [kg] (default 0 0.25 0.5)")
+    p.add_argument("--orders", type=int, nargs="+", default=[2, 4], choices=[2, 4, 6], metavar="N",
+                   help="ADRC chain orders to search: 2 = the paper's structure (3rd-order ESO), 4 = the first "
+                        "flexible mode in the model (5th-order ESO), 6 = the whole flat model (default 2 4)")
+    p.add_argument("--case", default=None, metavar="NAME",
+                   help="table name in the gains file (default <controller>_tuned; e.g. adrc2_tuned with --orders 2)")
     p.add_argument("--maxiter", type=int, default=40, help="Nelder-Mead iterations after the grid (default 40)")
     p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     p.add_argument("--gain-window-at", choices=["nominal", "all"], default="nominal",
@@ -58,16 +63,19 @@ def run(args: argparse.Namespace) -> int:
             print(f"\r{stage:6s} {done:4d}/{total:<4d} best worst-case {b:<14s}", end="", file=sys.stderr, flush=True)
 
     res = tune(arm, args.controller, points, args.duration, args.workers, maxiter=args.maxiter,
-               gain_window_at=args.gain_window_at, progress=progress)
+               gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders))
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
-    case = f"{args.controller}_tuned"
+    case = args.case or f"{args.controller}_tuned"
+    if not case.replace("_", "").isalnum():
+        raise ConfigError("--case", case, "a name of letters, digits and underscores")
     params = dict(best.candidate.params)
     payload = {
         "arm": arm.source, "controller": args.controller, "case": case, "params": params,
         "feasible": best.feasible, "worst_settle_1deg_s": best.worst_settle_1deg_s,
         "grid_best": {"params": res.grid_best.candidate.params, "cost": res.grid_best.cost},
+        "orders": list(args.orders) if args.controller == "adrc" else None,
         "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
         "points": [p.as_dict() for p in best.points],
     }
@@ -77,14 +85,17 @@ def run(args: argparse.Namespace) -> int:
     elif args.out:
         doc = load_gains(args.gains_in)
         doc = {k: v for k, v in doc.items()}
-        doc[case] = {**params, "result": {"worst_settle_1deg_s": best.worst_settle_1deg_s,
+        doc[case] = {**params, "result": {"produced_by": cmd,
+                                          "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+                                          "worst_settle_1deg_s": best.worst_settle_1deg_s,
                                           "feasible": best.feasible,
                                           "points": [p.label for p in points],
                                           "settle_1deg_s": [p.settle_1deg_s for p in best.points]}}
         header = (f"flexarm tuned gains. [{case}] produced by: {cmd}\n"
                   f"on {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, arm {arm.source}, "
                   f"points {', '.join(p.label for p in points)}; designed once on the nominal arm.\n"
-                  "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad].")
+                  "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
+                  "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-].")
         with output_dir(args.out) as tmp:
             write_gains(tmp / "tuned_gains.toml", doc, header)
             (tmp / "tune.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
@@ -93,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
              p.settle_1deg_s, p.peak_tip_deg, p.peak_command, p.saturated_fraction] for p in best.points]
     text = [
         f"arm: {arm.source}   tuned: {args.controller} (designed once on the nominal arm)",
-        "winner: " + ", ".join(f"{k} = {v:.5g}" for k, v in params.items()),
+        "winner: " + ", ".join(f"{k} = {v:.5g}" if isinstance(v, float) else f"{k} = {v}"
+                               for k, v in params.items() if v is not None),
         f"worst case below 1 deg after {best.worst_settle_1deg_s:.3f} s"
         + ("" if best.feasible else "  (NOT feasible at every point)"),
         "",

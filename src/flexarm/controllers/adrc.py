@@ -1,20 +1,35 @@
-"""Grey-box linear ADRC on the flat output (MATH.md Sec. 5).
+"""Grey-box linear ADRC on the flat output, of chain order 2 (the paper's), 4 or 6 (MATH.md Sec. 5).
 
-Control law (poles of the nominal loop at ``-wc``, known model term ``m = a0/a2``)::
+Reduced model of order ``n`` (``b0 = 1/a_n``, known terms ``m_k = a_k/a_n``, k even < n)::
 
-    u = [wc^2 (r - z1) - 2 wc z2 - z3 + m z1] / b0,    r = 0 (F is measured from theta_ref)
+    F^(n) = -sum_k m_k F^(k) + b0 u + f
+
+``n = 2`` is the paper's ``F'' = -(a0/a2) F + b0 u + f``; ``n = 4`` keeps the unstable pair *and*
+the first flexible mode of the flat model in the known part (``F'''' = -(a0/a4) F - (a2/a4) F'' +
+u/a4 + f``); ``n = 6`` is the whole flat model (``f`` = model error only).
+
+Control law (poles of the nominal loop at ``-wc``, ``n`` times; ``r = 0``: F is measured from
+``theta_ref``)::
+
+    u = [-sum_{k<n} kc_k z_{k+1} - z_{n+1} + sum_k m_k z_{k+1}] / b0,   s^n + sum kc_k s^k = (s + wc)^n
+
+which for ``n = 2`` is ``u = [wc^2 (r - z1) - 2 wc z2 - z3 + m z1] / b0``.  In the observer the term
+on ``F`` is driven by the measured ``F`` (``known="measured"``, the paper's) or by its estimate
+``z1`` (``known="estimated"``); the terms on ``F''``, ``F''''`` (not measured) always by the
+estimates (they are part of the observer's state matrix, see :mod:`.eso`).
 
 One sample of :meth:`ADRC.step` (order of operations):
 
 1. ``y = angles - theta_ref``, ``F = c^T y``;
 2. correct the prediction: ``zhat = xbar + L (F - xbar1)`` (current observer);
 3. ``u_raw = Kz . zhat``; ``u = clip(u_raw, +-u_limit)``;
-4. predict the next sample with the *applied* ``u``: ``xbar = Phi zhat + Gam (b0 u - m F)``;
+4. predict the next sample with the *applied* ``u``: ``xbar = Phi zhat + Gam (b0 u - p F)``
+   (``p = m0`` with ``known="measured"``, else 0);
 5. return ``u``.
 
 So the controller state is the prediction ``x_c = xbar`` and the split form is
 ``Cc = Kz (I - L C)``, ``Dy = (Kz . L) c^T``, ``Ac = Phi (I - L C)``,
-``By = (Phi L - m Gam) c^T``, ``Bu = b0 Gam``.
+``By = (Phi L - p Gam) c^T``, ``Bu = b0 Gam``.
 """
 
 from __future__ import annotations
@@ -27,12 +42,31 @@ import numpy as np
 from ..errors import ConfigError
 from ..flatness import FlatOutput
 from .base import DiscreteController, DiscreteMatrices, check_common
-from .eso import ExtendedStateObserver, continuous_eso, design_eso
+from .eso import ESO_ORDERS, ExtendedStateObserver, continuous_eso, design_eso
 
-__all__ = ["ADRC", "ADRCGains", "design_adrc", "PAPER_ADRC"]
+__all__ = ["ADRC", "ADRCGains", "design_adrc", "PAPER_ADRC", "KNOWN_TERMS", "reduced_model_terms",
+           "flexible_pole_set", "ADRC_OPTIONS", "adrc_options"]
+
+#: Optional keyword parameters of :func:`design_adrc` that a gains file may carry (with their types).
+ADRC_OPTIONS = {"order": int, "known": str, "flex_zeta": float, "observer_flex_zeta": float}
+
+
+def adrc_options(params: dict) -> dict:
+    """The :data:`ADRC_OPTIONS` present (and not None) in ``params`` (e.g. a gains-file table), typed."""
+    out = {}
+    for k, typ in ADRC_OPTIONS.items():
+        v = params.get(k)
+        if v is None:
+            continue
+        if typ is int and (isinstance(v, bool) or not float(v).is_integer()):
+            raise ConfigError(k, v, "a whole number")
+        out[k] = typ(v)
+    return out
 
 log = logging.getLogger(__name__)
-_C = np.array([1.0, 0.0, 0.0])
+
+#: Where the observer's known term on ``F`` takes ``F`` from.
+KNOWN_TERMS = ("measured", "estimated")
 
 
 @dataclass(frozen=True)
@@ -55,6 +89,22 @@ class ADRCGains:
 PAPER_ADRC = ADRCGains(omega_o=1.1, omega_c=1.32)
 
 
+def reduced_model_terms(flat: FlatOutput, order: int = 2) -> tuple[float, np.ndarray]:
+    """``(b0, m)`` of the order-``n`` reduced model: ``b0 = 1/a_n`` [rad/(N m s^n)] and
+    ``m = (m_0, ..., m_{n-1})`` with ``m_k = a_k/a_n`` for even ``k`` and 0 for odd [1/s^(n-k)]."""
+    if order not in ESO_ORDERS:
+        raise ConfigError("order", order, f"a chain order in {ESO_ORDERS} (2 = the paper's reduced model)")
+    a = np.asarray(flat.a, dtype=float)
+    if len(a) <= order // 2:
+        raise ConfigError("order", order, f"at most {2 * (len(a) - 1)} for this flat output (a = {list(a)})")
+    an = a[order // 2]
+    if order == 2:
+        return flat.b0, np.array([flat.model_term, 0.0])
+    m = np.zeros(order)
+    m[0::2] = a[: order // 2] / an
+    return 1.0 / an, m
+
+
 class ADRC(DiscreteController):
     """Discrete grey-box ADRC; build it with :func:`design_adrc`.
 
@@ -70,44 +120,65 @@ class ADRC(DiscreteController):
         Flat-output weights.
     omega_o, omega_c : float
         Bandwidths [rad/s].
+    order : int
+        Chain order ``n`` of the reduced model (2 = the paper's).
+    known : str
+        ``"measured"`` or ``"estimated"``: what drives the observer's known term on ``F``.
     b0 : float
-        ``1/a2`` [rad/(N m s^2)].
+        ``1/a_n`` [rad/(N m s^n)].
     model_term : float
-        ``a0/a2`` [1/s^2].
+        ``m_0 = a0/a_n`` [1/s^n] (``a0/a2`` for order 2).
+    model_terms : numpy.ndarray
+        ``(n,)`` all known terms ``m_k`` (see :func:`reduced_model_terms`).
     eso : ExtendedStateObserver
     Kz : numpy.ndarray
-        ``(3,)`` control-law row on ``zhat`` [N m per state unit].
+        ``(n+1,)`` control-law row on ``zhat`` [N m per state unit].
     signals : dict
-        Last ``F``, ``z1``, ``z2``, ``z3``, ``u_raw``, ``u``.
+        Last ``F``, ``z1`` .. ``z{n+1}``, ``u_raw``, ``u``.
     """
 
     def __init__(self, flat: FlatOutput, eso: ExtendedStateObserver, omega_c: float, dt: float,
-                 u_limit: float | None, theta_ref: np.ndarray):
+                 u_limit: float | None, theta_ref: np.ndarray, known: str = "measured", poles=None):
         self.flat = flat
         self.c = np.asarray(flat.c, dtype=float)
         self.eso = eso
+        self.order = eso.order
+        self.known = known
         self.dt = dt
         self.u_limit = u_limit
         self.theta_ref = theta_ref
         self.omega_o = eso.omega_o
         self.omega_c = float(omega_c)
-        self.b0 = flat.b0
-        self.model_term = flat.model_term
+        self.b0, self.model_terms = reduced_model_terms(flat, self.order)
+        self.model_term = float(self.model_terms[0])
         wc, m = self.omega_c, self.model_term
-        self.Kz = np.array([-wc**2 + m, -2.0 * wc, -1.0]) / self.b0
+        self.poles = None if poles is None else np.asarray(poles, dtype=complex)
+        if self.order == 2 and poles is None:
+            self.Kz = np.array([-wc**2 + m, -2.0 * wc, -1.0]) / self.b0
+        else:
+            roots = np.full(self.order, -wc) if poles is None else self.poles
+            kc = np.poly(roots)[::-1][: self.order].real  # kc_0 .. kc_{n-1}
+            self.Kz = np.append(-kc + self.model_terms, -1.0) / self.b0
+        #: the known term on the measured F in the observer's input (0 when it is estimated)
+        self._p = self.model_term if known == "measured" else 0.0
         self.signals: dict[str, float] = {}
         self.reset(theta_ref)
 
     def reset(self, angles, u: float = 0.0) -> None:
         """Bumpless start from measured absolute angles [rad] with the command ``u`` [N m] in force.
 
-        ``z1 = F``, ``z2 = 0`` and ``z3`` such that the first command equals ``u``
-        (``z3 = (m - wc^2) F - b0 u``); the observer then converges at ``-wo``.
+        ``z1 = F``, ``z2 .. zn = 0`` and ``z_{n+1}`` such that the first command equals ``u``
+        (``z_{n+1} = (m0 - kc0) F - b0 u``); the observer then converges at ``-wo``.
         """
         F = self.F(angles)
-        z3 = (self.model_term - self.omega_c**2) * F - self.b0 * float(u)
-        self._xbar = np.array([F, 0.0, z3])
-        self.signals = {"F": F, "z1": F, "z2": 0.0, "z3": z3, "u_raw": float(u), "u": float(u)}
+        if self.order == 2 and self.poles is None:
+            zf = (self.model_term - self.omega_c**2) * F - self.b0 * float(u)
+        else:
+            zf = self.b0 * self.Kz[0] * F - self.b0 * float(u)
+        self._xbar = np.zeros(self.order + 1)
+        self._xbar[0], self._xbar[-1] = F, zf
+        self.signals = {"F": F, **{f"z{i + 1}": float(v) for i, v in enumerate(self._xbar)},
+                        "u_raw": float(u), "u": float(u)}
 
     def step(self, angles) -> float:
         """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
@@ -115,9 +186,8 @@ class ADRC(DiscreteController):
         zhat = self.eso.correct(self._xbar, F)
         u_raw = float(self.Kz @ zhat)
         u = self.limit(u_raw)
-        self._xbar = self.eso.predict(zhat, self.b0 * u - self.model_term * F)
-        self.signals = {"F": F, "z1": float(zhat[0]), "z2": float(zhat[1]), "z3": float(zhat[2]),
-                        "u_raw": u_raw, "u": u}
+        self._xbar = self.eso.predict(zhat, self.b0 * u - self._p * F)
+        self.signals = {"F": F, **{f"z{i + 1}": float(v) for i, v in enumerate(zhat)}, "u_raw": u_raw, "u": u}
         return u
 
     @property
@@ -127,41 +197,86 @@ class ADRC(DiscreteController):
 
     def discrete_matrices(self) -> DiscreteMatrices:
         """The split form of one sample (see the module text)."""
-        ILC = np.eye(3) - np.outer(self.eso.L, _C)
+        ILC = np.eye(self.order + 1) - np.outer(self.eso.L, self.eso.C)
         Phi, Gam, L = self.eso.Phi, self.eso.Gam, self.eso.L
         return DiscreteMatrices(
             Ac=Phi @ ILC,
-            By=np.outer(Phi @ L - self.model_term * Gam, self.c),
+            By=np.outer(Phi @ L - self._p * Gam, self.c),
             Bu=self.b0 * Gam,
             Cc=self.Kz @ ILC,
             Dy=float(self.Kz @ L) * self.c,
             dt=self.dt,
-            states=("z1_pred", "z2_pred", "z3_pred"),
+            states=tuple(f"z{i + 1}_pred" for i in range(self.order + 1)),
         )
 
     def continuous_system(self):
-        """The continuous-time ADRC (ESO with gains ``3wo, 3wo^2, wo^3``) from ``y`` to ``u``.
+        """The continuous-time ADRC (ESO poles at ``-wo``) from ``y`` to ``u``.
 
-        For checking the design: on the reduced model its loop has poles at ``-wc`` (twice) and
-        ``-wo`` (three times).
+        For checking the design: on the reduced model of its order its loop has poles at ``-wc``
+        (``n`` times) and ``-wo`` (``n + 1`` times).
         """
         import control as ct
 
-        Ao, Lc, G = continuous_eso(self.omega_o)
-        # z' = Ao z + Lc F + G (b0 u - m F),  u = Kz z
+        Ao, Lc, G = continuous_eso(self.omega_o, self.order, self.eso.q, self.eso.poles)
+        # z' = Ao z + Lc F + G (b0 u - p F),  u = Kz z
         A = Ao + self.b0 * np.outer(G, self.Kz)
-        B = np.outer(Lc - self.model_term * G, self.c)
+        B = np.outer(Lc - self._p * G, self.c)
         return ct.ss(A, B, self.Kz[None, :], np.zeros((1, self.c.shape[0])))
 
 
+def flexible_pole_set(flat: FlatOutput, order: int, omega: float, zeta: float, count: int | None = None) -> np.ndarray:
+    """A pole set that damps the reduced model's flexible modes without moving their frequencies.
+
+    The order-``n`` reduced model ``s^n + m_{n-2} s^(n-2) + ... + m_0`` has one real pole pair
+    (the arm tipping over, ``+-p``) and ``n/2 - 1`` flexible pairs ``+-j w_i``.  Returned: the
+    rigid part at ``-omega`` (``count - (n - 2)`` times; default ``count = n``) and each flexible
+    pair at ``w_i (-zeta +- j sqrt(1 - zeta^2))``, i.e. the same natural frequency with damping
+    ratio ``zeta``.  A law or observer that only adds damping needs far less gain than one that
+    drags a 12 rad/s mode down to ``-omega`` (and is far less sensitive to the mode being off).
+
+    Parameters
+    ----------
+    flat : FlatOutput
+    order : int
+        4 or 6.
+    omega : float
+        Rigid-part bandwidth [rad/s].
+    zeta : float
+        Damping ratio of the flexible pairs, in (0, 1].
+    count : int, optional
+        Number of poles (``n`` for the control law, ``n + 1`` for the observer).
+    """
+    if order not in (4, 6):
+        raise ConfigError("order", order, "4 or 6 (order 2 has no flexible mode)")
+    if not (np.isfinite(zeta) and 0 < zeta <= 1):
+        raise ConfigError("zeta", zeta, "a damping ratio in (0, 1]")
+    if not (np.isfinite(omega) and omega > 0):
+        raise ConfigError("omega", omega, "a bandwidth > 0 rad/s")
+    _, m = reduced_model_terms(flat, order)
+    # s^n + sum m_k s^k in s^2 = lam: lam^(n/2) + m_{n-2} lam^(n/2-1) + ... + m_0
+    lam = np.roots(np.concatenate([[1.0], m[order - 2::-2]]))
+    flex = np.sort(np.sqrt(np.abs(lam[lam.real < 0].real)))
+    count = order if count is None else int(count)
+    rigid = count - 2 * len(flex)
+    if rigid < 1:
+        raise ConfigError("count", count, f"more than {2 * len(flex)} poles")
+    w = np.sqrt(1.0 - zeta**2)
+    p = [complex(-omega)] * rigid
+    for wf in flex:
+        p += [wf * complex(-zeta, w), wf * complex(-zeta, -w)]
+    return np.array(p)
+
+
 def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
-                u_limit: float | None = None, theta_ref=None) -> ADRC:
+                u_limit: float | None = None, theta_ref=None, order: int = 2, known: str = "measured",
+                poles=None, observer_poles=None, flex_zeta: float | None = None,
+                observer_flex_zeta: float | None = None) -> ADRC:
     """The grey-box ADRC of a flat output.
 
     Parameters
     ----------
     flat : FlatOutput
-        Gives ``c``, ``b0 = 1/a2`` and the model term ``a0/a2``.
+        Gives ``c``, ``b0 = 1/a_n`` and the known terms ``a_k/a_n``.
     omega_o, omega_c : float
         Observer and controller bandwidths [rad/s]; :data:`PAPER_ADRC` holds the paper's.
     dt : float
@@ -172,11 +287,49 @@ def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
         Target absolute angles [rad], ``(n,)``; None = zeros (the angles are deviations
         already).  Pass the static angles of the equivalent model, or
         :func:`~flexarm.controllers.uniform_reference` for the paper's single target.
+    order : int
+        Chain order of the reduced model: 2 (the paper's, third-order ESO), 4 (fifth-order ESO,
+        keeps the first flexible mode in the model) or 6 (the whole flat model).
+    known : str
+        ``"measured"`` (default; the paper's) or ``"estimated"``: whether the observer's known term
+        on ``F`` uses the measured ``F`` or its estimate ``z1``.
+    poles : array_like or None
+        ``(n,)`` continuous poles [rad/s] of the nominal loop's law instead of ``-omega_c``
+        ``n`` times (e.g. :func:`flexible_pole_set`).
+    observer_poles : array_like or None
+        ``(n+1,)`` continuous observer poles [rad/s] instead of ``-omega_o`` ``n+1`` times.
+    flex_zeta : float or None
+        Shorthand (order 4, 6): ``poles = flexible_pole_set(flat, order, omega_c, flex_zeta)``: the
+        rigid pair at ``-omega_c``, the flexible modes kept at their frequency with damping ratio
+        ``flex_zeta`` [-].
+    observer_flex_zeta : float or None
+        Likewise for the observer: ``flexible_pole_set(flat, order, omega_o, observer_flex_zeta, n+1)``.
     """
     if not (np.isfinite(omega_c) and omega_c > 0):
         raise ConfigError("omega_c", omega_c, "a controller bandwidth > 0 rad/s")
+    if known not in KNOWN_TERMS:
+        raise ConfigError("known", known, f"one of {', '.join(KNOWN_TERMS)}")
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, flat.n)
-    eso = design_eso(omega_o, dt)
+    b0, m = reduced_model_terms(flat, order)
+    if flex_zeta is not None:
+        if poles is not None:
+            raise ConfigError("flex_zeta", flex_zeta, "None when poles are given")
+        poles = flexible_pole_set(flat, order, omega_c, flex_zeta)
+    if observer_flex_zeta is not None:
+        if observer_poles is not None:
+            raise ConfigError("observer_flex_zeta", observer_flex_zeta, "None when observer_poles are given")
+        if not (np.isfinite(omega_o) and omega_o > 0):
+            raise ConfigError("omega_o", omega_o, "an observer bandwidth > 0 rad/s")
+        observer_poles = flexible_pole_set(flat, order, omega_o, observer_flex_zeta, order + 1)
+    q = -m.copy()
+    if known == "measured":
+        q[0] = 0.0
+    if poles is not None:
+        poles = np.asarray(poles, dtype=complex)
+        if poles.shape != (order,) or not np.all(np.isfinite(poles)) or not np.allclose(
+                np.sort_complex(poles), np.sort_complex(np.conj(poles))):
+            raise ConfigError("poles", poles, f"{order} finite control-law poles closed under conjugation [rad/s]")
+    eso = design_eso(omega_o, dt, order, q, observer_poles)
     if omega_o * dt > 0.5:
         log.warning("omega_o dt = %.3g: the sample period is long for this observer bandwidth", omega_o * dt)
-    return ADRC(flat, eso, omega_c, dt, u_limit, ref)
+    return ADRC(flat, eso, omega_c, dt, u_limit, ref, known, poles)

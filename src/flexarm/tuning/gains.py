@@ -2,7 +2,8 @@
 
 Layout: a comment header (the command that produced it, and when), then one table per case::
 
-    [adrc_tuned]          # omega_o, omega_c [rad/s], dt [s]
+    [adrc_tuned]          # omega_o, omega_c [rad/s], dt [s]; optional order, known, flex_zeta, observer_flex_zeta
+    [adrc2_tuned]         # the same, the paper's structure (order 2)
     [pid_tuned]           # kp [N m/rad], ki [N m/(rad s)], kd [N m s/rad], tf [s], dt [s]
     [lqr]                 # r [1/(N m)^2], q_rate [1/(rad/s)^2], modes, dt [s]
 
@@ -22,7 +23,7 @@ from ..errors import ConfigError
 __all__ = ["default_gains_path", "load_gains", "write_gains", "case_params", "REQUIRED"]
 
 #: Keys each case needs.
-REQUIRED = {"adrc_tuned": ("omega_o", "omega_c"), "pid_tuned": ("kp", "ki", "kd", "tf"), "lqr": ("r",)}
+REQUIRED = {"adrc_tuned": ("omega_o", "omega_c"), "adrc2_tuned": ("omega_o", "omega_c"), "pid_tuned": ("kp", "ki", "kd", "tf"), "lqr": ("r",)}
 
 
 def default_gains_path() -> Path:

@@ -50,7 +50,8 @@ KINDS = ("adrc", "pid", "lqr")
 class Candidate:
     """A controller kind and its parameters (SI).
 
-    ``adrc``: ``omega_o, omega_c`` [rad/s], ``dt`` [s].  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
+    ``adrc``: ``omega_o, omega_c`` [rad/s], ``dt`` [s]; optional ``order`` (2, 4, 6), ``known``,
+    ``flex_zeta``, ``observer_flex_zeta`` (:data:`flexarm.controllers.ADRC_OPTIONS`).  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
     N m s/rad], ``tf`` [s], ``dt``.  ``lqr``: ``r`` [1/(N m)^2], ``q_rate`` [1/(rad/s)^2], ``modes``, ``dt``.
     """
 
@@ -171,13 +172,14 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
 def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
     """The controller of ``cand`` designed on the nominal arm, aimed at ``theta_ref`` [rad]."""
     from ..controllers import design_adrc, design_pid
+    from ..controllers.adrc import adrc_options
     from ..controllers.lqr import LQGWeights, design_lqg
 
     p = cand.params
     dt = float(p.get("dt", ctx.arm.sensors.dt))
     if cand.kind == "adrc":
         return design_adrc(ctx.flat, float(p["omega_o"]), float(p["omega_c"]), dt, u_limit=ctx.u_limit,
-                           theta_ref=theta_ref)
+                           theta_ref=theta_ref, **adrc_options(p))
     if cand.kind == "pid":
         return design_pid(ctx.flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
                           u_limit=ctx.u_limit, theta_ref=theta_ref)

@@ -1,8 +1,9 @@
 """The search: a coarse grid on both cores, then Nelder-Mead on the worst case.
 
-Parameters are searched in logarithms.  ADRC: ``omega_o``, ``omega_c`` on a grid, for each sample
-period of ``dts`` (the sample rate's effect), then Nelder-Mead on ``(log omega_o, log omega_c)`` at
-the best period.  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
+Parameters are searched in logarithms.  ADRC: the chain order (2 = the paper's structure, 4, 6),
+``omega_o``, ``omega_c`` (and for order 4/6 the flexible-mode dampings of the law and observer) on a
+grid, for each sample period of ``dts`` (the sample rate's effect), then Nelder-Mead on the logarithms
+of the continuous ones at the grid winner's order and period.  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
 The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
 robustness set, infeasible candidates pushed back).  Every process builds its own
 :class:`~flexarm.tuning.objective.Context` once (``multiprocessing`` initializer).
@@ -24,7 +25,7 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from .objective import Candidate, Evaluation, build_context, evaluate
 
-__all__ = ["SearchResult", "default_grid", "tune"]
+__all__ = ["SearchResult", "default_grid", "tune", "DEFAULT_ADRC_ORDERS"]
 
 log = logging.getLogger(__name__)
 
@@ -61,14 +62,39 @@ class SearchResult:
     wall_time_s: float
 
 
-def default_grid(kind: str, dt: float) -> list[Candidate]:
-    """The coarse grid of ``kind`` (``"adrc"`` or ``"pid"``)."""
+#: Chain orders of the ADRC the default search covers (2 = the paper's structure).
+DEFAULT_ADRC_ORDERS = (2, 4)
+
+
+def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS) -> list[Candidate]:
+    """The coarse grid of ``kind`` (``"adrc"`` or ``"pid"``).
+
+    ADRC order 2 (the paper's structure): ``omega_o`` x ``omega_c`` (8 x 7) at ``dt, 2 dt, 5 dt``.
+    Order 4 (the first flexible mode in the model): ``omega_o`` x ``omega_c`` x the law's and the
+    observer's flexible-mode damping ``flex_zeta`` x ``observer_flex_zeta`` (None = every observer
+    pole at ``-omega_o``) at the same periods.  Order 6: a small slice at ``dt``.
+    """
     if kind == "adrc":
-        wos = np.geomspace(1.0, 20.0, 8)
-        wcs = np.geomspace(0.5, 8.0, 7)
         dts = sorted({dt, 2 * dt, 5 * dt})
-        return [Candidate("adrc", {"omega_o": float(a), "omega_c": float(b), "dt": float(d)})
-                for d, a, b in itertools.product(dts, wos, wcs)]
+        bad = [o for o in orders if o not in (2, 4, 6)]
+        if bad or not orders:
+            raise ConfigError("orders", orders, "one or more of 2, 4, 6")
+        out = []
+        if 2 in orders:
+            wos = np.geomspace(1.0, 20.0, 8)
+            wcs = np.geomspace(0.5, 8.0, 7)
+            out += [Candidate("adrc", {"omega_o": float(a), "omega_c": float(b), "dt": float(d), "order": 2})
+                    for d, a, b in itertools.product(dts, wos, wcs)]
+        if 4 in orders:
+            out += [Candidate("adrc", {"omega_o": float(a), "omega_c": float(b), "dt": float(d), "order": 4,
+                                       "flex_zeta": zc, "observer_flex_zeta": zo})
+                    for d, a, b, zc, zo in itertools.product(dts, (2.0, 4.0, 8.0, 12.0, 16.0), (1.0, 1.5, 2.0, 3.0),
+                                                             (0.1, 0.2, 0.4, 0.7), (None, 0.2, 0.5))]
+        if 6 in orders:
+            out += [Candidate("adrc", {"omega_o": float(a), "omega_c": float(b), "dt": float(dt), "order": 6,
+                                       "flex_zeta": zc, "observer_flex_zeta": zo})
+                    for a, b, zc, zo in itertools.product((4.0, 12.0, 25.0), (1.0, 2.0), (0.1, 0.3), (None, 0.2))]
+        return out
     if kind == "pid":
         kps = np.geomspace(2.0, 60.0, 5)
         kds = np.geomspace(0.5, 20.0, 5)
@@ -79,12 +105,17 @@ def default_grid(kind: str, dt: float) -> list[Candidate]:
     raise ConfigError("controller", kind, 'one of "adrc", "pid"')
 
 
-def _keys(kind):
-    return ("omega_o", "omega_c") if kind == "adrc" else ("kp", "ki", "kd", "tf")
+def _keys(kind, params=None):
+    """The continuous parameters Nelder-Mead refines (the ADRC's flexible-mode dampings when set)."""
+    if kind != "adrc":
+        return ("kp", "ki", "kd", "tf")
+    extra = tuple(k for k in ("flex_zeta", "observer_flex_zeta") if (params or {}).get(k) is not None)
+    return ("omega_o", "omega_c") + extra
 
 
 def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: int = 2, grid=None,
-         maxiter: int = 60, gain_window_at: str = "nominal", progress=None) -> SearchResult:
+         maxiter: int = 60, gain_window_at: str = "nominal", progress=None,
+         orders=DEFAULT_ADRC_ORDERS) -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
@@ -106,13 +137,16 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         See :func:`~flexarm.tuning.objective.build_context`.
     progress : callable, optional
         ``progress(stage, done, total, best_cost)``.
+    orders : sequence of int
+        ADRC chain orders of the default grid (the order is searched over the grid; the refinement
+        stays at the grid winner's order and period).
     """
     if kind not in ("adrc", "pid"):
         raise ConfigError("controller", kind, 'one of "adrc", "pid"')
     if workers < 1:
         raise ConfigError("workers", workers, "at least 1 process")
     started = time.perf_counter()
-    grid = default_grid(kind, arm.sensors.dt) if grid is None else list(grid)
+    grid = default_grid(kind, arm.sensors.dt, orders) if grid is None else list(grid)
     if not grid:
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
@@ -137,7 +171,7 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     log.info("grid: best cost %.4g s at %s", grid_best.cost, grid_best.candidate.params)
     if _CTX is None or workers > 1:
         _init(arm, points, duration, gain_window_at)
-    keys = _keys(kind)
+    keys = _keys(kind, grid_best.candidate.params)
     fixed = {k: v for k, v in grid_best.candidate.params.items() if k not in keys}
     count = [len(results)]
     best_ev = [grid_best]
@@ -146,6 +180,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         params = dict(fixed)
         params.update({k: float(v) for k, v in zip(keys, np.exp(x))})
         if kind == "pid" and params["tf"] < 2 * params["dt"]:
+            return 2e3
+        if any(params.get(k) is not None and params[k] > 1.0 for k in ("flex_zeta", "observer_flex_zeta")):
             return 2e3
         ev = _eval(Candidate(kind, params))
         count[0] += 1
