@@ -255,3 +255,153 @@ def test_step_rejects_wrong_shape(hand):
     _, _, flat = hand
     with pytest.raises(ConfigError, match="angles"):
         design_adrc(flat, 1.1, 1.32, 1e-3).step([0.1, 0.2])
+
+
+# ----------------------------------------------------------------------------- higher chain orders (issue 6)
+
+from flexarm.controllers import ESO_ORDERS, adrc_options, flexible_pole_set, reduced_model_terms  # noqa: E402
+from flexarm.controllers.eso import _current_observer_gain  # noqa: E402
+
+
+def _known_q(flat, order, known="measured"):
+    _, m = reduced_model_terms(flat, order)
+    q = -m
+    if known == "measured":
+        q[0] = 0.0
+    return q
+
+
+@pytest.mark.parametrize("wo, dt", [(1.1, 1e-3), (8.0, 1e-3), (13.0, 5e-3), (5.0, 0.02), (20.0, 0.01)])
+@pytest.mark.parametrize("with_model", [False, True])
+def test_order4_eso_poles_sit_at_exp_five_fold(hand, wo, dt, with_model):
+    _, _, flat = hand
+    q = _known_q(flat, 4) if with_model else None
+    eso = design_eso(wo, dt, order=4, q=q)
+    b = math.exp(-wo * dt)
+    assert eso.L.shape == (5,) and eso.Phi.shape == (5, 5)
+    # characteristic polynomial of the error map = (z - b)^5 (robust to the repeated root)
+    np.testing.assert_allclose(np.poly(eso.error_matrix), np.poly([b] * 5), atol=1e-10)
+    if wo * dt >= 0.05:  # acker on (Phi^T, (C Phi)^T) is well conditioned here
+        L_acker = ct.acker(eso.Phi.T, eso.Phi[0][:, None], [b] * 5)
+        np.testing.assert_allclose(eso.L, np.ravel(L_acker), rtol=1e-7)
+    # the ZOH matrices agree with python-control's c2d of the (model-carrying) chain
+    A = np.eye(5, k=1)
+    if q is not None:
+        A[3, :4] += q
+    d = ct.c2d(ct.ss(A, np.eye(5)[:, [3]], np.eye(5)[[0]], 0), dt, "zoh")
+    np.testing.assert_allclose(eso.Phi, d.A, atol=1e-12)
+    np.testing.assert_allclose(eso.Gam, d.B[:, 0], atol=1e-12)
+
+
+def test_generic_observer_gain_reproduces_the_order2_closed_form():
+    for wo, dt in [(1.1, 1e-3), (20.0, 1e-3), (5.0, 0.02)]:
+        eso = design_eso(wo, dt)
+        np.testing.assert_allclose(_current_observer_gain(eso.Phi, dt, math.exp(-wo * dt)), eso.L, rtol=1e-8)
+
+
+def test_eso_accepts_a_pole_set(hand):
+    _, _, flat = hand
+    p = flexible_pole_set(flat, 4, 3.0, 0.3, count=5)
+    eso = design_eso(3.0, 1e-3, order=4, q=_known_q(flat, 4), poles=p)
+    # characteristic polynomials (eigenvalues of a triple root are only good to eps^(1/3))
+    np.testing.assert_allclose(np.poly(eso.error_matrix), np.poly(np.exp(p * 1e-3)).real, atol=1e-10)
+
+
+def _reduced4(flat):
+    b0, m = reduced_model_terms(flat, 4)
+    A = np.eye(4, k=1)
+    A[3] = -m
+    B = np.zeros((4, 1))
+    B[3, 0] = b0
+    return ct.ss(A, B, np.outer(flat.c / (flat.c @ flat.c), [1, 0, 0, 0]), 0)
+
+
+@pytest.mark.parametrize("known", ["measured", "estimated"])
+def test_continuous_order4_adrc_on_reduced_model_has_poles_at_minus_wc_and_minus_wo(hand, known):
+    _, _, flat = hand
+    wo, wc = 2.0, 1.5
+    ad = design_adrc(flat, wo, wc, 1e-3, order=4, known=known)
+    loop = ct.feedback(_reduced4(flat), ad.continuous_system(), sign=+1)
+    np.testing.assert_allclose(np.poly(loop.poles()).real, np.poly([-wc] * 4 + [-wo] * 5), rtol=1e-8, atol=1e-8)
+
+
+def test_flexible_pole_set_keeps_the_mode_frequencies_and_the_loop_gets_them(hand):
+    _, _, flat = hand
+    b0, m = reduced_model_terms(flat, 4)
+    assert b0 == pytest.approx(1 / flat.a[2]) and m[0] == pytest.approx(flat.a[0] / flat.a[2])
+    assert m[2] == pytest.approx(flat.a[1] / flat.a[2]) and m[1] == m[3] == 0.0
+    wf = np.max(np.abs(np.roots([1.0, 0.0, m[2], 0.0, m[0]])))  # the reduced model's flexible mode
+    p = flexible_pole_set(flat, 4, 1.5, 0.4)
+    np.testing.assert_allclose(np.sort(np.abs(p)), [1.5, 1.5, wf, wf], rtol=1e-10)
+    np.testing.assert_allclose(np.sort(-p.real / np.abs(p)), [0.4, 0.4, 1.0, 1.0], rtol=1e-10)
+    ad = design_adrc(flat, 2.0, 1.5, 1e-3, order=4, flex_zeta=0.4)
+    loop = ct.feedback(_reduced4(flat), ad.continuous_system(), sign=+1)
+    np.testing.assert_allclose(np.poly(loop.poles()).real, np.poly(np.concatenate([p, [-2.0] * 5])).real,
+                               rtol=1e-8, atol=1e-8)
+
+
+def test_order2_through_the_generic_interface_is_the_paper_adrc(hand):
+    _, th, flat = hand
+    assert reduced_model_terms(flat, 2)[0] == flat.b0
+    a, b = design_adrc(flat, 3.0, 2.0, 0.01, theta_ref=th), design_adrc(flat, 3.0, 2.0, 0.01, theta_ref=th, order=2)
+    for k in ("Ac", "By", "Bu", "Cc", "Dy"):
+        assert np.array_equal(getattr(a.discrete_matrices(), k), getattr(b.discrete_matrices(), k))
+
+
+def _order4_controllers(flat, ref, u_limit):
+    return {
+        "adrc4": design_adrc(flat, 8.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref, order=4),
+        "adrc4_flex": design_adrc(flat, 8.0, 1.5, 0.005, u_limit=u_limit, theta_ref=ref, order=4, flex_zeta=0.5,
+                                  observer_flex_zeta=0.2, known="estimated"),
+        "adrc6": design_adrc(flat, 8.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref, order=6),
+    }
+
+
+@pytest.mark.parametrize("name", ["adrc4", "adrc4_flex", "adrc6"])
+def test_higher_order_split_form_with_clipping_reproduces_step(hand, name):
+    _, th, flat = hand
+    ctrl = _order4_controllers(flat, th, u_limit=2.0)[name]
+    rng = np.random.default_rng(7)
+    y = np.cumsum(rng.normal(scale=0.003, size=(400, 3)), axis=0)
+    ctrl.reset(th + y[0], u=0.5)
+    m = ctrl.discrete_matrices()
+    assert len(m.states) == ctrl.order + 1
+    xc = ctrl.state.copy()
+    clipped = 0
+    for k in range(len(y)):
+        u_step = ctrl.step(th + y[k])
+        u_raw = m.Cc @ xc + m.Dy @ y[k]
+        u = float(np.clip(u_raw, -2.0, 2.0))
+        clipped += abs(u) == 2.0
+        xc = m.Ac @ xc + m.By @ y[k] + m.Bu * u
+        assert u_step == pytest.approx(u, rel=1e-9, abs=1e-9)
+        assert ctrl.signals["u_raw"] == pytest.approx(u_raw, rel=1e-9, abs=1e-9)
+    assert 20 < clipped < len(y)  # both regimes were exercised
+
+
+@pytest.mark.parametrize("name", ["adrc4", "adrc4_flex", "adrc6"])
+@pytest.mark.parametrize("u0", [0.0, 1.7])
+def test_higher_order_bumpless_start(hand, name, u0):
+    _, th, flat = hand
+    ctrl = _order4_controllers(flat, th, u_limit=None)[name]
+    measured = th + np.array([0.01, -0.02, 0.03])
+    ctrl.reset(measured, u=u0)
+    assert ctrl.step(measured) == pytest.approx(u0, abs=1e-9)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"order": 3}, "order"), ({"order": 8}, "order"), ({"known": "guessed"}, "known"),
+    ({"order": 2, "flex_zeta": 0.3}, "order"), ({"order": 4, "flex_zeta": 1.5}, "zeta"),
+    ({"order": 4, "poles": [-1.0, -2.0]}, "poles"),
+])
+def test_higher_order_adrc_rejects_bad_parameters(hand, kwargs, match):
+    _, _, flat = hand
+    with pytest.raises(ConfigError, match=match):
+        design_adrc(flat, 2.0, 1.5, 1e-3, **kwargs)
+
+
+def test_adrc_options_from_a_gains_table():
+    assert adrc_options({"omega_o": 1.0, "order": 4, "flex_zeta": 0.5, "known": None}) == {"order": 4, "flex_zeta": 0.5}
+    with pytest.raises(ConfigError, match="order"):
+        adrc_options({"order": 4.5})
+    assert ESO_ORDERS == (2, 4, 6)
