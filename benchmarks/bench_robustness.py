@@ -1,9 +1,15 @@
 """Settling below 1 deg [s] of every case over the robustness set (elevation x tip mass), one table.
 
-ADRC/PID are designed once on the nominal arm (gains: packaged tuned_gains.toml for adrc_tuned);
+ADRC/PID are designed once on the nominal arm (gains: packaged tuned_gains.toml for adrc_tuned, whose
+``order`` is read from the file, and adrc2_tuned, the paper's structure tuned);
 lqr is re-designed on each point's own test-arm model (the full-knowledge reference); the bound
 is the LP lower bound of :mod:`flexarm.analysis.bounds` at each point (5 ms input hold).
 Run: ``.venv/bin/python benchmarks/bench_robustness.py [duration_s]``.
+
+Designed once means ``adrc_paper`` here is *not* ``run_case(arm_at_point, "adrc_paper")``, which
+re-designs on that point's own equivalent model: at 30 deg / 0.25 kg the two give 15.000 s and 9.252 s.
+The 15.000 s is genuine, not an artefact of the run length: the tip's slow drift crosses 1 deg at
+t = 14.9996 s (1.0015 deg at 14.999 s, 0.9977 deg at 15.000 s) in 15, 20 and 30 s runs alike.
 """
 
 import sys
@@ -22,9 +28,10 @@ arm = default_arm()
 ctx = build_context(arm, duration=duration)
 cases = {"adrc_paper": Candidate("adrc", {"omega_o": 1.1, "omega_c": 1.32}),
          "pid_paper": Candidate("pid", {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02})}
-tuned = case_params("adrc_tuned")
-if tuned:
-    cases["adrc_tuned"] = Candidate("adrc", tuned)
+for case in ("adrc2_tuned", "adrc_tuned"):
+    tuned = case_params(case)
+    if tuned:
+        cases[case] = Candidate("adrc", tuned)
 rows = []
 for i, p in enumerate(ctx.points):
     a = p.apply(arm)

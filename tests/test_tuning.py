@@ -81,3 +81,63 @@ def test_search_never_returns_worse_than_its_grid(paper_arm):
     ctx1 = build_context(paper_arm, pts, 12.0)
     brute = min(evaluate(ctx1, c).cost for c in grid)
     assert res.grid_best.cost == pytest.approx(brute)
+
+
+# ----------------------------------------------------------------------------- higher-order ADRC (issue 6)
+
+from flexarm.analysis.frequency import loop_analysis  # noqa: E402
+from flexarm.plant.arm import build_test_arm  # noqa: E402
+from flexarm.sim.scenarios import available_cases, make_controller, run_case  # noqa: E402
+from flexarm.tuning.search import _keys, default_grid  # noqa: E402
+
+
+def test_default_grid_searches_the_order_and_keeps_the_paper_structure():
+    grid = default_grid("adrc", 1e-3)
+    orders = {c.params["order"] for c in grid}
+    assert orders == {2, 4}
+    assert {c.params["dt"] for c in grid} == {1e-3, 2e-3, 5e-3}
+    assert {c.params["order"] for c in default_grid("adrc", 1e-3, orders=(6,))} == {6}
+    four = next(c for c in grid if c.params["order"] == 4 and c.params["observer_flex_zeta"] is not None)
+    assert _keys("adrc", four.params) == ("omega_o", "omega_c", "flex_zeta", "observer_flex_zeta")
+    assert _keys("adrc", {"omega_o": 1, "omega_c": 1, "order": 2}) == ("omega_o", "omega_c")
+    with pytest.raises(ConfigError, match="orders"):
+        default_grid("adrc", 1e-3, orders=(3,))
+
+
+def test_candidate_carries_the_order_into_the_controller(ctx):
+    i = ctx.nominal_index
+    c = make_candidate(ctx, Candidate("adrc", {"omega_o": 8.0, "omega_c": 1.5, "order": 4, "flex_zeta": 0.5}),
+                       ctx.test_arms[i].static_angles)
+    assert c.order == 4 and c.eso.L.shape == (5,) and c.poles is not None
+
+
+def test_packaged_gains_keep_the_paper_structure_beside_the_winner():
+    t2, t = case_params("adrc2_tuned"), case_params("adrc_tuned")
+    assert t2["order"] == 2
+    assert t.get("order", 2) in (2, 4, 6)
+    assert {"adrc2_tuned", "adrc_tuned"} <= set(available_cases())
+
+
+@pytest.fixture(scope="module")
+def tuned_nominal(paper_arm):
+    return make_controller(paper_arm, "adrc_tuned")
+
+
+def test_packaged_adrc_tuned_is_stable_on_the_nominal_test_arm_with_the_gain_window(paper_arm, tuned_nominal):
+    an = loop_analysis(build_test_arm(paper_arm, "torque").linear, tuned_nominal, points=2000)
+    assert an.stable and an.max_real_pole < 0
+    lo, hi = an.gain_window
+    assert lo <= 0.7 and hi >= 1.5
+
+
+def test_packaged_adrc_tuned_settles_as_its_result_table_says(paper_arm):
+    doc = load_gains()
+    res = doc["adrc_tuned"]["result"]
+    nominal = res["points"].index(f"{paper_arm.elevation_deg:g}deg/{paper_arm.tip_mass:g}kg")
+    m = run_metrics(run_case(paper_arm, "adrc_tuned", 20.0))  # recomputed: the real simulation
+    assert m.stable
+    assert m.settle_1deg_s == pytest.approx(res["settle_1deg_s"][nominal], abs=1.5e-3)
+    assert max(res["settle_1deg_s"]) == pytest.approx(res["worst_settle_1deg_s"])
+    # the higher-order structure beats the paper's tuned structure by a wide margin at nominal
+    m2 = run_metrics(run_case(paper_arm, "adrc2_tuned", 20.0))
+    assert m.settle_1deg_s < 0.5 * m2.settle_1deg_s

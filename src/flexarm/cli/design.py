@@ -26,6 +26,12 @@ def register(sub) -> None:
                    help="which user-gain controller to analyse beside the paper's (default both)")
     p.add_argument("--omega-o", type=float, default=PAPER_ADRC.omega_o, help="ADRC observer bandwidth [rad/s]")
     p.add_argument("--omega-c", type=float, default=PAPER_ADRC.omega_c, help="ADRC controller bandwidth [rad/s]")
+    p.add_argument("--order", type=int, default=2, choices=[2, 4, 6],
+                   help="ADRC chain order: 2 = the paper's reduced model (default), 4 / 6 keep more of the flat model")
+    p.add_argument("--flex-zeta", type=float, default=None,
+                   help="ADRC order 4/6: damp the flexible modes to this ratio in the law (default: all poles at -omega_c)")
+    p.add_argument("--observer-flex-zeta", type=float, default=None,
+                   help="ADRC order 4/6: likewise in the observer (default: all poles at -omega_o)")
     p.add_argument("--kp", type=float, default=PAPER_PID.kp, help="PID proportional gain on F [N m/rad]")
     p.add_argument("--ki", type=float, default=PAPER_PID.ki, help="PID integral gain [N m/(rad s)]")
     p.add_argument("--kd", type=float, default=PAPER_PID.kd, help="PID derivative gain [N m s/rad]")
@@ -56,9 +62,10 @@ def run(args: argparse.Namespace) -> int:
     }
     tuned, tuned_gains = design_pid_tuned(model, flat, dt, lim, ref)
     controllers["pid_tuned"] = tuned
-    user_adrc = (args.omega_o, args.omega_c) != (PAPER_ADRC.omega_o, PAPER_ADRC.omega_c)
+    extra = {"order": args.order, "flex_zeta": args.flex_zeta, "observer_flex_zeta": args.observer_flex_zeta}
+    user_adrc = (args.omega_o, args.omega_c) != (PAPER_ADRC.omega_o, PAPER_ADRC.omega_c) or args.order != 2
     user_pid = (args.kp, args.ki, args.kd, args.tf) != (PAPER_PID.kp, PAPER_PID.ki, PAPER_PID.kd, PAPER_PID.tf)
-    adrc = design_adrc(flat, args.omega_o, args.omega_c, dt, lim, ref)
+    adrc = design_adrc(flat, args.omega_o, args.omega_c, dt, lim, ref, **extra)
     pid = design_pid(flat, args.kp, args.ki, args.kd, args.tf, dt, lim, theta_ref=ref)
     if user_adrc and args.controller in ("adrc", "both"):
         controllers["adrc"] = adrc
@@ -76,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
         "flat_output": {"c": flat.c, "a": flat.a, "normalisation": flat.normalisation, "beta": flat.beta,
                         "p": flat.p, "paper_p": 0.3562},
         "adrc": {"omega_o": adrc.omega_o, "omega_c": adrc.omega_c, "b0": adrc.b0,
-                 "model_term": adrc.model_term, "dt": dt},
+                 "model_term": adrc.model_term, "dt": dt, "order": adrc.order,
+                 "model_terms": adrc.model_terms, "flex_zeta": args.flex_zeta,
+                 "observer_flex_zeta": args.observer_flex_zeta},
         "pid": {"kp": pid.kp, "ki": pid.ki, "kd": pid.kd, "tf": pid.tf, "dt": dt, "kaw": pid.kaw},
         "pid_tuned": {"kp": tuned.kp, "ki": tuned.ki, "kd": tuned.kd, "tf": tuned.tf, "kaw": tuned.kaw},
         "u_limit": lim,
@@ -94,8 +103,8 @@ def run(args: argparse.Namespace) -> int:
         f"arm: {arm.source}   equivalent model, torque-driven, dt = {dt:g} s, u_limit = +-{lim:g} N m",
         f"flat output F = c^T dth, c = [{c}] (sum(c) = 1); p = c3 = {flat.p:.4f} (paper: 0.3562)",
         f"u = a0 F + a2 F'' + a4 F'''' + a6 F^(6): a = [{', '.join(f'{x:.5g}' for x in flat.a)}]",
-        f"ADRC: omega_o = {adrc.omega_o:g}, omega_c = {adrc.omega_c:g} rad/s, b0 = 1/a2 = {adrc.b0:.5g}, "
-        f"a0/a2 = {adrc.model_term:.5g} 1/s^2",
+        f"ADRC (order {adrc.order}): omega_o = {adrc.omega_o:g}, omega_c = {adrc.omega_c:g} rad/s, "
+        f"b0 = 1/a{adrc.order} = {adrc.b0:.5g}, a0/a{adrc.order} = {adrc.model_term:.5g} 1/s^{adrc.order}",
         f"PID: kp = {pid.kp:g}, ki = {pid.ki:g}, kd = {pid.kd:g}, tf = {pid.tf:g} s; tuned PID: kp = {tuned.kp:.4g}, "
         f"ki = {tuned.ki:.4g}, kd = {tuned.kd:.4g}, tf = {tuned.tf:.4g} s",
         "",

@@ -40,7 +40,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="one impact run on the high-fidelity arm (free, PID or ADRC)")
     add_arm_argument(p)
-    p.add_argument("--controller", choices=["none", "pid", "adrc", "adrc_tuned", "pid_tuned", "lqr"], default="adrc",
+    p.add_argument("--controller", choices=["none", "pid", "adrc", "adrc_tuned", "adrc2_tuned", "pid_tuned", "lqr"], default="adrc",
                    help="none = motor locked, free decay; pid / adrc on the torque-driven arm (default adrc)")
     g = p.add_argument_group("gains (default: the paper's)")
     g.add_argument("--kp", type=float, help="PID proportional gain [N m/rad]")
@@ -50,6 +50,9 @@ def register(sub) -> None:
     g.add_argument("--tuned", action="store_true", help="PID: the controllers module's tuned gains")
     g.add_argument("--omega-o", type=float, help="ADRC observer bandwidth [rad/s]")
     g.add_argument("--omega-c", type=float, help="ADRC controller bandwidth [rad/s]")
+    g.add_argument("--order", type=int, choices=[2, 4, 6], help="ADRC chain order (default 2, the paper's)")
+    g.add_argument("--flex-zeta", type=float, help="ADRC order 4/6: flexible-mode damping of the law [-]")
+    g.add_argument("--observer-flex-zeta", type=float, help="ADRC order 4/6: flexible-mode damping of the observer [-]")
     add_run_options(p)
     add_json_flag(p)
     add_out_option(p)
@@ -69,7 +72,8 @@ def check_run_options(args) -> None:
 
 def _choice(args) -> ControllerChoice:
     pid = {k: getattr(args, k) for k in ("kp", "ki", "kd", "tf") if getattr(args, k) is not None}
-    adrc = {k: getattr(args, k) for k in ("omega_o", "omega_c") if getattr(args, k) is not None}
+    adrc = {k: getattr(args, k) for k in ("omega_o", "omega_c", "order", "flex_zeta", "observer_flex_zeta")
+            if getattr(args, k) is not None}
     for name, value in {**pid, **adrc}.items():
         if not (math.isfinite(value) and value >= 0):
             raise ConfigError(f"--{name.replace('_', '-')}", value, "a finite gain >= 0")
@@ -81,7 +85,7 @@ def _choice(args) -> ControllerChoice:
         raise ConfigError("--tuned", True, "either --tuned or PID gains, not both")
     if args.controller == "none":
         return ControllerChoice("none")
-    if args.controller in ("adrc_tuned", "pid_tuned", "lqr"):
+    if args.controller in ("adrc_tuned", "adrc2_tuned", "pid_tuned", "lqr"):
         return ControllerChoice(args.controller)
     if args.tuned:
         return ControllerChoice("pid_tuned")

@@ -5,7 +5,8 @@ Every controller has ``dt`` [s], ``u_limit`` [N m], ``theta_ref`` [rad], ``reset
 ``linear_system()`` (see :mod:`flexarm.controllers.base`).
 """
 
-from .adrc import ADRC, ADRC_OPTIONS, ADRCGains, PAPER_ADRC, design_adrc, flexible_pole_set, reduced_model_terms
+from .adrc import (ADRC, ADRC_OPTIONS, ADRCGains, PAPER_ADRC, adrc_options, design_adrc, flexible_pole_set,
+                   reduced_model_terms)
 from .base import DiscreteController, DiscreteMatrices, uniform_reference
 from .design import (TUNED_PID_ZETA, SampledPlant, closed_loop_matrix, closed_loop_poles, design_pid_tuned,
                      sample_plant, tune_pid, with_modal_damping)
@@ -13,7 +14,8 @@ from .eso import ESO_ORDERS, ExtendedStateObserver, continuous_eso, design_eso
 from .pid import PAPER_PID, PID, PIDGains, design_pid
 
 __all__ = [
-    "ADRC", "ADRCGains", "PAPER_ADRC", "design_adrc", "ADRC_OPTIONS", "flexible_pole_set", "reduced_model_terms",
+    "ADRC", "ADRCGains", "PAPER_ADRC", "design_adrc", "ADRC_OPTIONS", "adrc_options", "flexible_pole_set",
+    "reduced_model_terms",
     "PID", "PIDGains", "PAPER_PID", "design_pid", "design_pid_tuned", "tune_pid", "TUNED_PID_ZETA",
     "DiscreteController", "DiscreteMatrices", "uniform_reference",
     "ExtendedStateObserver", "design_eso", "continuous_eso", "ESO_ORDERS",

@@ -7,7 +7,9 @@ locked (or with the file's ``peak_force``).  Cases:
 - ``free``: motor locked (the cylinder as a spring and damper), no control;
 - ``pid_paper`` / ``adrc_paper``: the torque-driven arm under the paper's gains;
 - ``pid_tuned`` (/ ``adrc_tuned``): the best stable design the controllers module offers
-  (only when it offers one).
+  (only when it offers one); ``adrc_tuned`` / ``adrc2_tuned`` from the gains file (``order`` and
+  the other :data:`flexarm.controllers.ADRC_OPTIONS` read from it; ``adrc2_tuned`` = the paper's
+  structure, order 2).
 
 The controllers' target is the test arm's tilt readings at rest (``reference="static"``) unless
 ``reference="uniform"`` (the paper's single target elevation).
@@ -36,7 +38,7 @@ __all__ = ["CASES", "ControllerChoice", "controller_reference", "experiment_impa
 
 log = logging.getLogger(__name__)
 
-CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc_tuned", "lqr")
+CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc2_tuned", "adrc_tuned", "lqr")
 
 
 @dataclass(frozen=True)
@@ -91,10 +93,12 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     ----------
     arm : ArmSpec
     kind : str
-        ``"pid"``, ``"adrc"`` or ``"pid_tuned"`` (:func:`flexarm.controllers.design_pid_tuned`).
+        ``"pid"``, ``"adrc"``, ``"pid_tuned"`` (:func:`flexarm.controllers.design_pid_tuned`),
+        ``"adrc_tuned"``, ``"adrc2_tuned"`` or ``"lqr"``.
     gains : dict, optional
         PID ``kp, ki, kd, tf`` [N m/rad, N m/(rad s), N m s/rad, s]; ADRC ``omega_o, omega_c``
-        [rad/s]; missing keys take the paper's.
+        [rad/s] and optionally ``order`` etc. (:data:`flexarm.controllers.ADRC_OPTIONS`); missing
+        keys take the paper's.
     dt : float, optional
         Sample period [s] (default: the arm's sensor rate).
     u_limit : float, optional
@@ -103,7 +107,7 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
         See :func:`controller_reference`.
     """
     ctl = _controllers()
-    if kind in ("adrc_tuned", "pid_tuned", "lqr"):
+    if kind in ("adrc_tuned", "adrc2_tuned", "pid_tuned", "lqr"):
         tuned = _tuned_params(kind, gains_file) if gains is None else dict(gains)
         if tuned is not None and dt is None and "dt" in tuned:
             dt = float(tuned["dt"])
@@ -120,10 +124,11 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
             return ctl.design_pid(flat, tuned["kp"], tuned["ki"], tuned["kd"], tuned["tf"], dt, u_limit=u_limit,
                                   theta_ref=ref)
         return ctl.design_pid_tuned(linear, flat, dt, u_limit=u_limit, theta_ref=ref)[0]
-    if kind == "adrc_tuned":
+    if kind in ("adrc_tuned", "adrc2_tuned"):  # order, known, flex dampings: ADRC_OPTIONS of the file
         if tuned is None:
-            raise ConfigError("case", kind, "a gains file with an [adrc_tuned] table (flexarm tune --out)")
-        return ctl.design_adrc(flat, tuned["omega_o"], tuned["omega_c"], dt, u_limit=u_limit, theta_ref=ref)
+            raise ConfigError("case", kind, f"a gains file with an [{kind}] table (flexarm tune --out)")
+        return ctl.design_adrc(flat, tuned["omega_o"], tuned["omega_c"], dt, u_limit=u_limit, theta_ref=ref,
+                               **ctl.adrc_options(tuned))
     if kind == "lqr":  # the reference: LQG on the test arm's own model (full knowledge)
         from ..controllers.lqr import DEFAULT_LQG, design_lqg  # noqa: PLC0415
 
@@ -135,7 +140,8 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     if kind == "adrc":
         g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
-        return ctl.design_adrc(flat, g["omega_o"], g["omega_c"], dt, u_limit=u_limit, theta_ref=ref)
+        return ctl.design_adrc(flat, g["omega_o"], g["omega_c"], dt, u_limit=u_limit, theta_ref=ref,
+                               **ctl.adrc_options(g))
     raise ConfigError("controller", kind, 'one of "none", "pid", "adrc"')
 
 
@@ -152,6 +158,8 @@ def available_cases() -> list[str]:
     cases = ["free", "pid_paper", "adrc_paper"]
     if hasattr(ctl, "design_pid_tuned"):
         cases.append("pid_tuned")
+    if _tuned_params("adrc2_tuned", None) is not None:
+        cases.append("adrc2_tuned")
     if hasattr(ctl, "design_adrc_tuned") or _tuned_params("adrc_tuned", None) is not None:
         cases.append("adrc_tuned")
     cases.append("lqr")
