@@ -57,10 +57,12 @@ def run(args: argparse.Namespace) -> int:
     params = [
         ["l1, l2, l3 [m]", *model.lengths],
         ["m1, m2, m3 [kg]", *model.masses],
+        ["d1, d2, d3 [m]", *model.centroids],
+        ["Ic1, Ic2, Ic3 [kg m^2]", *model.inertias],
         ["k1, k2 [N m/rad]", *model.stiffness, ""],
         ["c1, c2 [N m s/rad]", *model.damping, ""],
     ]
-    how = "imposed" if fit.method == "static-w1" else "fitted"   # exact square set vs least squares
+    how = "imposed" if fit.method in ("static-w1", "static-modal") else "fitted"   # exact sets vs least squares
     res_rows = [[name, (how if name in fit.conditions_used else "left"), fit.residuals[name], MEANING[name]]
                 for name in CONDITIONS]
     freq_rows = [[n + 1, fit.clamped.omega[n], t.omega[n], fit.clamped.omega[n] / t.omega[n] - 1,

@@ -6,7 +6,7 @@ the residual of every condition); or build an :class:`EquivalentModel` by hand a
 """
 
 from .fit import (CONDITIONS, DEFAULT_METHOD, METHODS, BeamTargets, ClampedModes, EquivalentFit,
-                  beam_targets, clamped_modes, condition_residuals, fit_equivalent)
+                  beam_rotary_inertia, beam_targets, clamped_modes, condition_residuals, fit_equivalent)
 from .linearize import linearize
 from .mechanism import (EquivalentModel, accelerations, bias_forces, energy, equations, mass_matrix,
                         potential_gradient, state_derivative)
@@ -22,6 +22,7 @@ __all__ = [
     "METHODS",
     "StaticState",
     "accelerations",
+    "beam_rotary_inertia",
     "beam_targets",
     "bias_forces",
     "clamped_modes",

@@ -46,6 +46,20 @@ Methods (``fit_equivalent(arm, method=...)``):
   ``w1`` 70 % high on the paper arm).
 - ``"lsq"``: weighted least squares of all seven residuals (equal weights by default; pass
   ``weights``), in log-parameters (admissible by construction), started from ``"static-w1"``.
+- ``"static-modal"``: S2, S3, M, w1 *and* w2 exactly (MATH.md Sec. 2 lets each rod's centroid
+  ``d_i`` and centroidal inertia ``Ic_i`` differ from the uniform rod).  The scale-freeness of the
+  modal conditions (Sec. 3) is broken by the masses, which are not fitted but measured: each rod
+  carries its beam segment, ``m2 = rhoA l2``, ``m3 = rhoA l3`` (the total is then the beam's mass).
+  The unknowns are ``k1, k2, d2, d3, Ic2, Ic3``; the sixth condition is the rigid-body inertia of
+  rods 2-3 about O', ``a22 + 2 a23 + a33``, equal to the beam's ``rhoA L^3/3 + m_tip L^2`` (the
+  beam's mass properties are exact data, not fitted).  Why these: the dynamics of the mechanism
+  see the mass parameters only through ``m2 + m3``, ``G2``, ``G3``, ``a22`` and ``a33``; statics fix
+  ``k1``, ``G2(G3)`` and ``k2(G3)``; ``w1, w2`` then fix ``a22, a33`` (closed form, a quadratic);
+  the inertia about O' fixes ``G3`` (a scalar root).  With the masses fixed, ``d_i = G_i/m_i`` and
+  ``Ic_i = J_i - m_i d_i^2`` follow.  Admissible means a real mass distribution along each
+  rod's segment: ``0 < d_i < l_i`` and ``0 < Ic_i <= m_i d_i (l_i - d_i)`` (the largest spread of a
+  mass ``m_i`` on ``[0, l_i]`` with mean ``d_i``: all of it at the two ends).  ``R1``, ``R2`` are
+  left free (reported).
 
 Joint dampers: ``(c1, c2)`` solve ``phi_n^T C_c phi_n = 2 zeta w_n`` (mass-normalised clamped
 modes, ``zeta = arm.modal_damping``) for both modes; if that needs a negative damper, that one is
@@ -71,13 +85,13 @@ from .linearize import linearize
 from .mechanism import EquivalentModel
 from .statics import StaticState, static_state
 
-__all__ = ["BeamTargets", "ClampedModes", "EquivalentFit", "beam_targets", "clamped_modes",
+__all__ = ["BeamTargets", "ClampedModes", "EquivalentFit", "beam_rotary_inertia", "beam_targets", "clamped_modes",
            "condition_residuals", "fit_equivalent", "METHODS", "DEFAULT_METHOD", "CONDITIONS"]
 
 log = logging.getLogger(__name__)
 
 CONDITIONS = ("S2", "S3", "M", "w1", "w2", "R1", "R2")
-METHODS = ("static-w1", "paper", "lsq")
+METHODS = ("static-w1", "paper", "lsq", "static-modal")
 DEFAULT_METHOD = "static-w1"
 
 
@@ -418,6 +432,133 @@ def _fit_lsq(arm: ArmSpec, t: BeamTargets, weights: dict | None) -> tuple[float,
     return tuple(float(v) for v in np.exp(sol.x))
 
 
+def _general_rods(arm: ArmSpec, t: BeamTargets, x: dict, damping=(0.0, 0.0)) -> EquivalentModel:
+    """Model from distributed-rod parameters ``x`` (``m2, m3, d2, d3, Ic2, Ic3, k1, k2``; rod 3's
+    are its distributed part) plus the tip mass as a point mass at the end of rod 3."""
+    l1, l2, l3 = arm.root.length, t.A1, t.length - t.A1
+    mt = arm.tip_mass
+    m3, d3, ic3 = x["m3"], x["d3"], x["Ic3"]
+    m3_total = m3 + mt
+    d3_total = (m3 * d3 + mt * l3) / m3_total
+    ic3_total = ic3 + m3 * (d3 - d3_total) ** 2 + mt * (l3 - d3_total) ** 2
+    return EquivalentModel(
+        lengths=(l1, l2, l3), masses=(arm.root.mass, x["m2"], m3_total),
+        centroids=(arm.root.centroid, x["d2"], d3_total), inertias=(arm.root.inertia, x["Ic2"], ic3_total),
+        stiffness=(x["k1"], x["k2"]), damping=tuple(damping), gravity=arm.gravity)
+
+
+def _static_modal_branches(arm: ArmSpec, t: BeamTargets, G3: float) -> list[dict]:
+    """S2, S3, M, w1, w2 for a given first moment ``G3`` of rod 3 (tip mass included) [kg m].
+
+    Statics with the beam's angles: ``k1 = M0/(th0 - th_A2)``, ``g (G2 c2 + G3 c3) = M0``,
+    ``k2 (th_A2 - th_tip) = g G3 c3``.  Clamped modes: ``det(K_c - lam M_c)`` has the roots
+    ``lam1, lam2 = w1^2, w2^2`` iff ``det M_c = k1 k2/(lam1 lam2)`` and
+    ``(k1 + k2) a33 + k2 a22 + 2 k2 a23 = (lam1 + lam2) det M_c`` (``a23 = G3 l2`` known): a
+    quadratic in ``a33``, so up to two branches.
+    """
+    g, l2 = arm.gravity, t.A1
+    c2, c3 = math.cos(t.angle_sensor2), math.cos(t.angle_tip)
+    k1 = t.root_moment / (t.elevation - t.angle_sensor2)
+    G2 = (t.root_moment / g - G3 * c3) / c2
+    k2 = g * G3 * c3 / (t.angle_sensor2 - t.angle_tip)
+    lam1, lam2 = t.omega[0] ** 2, t.omega[1] ** 2
+    a23 = G3 * l2
+    det = k1 * k2 / (lam1 * lam2)
+    q = (lam1 + lam2) * det - 2 * k2 * a23
+    disc = q * q - 4 * (k1 + k2) * k2 * (det + a23**2)
+    if disc < 0:
+        return []
+    out = []
+    for sign in (-1.0, 1.0):
+        a33 = (q + sign * math.sqrt(disc)) / (2 * (k1 + k2))
+        a22 = (q - (k1 + k2) * a33) / k2
+        out.append({"G2": G2, "G3": G3, "k1": k1, "k2": k2, "a22": a22, "a33": a33, "a23": a23})
+    return out
+
+
+def _rod_parameters(arm: ArmSpec, t: BeamTargets, b: dict) -> dict:
+    """Distributed-rod parameters from a branch (masses = the beam segments')."""
+    l2, l3, mt, rhoA = t.A1, t.length - t.A1, arm.tip_mass, arm.beam.rhoA
+    m2, m3 = rhoA * l2, rhoA * l3
+    G2_own = b["G2"] - (m3 + mt) * l2          # rod 2's own first moment about O'
+    J2_own = b["a22"] - (m3 + mt) * l2**2       # rod 2's own inertia about O'
+    G3_own = b["G3"] - mt * l3                   # rod 3's distributed part about A1
+    J3_own = b["a33"] - mt * l3**2
+    d2, d3 = G2_own / m2, G3_own / m3
+    return {"m2": m2, "m3": m3, "d2": d2, "d3": d3, "Ic2": J2_own - m2 * d2**2, "Ic3": J3_own - m3 * d3**2,
+            "k1": b["k1"], "k2": b["k2"]}
+
+
+def _admissible(arm: ArmSpec, t: BeamTargets, x: dict) -> list[str]:
+    """The violated bounds of a real mass distribution on each rod's segment (empty: admissible)."""
+    bad = []
+    for i, l in ((2, t.A1), (3, t.length - t.A1)):
+        m, d, ic = x[f"m{i}"], x[f"d{i}"], x[f"Ic{i}"]
+        if not 0.0 < d < l:
+            bad.append(f"d{i} = {d:.4g} m outside (0, {l:.4g})")
+        elif not 0.0 < ic <= m * d * (l - d) * (1 + 1e-12):
+            bad.append(f"Ic{i} = {ic:.4g} kg m^2 outside (0, m{i} d{i} (l{i} - d{i}) = {m * d * (l - d):.4g}]")
+    if not (x["k1"] > 0 and x["k2"] > 0):
+        bad.append(f"k = ({x['k1']:.4g}, {x['k2']:.4g}) not positive")
+    return bad
+
+
+def beam_rotary_inertia(arm: ArmSpec, length: float | None = None) -> float:
+    """The beam's (and tip mass's) moment of inertia about O' as a rigid body [kg m^2]:
+    ``rhoA L^3 / 3 + m_tip L^2``."""
+    L = arm.beam.length if length is None else length
+    return arm.beam.rhoA * L**3 / 3 + arm.tip_mass * L**2
+
+
+def _fit_static_modal(arm: ArmSpec, t: BeamTargets) -> dict:
+    _check_sag(arm, t)
+    l2, l3, mt = t.A1, t.length - t.A1, arm.tip_mass
+    c2, c3 = math.cos(t.angle_sensor2), math.cos(t.angle_tip)
+    target = beam_rotary_inertia(arm, t.length)
+    # G3 between the tip mass's own moment and the value that leaves rod 2 without first moment
+    lo = mt * l3
+    hi = (t.root_moment / arm.gravity - (arm.beam.rhoA * l3 + mt) * l2 * c2) / c3
+    if hi <= lo:
+        raise FitError(f"no admissible static-modal fit: the root moment {t.root_moment:.4g} N m leaves rod 2 "
+                       "no first moment of its own (try method 'lsq')")
+    grid = np.linspace(lo, hi, 401)[1:-1]
+
+    def error(G3: float, branch: int) -> float:
+        bs = _static_modal_branches(arm, t, G3)
+        if not bs:
+            return math.nan
+        b = bs[branch]
+        return (b["a22"] + 2 * b["a23"] + b["a33"]) / target - 1.0
+
+    roots, rejected = [], []
+    for branch in (0, 1):
+        values = np.array([error(G3, branch) for G3 in grid])
+        for i in range(len(grid) - 1):
+            if np.isfinite(values[i]) and np.isfinite(values[i + 1]) and np.sign(values[i]) != np.sign(values[i + 1]):
+                G3 = brentq(error, grid[i], grid[i + 1], args=(branch,), xtol=1e-15, rtol=1e-14)
+                x = _rod_parameters(arm, t, _static_modal_branches(arm, t, G3)[branch])
+                bad = _admissible(arm, t, x)
+                (rejected if bad else roots).append((x, bad))
+    if not roots:
+        why = "; ".join(", ".join(b) for _, b in rejected) if rejected else (
+            "the beam's rotary inertia about O' is out of reach with w1, w2 and the statics met")
+        raise FitError(f"no admissible static-modal fit (S2, S3, M, w1, w2 and the beam's mass properties): {why} "
+                       "(try method 'static-w1' or 'lsq')")
+
+    def others(x: dict) -> float:
+        try:
+            r = condition_residuals(_general_rods(arm, t, x), t)
+        except (DivergenceError, PhysicsError, ConfigError):
+            return math.inf
+        return r["R1"] ** 2 + r["R2"] ** 2
+
+    best = min((x for x, _ in roots), key=others)
+    if len(roots) > 1:
+        log.info("static-modal: %d admissible roots; kept G3 = %.6g (best R1, R2)", len(roots),
+                 best["m3"] * best["d3"] + mt * l3)
+    return best
+
+
 def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | None = None,
                    sag_method: str = "elastica", damping: bool = True) -> EquivalentFit:
     """Fit the three-rod / two-spring model to ``arm`` (``m2, m3, k1, k2``; see the module docstring).
@@ -426,7 +567,7 @@ def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | N
     ----------
     arm : ArmSpec
     method : str
-        ``"static-w1"`` (default), ``"paper"`` or ``"lsq"``.
+        ``"static-w1"`` (default), ``"paper"``, ``"lsq"`` or ``"static-modal"``.
     weights : dict, optional
         ``"lsq"`` only: condition name -> weight (default 1 each).
     sag_method : str
@@ -454,15 +595,21 @@ def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | N
         t = beam_targets(arm, sag_method)
     except (DivergenceError, PhysicsError) as exc:
         raise FitError(f"no beam targets to fit: {exc}") from None
-    if method == "static-w1":
-        params, used = _fit_static_w1(arm, t), ("S2", "S3", "M", "w1")
-    elif method == "paper":
-        params, used = _fit_paper(arm, t), ("S2", "S3", "M", "R1", "R2")
+    if method == "static-modal":
+        x, used = _fit_static_modal(arm, t), ("S2", "S3", "M", "w1", "w2")
+        model = _general_rods(arm, t, x)
+        if damping:
+            model = _general_rods(arm, t, x, damping=_dampers(model, arm.modal_damping))
     else:
-        params, used = _fit_lsq(arm, t, weights), CONDITIONS
-    model = _rods(arm, t, *params)
-    if damping:
-        model = _rods(arm, t, *params, damping=_dampers(model, arm.modal_damping))
+        if method == "static-w1":
+            params, used = _fit_static_w1(arm, t), ("S2", "S3", "M", "w1")
+        elif method == "paper":
+            params, used = _fit_paper(arm, t), ("S2", "S3", "M", "R1", "R2")
+        else:
+            params, used = _fit_lsq(arm, t, weights), CONDITIONS
+        model = _rods(arm, t, *params)
+        if damping:
+            model = _rods(arm, t, *params, damping=_dampers(model, arm.modal_damping))
     try:
         state = static_state(model, arm.elevation)
         loaded = clamped_modes(model, state)
