@@ -58,12 +58,13 @@ def _controllers():
 
 
 @functools.lru_cache(maxsize=16)
-def _design_model(arm: ArmSpec):
-    """``(equivalent linear model, flat output)`` of ``arm`` (cached: the fit takes a second)."""
-    from ..equivalent import fit_equivalent  # noqa: PLC0415 - upstream stage, imported when needed
+def _design_model(arm: ArmSpec, fit_method: str | None = None):
+    """``(equivalent linear model, flat output)`` of ``arm`` by the fit ``fit_method`` (None: the
+    default; a gains table's ``design_fit``) (cached: the fit takes a second)."""
+    from ..equivalent import DEFAULT_METHOD, fit_equivalent  # noqa: PLC0415 - upstream stage
     from ..flatness import flat_output  # noqa: PLC0415
 
-    linear = fit_equivalent(arm).linear
+    linear = fit_equivalent(arm, fit_method or DEFAULT_METHOD).linear
     return linear, flat_output(linear)
 
 
@@ -98,7 +99,8 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     gains : dict, optional
         PID ``kp, ki, kd, tf`` [N m/rad, N m/(rad s), N m s/rad, s]; ADRC ``omega_o, omega_c``
         [rad/s] and optionally ``order`` etc. (:data:`flexarm.controllers.ADRC_OPTIONS`); missing
-        keys take the paper's.
+        keys take the paper's.  ``design_fit`` (here or in the gains file's table) names the
+        equivalent fit of the design model (default: :data:`flexarm.equivalent.DEFAULT_METHOD`).
     dt : float, optional
         Sample period [s] (default: the arm's sensor rate).
     u_limit : float, optional
@@ -113,7 +115,8 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
             dt = float(tuned["dt"])
     dt = arm.sensors.dt if dt is None else dt
     u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
-    linear, flat = _design_model(arm)
+    source = tuned if kind in ("adrc_tuned", "adrc2_tuned", "pid_tuned") else gains
+    linear, flat = _design_model(arm, (source or {}).get("design_fit"))
     ref = controller_reference(arm, reference)
     if kind == "pid":
         g = dataclasses.asdict(ctl.PAPER_PID)
