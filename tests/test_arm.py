@@ -62,7 +62,9 @@ BAD = [
     ("modal_ratio = 0.0033", "modal_ratio = 1.5", r"damping\.modal_ratio = 1\.5: expected a damping ratio"),
     ("elements = 20", "elements = 2.5", r"beam\.elements = 2\.5: expected a whole number"),
     ("youngs_modulus = 27e9", "youngs_modulus = true", r"beam\.youngs_modulus = True: expected a finite number"),
-    ("rate = 1000.0", "rate = 0", r"sensors\.rate = 0: expected a number > 0"),
+    ("rate = 1000.0", "rate = 0", r"sensors\.rate = 0: expected a number in \[10, 100000\]"),
+    ("delay = 0.0", "delay = 1000.0", r"sensors\.delay = 1000\.0: expected a number in \[0, 1\]"),
+    ("noise_deg = 0.0", "noise_deg = 1e9", r"sensors\.noise_deg = 1000000000\.0: expected a number in \[0, 10\]"),
     ("elevation_deg = 30.0", "elevation_deg = 30.0 = 1", r"valid TOML"),
 ]
 

@@ -312,6 +312,11 @@ def _check_range(name: str, value: Any, low: float, high: float) -> float:
     return v
 
 
+def _between(low: float, high: float) -> Callable[[str, Any], float]:
+    """A rule for a number in the closed range [low, high]."""
+    return lambda name, value: _check_range(name, value, low, high)
+
+
 def _elevation(name: str, value: Any) -> float:
     return _check_range(name, value, -90.0, 90.0)
 
@@ -381,19 +386,19 @@ SCHEMA: dict[str, dict[str, Rule]] = {
     },
     "actuator": {
         "torque_limit": (False, 40.0, _positive),
-        "lag": (False, 0.0, _nonnegative),
+        "lag": (False, 0.0, _between(0.0, 10.0)),
     },
     "sensors": {
-        "rate": (False, 1000.0, _positive),
-        "noise_deg": (False, 0.0, _nonnegative),
-        "quantisation_deg": (False, 0.0, _nonnegative),
-        "delay": (False, 0.0, _nonnegative),
+        "rate": (False, 1000.0, _between(10.0, 1.0e5)),
+        "noise_deg": (False, 0.0, _between(0.0, 10.0)),
+        "quantisation_deg": (False, 0.0, _between(0.0, 10.0)),
+        "delay": (False, 0.0, _between(0.0, 1.0)),
         "seed": (False, 0, _seed),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
-        "duration": (False, 0.02, _positive),
-        "tip_swing_deg": (False, 9.0, _positive),
+        "duration": (False, 0.02, _between(1e-4, 1.0)),
+        "tip_swing_deg": (False, 9.0, _between(0.01, 45.0)),
         "peak_force": (False, None, _positive),
     },
 }
@@ -534,7 +539,7 @@ def load_arm(path: str | Path | None = None) -> ArmSpec:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError("arm file", str(p), "an existing file") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+    except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError("arm file", str(p), f"a readable UTF-8 text file ({exc.__class__.__name__})") from None
     return parse_arm(text, source=str(p))
 

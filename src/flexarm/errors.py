@@ -27,7 +27,21 @@ class ConfigError(FlexArmError, ValueError):
         self.field = field
         self.value = value
         self.expected = expected
-        super().__init__(f"{field} = {value!r}: expected {expected}")
+        super().__init__(f"{field} = {_show(value)}: expected {expected}")
+
+
+def _show(value: object) -> str:
+    """A value as the user wrote it: plain numbers (no numpy repr), quoted strings."""
+    try:
+        import numpy as np
+
+        if isinstance(value, np.generic):
+            value = value.item()
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(value, float) and len(repr(value)) > 12:
+        return f"{value:.6g}"
+    return repr(value)
 
 
 class PhysicsError(FlexArmError, ValueError):

@@ -12,6 +12,7 @@ import logging
 import sys
 
 from ..errors import FlexArmError
+from ._common import end_progress
 
 __all__ = ["main", "build_parser"]
 
@@ -38,6 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.run(args) or 0)
     except FlexArmError as exc:
+        end_progress()
         print(f"flexarm {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -17,7 +17,7 @@ import numpy as np
 from ..arm import ArmSpec, load_arm
 from ..errors import ConfigError
 
-__all__ = ["add_arm_argument", "add_json_flag", "add_out_option", "arm_from_args", "jsonable",
+__all__ = ["progress", "end_progress", "check_out_target", "check_sample_period", "add_arm_argument", "add_json_flag", "add_out_option", "arm_from_args", "jsonable",
            "emit", "output_dir", "table"]
 
 
@@ -36,6 +36,47 @@ def add_out_option(parser: argparse.ArgumentParser) -> None:
 
 def arm_from_args(args: argparse.Namespace) -> ArmSpec:
     return load_arm(args.arm)
+
+
+_progress_open = False
+
+
+def progress(message: str) -> None:
+    """Show ``message`` on the progress line of standard error (overwriting the last one)."""
+    global _progress_open
+    if sys.stderr.isatty():
+        print(f"\r{message}\033[K", end="", file=sys.stderr, flush=True)
+        _progress_open = True
+    else:  # a log file: one line per message
+        print(message, file=sys.stderr, flush=True)
+
+
+def end_progress(message: str | None = None) -> None:
+    """Finish the progress line (with a last ``message``), so that what follows starts a line."""
+    global _progress_open
+    if message is not None:
+        progress(message)
+    if _progress_open:
+        print(file=sys.stderr, flush=True)
+    _progress_open = False
+
+
+def check_out_target(path: str | Path) -> Path:
+    """The ``--out`` folder, checked before any work is done: not a file, and its parent exists."""
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise ConfigError("--out", str(target), "a folder (a file of that name exists)")
+    parent = target.resolve().parent
+    if not parent.is_dir():
+        raise ConfigError("--out", str(target), f"a folder whose parent {parent} exists")
+    return target
+
+
+def check_sample_period(option: str, dt: float) -> float:
+    """A controller sample period [s] the loop, the designs and the memory can take: 10 us .. 0.1 s."""
+    if not (math.isfinite(dt) and 1e-5 <= dt <= 0.1):
+        raise ConfigError(option, dt, "a sample period in [1e-05, 0.1] s (10 Hz .. 100 kHz)")
+    return dt
 
 
 def jsonable(value: Any) -> Any:
@@ -73,21 +114,23 @@ def output_dir(path: str | Path) -> Iterator[Path]:
 
     Nothing half-written is left behind when the body raises.
     """
-    target = Path(path)
-    if target.exists() and not target.is_dir():
-        raise ConfigError("--out", str(target), "a folder (a file of that name exists)")
+    target = check_out_target(path)
     parent = target.resolve().parent
-    if not parent.exists():
-        raise ConfigError("--out", str(target), f"a folder whose parent {parent} exists")
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    except OSError as exc:
+        raise ConfigError("--out", str(target), f"a folder that can be written ({exc.strerror})") from None
     try:
         yield tmp
-        target.mkdir(exist_ok=True)
-        for item in tmp.iterdir():
-            dest = target / item.name
-            if dest.is_dir():
-                shutil.rmtree(dest)
-            item.replace(dest)
+        try:
+            target.mkdir(exist_ok=True)
+            for item in tmp.iterdir():
+                dest = target / item.name
+                if dest.is_dir():
+                    shutil.rmtree(dest)
+                item.replace(dest)
+        except OSError as exc:
+            raise ConfigError("--out", str(target), f"a folder that can be written ({exc.strerror})") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

@@ -14,7 +14,9 @@ import time
 
 from ..analysis.metrics import run_metrics
 from ..sim.scenarios import available_cases, experiment_impact, run_case
-from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_args, emit, jsonable, output_dir, table
+from ..equivalent import fit_equivalent
+from ._common import (add_arm_argument, add_json_flag, add_out_option, arm_from_args, check_out_target, emit,
+                      end_progress, jsonable, output_dir, progress, table)
 from .simulate import METRIC_COLUMNS, add_run_options, case_row, check_run_options
 
 
@@ -30,26 +32,30 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_run_options(args)
+    if args.out:
+        check_out_target(args.out)
     arm = arm_from_args(args)
+    fit_equivalent(arm)  # a design model that cannot be fitted fails here, before any run
     impact = experiment_impact(arm, args.peak_force)
     cases = available_cases()
     started = time.perf_counter()
     results, metrics = {}, {}
     for i, case in enumerate(cases):
         if not args.quiet:
-            print(f"\r[{i + 1}/{len(cases)}] {case:<12} ({time.perf_counter() - started:5.1f} s)", end="",
-                  file=sys.stderr, flush=True)
+            progress(f"[{i + 1}/{len(cases)}] {case:<12} ({time.perf_counter() - started:5.1f} s)")
         results[case] = run_case(arm, case, args.duration, dt=args.dt, impact=impact, reference=args.reference,
                                  gains_file=args.gains)
         metrics[case] = run_metrics(results[case]).as_dict()
+        metrics[case]["diverged_signal"] = results[case].diverged_signal
     if not args.quiet:
-        print(f"\r[{len(cases)}/{len(cases)}] done         ({time.perf_counter() - started:5.1f} s)",
-              file=sys.stderr, flush=True)
+        progress(f"[{len(cases)}/{len(cases)}] runs done ({time.perf_counter() - started:5.1f} s); lower bound ...")
     from ..analysis.bounds import settling_lower_bound
     from ..plant.arm import build_test_arm
 
     bound = settling_lower_bound(build_test_arm(arm, "torque", force_position=impact.position), impact,
                                  arm.actuator.torque_limit).summary()
+    if not args.quiet:
+        end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
     payload = {
         "arm": arm.source,
         "duration": args.duration,
@@ -85,7 +91,8 @@ def run(args: argparse.Namespace) -> int:
     unstable = [n for n in cases if not metrics[n]["stable"]]
     if unstable:
         text.append("NOT stable on the test arm: " + ", ".join(
-            f"{n} (diverged at {metrics[n]['diverged_time_s']:.2f} s)" if metrics[n]["diverged"] else n
+            f"{n} (diverged at {metrics[n]['diverged_time_s']:.2f} s: {metrics[n]['diverged_signal']} beyond 45 deg)"
+            if metrics[n]["diverged"] else n
             for n in unstable))
     emit(args, payload, "\n".join(text))
     return 0

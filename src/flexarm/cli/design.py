@@ -14,7 +14,7 @@ from ..controllers import PAPER_ADRC, PAPER_PID, design_adrc, design_pid, design
 from ..equivalent import fit_equivalent
 from ..errors import ConfigError
 from ..flatness import flat_output
-from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_args, emit, output_dir, table
+from ._common import add_arm_argument, add_json_flag, check_sample_period, add_out_option, arm_from_args, emit, output_dir, table
 
 
 def register(sub) -> None:
@@ -49,8 +49,7 @@ def _fmt(x: float, unit: str = "") -> str:
 def run(args: argparse.Namespace) -> int:
     arm = arm_from_args(args)
     dt = arm.sensors.dt if args.dt is None else args.dt
-    if not (math.isfinite(dt) and dt > 0):
-        raise ConfigError("--dt", dt, "a sample period > 0 s")
+    check_sample_period("--dt", dt)
     eq = fit_equivalent(arm)
     model = eq.linear
     flat = flat_output(model)

@@ -25,10 +25,17 @@ def run(args: argparse.Namespace) -> int:
     path = Path(args.path)
     if path.exists() and not args.force:
         raise ConfigError("path", str(path), "a file that does not exist yet (or pass --force)")
-    if not path.resolve().parent.exists():
+    if not path.resolve().parent.is_dir():
         raise ConfigError("path", str(path), "a path whose folder exists")
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
+    except OSError as exc:
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
+        raise ConfigError("path", str(path), f"a file that can be written ({exc.strerror})") from None
     print(f"wrote {path}", file=sys.stderr)
     return 0

@@ -15,7 +15,7 @@ from ..analysis.metrics import run_metrics
 from ..errors import ConfigError
 from ..plant.arm import build_test_arm
 from ..sim.scenarios import ControllerChoice, experiment_impact, run_case
-from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_args, emit, jsonable, output_dir, table
+from ._common import add_arm_argument, add_json_flag, check_sample_period, add_out_option, arm_from_args, emit, jsonable, output_dir, table
 
 METRIC_COLUMNS = [("stable", "stable"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3deg_s", "< 3 deg after [s]"),
                   ("settle_1deg_s", "< 1 deg after [s]"), ("peak_command", "peak u [N m]"),
@@ -62,10 +62,10 @@ def register(sub) -> None:
 def check_run_options(args) -> None:
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise ConfigError("--duration", args.duration, "a duration > 0 s")
-    if args.dt is not None and not (math.isfinite(args.dt) and args.dt > 0):
-        raise ConfigError("--dt", args.dt, "a sample period > 0 s")
-    if args.peak_force is not None and not math.isfinite(args.peak_force):
-        raise ConfigError("--peak-force", args.peak_force, "a finite force [N]")
+    if args.dt is not None:
+        check_sample_period("--dt", args.dt)
+    if args.peak_force is not None and not (math.isfinite(args.peak_force) and args.peak_force > 0):
+        raise ConfigError("--peak-force", args.peak_force, "a finite force > 0 N")
     if args.csv_every < 1:
         raise ConfigError("--csv-every", args.csv_every, "a whole number >= 1")
 

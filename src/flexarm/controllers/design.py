@@ -163,7 +163,7 @@ def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float | None
         x0s.append(np.log([start.kp, max(start.ki, 1e-6), max(start.kd, 1e-6), start.tf]))
     for _ in range(starts):
         x0s.append(np.log([rng.uniform(1.1, 10) * scale, rng.uniform(0.01, 1) * scale,
-                           rng.uniform(0.01, 2) * scale, rng.uniform(4 * dt, 0.5)]))
+                           rng.uniform(0.01, 2) * scale, rng.uniform(4 * dt, max(0.5, 8 * dt))]))
     best = None
     for x0 in x0s:
         r = minimize(cost, x0, method="Nelder-Mead", options={"maxiter": 600, "xatol": 1e-4, "fatol": 1e-8})

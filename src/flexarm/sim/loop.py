@@ -35,6 +35,9 @@ from .result import SIGNAL_UNITS, SimulationResult
 
 __all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS"]
 
+# Every signal is logged per sample (about 20 float64 arrays): 5e6 samples is about 1 GB.
+MAX_SAMPLES = 5_000_000
+
 log = logging.getLogger(__name__)
 
 # rows of the plant's signal matrix, in kernel order (the first three are the sensor angles)
@@ -311,6 +314,11 @@ def simulate(test_arm: TestArm, controller=None, duration: float = 10.0, *, dt: 
     actuator = actuator_from_arm(test_arm.arm) if actuator is None else actuator
     sensors = sensors_from_arm(test_arm.arm) if sensors is None else sensors
     n_steps = int(round(duration / dt))
+    if n_steps < 10:
+        raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
+    if n_steps > MAX_SAMPLES:
+        raise ConfigError("duration / dt", f"{duration:g} s / {dt:g} s",
+                          f"at most {MAX_SAMPLES:.0e} samples in one run (shorten the run or lower the rate)")
     plant = discretise(test_arm, dt, actuator.lag)
     f = _force_samples(impact, force, dt, n_steps)
     n = test_arm.n
