@@ -174,3 +174,90 @@ def test_cli_errors_exit_2(capsys, tmp_path):
     assert main(["equivalent", str(tmp_path / "missing.toml")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "error" in err
+
+
+# ----------------------------------------------------------------------------- static-modal
+
+
+def _rod_moments(model, i):
+    """Rod i's own mass, first moment and inertia about its lower hinge (tip mass excluded by the caller)."""
+    m, d, ic = model.masses[i], model.centroids[i], model.inertias[i]
+    return m, m * d, ic + m * d * d
+
+
+def _check_static_modal(arm, fit):
+    """Every claim of static-modal against independent references (beam modes, elastica, quadrature)."""
+    t = fit.targets
+    modes = beam_modes(arm, 3)
+    sag = static_sag_elastica(arm)
+    place = sensor_placement(modes)
+    # the five imposed conditions, recomputed from the beam and the model (eigh in condition_residuals)
+    assert fit.clamped.omega == pytest.approx(modes.omega[:2], rel=1e-9)
+    assert fit.static.angles[1] == pytest.approx(sag.elevation_at(place.A2), abs=1e-9)
+    assert fit.static.angles[2] == pytest.approx(sag.tip_elevation, abs=1e-9)
+    assert fit.static.spring_moments[0] == pytest.approx(sag.root_moment, rel=1e-9)
+    for name in ("S2", "S3", "M", "w1", "w2"):
+        assert abs(fit.residuals[name]) < 1e-9
+    assert np.isfinite(fit.residuals["R1"]) and np.isfinite(fit.residuals["R2"])
+    # masses: each rod's distributed mass is its beam segment's (tip mass a point at the end of rod 3)
+    m = fit.model
+    l2, l3 = m.lengths[1], m.lengths[2]
+    assert m.masses[1] == pytest.approx(arm.beam.rhoA * place.A1, rel=1e-12)
+    assert m.masses[2] == pytest.approx(arm.beam.rhoA * (arm.beam.length - place.A1) + arm.tip_mass, rel=1e-12)
+    # rigid-body inertia of rods 2-3 about O' = the beam's, by quadrature of rhoA x^2 (plus the tip)
+    x = np.linspace(0.0, arm.beam.length, 20001)
+    J_beam = np.trapezoid(arm.beam.rhoA * x**2, x) + arm.tip_mass * arm.beam.length**2
+    a = m.inertia_coefficients
+    assert a[1, 1] + 2 * a[1, 2] + a[2, 2] == pytest.approx(J_beam, rel=1e-6)
+    # admissible mass distributions: 0 < d < l, 0 < Ic <= m d (l - d); rod 3 without the tip point mass
+    m2, G2, J2 = _rod_moments(m, 1)
+    M3, G3, J3 = _rod_moments(m, 2)
+    m3, G3d, J3d = M3 - arm.tip_mass, G3 - arm.tip_mass * l3, J3 - arm.tip_mass * l3**2
+    for mass, first, second, length in ((m2, G2, J2, l2), (m3, G3d, J3d, l3)):
+        d = first / mass
+        ic = second - mass * d * d
+        assert 0 < d < length
+        assert 0 < ic <= mass * d * (length - d) * (1 + 1e-9)
+    assert all(v > 0 for v in m.stiffness)
+    assert np.all(np.linalg.eigvalsh(fit.linear.M) > 0)
+
+
+def test_static_modal_meets_both_modes_on_the_paper_arm(paper_arm, fits):
+    fit = fits["static-modal"]
+    _check_static_modal(paper_arm, fit)
+    assert fit.conditions_used == ("S2", "S3", "M", "w1", "w2")
+    # the default gives w2 up; this one does not (and both keep the statics)
+    assert abs(fits["static-w1"].residuals["w2"]) > 0.1
+    # the full (torque-driven) linear model keeps one real unstable pair
+    poles = fit.linear.poles()
+    assert np.sum(poles.real > 1e-9) == 1
+
+
+def test_static_modal_is_not_the_default(paper_arm):
+    assert fit_equivalent(paper_arm).method == "static-w1"
+    assert "static-modal" in METHODS
+
+
+def test_static_modal_fails_clearly_without_an_admissible_root(paper_arm):
+    """A tip mass makes rod 3's inertia about A1 too small for the beam's J about O': no root."""
+    with pytest.raises(FitError, match="no admissible static-modal fit") as info:
+        fit_equivalent(paper_arm.with_tip_mass(0.5), "static-modal")
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("length, material, elevation_deg", [
+    (2.0, "aluminium", 30.0), (4.2, "steel", 10.0), (4.2, "carbon", 60.0), (10.0, "aluminium", 45.0),
+    (10.0, "steel", 70.0),
+])
+def test_static_modal_across_the_family(paper_arm, length, material, elevation_deg):
+    """Fits the short and mid arms (the soft 10 m arms may have no admissible root: a clear error)."""
+    E, rho, section = MATERIALS[material]
+    arm = replace(paper_arm, beam=replace(paper_arm.beam, length=length, youngs_modulus=E, density=rho,
+                                          section=section), elevation=math.radians(elevation_deg))
+    try:
+        fit = fit_equivalent(arm, "static-modal")
+    except FitError as exc:
+        assert "\n" not in str(exc) and "no admissible" in str(exc)
+        assert length > 4.2
+        return
+    _check_static_modal(arm, fit)

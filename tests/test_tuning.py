@@ -141,3 +141,33 @@ def test_packaged_adrc_tuned_settles_as_its_result_table_says(paper_arm):
     # the higher-order structure beats the paper's tuned structure by a wide margin at nominal
     m2 = run_metrics(run_case(paper_arm, "adrc2_tuned", 20.0))
     assert m.settle_1deg_s < 0.5 * m2.settle_1deg_s
+
+
+def test_design_fit_selects_the_design_model(paper_arm, tmp_path):
+    """``design_fit`` in the context and in a gains table both change the design model (its flat
+    output) to that fit's, computed independently here; the default stays the default fit."""
+    from flexarm.equivalent import fit_equivalent
+    from flexarm.flatness import flat_output
+    from flexarm.sim.scenarios import make_controller
+
+    pts = robustness_set((30.0,), (0.0,))
+    modal = flat_output(fit_equivalent(paper_arm, "static-modal").linear)
+    default = flat_output(fit_equivalent(paper_arm).linear)
+    assert not np.allclose(modal.c, default.c)
+    c = build_context(paper_arm, pts, duration=1.0, design_fit="static-modal")
+    assert np.allclose(c.flat.c, modal.c)
+    assert np.allclose(build_context(paper_arm, pts, duration=1.0).flat.c, default.c)
+    with pytest.raises(ConfigError, match="design_fit"):
+        build_context(paper_arm, pts, duration=1.0, design_fit="nope")
+    path = write_gains(tmp_path / "g.toml", {"adrc_tuned": {"omega_o": 3.0, "omega_c": 1.3, "dt": 0.001,
+                                                            "design_fit": "static-modal"}}, "test")
+    a = make_controller(paper_arm, "adrc_tuned", gains_file=path)
+    b = make_controller(paper_arm, "adrc", {"omega_o": 3.0, "omega_c": 1.3}, dt=0.001)
+    assert np.allclose(a.c, modal.c) and np.allclose(b.c, default.c)
+
+
+def test_tune_cli_rejects_an_unknown_design_fit(capsys):
+    from flexarm.cli import main
+
+    assert main(["tune", "--design-fit", "nope", "--quiet"]) == 2
+    assert "--design-fit" in capsys.readouterr().err

@@ -31,6 +31,9 @@ def register(sub) -> None:
     p.add_argument("--orders", type=int, nargs="+", default=[2, 4], choices=[2, 4, 6], metavar="N",
                    help="ADRC chain orders to search: 2 = the paper's structure (3rd-order ESO), 4 = the first "
                         "flexible mode in the model (5th-order ESO), 6 = the whole flat model (default 2 4)")
+    p.add_argument("--design-fit", default=None, metavar="METHOD",
+                   help="equivalent fit of the ADRC/PID design model (flexarm equivalent --method; default: "
+                        "the default fit); written to the gains table as design_fit")
     p.add_argument("--case", default=None, metavar="NAME",
                    help="table name in the gains file (default <controller>_tuned; e.g. adrc2_tuned with --orders 2)")
     p.add_argument("--maxiter", type=int, default=40, help="Nelder-Mead iterations after the grid (default 40)")
@@ -54,6 +57,11 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--duration", args.duration, "a duration > 0 s")
     if args.maxiter < 0:
         raise ConfigError("--maxiter", args.maxiter, "a whole number >= 0")
+    from ..equivalent import DEFAULT_METHOD, METHODS
+
+    design_fit = DEFAULT_METHOD if args.design_fit is None else args.design_fit
+    if design_fit not in METHODS:
+        raise ConfigError("--design-fit", design_fit, f"one of {', '.join(METHODS)}")
     arm = arm_from_args(args)
     points = robustness_set(args.elevations, args.tip_masses)
 
@@ -63,7 +71,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"\r{stage:6s} {done:4d}/{total:<4d} best worst-case {b:<14s}", end="", file=sys.stderr, flush=True)
 
     res = tune(arm, args.controller, points, args.duration, args.workers, maxiter=args.maxiter,
-               gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders))
+               gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
+               design_fit=design_fit)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
@@ -71,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
     if not case.replace("_", "").isalnum():
         raise ConfigError("--case", case, "a name of letters, digits and underscores")
     params = dict(best.candidate.params)
+    if args.controller in ("adrc", "pid"):
+        params["design_fit"] = design_fit
     payload = {
         "arm": arm.source, "controller": args.controller, "case": case, "params": params,
         "feasible": best.feasible, "worst_settle_1deg_s": best.worst_settle_1deg_s,

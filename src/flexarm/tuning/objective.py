@@ -1,7 +1,7 @@
 """One candidate controller evaluated over the robustness set: the objective of the search.
 
 Design once, test everywhere (what a deployed controller does): the ADRC/PID are designed on the
-*nominal* arm's equivalent model (its flat output ``c``, ``b0``, ``a0/a2``), the LQG on the
+*nominal* arm's equivalent model (fit ``design_fit``, default the package's default fit) (its flat output ``c``, ``b0``, ``a0/a2``), the LQG on the
 nominal high-fidelity arm's model; the same gains then run at every operating point.  The only
 thing taken from the operating point is the target: the tilt readings at rest just before the
 impact (``theta_ref = static angles``), which a machine holding its pose reads off its sensors.
@@ -117,6 +117,7 @@ class Context:
     impacts: list = field(default_factory=list)
     gain_window_at: str = "nominal"
     nominal_index: int = 0
+    design_fit: str = "static-w1"
     _sampled: dict = field(default_factory=dict)
 
     def sampled(self, i: int, dt: float):
@@ -128,7 +129,8 @@ class Context:
         return self._sampled[key]
 
 
-def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window_at: str = "nominal") -> Context:
+def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window_at: str = "nominal",
+                  design_fit: str | None = None) -> Context:
     """Design model (nominal), test arms and impacts of every operating point.
 
     Parameters
@@ -141,8 +143,12 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
         Simulated time after the impact per run [s].
     gain_window_at : str
         ``"nominal"`` (the point nearest the nominal arm) or ``"all"``.
+    design_fit : str, optional
+        The equivalent fit of the design model (:data:`flexarm.equivalent.METHODS`; default
+        :data:`flexarm.equivalent.DEFAULT_METHOD`).  The design model is always the nominal arm's
+        equivalent three-rod model, never the test arm.
     """
-    from ..equivalent import fit_equivalent
+    from ..equivalent import DEFAULT_METHOD, METHODS, fit_equivalent
     from ..flatness import flat_output
     from ..plant.arm import build_test_arm
     from ..sim.scenarios import experiment_impact
@@ -152,13 +158,16 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
     points = robustness_set() if points is None else tuple(points)
     if gain_window_at not in ("nominal", "all"):
         raise ConfigError("gain_window_at", gain_window_at, 'one of "nominal", "all"')
-    linear = fit_equivalent(arm).linear
+    design_fit = DEFAULT_METHOD if design_fit is None else design_fit
+    if design_fit not in METHODS:
+        raise ConfigError("design_fit", design_fit, f"one of {', '.join(METHODS)}")
+    linear = fit_equivalent(arm, design_fit).linear
     flat = flat_output(linear)
     imp0 = experiment_impact(arm)
     nominal = build_test_arm(arm, "torque", force_position=imp0.position)
     dist = [abs(p.elevation_deg - arm.elevation_deg) + 10.0 * abs(p.tip_mass - arm.tip_mass) for p in points]
     ctx = Context(arm, points, float(duration), float(arm.actuator.torque_limit), flat, nominal.linear,
-                  gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)))
+                  gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)), design_fit=design_fit)
     for p in points:
         a = p.apply(arm)
         imp = experiment_impact(a)

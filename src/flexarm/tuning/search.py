@@ -32,9 +32,9 @@ log = logging.getLogger(__name__)
 _CTX = None
 
 
-def _init(arm, points, duration, gain_window_at):
+def _init(arm, points, duration, gain_window_at, design_fit=None):
     global _CTX
-    _CTX = build_context(arm, points, duration, gain_window_at)
+    _CTX = build_context(arm, points, duration, gain_window_at, design_fit)
 
 
 def _eval(cand: Candidate) -> Evaluation:
@@ -115,7 +115,7 @@ def _keys(kind, params=None):
 
 def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: int = 2, grid=None,
          maxiter: int = 60, gain_window_at: str = "nominal", progress=None,
-         orders=DEFAULT_ADRC_ORDERS) -> SearchResult:
+         orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None) -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
@@ -140,6 +140,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     orders : sequence of int
         ADRC chain orders of the default grid (the order is searched over the grid; the refinement
         stays at the grid winner's order and period).
+    design_fit : str, optional
+        Equivalent fit of the design model (see :func:`~flexarm.tuning.objective.build_context`).
     """
     if kind not in ("adrc", "pid"):
         raise ConfigError("controller", kind, 'one of "adrc", "pid"')
@@ -152,11 +154,11 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     results: list[Evaluation] = []
     best = math.inf
     if workers == 1:
-        _init(arm, points, duration, gain_window_at)
+        _init(arm, points, duration, gain_window_at, design_fit)
         it = map(_eval, grid)
         pool = None
     else:
-        pool = ProcessPoolExecutor(workers, initializer=_init, initargs=(arm, points, duration, gain_window_at))
+        pool = ProcessPoolExecutor(workers, initializer=_init, initargs=(arm, points, duration, gain_window_at, design_fit))
         it = pool.map(_eval, grid, chunksize=max(1, len(grid) // (8 * workers)))
     try:
         for i, ev in enumerate(it):
@@ -169,8 +171,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
             pool.shutdown()
     grid_best = min(results, key=lambda e: e.cost)
     log.info("grid: best cost %.4g s at %s", grid_best.cost, grid_best.candidate.params)
-    if _CTX is None or workers > 1:
-        _init(arm, points, duration, gain_window_at)
+    if _CTX is None or workers > 1 or _CTX.design_fit != (design_fit or _CTX.design_fit):
+        _init(arm, points, duration, gain_window_at, design_fit)
     keys = _keys(kind, grid_best.candidate.params)
     fixed = {k: v for k, v in grid_best.candidate.params.items() if k not in keys}
     count = [len(results)]
