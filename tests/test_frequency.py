@@ -78,8 +78,7 @@ def test_gain_window_edges_are_where_a_pole_reaches_the_unit_circle(paper, kind)
     ctrl = (design_adrc(flat, PAPER_ADRC.omega_o, PAPER_ADRC.omega_c, 1e-3, theta_ref=ref) if kind == "adrc_paper"
             else design_pid(flat, 60.0, 1.0, 20.0, 2.0, 1e-3, theta_ref=ref))
     an = loop_analysis(eq.linear, ctrl, points=4000)
-    if not an.stable:
-        pytest.skip("loop unstable at gain 1: no window")  # pragma: no cover - reported by the CLI test
+    assert an.stable
     plant = sample_plant(eq.linear, ctrl.dt)
     m = ctrl.discrete_matrices()
     for edge in an.gain_window:
@@ -89,6 +88,19 @@ def test_gain_window_edges_are_where_a_pole_reaches_the_unit_circle(paper, kind)
     # the gain margin is one of the window edges (a second route: frequency response vs poles)
     edges_db = [20 * math.log10(e) for e in an.gain_window if 0 < e < math.inf]
     assert min(abs(an.gain_margin_db - e) for e in edges_db) < 1e-3
+
+
+def test_paper_adrc_margins_agree_with_python_control_on_the_same_grid(paper):
+    """MATH.md warns that python-control's own margin search fails on these loops (it does: on
+    adrc_paper its default method gives PM ~ 0); its margin search on our frequency data
+    (control.frd) must find the same crossings as ours, and our GM must be a gain-window edge."""
+    eq, flat = paper
+    ctrl = design_adrc(flat, PAPER_ADRC.omega_o, PAPER_ADRC.omega_c, 1e-3, theta_ref=eq.static.angles)
+    an = loop_analysis(eq.linear, ctrl)
+    assert an.phase_margin_deg == pytest.approx(an.python_control["phase_margin_deg_grid"], abs=0.05)
+    assert an.gain_margin_db == pytest.approx(an.python_control["gain_margin_db_grid"], abs=0.01)
+    assert 5.0 < an.phase_margin_deg < 30.0  # a crossing really exists, with a modest margin
+    assert abs(an.python_control["phase_margin_deg"] - an.phase_margin_deg) > 5.0  # the documented failure
 
 
 def test_paper_pid_is_unstable_because_kp_does_not_beat_gravity(paper):

@@ -71,7 +71,7 @@ def test_gravity_lowers_the_first_frequency_of_the_elevated_arm(paper_arm):
 
 
 def test_locked_frequencies_agree_with_the_equivalent_model(paper_arm):
-    fit_equivalent = pytest.importorskip("flexarm.equivalent").fit_equivalent
+    from flexarm.equivalent import fit_equivalent
     lin = fit_equivalent(paper_arm).linear
     K = np.array(lin.K)
     K[0, 0] += paper_arm.cylinder.stiffness

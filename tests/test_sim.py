@@ -121,8 +121,7 @@ def test_compiled_loop_matches_the_reference_loop(torque, impact, sensors, actua
 
 
 def test_paper_controllers_compiled_match_reference(paper_arm, torque, impact):
-    scenarios = pytest.importorskip("flexarm.sim.scenarios")
-    pytest.importorskip("flexarm.controllers")
+    from flexarm.sim import scenarios
     for kind in ("adrc", "pid"):
         fast = simulate(torque, scenarios.make_controller(paper_arm, kind), 1.5, impact=impact)
         slow = simulate(torque, scenarios.make_controller(paper_arm, kind), 1.5, impact=impact, method="reference")

@@ -9,7 +9,6 @@ from flexarm.cli import main
 
 
 def test_compare_json_has_the_paper_cases(capsys):
-    pytest.importorskip("flexarm.controllers")
     assert main(["compare", "--json", "--quiet", "--duration", "12"]) == 0
     out = json.loads(capsys.readouterr().out)
     for case in ("free", "pid_paper", "adrc_paper"):

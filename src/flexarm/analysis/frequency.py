@@ -194,11 +194,25 @@ def _crossings(resp: _Response, w: np.ndarray, L: np.ndarray):
     return np.array(wgc), np.array(wpc)
 
 
-def _python_control_margins(plant: SampledPlant, controller) -> dict:
-    """python-control's margins with its default ('best') and its 'frd' method, for the record."""
+def _python_control_margins(plant: SampledPlant, controller, omega: np.ndarray, loop: np.ndarray) -> dict:
+    """python-control's margins, for the record and as a cross-check.
+
+    ``best`` and ``frd`` are python-control's own methods on its own state-space loop (both have been
+    seen to fail on these lightly damped sampled loops); ``*_grid`` is python-control's margin search
+    on our frequency data (``control.frd`` of ``loop`` on ``omega``), which checks our crossings.
+    """
     import control as ct
 
     out = {}
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            gm, pm, *_ = ct.stability_margins(ct.frd(loop, omega))
+        out["gain_margin_db_grid"] = float(20 * math.log10(gm)) if 0 < gm < math.inf else math.inf
+        out["phase_margin_deg_grid"] = float(pm)
+    except Exception as exc:  # noqa: BLE001 - record, never fail the analysis on the cross-check
+        log.warning("python-control margins on the frequency grid failed: %s", exc)
+        out["gain_margin_db_grid"] = out["phase_margin_deg_grid"] = math.nan
     try:
         G = ct.ss(plant.Phi, plant.Gam[:, None], plant.Cy, np.zeros((3, 1)), plant.dt)
         Lsys = -(controller.linear_system() * G)
@@ -301,7 +315,7 @@ def loop_analysis(model: LinearModel, controller, points: int = 20000) -> LoopAn
         phase_margin_deg=pm, phase_crossover=w_pc, gain_crossover=w_gc,
         stability_margin=float(np.min(np.abs(1.0 + L))), gain_window=gain_window(plant, controller),
         all_gain_margins=gms, all_phase_margins_deg=pms,
-        python_control=_python_control_margins(plant, controller))
+        python_control=_python_control_margins(plant, controller, w, L))
 
 
 # ----------------------------------------------------------------------------- drawing
