@@ -11,7 +11,8 @@ and ``omega = b^2 sqrt(EI / rhoA)``.  The tip mass adds no moment, so the shape 
     phi = cosh bx - cos bx - s (sinh bx - sin bx),  s = (cosh bL + cos bL) / (sinh bL + sin bL).
 
 Shapes are normalised to ``phi(L) = 1``.  The finite-element counterpart is
-:func:`flexarm.beam.fem.fem_modes`; both return :class:`BeamModes`.
+:func:`flexarm.beam.fem.fem_modes`; both return :class:`BeamModes`
+(:func:`flexarm.beam.beam_modes` picks one).
 """
 
 from __future__ import annotations
@@ -22,10 +23,10 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from ..arm import ArmSpec, BeamSpec
+from ..arm import BeamSpec
 from ..errors import ConfigError
 
-__all__ = ["BeamModes", "frequency_equation", "cantilever_roots", "cantilever_modes", "beam_modes"]
+__all__ = ["BeamModes", "frequency_equation", "cantilever_roots", "cantilever_modes"]
 
 # shape(n, x, derivative) -> values; n is 0-based
 ShapeFunction = Callable[[int, np.ndarray, int], np.ndarray]
@@ -146,14 +147,3 @@ def cantilever_modes(beam: BeamSpec, tip_mass: float = 0.0, n_modes: int = 3) ->
     b = bl / beam.length
     omega = b**2 * np.sqrt(beam.EI / beam.rhoA)
     return BeamModes(beam.length, omega, "analytic", _analytic_shape(b, beam.length))
-
-
-def beam_modes(arm: ArmSpec, n_modes: int = 3, method: str = "analytic") -> BeamModes:
-    """Modes of the arm's cantilever by ``method`` ``"analytic"`` or ``"fem"`` (``arm.beam.elements``)."""
-    if method == "analytic":
-        return cantilever_modes(arm.beam, arm.tip_mass, n_modes)
-    if method == "fem":
-        from .fem import fem_modes
-
-        return fem_modes(arm.beam, arm.tip_mass, n_modes)
-    raise ConfigError("method", method, 'one of "analytic", "fem"')

@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         "A2": place.A2,
         "R": list(place.R[:2]),
         "R_all": list(place.R),
-        "elevation_deg": arm.elevation_deg,
+        "elevation_deg": round(arm.elevation_deg, 9),
         "static": lin,
         "static_exact": exact,
     }
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         f"arm: {arm.source}   ({modes.method} modes, beam {arm.beam.length:g} m, EI = {arm.beam.EI:.4g} N m^2, "
         f"rhoA = {arm.beam.rhoA:.4g} kg/m, tip mass {arm.tip_mass:g} kg)",
         "",
-        table(rows, ["mode", "omega [rad/s]", "f [Hz]", "R = phi'(L)/phi'(A2)"]),
+        table(rows, ["mode", "omega [rad/s]", "f [Hz]", "R = phi'(L)/phi'(A2)"], floatfmt="{:.5g}"),
         "",
         f"hinge A1 (mode-2 slope = 0)       {place.A1:.4f} m from O'   (paper: 1.98 m)",
         f"sensor 2 A2 (mode-2 curvature = 0) {place.A2:.4f} m from O'   (paper: 0.91 m)",
