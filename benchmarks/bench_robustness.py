@@ -20,7 +20,7 @@ from flexarm.arm import default_arm
 from flexarm.plant.arm import build_test_arm
 from flexarm.sim.scenarios import available_cases, experiment_impact, run_case
 from flexarm.tuning.objective import Candidate, build_context, make_candidate
-from flexarm.tuning.gains import case_params
+from flexarm.gains import case_params
 from flexarm.sim.loop import simulate
 
 duration = float(sys.argv[1]) if len(sys.argv) > 1 else 20.0

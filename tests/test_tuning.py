@@ -10,7 +10,7 @@ from flexarm.analysis.metrics import run_metrics
 from flexarm.controllers.design import sample_plant
 from flexarm.errors import ConfigError
 from flexarm.sim.loop import simulate
-from flexarm.tuning.gains import case_params, load_gains, write_gains
+from flexarm.gains import case_params, load_gains, write_gains
 from flexarm.tuning.objective import Candidate, build_context, evaluate, make_candidate
 from flexarm.tuning.points import OperatingPoint, robustness_set
 from flexarm.tuning.search import tune

@@ -49,7 +49,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..tuning.gains import load_gains, write_gains
+    from ..gains import load_gains, write_gains
     from ..tuning.points import robustness_set
     from ..tuning.search import tune
 

@@ -19,14 +19,15 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import importlib
 import logging
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .. import controllers as ctl
 from ..arm import ArmSpec
+from ..gains import case_params
 from ..errors import ConfigError
 from ..plant.arm import build_test_arm
 from ..plant.impact import HalfSineImpact, impact_from_arm, size_impact
@@ -48,13 +49,6 @@ class ControllerChoice:
 
     kind: str
     gains: dict | None = None
-
-
-def _controllers():
-    try:
-        return importlib.import_module("flexarm.controllers")
-    except ImportError as exc:
-        raise ConfigError("controller", "pid/adrc", f"the flexarm.controllers module ({exc})") from None
 
 
 @functools.lru_cache(maxsize=16)
@@ -80,8 +74,7 @@ def controller_reference(arm: ArmSpec, reference: str = "static"):
 
 
 def _tuned_params(case: str, gains_file) -> dict | None:
-    """``case``'s parameters from the gains file (:mod:`flexarm.tuning.gains`; default: packaged)."""
-    from ..tuning.gains import case_params  # noqa: PLC0415 - leaf module, reads a TOML file
+    """``case``'s parameters from the gains file (:mod:`flexarm.gains`; default: packaged)."""
 
     return case_params(case, gains_file)
 
@@ -108,7 +101,6 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     reference : str
         See :func:`controller_reference`.
     """
-    ctl = _controllers()
     if kind in ("adrc_tuned", "adrc2_tuned", "pid_tuned", "lqr"):
         tuned = _tuned_params(kind, gains_file) if gains is None else dict(gains)
         if tuned is not None and dt is None and "dt" in tuned:
@@ -149,22 +141,12 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
 
 
 def available_cases() -> list[str]:
-    """The cases this installation can run (``free`` always; controller cases when the module exists).
-
-    ``pid_tuned`` is the controllers module's tuned PID; it offers no tuned ADRC (yet), so
-    ``adrc_tuned`` is not listed.
-    """
-    try:
-        ctl = importlib.import_module("flexarm.controllers")
-    except ImportError:
-        return ["free"]
-    cases = ["free", "pid_paper", "adrc_paper"]
-    if hasattr(ctl, "design_pid_tuned"):
-        cases.append("pid_tuned")
-    if _tuned_params("adrc2_tuned", None) is not None:
-        cases.append("adrc2_tuned")
-    if hasattr(ctl, "design_adrc_tuned") or _tuned_params("adrc_tuned", None) is not None:
-        cases.append("adrc_tuned")
+    """The cases that can run: the paper's, the tuned PID, the tuned ADRCs the packaged gains file
+    holds (``adrc2_tuned``, ``adrc_tuned``), and the LQG reference."""
+    cases = ["free", "pid_paper", "adrc_paper", "pid_tuned"]
+    for case in ("adrc2_tuned", "adrc_tuned"):
+        if _tuned_params(case, None) is not None:
+            cases.append(case)
     cases.append("lqr")
     return cases
 

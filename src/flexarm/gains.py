@@ -18,7 +18,7 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from ..errors import ConfigError
+from .errors import ConfigError
 
 __all__ = ["default_gains_path", "load_gains", "write_gains", "case_params", "REQUIRED"]
 
