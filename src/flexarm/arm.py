@@ -213,16 +213,16 @@ class ImpactSpec:
         Point of application as a fraction of the beam length from O'.
     duration : float
         Length of the half sine [s].
-    tip_swing_deg : float
-        Tip swing [deg] the force is sized for, with the motor locked (used when
-        ``peak_force`` is None).
+    tip_swing : float
+        Tip swing [rad] the force is sized for, with the motor locked (used when
+        ``peak_force`` is None; ``tip_swing_deg`` in the file).
     peak_force : float or None
-        Peak force [N]; None sizes it from ``tip_swing_deg``.
+        Peak force [N]; None sizes it from ``tip_swing``.
     """
 
     position_fraction: float = 0.5
     duration: float = 0.02
-    tip_swing_deg: float = 9.0
+    tip_swing: float = math.radians(9.0)
     peak_force: float | None = None
 
 
@@ -492,7 +492,8 @@ def _build(doc: dict, source: str) -> ArmSpec:
             delay=s["delay"],
             seed=s["seed"],
         ),
-        impact=ImpactSpec(imp["position_fraction"], imp["duration"], imp["tip_swing_deg"], imp["peak_force"]),
+        impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
+                          imp["peak_force"]),
         source=source,
     )
 

@@ -83,7 +83,7 @@ def free_decay_settling_time(arm: ArmSpec, modal_ratio: float | None = None, bou
     plant = build_test_arm(arm, "locked")
     impact = impact_from_arm(arm)
     if arm.impact.peak_force is None:
-        impact = size_impact(plant, impact, math.radians(arm.impact.tip_swing_deg))
+        impact = size_impact(plant, impact, arm.impact.tip_swing)
     t = np.arange(0.0, horizon, dt)
     dev = impact_response(plant, impact, t)[0]
     return _settle(t, dev, bound), impact.peak_force, float(np.max(np.abs(dev)))

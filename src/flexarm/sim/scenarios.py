@@ -156,7 +156,7 @@ def experiment_impact(arm: ArmSpec, peak_force: float | None = None) -> HalfSine
     for ``tip_swing_deg`` on the motor-locked arm."""
     impact = impact_from_arm(arm, peak_force)
     if peak_force is None and arm.impact.peak_force is None:
-        impact = size_impact(build_test_arm(arm, "locked"), impact, math.radians(arm.impact.tip_swing_deg))
+        impact = size_impact(build_test_arm(arm, "locked"), impact, arm.impact.tip_swing)
     return impact
 
 
