@@ -46,11 +46,12 @@ from ..beam import BeamMesh, beam_modes, sensor_placement, uniform_mesh
 from ..errors import ConfigError, DivergenceError
 from ..linear import LinearModel
 
-__all__ = ["TestArm", "build_test_arm", "ROOT_CONDITIONS", "OUTPUTS", "beam_jacobian"]
+__all__ = ["TestArm", "build_test_arm", "ROOT_CONDITIONS", "FORMULATIONS", "OUTPUTS", "beam_jacobian"]
 
 log = logging.getLogger(__name__)
 
 ROOT_CONDITIONS = ("torque", "locked")
+FORMULATIONS = ("angle", "hermite")   # this module; Hermite elements in plant/hermite.py
 OUTPUTS = ("theta1 [rad]", "theta_A2 [rad]", "theta_tip [rad]", "tip_deflection [m]", "root_angle [rad]")
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
@@ -92,6 +93,9 @@ class TestArm:
         Static tip displacement normal to rod 1 [m] (negative: down).
     static_x, static_y : numpy.ndarray
         Static shape of the beam nodes relative to O [m].
+    formulation : str
+        ``"angle"`` (this module: ``q = (th1, psi_1..psi_N)``) or ``"hermite"``
+        (:mod:`flexarm.plant.hermite`: ``q = (th1, w_1, w'_1, ..., w_N, w'_N)``).
     """
 
     arm: ArmSpec
@@ -107,6 +111,7 @@ class TestArm:
     static_tip_deflection: float
     static_x: np.ndarray
     static_y: np.ndarray
+    formulation: str = "angle"
 
     __test__ = False  # not a pytest test class, despite the name
 
@@ -227,6 +232,9 @@ class _Discretisation:
 
 def beam_jacobian(test_arm: TestArm, s) -> np.ndarray:
     """``dr/dq`` [m/rad] at the static state of beam points at arc lengths ``s`` from O' [m], ``(P, 2, n)``."""
+    if test_arm.formulation == "hermite":
+        from .hermite import hermite_jacobian
+        return hermite_jacobian(test_arm, s)
     disc = _discretisation(test_arm.arm, test_arm.mesh)
     return disc.jacobian(test_arm.static_q, s)
 
@@ -284,7 +292,7 @@ def _static_equilibrium(disc: _Discretisation, arm: ArmSpec, K_el: np.ndarray) -
 
 @functools.lru_cache(maxsize=64)
 def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = None,
-                   force_position: float | None = None) -> TestArm:
+                   force_position: float | None = None, formulation: str = "angle") -> TestArm:
     """Build the linearised high-fidelity arm about its exact static sag.
 
     Parameters
@@ -297,16 +305,19 @@ def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = No
         Beam elements (default ``arm.beam.elements``).
     force_position : float, optional
         Impact point, arc length from O' [m] (default ``arm.impact.position_fraction * L``).
+    formulation : str
+        ``"angle"`` (this module) or ``"hermite"``: Hermite beam elements, a second, independent
+        discretisation of the same arm (:func:`flexarm.plant.hermite.build_hermite_arm`).
 
     Returns
     -------
     TestArm
-        Cached per ``(arm, root, elements, force_position)``: treat it as read-only.
+        Cached per ``(arm, root, elements, force_position, formulation)``: treat it as read-only.
 
     Raises
     ------
     ConfigError
-        On an unknown root condition or an impact point off the beam.
+        On an unknown root condition or formulation, or an impact point off the beam.
     DivergenceError
         When the static sag has no stable solution.
     """
@@ -316,7 +327,12 @@ def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = No
     s_force = arm.impact.position_fraction * L if force_position is None else float(force_position)
     if not 0.0 < s_force <= L:
         raise ConfigError("force_position", force_position, f"an arc length in (0, {L:g}] m")
+    if formulation not in FORMULATIONS:
+        raise ConfigError("formulation", formulation, f"one of {', '.join(FORMULATIONS)}")
     mesh = uniform_mesh(arm.beam, elements)
+    if formulation == "hermite":
+        from .hermite import build_hermite_arm   # imports this module (TestArm): import here
+        return build_hermite_arm(arm, root, mesh, s_force)
     disc = _discretisation(arm, mesh)
     n = disc.n
     K_el = disc.elastic_stiffness()
