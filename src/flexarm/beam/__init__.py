@@ -4,12 +4,14 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from .fem import BeamMesh, assemble, fem_modes, uniform_mesh
 from .modes import BeamModes, cantilever_modes, cantilever_roots
+from .pinned import HingedModes, hinged_matrices, hinged_modes
 from .placement import SensorPlacement, sensor_placement
 from .statics import StaticSag, static_sag, static_sag_elastica, static_sag_linear
 
 __all__ = [
     "BeamMesh",
     "BeamModes",
+    "HingedModes",
     "SensorPlacement",
     "StaticSag",
     "assemble",
@@ -17,6 +19,8 @@ __all__ = [
     "cantilever_modes",
     "cantilever_roots",
     "fem_modes",
+    "hinged_matrices",
+    "hinged_modes",
     "sensor_placement",
     "static_sag",
     "static_sag_elastica",
