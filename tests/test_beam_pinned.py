@@ -70,7 +70,7 @@ def test_massless_root_of_zero_length_is_the_pinned_free_beam(paper_arm):
     assert bl[:2] == pytest.approx([3.9266, 7.0686], abs=1e-4)
     L = arm.beam.length
     exact = (bl / L) ** 2 * math.sqrt(arm.beam.EI / arm.beam.rhoA)
-    A2 = 0.91
+    A2 = 1.26                              # a node of the 40-element mesh, away from the modes' nodes
     h = hinged_modes(arm, 3, elements=40, A2=A2)
     assert h.omega[:2] == pytest.approx(exact[:2], rel=1e-6)
     assert h.omega[2] == pytest.approx(exact[2], rel=1e-5)
