@@ -261,3 +261,160 @@ def test_static_modal_across_the_family(paper_arm, length, material, elevation_d
         assert length > 4.2
         return
     _check_static_modal(arm, fit)
+
+
+# ----------------------------------------------------------------------------- static-hinged (torque-driven modes)
+
+from flexarm.beam import hinged_modes  # noqa: E402
+from flexarm.equivalent import HINGED_CONDITIONS, hinged_residuals  # noqa: E402
+
+
+def _torque_driven_undamped(M, K):
+    """Flexible frequencies of ``M q'' + K q = 0`` with the rigid (smallest |lam|) mode dropped, by a
+    general eigensolver of ``M^-1 K`` (not the fit's ``eigh``)."""
+    lam = np.sort(np.real(np.linalg.eigvals(np.linalg.solve(M, K))))
+    lam = lam[np.argsort(np.abs(lam))][1:]
+    return np.sqrt(np.sort(lam))
+
+
+def _check_static_hinged(arm, fit):
+    t = fit.targets
+    sag = static_sag_elastica(arm)
+    place = sensor_placement(beam_modes(arm, 3))
+    # the beam's hinged modes, independently and on a finer mesh
+    beam = hinged_modes(arm, 2, elements=40)
+    m = fit.model
+    a = m.inertia_coefficients
+    k1, k2 = m.stiffness
+    K = np.array([[k1, -k1, 0.0], [-k1, k1 + k2, -k2], [0.0, -k2, k2]])
+    assert _torque_driven_undamped(a, K) == pytest.approx(beam.omega, rel=1e-5)
+    assert all(abs(v) < 1e-9 for v in fit.hinged.residuals.values())
+    # statics imposed
+    assert fit.static.angles[1] == pytest.approx(sag.elevation_at(place.A2), abs=1e-9)
+    assert fit.static.angles[2] == pytest.approx(sag.tip_elevation, abs=1e-9)
+    assert fit.static.spring_moments[0] == pytest.approx(sag.root_moment, rel=1e-9)
+    for name in ("S2", "S3", "M"):
+        assert abs(fit.residuals[name]) < 1e-9
+    assert set(fit.residuals) == set(CONDITIONS) and all(np.isfinite(v) for v in fit.residuals.values())
+    assert fit.conditions_used == ("S2", "S3", "M", "wh1", "wh2")
+    # mass properties: rods 2-3 carry the beam's mass (split free), and its inertia about O'
+    assert m.masses[1] + m.masses[2] == pytest.approx(arm.beam.mass + arm.tip_mass, rel=1e-12)
+    x = np.linspace(0.0, arm.beam.length, 20001)
+    J_beam = np.trapezoid(arm.beam.rhoA * x**2, x) + arm.tip_mass * arm.beam.length**2
+    assert a[1, 1] + 2 * a[1, 2] + a[2, 2] == pytest.approx(J_beam, rel=1e-6)
+    # admissible mass distributions on each rod (rod 3 without the tip point mass)
+    l2, l3 = m.lengths[1], m.lengths[2]
+    m2, G2, J2 = _rod_moments(m, 1)
+    M3, G3, J3 = _rod_moments(m, 2)
+    for mass, first, second, length in ((m2, G2, J2, l2),
+                                        (M3 - arm.tip_mass, G3 - arm.tip_mass * l3, J3 - arm.tip_mass * l3**2, l3)):
+        assert mass > 0
+        d = first / mass
+        ic = second - mass * d * d
+        assert 0 < d < length
+        assert 0 < ic <= mass * d * (length - d) * (1 + 1e-9)
+    assert all(v > 0 for v in m.stiffness)
+    # with gravity about the static state: the undamped flexible poles of the linear model
+    lin = fit.linear
+    assert fit.hinged.omega_loaded == pytest.approx(_torque_driven_undamped(lin.M, lin.K), rel=1e-9)
+    assert np.sum(lin.poles().real > 1e-9) == (1 if arm.elevation > 0 else 0)
+
+
+def test_static_hinged_meets_the_torque_driven_modes_on_the_paper_arm(paper_arm, fits):
+    fit = fits["static-hinged"]
+    _check_static_hinged(paper_arm, fit)
+    # the clamped frequencies are left, and reported
+    assert abs(fit.residuals["w1"]) > 1e-3 and abs(fit.residuals["w2"]) > 1e-3
+    # the other fits miss the hinged mode 2 by far more than this one
+    assert abs(fits["static-w1"].hinged.residuals["wh2"]) > 0.1
+
+
+def test_static_hinged_is_not_the_default(paper_arm):
+    assert fit_equivalent(paper_arm).method == "static-w1"
+    assert "static-hinged" in METHODS
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_reports_the_hinged_frequencies(paper_arm, fits, method):
+    fit = fits[method]
+    assert set(fit.hinged.residuals) == set(HINGED_CONDITIONS)
+    again = hinged_residuals(fit.model, beam_targets(paper_arm))
+    for c in HINGED_CONDITIONS:
+        assert again[c] == pytest.approx(fit.hinged.residuals[c], abs=1e-12)
+    assert fit.targets.hinged_omega == pytest.approx(hinged_modes(paper_arm, 2).omega, rel=1e-12)
+    # gravity (compression of the elevated arm) lowers the torque-driven frequencies
+    assert np.all(fit.hinged.omega_loaded < fit.hinged.omega)
+
+
+@pytest.mark.parametrize("length, material, elevation_deg, tip_mass", [
+    (2.0, "aluminium", 30.0, 0.0), (4.2, "steel", 10.0, 0.0), (4.2, "carbon", 60.0, 0.0),
+    (4.2, "aluminium", 45.0, 0.5), (10.0, "aluminium", 45.0, 0.0), (10.0, "steel", 70.0, 0.0),
+])
+def test_static_hinged_across_the_family(paper_arm, length, material, elevation_deg, tip_mass):
+    E, rho, section = MATERIALS[material]
+    arm = replace(paper_arm, beam=replace(paper_arm.beam, length=length, youngs_modulus=E, density=rho,
+                                          section=section), elevation=math.radians(elevation_deg),
+                  tip_mass=tip_mass)
+    try:
+        fit = fit_equivalent(arm, "static-hinged")
+    except FitError as exc:
+        assert "\n" not in str(exc) and "no admissible static-hinged fit" in str(exc)
+        return
+    _check_static_hinged(arm, fit)
+
+
+def test_static_hinged_on_the_robustness_set(paper_arm):
+    """The paper arm over the tuning's operating points (15-45 deg, tip 0-0.5 kg) all fit."""
+    for elevation_deg in (15.0, 45.0):
+        for tip_mass in (0.0, 0.25, 0.5):
+            arm = paper_arm.with_elevation_deg(elevation_deg).with_tip_mass(tip_mass)
+            _check_static_hinged(arm, fit_equivalent(arm, "static-hinged"))
+
+
+def test_static_hinged_fails_clearly_without_an_admissible_root(paper_arm):
+    """A 2 kg tip mass needs more inertia at rod 3 than its mass can spread: a clear FitError."""
+    with pytest.raises(FitError, match="no admissible static-hinged fit") as info:
+        fit_equivalent(paper_arm.with_tip_mass(2.0), "static-hinged")
+    assert "\n" not in str(info.value) and "outside" in str(info.value)
+
+
+def test_cli_reports_the_hinged_frequencies(capsys, fits):
+    assert main(["equivalent", "--method", "static-hinged", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    h = data["hinged"]
+    assert h["beam"] == pytest.approx(list(fits["static-hinged"].targets.hinged_omega))
+    assert h["equivalent"] == pytest.approx(h["beam"], rel=1e-9)
+    assert set(h["residuals"]) == set(HINGED_CONDITIONS)
+    assert main(["equivalent", "--method", "static-hinged"]) == 0
+    out = capsys.readouterr().out
+    assert "hinged" in out and "wh2" in out
+
+
+# ----------------------------------------------------------------------------- reviewer's fixes
+
+
+@pytest.mark.parametrize("elevation_deg", [90.0, -90.0])
+@pytest.mark.parametrize("method", ["static-w1", "static-hinged"])
+def test_vertical_arm_error_names_the_field(paper_arm, elevation_deg, method):
+    with pytest.raises(FitError) as info:
+        fit_equivalent(replace(paper_arm, elevation=math.radians(elevation_deg)), method)
+    assert str(info.value).startswith(
+        f"arm.elevation_deg = {elevation_deg!r}: expected strictly between -90 and 90 deg")
+
+
+@pytest.mark.parametrize("tip_mass", [1.0, 2.0, 5.0])
+def test_lsq_at_a_bound_is_a_fit_error(paper_arm, tip_mass):
+    """With a heavy tip lsq drives m2 towards zero; a parameter at its bound is no admissible fit."""
+    with pytest.raises(FitError, match="bound") as info:
+        fit_equivalent(paper_arm.with_tip_mass(tip_mass), "lsq")
+    message = str(info.value)
+    assert "\n" not in message and "no admissible" in message and "m2 = " in message
+
+
+def test_lsq_with_a_light_tip_stays_interior(paper_arm):
+    from flexarm.equivalent.fit import LSQ_RANGE
+    arm = paper_arm.with_tip_mass(0.25)
+    fit = fit_equivalent(arm, "lsq")
+    m2 = fit.model.masses[1]
+    segment = arm.beam.rhoA * fit.model.lengths[1]
+    assert segment / LSQ_RANGE * 1.01 < m2 < segment * LSQ_RANGE / 1.01

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from ..equivalent import CONDITIONS, DEFAULT_METHOD, METHODS, fit_equivalent
+from ..equivalent import CONDITIONS, DEFAULT_METHOD, HINGED_CONDITIONS, METHODS, fit_equivalent
 from ._common import add_arm_argument, add_json_flag, arm_from_args, emit, table
 
 MEANING = {
@@ -18,6 +18,8 @@ MEANING = {
     "w2": "clamped frequency 2 = beam's",
     "R1": "mode-1 ratio dth3/dth2 = beam's phi'(L)/phi'(A2)",
     "R2": "mode-2 ratio dth3/dth2 = beam's",
+    "wh1": "hinged (torque-driven, no gravity) frequency 1 = beam's on a free hinge",
+    "wh2": "hinged frequency 2 = beam's on a free hinge",
 }
 
 
@@ -49,6 +51,10 @@ def run(args: argparse.Namespace) -> int:
         "frequencies": {"equivalent": list(fit.clamped.omega), "beam": list(t.omega),
                         "equivalent_loaded": list(fit.clamped_loaded.omega)},
         "ratios": {"equivalent": list(fit.clamped.ratios), "beam": list(t.ratios)},
+        "hinged": {"equivalent": list(fit.hinged.omega), "beam": list(t.hinged_omega),
+                   "equivalent_loaded": list(fit.hinged.omega_loaded),
+                   "ratios": {"equivalent": list(fit.hinged.ratios), "beam": list(t.hinged_ratios)},
+                   "residuals": dict(fit.hinged.residuals)},
         "sag_method": t.sag_method,
         "linear": {"M": lin.M, "C": lin.C, "K": lin.K, "B": lin.B, "C_out": lin.C_out,
                    "coordinates": list(lin.coordinates), "input": lin.input,
@@ -62,11 +68,15 @@ def run(args: argparse.Namespace) -> int:
         ["k1, k2 [N m/rad]", *model.stiffness, ""],
         ["c1, c2 [N m s/rad]", *model.damping, ""],
     ]
-    how = "imposed" if fit.method in ("static-w1", "static-modal") else "fitted"   # exact sets vs least squares
-    res_rows = [[name, (how if name in fit.conditions_used else "left"), fit.residuals[name], MEANING[name]]
-                for name in CONDITIONS]
+    how = "imposed" if fit.method in ("static-w1", "static-modal", "static-hinged") else "fitted"   # exact vs lsq
+    residuals = {**fit.residuals, **fit.hinged.residuals}
+    res_rows = [[name, (how if name in fit.conditions_used else "left"), residuals[name], MEANING[name]]
+                for name in CONDITIONS + HINGED_CONDITIONS]
     freq_rows = [[n + 1, fit.clamped.omega[n], t.omega[n], fit.clamped.omega[n] / t.omega[n] - 1,
                   fit.clamped.ratios[n], t.ratios[n], fit.clamped_loaded.omega[n]] for n in range(2)]
+    h = fit.hinged
+    hinged_rows = [[n + 1, h.omega[n], t.hinged_omega[n], h.omega[n] / t.hinged_omega[n] - 1,
+                    h.ratios[n], t.hinged_ratios[n], h.omega_loaded[n]] for n in range(2)]
     ang = fit.static.angles_deg
     text = [
         f"arm: {arm.source}   equivalent model by method {fit.method!r} "
@@ -82,6 +92,11 @@ def run(args: argparse.Namespace) -> int:
                           "R eq", "R beam", "omega eq loaded [rad/s]"], floatfmt="{:.4g}"),
         "  (R = tip angle / sensor-2 angle; the paper prints R1 = 1.47, its beam gives "
         f"{t.ratios[0]:.2f}: a slip in the paper)",
+        "",
+        "hinged (torque-driven: rod 1 free on O, no spring at O; unloaded) vs the beam on a free hinge:",
+        table(hinged_rows, ["mode", "omega eq [rad/s]", "omega beam [rad/s]", "rel. error",
+                            "R eq", "R beam", "omega eq with gravity [rad/s]"], floatfmt="{:.4g}"),
+        "  (with gravity: the flexible poles of the linear model below, damping aside)",
         "",
         f"static angles th1, th2, th3: {ang[0]:.3f}, {ang[1]:.3f}, {ang[2]:.3f} deg   "
         f"(beam: {arm.elevation_deg:.3f}, {math.degrees(t.angle_sensor2):.3f} at A2, "

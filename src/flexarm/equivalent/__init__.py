@@ -5,8 +5,9 @@ the residual of every condition); or build an :class:`EquivalentModel` by hand a
 :func:`static_state` and :func:`linearize`.
 """
 
-from .fit import (CONDITIONS, DEFAULT_METHOD, METHODS, BeamTargets, ClampedModes, EquivalentFit,
-                  beam_rotary_inertia, beam_targets, clamped_modes, condition_residuals, fit_equivalent)
+from .fit import (CONDITIONS, DEFAULT_METHOD, HINGED_CONDITIONS, METHODS, BeamTargets, ClampedModes, EquivalentFit,
+                  HingedFrequencies, beam_rotary_inertia, beam_targets, clamped_modes, condition_residuals,
+                  fit_equivalent, hinged_frequencies, hinged_residuals)
 from .linearize import linearize
 from .mechanism import (EquivalentModel, accelerations, bias_forces, energy, equations, mass_matrix,
                         potential_gradient, state_derivative)
@@ -19,6 +20,8 @@ __all__ = [
     "DEFAULT_METHOD",
     "EquivalentFit",
     "EquivalentModel",
+    "HINGED_CONDITIONS",
+    "HingedFrequencies",
     "METHODS",
     "StaticState",
     "accelerations",
@@ -30,6 +33,8 @@ __all__ = [
     "energy",
     "equations",
     "fit_equivalent",
+    "hinged_frequencies",
+    "hinged_residuals",
     "linearize",
     "mass_matrix",
     "potential_gradient",

@@ -60,6 +60,25 @@ Methods (``fit_equivalent(arm, method=...)``):
   rod's segment: ``0 < d_i < l_i`` and ``0 < Ic_i <= m_i d_i (l_i - d_i)`` (the largest spread of a
   mass ``m_i`` on ``[0, l_i]`` with mean ``d_i``: all of it at the two ends).  ``R1``, ``R2`` are
   left free (reported).
+- ``"static-hinged"``: S2, S3, M and the two *hinged* flexible frequencies ``wh1, wh2`` exactly:
+  the equivalent model torque-driven (rod 1 free on O, no spring at O, gravity off, rods
+  collinear) against the beam's modes on a free hinge (:func:`flexarm.beam.hinged_modes`), the
+  modes a torque-driven loop meets.  The same mass parameters as ``"static-modal"`` (``m2 + m3``
+  = the beam's mass, ``G2``, ``G3``, ``a22``, ``a33``, the rigid-body inertia about O' = the
+  beam's), but the *split* of the beam's mass between rods 2 and 3 is free: the dynamics do not
+  see it (only ``m2 + m3`` enters ``a11``, ``G1``; ``G2``, ``a22`` are free anyway), so it only
+  decides whether a real mass distribution exists.  With each rod carrying its own segment there
+  is none on the paper arm (``Ic2 < 0`` on every branch); with the split free there is, and the
+  fit reports the most interior split (the one that maximises the smallest relative slack of the
+  bounds).  The hinged conditions: ``det(K - lam M) = -det(M) lam (lam - wh1^2)(lam - wh2^2)``
+  (``K`` is singular, ``adj K = k1 k2 1 1^T``) iff ``k1 k2 1^T M 1 = wh1^2 wh2^2 det M`` and
+  ``tr(adj(M) K) = (wh1^2 + wh2^2) det M``: both bilinear in ``(a22, a33)``, so a linear
+  combination is linear and the rest a quadratic (closed form, up to two branches).  Then the
+  inertia about O' fixes ``G3`` (a scalar root).  ``w1, w2, R1, R2`` are left (reported).
+
+Every fit also reports the hinged frequencies and their residuals ``wh1, wh2``
+(:data:`HINGED_CONDITIONS`, :attr:`EquivalentFit.hinged`), and the same frequencies about the
+static state with gravity (what the torque-driven loop linearises).
 
 Joint dampers: ``(c1, c2)`` solve ``phi_n^T C_c phi_n = 2 zeta w_n`` (mass-normalised clamped
 modes, ``zeta = arm.modal_damping``) for both modes; if that needs a negative damper, that one is
@@ -75,23 +94,30 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.linalg import eigh
-from scipy.optimize import brentq, least_squares
+from scipy.optimize import brentq, least_squares, minimize_scalar
 
 from ..arm import ArmSpec
-from ..beam import beam_modes, sensor_placement, static_sag
+from ..beam import beam_modes, hinged_modes, sensor_placement, static_sag
 from ..errors import ConfigError, DivergenceError, FitError, PhysicsError
 from ..linear import LinearModel
 from .linearize import linearize
 from .mechanism import EquivalentModel
 from .statics import StaticState, static_state
 
-__all__ = ["BeamTargets", "ClampedModes", "EquivalentFit", "beam_rotary_inertia", "beam_targets", "clamped_modes",
-           "condition_residuals", "fit_equivalent", "METHODS", "DEFAULT_METHOD", "CONDITIONS"]
+__all__ = ["BeamTargets", "ClampedModes", "EquivalentFit", "HingedFrequencies", "beam_rotary_inertia", "beam_targets",
+           "clamped_modes", "condition_residuals", "fit_equivalent", "hinged_frequencies", "hinged_residuals",
+           "METHODS", "DEFAULT_METHOD", "CONDITIONS", "HINGED_CONDITIONS"]
 
 log = logging.getLogger(__name__)
 
 CONDITIONS = ("S2", "S3", "M", "w1", "w2", "R1", "R2")
-METHODS = ("static-w1", "paper", "lsq", "static-modal")
+#: The torque-driven (rod 1 on a free hinge, gravity off) flexible frequencies, reported for every method.
+HINGED_CONDITIONS = ("wh1", "wh2")
+#: ``lsq`` keeps each of m2, m3, k1, k2 within this factor of the uniform beam's (segment mass, 3 EI/l).
+LSQ_RANGE = 1e3
+#: A log-parameter closer than this to its bound counts as at the bound (an inadmissible fit).
+LSQ_BOUND_TOL = 1e-3
+METHODS = ("static-w1", "paper", "lsq", "static-modal", "static-hinged")
 DEFAULT_METHOD = "static-w1"
 
 
@@ -115,6 +141,11 @@ class BeamTargets:
         ``(R1, R2)``, ``R_n = phi_n'(L) / phi_n'(A2)`` [-].
     sag_method : str
         ``"elastica"`` or ``"linear"``.
+    hinged_omega : tuple of float
+        First two flexible frequencies of the arm on a free hinge at O, gravity off
+        (:func:`flexarm.beam.hinged_modes`) [rad/s].
+    hinged_ratios : tuple of float
+        Their ``theta(L) / theta(A2)`` (absolute section angles) [-].
     """
 
     elevation: float
@@ -127,6 +158,31 @@ class BeamTargets:
     omega: tuple[float, float]
     ratios: tuple[float, float]
     sag_method: str = "elastica"
+    hinged_omega: tuple[float, ...] = ()
+    hinged_ratios: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True)
+class HingedFrequencies:
+    """The equivalent model torque-driven (rod 1 free on O, no spring at O) against the beam.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        ``(wh1, wh2)`` gravity off, rods collinear (comparable with ``targets.hinged_omega``) [rad/s].
+    ratios : numpy.ndarray
+        ``dth3/dth2`` of those modes [-] (the beam's: ``targets.hinged_ratios``).
+    omega_loaded : numpy.ndarray
+        The same about the static state with gravity stiffness (the flexible poles of
+        :attr:`EquivalentFit.linear` without damping) [rad/s].
+    residuals : dict
+        ``wh1, wh2`` (:data:`HINGED_CONDITIONS`): ``omega / beam - 1`` [-].
+    """
+
+    omega: np.ndarray
+    ratios: np.ndarray
+    omega_loaded: np.ndarray
+    residuals: dict
 
 
 @dataclass(frozen=True)
@@ -169,6 +225,8 @@ class EquivalentFit:
         About ``static``.
     conditions_used : tuple of str
         The conditions the method imposes (or fits).
+    hinged : HingedFrequencies
+        The torque-driven flexible frequencies against the beam's on a free hinge.
     """
 
     model: EquivalentModel
@@ -180,6 +238,7 @@ class EquivalentFit:
     static: StaticState
     linear: LinearModel
     conditions_used: tuple[str, ...] = field(default=())
+    hinged: HingedFrequencies | None = None
 
 
 # ----------------------------------------------------------------------------- targets
@@ -197,11 +256,13 @@ def beam_targets(arm: ArmSpec, sag_method: str = "elastica") -> BeamTargets:
     modes = beam_modes(arm, 3)
     place = sensor_placement(modes)
     sag = static_sag(arm, sag_method)
+    hinged = hinged_modes(arm, 2, A2=place.A2)
     return BeamTargets(
         elevation=float(arm.elevation), A1=place.A1, A2=place.A2, length=arm.beam.length,
         angle_sensor2=float(sag.elevation_at(place.A2)), angle_tip=float(sag.tip_elevation),
         root_moment=float(sag.root_moment), omega=(float(modes.omega[0]), float(modes.omega[1])),
-        ratios=(float(place.R[0]), float(place.R[1])), sag_method=sag_method)
+        ratios=(float(place.R[0]), float(place.R[1])), sag_method=sag_method,
+        hinged_omega=tuple(float(w) for w in hinged.omega), hinged_ratios=tuple(float(r) for r in hinged.ratios))
 
 
 # ----------------------------------------------------------------------------- model pieces
@@ -287,13 +348,80 @@ def condition_residuals(model: EquivalentModel, targets: BeamTargets,
     }
 
 
+def _hinged_matrices(model: EquivalentModel, state: StaticState | None = None):
+    """``K, M`` of the whole mechanism with rod 1 free on O (no spring at O): collinear and without
+    gravity (``state=None``) or about ``state`` with the gravity stiffness ``-g G_i sin th_i``."""
+    a = model.inertia_coefficients
+    k1, k2 = model.stiffness
+    K = np.array([[k1, -k1, 0.0], [-k1, k1 + k2, -k2], [0.0, -k2, k2]])
+    if state is None:
+        return K, a
+    th = np.asarray(state.angles, dtype=float)
+    M = a * np.cos(th[:, None] - th[None, :])
+    K = K - model.gravity * np.diag(model.first_moments * np.sin(th))
+    return K, M
+
+
+def hinged_frequencies(model: EquivalentModel, state: StaticState | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Flexible frequencies of the mechanism torque-driven (rod 1 free on O, damping ignored).
+
+    Parameters
+    ----------
+    model : EquivalentModel
+    state : StaticState, optional
+        None: rods collinear, gravity off (comparable with :func:`flexarm.beam.hinged_modes`);
+        else about ``state`` with the gravity stiffness (the undamped flexible poles of the
+        linear model about it).
+
+    Returns
+    -------
+    omega : numpy.ndarray
+        ``(wh1, wh2)`` [rad/s]: the two eigenvalues of ``(K, M)`` other than the rigid one (the one
+        nearest zero; negative for an elevated arm, the inverted pendulum).
+    ratios : numpy.ndarray
+        ``dth3/dth2`` of each mode [-].
+
+    Raises
+    ------
+    PhysicsError
+        A flexible eigenvalue is not positive.
+    """
+    K, M = _hinged_matrices(model, state)
+    lam, v = eigh(K, M)
+    keep = np.sort(np.argsort(np.abs(lam))[1:])
+    if np.min(lam[keep]) <= 0.0:
+        raise PhysicsError(f"the torque-driven mechanism has a non-oscillating flexible mode (omega^2 = {lam})")
+    return np.sqrt(lam[keep]), v[2, keep] / v[1, keep]
+
+
+def hinged_residuals(model: EquivalentModel, targets: BeamTargets) -> dict[str, float]:
+    """``wh1, wh2`` (:data:`HINGED_CONDITIONS`): equivalent hinged frequency over the beam's, minus 1."""
+    omega, _ = hinged_frequencies(model)
+    return {name: float(omega[i] / targets.hinged_omega[i] - 1.0) for i, name in enumerate(HINGED_CONDITIONS)}
+
+
+def _hinged_comparison(model: EquivalentModel, targets: BeamTargets, state: StaticState) -> HingedFrequencies:
+    omega, ratios = hinged_frequencies(model)
+    loaded, _ = hinged_frequencies(model, state)
+    return HingedFrequencies(omega=omega, ratios=ratios, omega_loaded=loaded,
+                             residuals=hinged_residuals(model, targets))
+
+
 # ----------------------------------------------------------------------------- methods
+
+
+def _check_elevation(arm: ArmSpec) -> None:
+    e = arm.elevation_deg
+    if not (math.isfinite(e) and -90.0 < e < 90.0):
+        raise FitError(f"arm.elevation_deg = {round(e, 6)!r}: expected strictly between -90 and 90 deg "
+                       "(a vertical arm has no static sag to fit the springs to)")
 
 
 def _check_sag(arm: ArmSpec, t: BeamTargets) -> None:
     if not (t.elevation - t.angle_sensor2 > 1e-9 and t.angle_sensor2 - t.angle_tip > 1e-9 and t.root_moment > 0):
-        raise FitError(f"the beam at elevation {math.degrees(t.elevation):.2f} deg has no downward static sag "
-                       "to fit the springs to (it must sag: elevation below 90 deg)")
+        raise FitError(f"arm.elevation_deg = {round(arm.elevation_deg, 6)!r}: expected an elevation at which the beam sags "
+                       f"(static sag at A2 {math.degrees(t.elevation - t.angle_sensor2):.3g} deg, root moment "
+                       f"{t.root_moment:.4g} N m; strictly between -90 and 90 deg)")
 
 
 def _static_line(arm: ArmSpec, t: BeamTargets):
@@ -414,6 +542,11 @@ def _fit_lsq(arm: ArmSpec, t: BeamTargets, weights: dict | None) -> tuple[float,
     except FitError:
         start = _uniform_start(arm, t)
     big = 1e3
+    # each parameter within LSQ_RANGE of the uniform beam's (segment mass, 3 EI / l): a rod with
+    # 1e-3 of its segment's mass, or a spring 1e3 times stiffer than its segment, is no equivalent
+    scale = np.log(_uniform_start(arm, t))
+    lower, upper = scale - math.log(LSQ_RANGE), scale + math.log(LSQ_RANGE)
+    z0 = np.clip(np.log(start), lower + 1e-9, upper - 1e-9)
 
     def residuals(z: np.ndarray) -> np.ndarray:
         try:
@@ -422,13 +555,23 @@ def _fit_lsq(arm: ArmSpec, t: BeamTargets, weights: dict | None) -> tuple[float,
             return np.full(len(CONDITIONS), big)
         return wv * np.array([r[n] for n in CONDITIONS])
 
-    sol = least_squares(residuals, np.log(start), method="trf", x_scale=1.0, xtol=1e-12, ftol=1e-12,
+    sol = least_squares(residuals, z0, bounds=(lower, upper), method="trf", x_scale=1.0, xtol=1e-12, ftol=1e-12,
                         gtol=1e-12, max_nfev=2000)
     if not sol.success:
         raise FitError(f"weighted least squares of the seven conditions did not converge: {sol.message}")
     if np.any(np.abs(sol.fun) >= big):
         raise FitError("weighted least squares of the seven conditions ends on a model whose static state "
                        "is unstable or not found")
+    names = ("m2", "m3", "k1", "k2")
+    units = ("kg", "kg", "N m/rad", "N m/rad")
+    at_bound = [f"{n} = {math.exp(z):.4g} {u} at its {'lower' if z - lo < hi - z else 'upper'} bound "
+                f"{math.exp(lo if z - lo < hi - z else hi):.4g} {u}"
+                for n, u, z, lo, hi in zip(names, units, sol.x, lower, upper)
+                if min(z - lo, hi - z) < LSQ_BOUND_TOL]
+    if at_bound:
+        raise FitError("no admissible least-squares fit of the seven conditions: " + ", ".join(at_bound)
+                       + f" (the bounds are 1/{LSQ_RANGE:g} and {LSQ_RANGE:g} times the uniform beam's segment "
+                       "mass and 3 EI/l; try method 'static-w1')")
     return tuple(float(v) for v in np.exp(sol.x))
 
 
@@ -559,6 +702,149 @@ def _fit_static_modal(arm: ArmSpec, t: BeamTargets) -> dict:
     return best
 
 
+def _adjugate3(M: np.ndarray) -> np.ndarray:
+    """Adjugate of a 3 x 3 matrix by cofactors (defined for singular ``M`` too)."""
+    c = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            minor = np.delete(np.delete(M, i, 0), j, 1)
+            c[i, j] = (-1) ** (i + j) * (minor[0, 0] * minor[1, 1] - minor[0, 1] * minor[1, 0])
+    return c.T
+
+
+def _static_hinged_branches(arm: ArmSpec, t: BeamTargets, G3: float) -> list[dict]:
+    """S2, S3, M, wh1, wh2 for a given first moment ``G3`` of rod 3 (tip mass included) [kg m].
+
+    Statics as in :func:`_static_modal_branches`.  With rod 1 free and no gravity, ``K`` is the
+    spring Laplacian (``adj K = k1 k2 1 1^T``), so the eigenvalues of ``(K, M)`` are ``0, lam1, lam2``
+    iff ``E1 = k1 k2 1^T M 1 - lam1 lam2 det M = 0`` and ``E2 = tr(adj(M) K) - (lam1 + lam2) det M = 0``.
+    Both are bilinear in ``(a22, a33)`` (the rest of ``M`` is known: ``a11`` from rod 1 and the beam's
+    mass, ``a12 = G2 l1``, ``a13 = G3 l1``, ``a23 = G3 l2``); their coefficients are read off four
+    evaluations, ``d2 E1 - d1 E2`` is linear and ``E1`` then a quadratic in ``a33``.
+    """
+    g, l1, l2, l3, mt = arm.gravity, arm.root.length, t.A1, t.length - t.A1, arm.tip_mass
+    c2, c3 = math.cos(t.angle_sensor2), math.cos(t.angle_tip)
+    k1 = t.root_moment / (t.elevation - t.angle_sensor2)
+    G2 = (t.root_moment / g - G3 * c3) / c2
+    k2 = g * G3 * c3 / (t.angle_sensor2 - t.angle_tip)
+    lam1, lam2 = t.hinged_omega[0] ** 2, t.hinged_omega[1] ** 2
+    a11 = arm.root.inertia + arm.root.mass * arm.root.centroid**2 + (arm.beam.mass + mt) * l1**2
+    a23 = G3 * l2
+    K = np.array([[k1, -k1, 0.0], [-k1, k1 + k2, -k2], [0.0, -k2, k2]])
+
+    def matrix(a22: float, a33: float) -> np.ndarray:
+        return np.array([[a11, G2 * l1, G3 * l1], [G2 * l1, a22, a23], [G3 * l1, a23, a33]])
+
+    def equations(a22: float, a33: float) -> np.ndarray:
+        M = matrix(a22, a33)
+        det = float(np.linalg.det(M))
+        return np.array([k1 * k2 * M.sum() - lam1 * lam2 * det, np.trace(_adjugate3(M) @ K) - (lam1 + lam2) * det])
+
+    s = beam_rotary_inertia(arm, t.length)          # the scale of a22, a33 [kg m^2]
+    e00, e10, e01, e11 = equations(0, 0), equations(s, 0), equations(0, s), equations(s, s)
+    al, be, ga, de = e00, (e10 - e00) / s, (e01 - e00) / s, (e11 - e10 - e01 + e00) / s**2
+    A0, B0, C0 = de[1] * al[0] - de[0] * al[1], de[1] * be[0] - de[0] * be[1], de[1] * ga[0] - de[0] * ga[1]
+    if B0 == 0.0:
+        return [None, None]
+    p, q = -A0 / B0, -C0 / B0                       # a22 = p + q a33
+    qa, qb, qc = de[0] * q, be[0] * q + ga[0] + de[0] * p, al[0] + be[0] * p
+    if abs(qa) * s * s <= 1e-14 * (abs(qb) * s + abs(qc)):   # linear: one branch (kept as branch 0)
+        roots = [-qc / qb if qb != 0 else math.nan, math.nan]
+    else:
+        disc = qb * qb - 4 * qa * qc
+        if disc < 0:
+            return [None, None]
+        # the branch is the sign of the square root (continuous in G3 while disc > 0)
+        roots = [(-qb - math.sqrt(disc)) / (2 * qa), (-qb + math.sqrt(disc)) / (2 * qa)]
+    return [None if not math.isfinite(a33) else
+            {"G2": G2, "G3": G3, "k1": k1, "k2": k2, "a22": p + q * a33, "a33": float(a33), "a23": a23}
+            for a33 in roots]
+
+
+def _split_slack(arm: ArmSpec, t: BeamTargets, b: dict, m3: float) -> tuple[float, dict]:
+    """Rod parameters of branch ``b`` with rod 3's distributed mass ``m3`` [kg] (rod 2 the rest of the
+    beam's mass) and the smallest relative slack of the mass-distribution bounds (> 0: admissible)."""
+    l2, l3, mt = t.A1, t.length - t.A1, arm.tip_mass
+    m2 = arm.beam.mass - m3
+    G2_own, J2_own = b["G2"] - (m3 + mt) * l2, b["a22"] - (m3 + mt) * l2**2
+    G3_own, J3_own = b["G3"] - mt * l3, b["a33"] - mt * l3**2
+    d2, d3 = G2_own / m2, G3_own / m3
+    x = {"m2": m2, "m3": m3, "d2": d2, "d3": d3, "Ic2": J2_own - m2 * d2**2, "Ic3": J3_own - m3 * d3**2,
+         "k1": b["k1"], "k2": b["k2"]}
+    slack = [m2 / arm.beam.mass, m3 / arm.beam.mass]
+    for m, d, ic, l in ((m2, d2, x["Ic2"], l2), (m3, d3, x["Ic3"], l3)):
+        top = m * d * (l - d)
+        slack += [d / l, 1 - d / l, ic / abs(top) if top != 0 else -1.0, 1 - ic / top if top > 0 else -1.0]
+    return min(slack), x
+
+
+def _most_interior_split(arm: ArmSpec, t: BeamTargets, b: dict) -> tuple[dict, list[str]]:
+    """The split ``m2 + m3 = beam mass`` that maximises the smallest slack; its violated bounds (if any)."""
+    total = arm.beam.mass
+    grid = total * np.linspace(1e-3, 1 - 1e-3, 999)
+    slack = np.array([_split_slack(arm, t, b, m3)[0] for m3 in grid])
+    i = int(np.argmax(slack))
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+    best = minimize_scalar(lambda m3: -_split_slack(arm, t, b, m3)[0], bounds=(lo, hi), method="bounded",
+                           options={"xatol": 1e-12 * total})
+    m3 = float(best.x) if -best.fun >= slack[i] else float(grid[i])
+    x = _split_slack(arm, t, b, m3)[1]
+    return x, _admissible(arm, t, x)
+
+
+def _fit_static_hinged(arm: ArmSpec, t: BeamTargets) -> dict:
+    _check_sag(arm, t)
+    l2, l3, mt = t.A1, t.length - t.A1, arm.tip_mass
+    c2, c3 = math.cos(t.angle_sensor2), math.cos(t.angle_tip)
+    target = beam_rotary_inertia(arm, t.length)
+    # G3 between the tip mass's own moment and the value that leaves rods 2-3 no first moment of rod 2
+    lo = mt * l3
+    hi = (t.root_moment / arm.gravity - mt * l2 * c2) / c3
+    if hi <= lo:
+        raise FitError(f"no admissible static-hinged fit: the root moment {t.root_moment:.4g} N m is smaller than "
+                       "the tip mass alone gives (try method 'lsq')")
+    grid = np.linspace(lo, hi, 401)[1:-1]
+
+    def error(G3: float, branch: int) -> float:
+        b = _static_hinged_branches(arm, t, G3)[branch]
+        if b is None:
+            return math.nan
+        return (b["a22"] + 2 * b["a23"] + b["a33"]) / target - 1.0
+
+    roots, rejected = [], []
+    for branch in (0, 1):
+        values = np.array([error(G3, branch) for G3 in grid])
+        for i in range(len(grid) - 1):
+            if np.isfinite(values[i]) and np.isfinite(values[i + 1]) and np.sign(values[i]) != np.sign(values[i + 1]):
+                try:
+                    G3 = brentq(error, grid[i], grid[i + 1], args=(branch,), xtol=1e-15, rtol=1e-14)
+                except ValueError:          # the branch leaves the reals inside the step: no root there
+                    continue
+                b = _static_hinged_branches(arm, t, G3)[branch]
+                if b is None:
+                    continue
+                x, bad = _most_interior_split(arm, t, b)
+                (rejected if bad else roots).append((x, bad))
+    if not roots:
+        why = "; ".join(", ".join(b) for _, b in rejected) if rejected else (
+            "the beam's rotary inertia about O' is out of reach with wh1, wh2 and the statics met")
+        raise FitError(f"no admissible static-hinged fit (S2, S3, M, wh1, wh2 and the beam's mass properties): "
+                       f"{why} (try method 'static-w1' or 'lsq')")
+
+    def others(x: dict) -> float:
+        try:
+            r = condition_residuals(_general_rods(arm, t, x), t)
+        except (DivergenceError, PhysicsError, ConfigError):
+            return math.inf
+        return r["w1"] ** 2 + r["w2"] ** 2 + r["R1"] ** 2 + r["R2"] ** 2
+
+    best = min((x for x, _ in roots), key=others)
+    if len(roots) > 1:
+        log.info("static-hinged: %d admissible roots; kept G3 = %.6g (best w1, w2, R1, R2)", len(roots),
+                 best["m3"] * best["d3"] + mt * l3)
+    return best
+
+
 def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | None = None,
                    sag_method: str = "elastica", damping: bool = True) -> EquivalentFit:
     """Fit the three-rod / two-spring model to ``arm`` (``m2, m3, k1, k2``; see the module docstring).
@@ -567,7 +853,7 @@ def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | N
     ----------
     arm : ArmSpec
     method : str
-        ``"static-w1"`` (default), ``"paper"``, ``"lsq"`` or ``"static-modal"``.
+        ``"static-w1"`` (default), ``"paper"``, ``"lsq"``, ``"static-modal"`` or ``"static-hinged"``.
     weights : dict, optional
         ``"lsq"`` only: condition name -> weight (default 1 each).
     sag_method : str
@@ -591,12 +877,16 @@ def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | N
         raise ConfigError("method", method, f"one of {', '.join(METHODS)}")
     if weights is not None and method != "lsq":
         raise ConfigError("weights", weights, 'None unless method = "lsq"')
+    _check_elevation(arm)
     try:
         t = beam_targets(arm, sag_method)
     except (DivergenceError, PhysicsError) as exc:
         raise FitError(f"no beam targets to fit: {exc}") from None
-    if method == "static-modal":
-        x, used = _fit_static_modal(arm, t), ("S2", "S3", "M", "w1", "w2")
+    if method in ("static-modal", "static-hinged"):
+        if method == "static-modal":
+            x, used = _fit_static_modal(arm, t), ("S2", "S3", "M", "w1", "w2")
+        else:
+            x, used = _fit_static_hinged(arm, t), ("S2", "S3", "M") + HINGED_CONDITIONS
         model = _general_rods(arm, t, x)
         if damping:
             model = _general_rods(arm, t, x, damping=_dampers(model, arm.modal_damping))
@@ -613,10 +903,11 @@ def fit_equivalent(arm: ArmSpec, method: str = DEFAULT_METHOD, weights: dict | N
     try:
         state = static_state(model, arm.elevation)
         loaded = clamped_modes(model, state)
+        hinged = _hinged_comparison(model, t, state)
     except (DivergenceError, PhysicsError) as exc:
         raise FitError(f"the {method} fit gives an inadmissible model: {exc}") from None
     residuals = condition_residuals(model, t, state)
     log.info("equivalent fit (%s): %s", method, {k: round(v, 6) for k, v in residuals.items()})
     return EquivalentFit(model=model, method=method, residuals=residuals, targets=t,
                          clamped=clamped_modes(model), clamped_loaded=loaded, static=state,
-                         linear=linearize(model, state), conditions_used=used)
+                         linear=linearize(model, state), conditions_used=used, hinged=hinged)
