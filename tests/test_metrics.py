@@ -65,3 +65,13 @@ def test_growing_vibration_is_not_stable():
     tip = np.radians(1.0) * np.exp(0.05 * t) * np.sin(3.0 * t)
     m = run_metrics(fake_result(t, tip, np.zeros_like(t)))
     assert not m.stable and m.settle_1deg_s == math.inf
+
+
+def test_a_noise_floor_is_not_growth():
+    """A decayed vibration under measurement-driven jitter (peaks fluctuate, RMS does not grow)."""
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 20.0, 1e-3)
+    tip = np.radians(5.0) * np.exp(-2.0 * t) * np.sin(13.0 * t) + np.radians(0.08) * rng.standard_normal(t.size)
+    m = run_metrics(fake_result(t, tip, np.zeros_like(t)))
+    assert m.stable and m.settle_1deg_s < 2.0
+

@@ -9,8 +9,9 @@ All on the tip-angle deviation ``dtheta_tip`` from the static state, in degrees 
 - ``saturated_fraction``: share of samples with ``|u|`` at the limit;
 - ``root_excursion_deg``: ``max |root_angle|``;
 - ``peak_torque``: ``max |torque|`` at O (the cylinder's reaction when the motor is locked) [N m];
-- ``stable``: the run did not diverge and its tip vibration is not growing: the peak over the
-  last tenth of the run is below 0.1 deg or at most 1.05 times the peak over the tenth before.
+- ``stable``: the run did not diverge and its tip vibration is not growing: the RMS tip deviation
+  over the last tenth of the run is below 0.05 deg or at most 1.05 times the RMS over the tenth
+  before (RMS rather than peak, so that sensor noise alone does not read as growth).
 """
 
 from __future__ import annotations
@@ -66,6 +67,10 @@ def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float) -> float:
     return float(t[beyond[-1] + 1])
 
 
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
 def run_metrics(result) -> RunMetrics:
     """The metrics of a :class:`flexarm.sim.SimulationResult`."""
     t = result.t
@@ -81,9 +86,9 @@ def run_metrics(result) -> RunMetrics:
         saturated = 0.0
     n = len(t)
     tenth = max(n // 10, 1)
-    last = np.nanmax(np.abs(tip_deg[-tenth:])) if np.any(ok[-tenth:]) else math.inf
-    before = np.nanmax(np.abs(tip_deg[-2 * tenth:-tenth])) if n >= 2 * tenth and np.any(ok[-2 * tenth:-tenth]) else last
-    growing = not (last < 0.1 or last <= 1.05 * before)
+    last = _rms(tip_deg[-tenth:]) if np.all(ok[-tenth:]) else math.inf
+    before = _rms(tip_deg[-2 * tenth:-tenth]) if n >= 2 * tenth and np.all(ok[-2 * tenth:-tenth]) else last
+    growing = not (last < 0.05 or last <= 1.05 * before)
     stable = (not result.diverged) and not growing
     tail = tip_deg[-max(int(round(5.0 / result.dt)), 1):]
     return RunMetrics(
