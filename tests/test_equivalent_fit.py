@@ -346,11 +346,12 @@ def test_every_method_reports_the_hinged_frequencies(paper_arm, fits, method):
     assert np.all(fit.hinged.omega_loaded < fit.hinged.omega)
 
 
-@pytest.mark.parametrize("length, material, elevation_deg, tip_mass", [
-    (2.0, "aluminium", 30.0, 0.0), (4.2, "steel", 10.0, 0.0), (4.2, "carbon", 60.0, 0.0),
-    (4.2, "aluminium", 45.0, 0.5), (10.0, "aluminium", 45.0, 0.0), (10.0, "steel", 70.0, 0.0),
+@pytest.mark.parametrize("length, material, elevation_deg, tip_mass, fits_expected", [
+    (2.0, "aluminium", 30.0, 0.0, False), (4.2, "steel", 10.0, 0.0, True), (4.2, "carbon", 60.0, 0.0, False),
+    (4.2, "aluminium", 45.0, 0.5, True), (10.0, "aluminium", 45.0, 0.0, False), (10.0, "steel", 70.0, 0.0, False),
 ])
-def test_static_hinged_across_the_family(paper_arm, length, material, elevation_deg, tip_mass):
+def test_static_hinged_across_the_family(paper_arm, length, material, elevation_deg, tip_mass, fits_expected):
+    """Fits or fails with a clear message; which arms have an admissible root is pinned down."""
     E, rho, section = MATERIALS[material]
     arm = replace(paper_arm, beam=replace(paper_arm.beam, length=length, youngs_modulus=E, density=rho,
                                           section=section), elevation=math.radians(elevation_deg),
@@ -359,7 +360,9 @@ def test_static_hinged_across_the_family(paper_arm, length, material, elevation_
         fit = fit_equivalent(arm, "static-hinged")
     except FitError as exc:
         assert "\n" not in str(exc) and "no admissible static-hinged fit" in str(exc)
+        assert not fits_expected
         return
+    assert fits_expected
     _check_static_hinged(arm, fit)
 
 
