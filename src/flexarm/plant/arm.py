@@ -292,7 +292,7 @@ def _static_equilibrium(disc: _Discretisation, arm: ArmSpec, K_el: np.ndarray) -
 
 @functools.lru_cache(maxsize=64)
 def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = None,
-                   force_position: float | None = None, formulation: str = "angle") -> TestArm:
+                   force_position: float | None = None, formulation: str = "hermite") -> TestArm:
     """Build the linearised high-fidelity arm about its exact static sag.
 
     Parameters
@@ -306,8 +306,10 @@ def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = No
     force_position : float, optional
         Impact point, arc length from O' [m] (default ``arm.impact.position_fraction * L``).
     formulation : str
-        ``"angle"`` (this module) or ``"hermite"``: Hermite beam elements, a second, independent
-        discretisation of the same arm (:func:`flexarm.plant.hermite.build_hermite_arm`).
+        ``"hermite"`` (default): Hermite beam elements (:func:`flexarm.plant.hermite.build_hermite_arm`),
+        converged to 1e-5 in the first modes with 20 elements; or ``"angle"`` (this module): section
+        angle linear between nodes, a second, independent discretisation of the same continuous
+        model (O(h^2): 0.05 / 0.34 % high in f1 / f2 with 20 elements).
 
     Returns
     -------
