@@ -2,7 +2,8 @@
 
 Designs once on the nominal arm, tests at every operating point of the robustness set
 (elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to
-a stable loop, an actuator-gain window of at least [0.7, 1.5] and the actuator limit.  Writes
+a stable loop, an actuator-gain window of at least [0.7, 1.5], the actuator limit and a delay
+margin (stable and settling with the tilt sensors delayed by ``--delay-margin`` s, default 5 ms).  Writes
 the winner to ``tuned_gains.toml`` in ``--out`` (default: prints only), usable by
 ``flexarm compare --gains FILE`` and ``flexarm simulate --gains FILE``.
 """
@@ -40,6 +41,11 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     p.add_argument("--gain-window-at", choices=["nominal", "all"], default="nominal",
                    help="check the [0.7, 1.5] actuator-gain window at the nominal point (default) or at all")
+    p.add_argument("--delay-margin", type=float, default=0.005, metavar="S",
+                   help="tilt-sensor delay [s] a feasible candidate must survive (stable and below 1 deg within the "
+                        "run), rounded up to whole sample periods; 0 disables (default 0.005)")
+    p.add_argument("--delay-margin-at", choices=["nominal", "all"], default="nominal",
+                   help="ask the delay margin at the nominal point (default) or at all points")
     p.add_argument("--gains-in", default=None, metavar="FILE",
                    help="merge the result into this gains file's other cases (default: the packaged file)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
@@ -62,6 +68,8 @@ def run(args: argparse.Namespace) -> int:
     design_fit = DEFAULT_METHOD if args.design_fit is None else args.design_fit
     if design_fit not in METHODS:
         raise ConfigError("--design-fit", design_fit, f"one of {', '.join(METHODS)}")
+    if not (math.isfinite(args.delay_margin) and 0.0 <= args.delay_margin <= 1.0):
+        raise ConfigError("--delay-margin", args.delay_margin, "a sensor delay in [0, 1] s (0 disables)")
     arm = arm_from_args(args)
     points = robustness_set(args.elevations, args.tip_masses)
 
@@ -72,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
 
     res = tune(arm, args.controller, points, args.duration, args.workers, maxiter=args.maxiter,
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
-               design_fit=design_fit)
+               design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
@@ -88,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
         "grid_best": {"params": res.grid_best.candidate.params, "cost": res.grid_best.cost},
         "orders": list(args.orders) if args.controller == "adrc" else None,
         "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
+        "delay_margin_s": args.delay_margin, "delay_margin_at": args.delay_margin_at,
         "points": [p.as_dict() for p in best.points],
     }
     cmd = "flexarm tune " + " ".join(sys.argv[2:] if sys.argv[0].endswith("flexarm") else [f"--controller {args.controller}"])
@@ -101,7 +110,10 @@ def run(args: argparse.Namespace) -> int:
                                           "worst_settle_1deg_s": best.worst_settle_1deg_s,
                                           "feasible": best.feasible,
                                           "points": [p.label for p in points],
-                                          "settle_1deg_s": [p.settle_1deg_s for p in best.points]}}
+                                          "settle_1deg_s": [p.settle_1deg_s for p in best.points],
+                                          "delay_margin_s": args.delay_margin,
+                                          "delay_margin_at": args.delay_margin_at,
+                                          "delay_settle_1deg_s": [p.delay_settle_1deg_s for p in best.points]}}
         header = (f"flexarm tuned gains. [{case}] produced by: {cmd}\n"
                   f"on {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, arm {arm.source}, "
                   f"points {', '.join(p.label for p in points)}; designed once on the nominal arm.\n"
@@ -111,8 +123,14 @@ def run(args: argparse.Namespace) -> int:
             write_gains(tmp / "tuned_gains.toml", doc, header)
             (tmp / "tune.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm tune: wrote tuned_gains.toml and tune.json to {args.out}", file=sys.stderr)
+    def delay_cell(p):
+        if math.isnan(p.delay_settle_1deg_s):
+            return "-"
+        return p.delay_settle_1deg_s if p.delay_ok else "FAILS"
+
     rows = [[p.point.label, "yes" if p.stable else "NO", "yes" if p.gain_window_ok else "NO", p.settle_3deg_s,
-             p.settle_1deg_s, p.peak_tip_deg, p.peak_command, p.saturated_fraction] for p in best.points]
+             p.settle_1deg_s, delay_cell(p), p.peak_tip_deg, p.peak_command, p.saturated_fraction]
+            for p in best.points]
     text = [
         f"arm: {arm.source}   tuned: {args.controller} (designed once on the nominal arm)",
         "winner: " + ", ".join(f"{k} = {v:.5g}" if isinstance(v, float) else f"{k} = {v}"
@@ -120,7 +138,10 @@ def run(args: argparse.Namespace) -> int:
         f"worst case below 1 deg after {best.worst_settle_1deg_s:.3f} s"
         + ("" if best.feasible else "  (NOT feasible at every point)"),
         "",
-        table(rows, ["point", "stable", "gain window", "< 3 deg [s]", "< 1 deg [s]", "peak tip [deg]",
+        f"delay margin: {args.delay_margin * 1e3:g} ms at {args.delay_margin_at} point(s)"
+        + ("" if args.delay_margin > 0 else " (disabled)"),
+        table(rows, ["point", "stable", "gain window", "< 3 deg [s]", "< 1 deg [s]",
+                     f"< 1 deg, {args.delay_margin * 1e3:g} ms delay [s]", "peak tip [deg]",
                      "peak u [N m]", "at limit [-]"]),
     ]
     emit(args, payload, "\n".join(text))

@@ -15,7 +15,13 @@ experiment, for the arm file's tip swing with the motor locked):
   multiplier of :data:`GAIN_CHECKS` (0.7 .. 1.5; the definition of
   :func:`flexarm.analysis.frequency.gain_window`, sampled) at the *nominal* point (the design
   margin; ``gain_window_at="all"`` asks it at every point), and the command is limited to the
-  actuator's ``+-u_limit`` (the loop clips it; saturation is allowed, as on the machine).
+  actuator's ``+-u_limit`` (the loop clips it; saturation is allowed, as on the machine);
+- *delay margin* (``delay_margin`` s, default :data:`DEFAULT_DELAY_MARGIN`, 0 disables): the same
+  impact run with the tilt sensors delayed by ``delay_margin`` (the arm file's sensors with
+  ``Sensors.delay`` replaced; rounded *up* to whole sample periods, so a 2 ms loop is checked at
+  6 ms, never at 4 ms) must be stable and settle below 1 deg within the run, at the nominal
+  point (``delay_margin_at="all"``: at every point).  A real simulation, not a linear margin: a
+  deployed loop sees at least its sensors' transport delay and the sample it spends computing.
 
 Objective: the worst ``settle_1deg_s`` over the points; an infeasible candidate costs
 ``INFEASIBLE + (number of failed points)`` so that a local search is pushed back.
@@ -35,7 +41,8 @@ from ..errors import ConfigError
 from .points import OperatingPoint, robustness_set
 
 __all__ = ["Candidate", "PointResult", "Evaluation", "Context", "build_context", "make_candidate",
-           "evaluate", "GAIN_CHECKS", "INFEASIBLE", "KINDS"]
+           "evaluate", "delay_check", "checked_delay", "GAIN_CHECKS", "INFEASIBLE", "KINDS",
+           "DEFAULT_DELAY_MARGIN"]
 
 log = logging.getLogger(__name__)
 
@@ -44,6 +51,8 @@ GAIN_CHECKS = (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 #: Cost of an infeasible candidate (plus one per failed point) [s].
 INFEASIBLE = 1000.0
 KINDS = ("adrc", "pid", "lqr")
+#: Sensor delay [s] a candidate must survive at the nominal point (MEMS inclinometer class).
+DEFAULT_DELAY_MARGIN = 0.005
 
 
 @dataclass(frozen=True)
@@ -75,10 +84,14 @@ class PointResult:
     peak_tip_deg: float
     peak_command: float
     saturated_fraction: float
+    #: The delayed-sensor run passed (True where it was not asked).
+    delay_ok: bool = True
+    #: ``settle_1deg_s`` of the delayed-sensor run [s] (nan where it was not run).
+    delay_settle_1deg_s: float = math.nan
 
     @property
     def feasible(self) -> bool:
-        return self.stable and self.gain_window_ok and math.isfinite(self.settle_1deg_s)
+        return self.stable and self.gain_window_ok and self.delay_ok and math.isfinite(self.settle_1deg_s)
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -118,6 +131,8 @@ class Context:
     gain_window_at: str = "nominal"
     nominal_index: int = 0
     design_fit: str = "static-w1"
+    delay_margin: float = DEFAULT_DELAY_MARGIN
+    delay_margin_at: str = "nominal"
     _sampled: dict = field(default_factory=dict)
 
     def sampled(self, i: int, dt: float):
@@ -130,7 +145,8 @@ class Context:
 
 
 def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window_at: str = "nominal",
-                  design_fit: str | None = None) -> Context:
+                  design_fit: str | None = None, delay_margin: float = DEFAULT_DELAY_MARGIN,
+                  delay_margin_at: str = "nominal") -> Context:
     """Design model (nominal), test arms and impacts of every operating point.
 
     Parameters
@@ -147,6 +163,11 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
         The equivalent fit of the design model (:data:`flexarm.equivalent.METHODS`; default
         :data:`flexarm.equivalent.DEFAULT_METHOD`).  The design model is always the nominal arm's
         equivalent three-rod model, never the test arm.
+    delay_margin : float
+        Tilt-sensor delay [s] the candidate must survive (stable, settles within ``duration``);
+        0 disables the check.
+    delay_margin_at : str
+        ``"nominal"`` or ``"all"``: where the delayed run is asked.
     """
     from ..equivalent import DEFAULT_METHOD, METHODS, fit_equivalent
     from ..flatness import flat_output
@@ -158,6 +179,10 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
     points = robustness_set() if points is None else tuple(points)
     if gain_window_at not in ("nominal", "all"):
         raise ConfigError("gain_window_at", gain_window_at, 'one of "nominal", "all"')
+    if delay_margin_at not in ("nominal", "all"):
+        raise ConfigError("delay_margin_at", delay_margin_at, 'one of "nominal", "all"')
+    if not (isinstance(delay_margin, (int, float)) and math.isfinite(delay_margin) and 0.0 <= delay_margin <= 1.0):
+        raise ConfigError("delay_margin", delay_margin, "a sensor delay in [0, 1] s (0 disables)")
     design_fit = DEFAULT_METHOD if design_fit is None else design_fit
     if design_fit not in METHODS:
         raise ConfigError("design_fit", design_fit, f"one of {', '.join(METHODS)}")
@@ -167,7 +192,8 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
     nominal = build_test_arm(arm, "torque", force_position=imp0.position)
     dist = [abs(p.elevation_deg - arm.elevation_deg) + 10.0 * abs(p.tip_mass - arm.tip_mass) for p in points]
     ctx = Context(arm, points, float(duration), float(arm.actuator.torque_limit), flat, nominal.linear,
-                  gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)), design_fit=design_fit)
+                  gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)), design_fit=design_fit,
+                  delay_margin=float(delay_margin), delay_margin_at=delay_margin_at)
     for p in points:
         a = p.apply(arm)
         imp = experiment_impact(a)
@@ -208,20 +234,64 @@ def _gain_ok(ctx: Context, i: int, controller) -> bool:
     return True
 
 
-def evaluate(ctx: Context, cand: Candidate, check_gain: bool = True, stop_early: bool = True) -> Evaluation:
+def checked_delay(delay_margin: float, dt: float) -> float:
+    """The delay [s] the check simulates: ``delay_margin`` rounded *up* to whole periods ``dt``.
+
+    (:class:`~flexarm.plant.sensors.Sensors` rounds to the nearest sample; rounding up keeps the
+    check at least as hard as asked, e.g. 5 ms at a 2 ms loop is checked at 6 ms.)
+    """
+    if delay_margin <= 0.0:
+        return 0.0
+    return math.ceil(delay_margin / dt - 1e-9) * dt
+
+
+def delay_check(test_arm, controller, duration: float, impact, delay_margin: float):
+    """The impact run of ``controller`` on ``test_arm`` with the tilt sensors delayed.
+
+    Parameters
+    ----------
+    test_arm : TestArm
+    controller : object
+        A designed controller (its ``dt`` [s] is the loop period).
+    duration : float
+        Simulated time [s].
+    impact : HalfSineImpact
+    delay_margin : float
+        Sensor delay [s] (> 0), rounded up to whole periods by :func:`checked_delay`.
+
+    Returns
+    -------
+    RunMetrics
+        Of the delayed run; the check passes when ``stable`` and ``settle_1deg_s`` is finite.
+    """
+    from ..analysis.metrics import run_metrics
+    from ..plant.sensors import sensors_from_arm
+    from ..sim.loop import simulate
+
+    sensors = dataclasses.replace(sensors_from_arm(test_arm.arm), delay=checked_delay(delay_margin, controller.dt))
+    return run_metrics(simulate(test_arm, controller, duration, impact=impact, sensors=sensors))
+
+
+def evaluate(ctx: Context, cand: Candidate, check_gain: bool = True, stop_early: bool = True,
+             check_delay: bool = True) -> Evaluation:
     """Run ``cand`` at every operating point of ``ctx`` (see the module text).
 
+    The nominal point (where the gain window and the delay margin are checked) runs first.
     ``stop_early``: after the first failed point the remaining points are reported as failed
-    without running them (the search only needs the cost).
+    without running them (the search only needs the cost).  ``check_gain`` / ``check_delay``:
+    ask the gain window / the delay margin (``ctx.delay_margin``) at all.
     """
     from ..analysis.metrics import run_metrics
     from ..sim.loop import simulate
 
-    results = []
+    n = len(ctx.points)
+    order = [ctx.nominal_index] + [j for j in range(n) if j != ctx.nominal_index]
+    slots: list = [None] * n
     failed = 0
-    for i, (point, ta, imp) in enumerate(zip(ctx.points, ctx.test_arms, ctx.impacts)):
+    for i in order:
+        point, ta, imp = ctx.points[i], ctx.test_arms[i], ctx.impacts[i]
         if stop_early and failed:
-            results.append(PointResult(point, False, False, math.inf, math.inf, math.nan, math.nan, math.nan))
+            slots[i] = PointResult(point, False, False, math.inf, math.inf, math.nan, math.nan, math.nan)
             failed += 1
             continue
         try:
@@ -233,13 +303,21 @@ def evaluate(ctx: Context, cand: Candidate, check_gain: bool = True, stop_early:
         need = check_gain and (ctx.gain_window_at == "all" or i == ctx.nominal_index)
         gain_ok = _gain_ok(ctx, i, ctrl) if need else True
         if not gain_ok and stop_early:
-            results.append(PointResult(point, False, False, math.inf, math.inf, math.nan, math.nan, math.nan))
+            slots[i] = PointResult(point, False, False, math.inf, math.inf, math.nan, math.nan, math.nan)
             failed += 1
             continue
         m = run_metrics(simulate(ta, ctrl, ctx.duration, impact=imp))
+        delay_ok, delay_settle = True, math.nan
+        ideal_ok = bool(m.stable) and gain_ok and math.isfinite(m.settle_1deg_s)
+        if (check_delay and ctx.delay_margin > 0.0 and (ctx.delay_margin_at == "all" or i == ctx.nominal_index)
+                and (ideal_ok or not stop_early)):
+            md = delay_check(ta, ctrl, ctx.duration, imp, ctx.delay_margin)
+            delay_settle = md.settle_1deg_s if md.stable else math.inf
+            delay_ok = bool(md.stable) and math.isfinite(md.settle_1deg_s)
         pr = PointResult(point, bool(m.stable), gain_ok, m.settle_1deg_s, m.settle_3deg_s, m.peak_tip_deg,
-                         m.peak_command, m.saturated_fraction)
-        results.append(pr)
+                         m.peak_command, m.saturated_fraction, delay_ok, float(delay_settle))
+        slots[i] = pr
         failed += 0 if pr.feasible else 1
+    results = tuple(slots)
     cost = max(r.settle_1deg_s for r in results) if failed == 0 else INFEASIBLE + failed
-    return Evaluation(cand, tuple(results), float(cost))
+    return Evaluation(cand, results, float(cost))

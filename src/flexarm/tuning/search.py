@@ -23,7 +23,7 @@ from scipy.optimize import minimize
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
-from .objective import Candidate, Evaluation, build_context, evaluate
+from .objective import DEFAULT_DELAY_MARGIN, Candidate, Evaluation, build_context, evaluate
 
 __all__ = ["SearchResult", "default_grid", "tune", "DEFAULT_ADRC_ORDERS"]
 
@@ -32,9 +32,10 @@ log = logging.getLogger(__name__)
 _CTX = None
 
 
-def _init(arm, points, duration, gain_window_at, design_fit=None):
+def _init(arm, points, duration, gain_window_at, design_fit=None, delay_margin=DEFAULT_DELAY_MARGIN,
+          delay_margin_at="nominal"):
     global _CTX
-    _CTX = build_context(arm, points, duration, gain_window_at, design_fit)
+    _CTX = build_context(arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at)
 
 
 def _eval(cand: Candidate) -> Evaluation:
@@ -115,7 +116,8 @@ def _keys(kind, params=None):
 
 def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: int = 2, grid=None,
          maxiter: int = 60, gain_window_at: str = "nominal", progress=None,
-         orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None) -> SearchResult:
+         orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None,
+         delay_margin: float = DEFAULT_DELAY_MARGIN, delay_margin_at: str = "nominal") -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
@@ -142,6 +144,11 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         stays at the grid winner's order and period).
     design_fit : str, optional
         Equivalent fit of the design model (see :func:`~flexarm.tuning.objective.build_context`).
+    delay_margin : float
+        Tilt-sensor delay [s] a feasible candidate must survive (0 disables); see
+        :func:`~flexarm.tuning.objective.build_context`.
+    delay_margin_at : str
+        ``"nominal"`` (default) or ``"all"``.
     """
     if kind not in ("adrc", "pid"):
         raise ConfigError("controller", kind, 'one of "adrc", "pid"')
@@ -153,12 +160,13 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
     best = math.inf
+    init_args = (arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at)
     if workers == 1:
-        _init(arm, points, duration, gain_window_at, design_fit)
+        _init(*init_args)
         it = map(_eval, grid)
         pool = None
     else:
-        pool = ProcessPoolExecutor(workers, initializer=_init, initargs=(arm, points, duration, gain_window_at, design_fit))
+        pool = ProcessPoolExecutor(workers, initializer=_init, initargs=init_args)
         it = pool.map(_eval, grid, chunksize=max(1, len(grid) // (8 * workers)))
     try:
         for i, ev in enumerate(it):
@@ -171,8 +179,9 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
             pool.shutdown()
     grid_best = min(results, key=lambda e: e.cost)
     log.info("grid: best cost %.4g s at %s", grid_best.cost, grid_best.candidate.params)
-    if _CTX is None or workers > 1 or _CTX.design_fit != (design_fit or _CTX.design_fit):
-        _init(arm, points, duration, gain_window_at, design_fit)
+    if workers > 1 or _CTX is None or _CTX.design_fit != (design_fit or _CTX.design_fit) \
+            or (_CTX.delay_margin, _CTX.delay_margin_at) != (float(delay_margin), delay_margin_at):
+        _init(*init_args)
     keys = _keys(kind, grid_best.candidate.params)
     fixed = {k: v for k, v in grid_best.candidate.params.items() if k not in keys}
     count = [len(results)]
