@@ -171,3 +171,75 @@ def test_tune_cli_rejects_an_unknown_design_fit(capsys):
 
     assert main(["tune", "--design-fit", "nope", "--quiet"]) == 2
     assert "--design-fit" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------- delay margin (issue 6)
+
+from flexarm.plant.sensors import Sensors  # noqa: E402
+from flexarm.tuning.objective import DEFAULT_DELAY_MARGIN, checked_delay  # noqa: E402
+
+#: The order-4 gains packaged before the delay margin (tuned on the angle-element arm): a 5 ms sensor
+#: delay destabilises them (benchmarks/bench_sensors.py).
+OLD_ORDER4 = {"omega_o": 13.015229685925872, "omega_c": 1.1903265744576093, "dt": 0.001, "order": 4,
+              "flex_zeta": 0.7268361412777569, "observer_flex_zeta": 0.16784352470173908}
+PAPER = {"omega_o": 1.1, "omega_c": 1.32, "dt": 0.001}
+
+
+@pytest.fixture(scope="module")
+def nominal_ctx(paper_arm):
+    return build_context(paper_arm, robustness_set((30.0,), (0.0,)), duration=20.0)
+
+
+def test_delay_margin_agrees_with_a_brute_force_delayed_simulation(nominal_ctx):
+    """The old order-4 gains are rejected and the paper's ADRC accepted, exactly as an independent
+    20 s run with ``Sensors(delay=5 ms)`` shows them unstable / settling.  (The gain window is left
+    out here: the paper's ADRC fails it on its own, which would hide what the delay decides.)"""
+    c = nominal_ctx
+    assert c.delay_margin == DEFAULT_DELAY_MARGIN == 0.005
+    ta, imp = c.test_arms[0], c.impacts[0]
+    verdicts = {}
+    for name, params in (("old", OLD_ORDER4), ("paper", PAPER)):
+        cand = Candidate("adrc", params)
+        ev = evaluate(c, cand, check_gain=False, stop_early=False)
+        ctl = make_candidate(c, cand, ta.static_angles)
+        brute = run_metrics(simulate(ta, ctl, 20.0, impact=imp, sensors=Sensors(delay=0.005)))
+        ok = bool(brute.stable) and math.isfinite(brute.settle_1deg_s)
+        assert ev.points[0].delay_ok == ok
+        if ok:
+            assert ev.points[0].delay_settle_1deg_s == pytest.approx(brute.settle_1deg_s)
+        # without the delay both are feasible at nominal: the margin is what decides
+        assert evaluate(c, cand, check_gain=False, check_delay=False).feasible
+        verdicts[name] = (ev.feasible, ok)
+    assert verdicts == {"old": (False, False), "paper": (True, True)}
+
+
+def test_delay_margin_is_rounded_up_and_validated(paper_arm):
+    assert checked_delay(0.005, 0.001) == pytest.approx(0.005)
+    assert checked_delay(0.005, 0.002) == pytest.approx(0.006)  # Sensors alone would round to 4 ms
+    assert checked_delay(0.005, 0.005) == pytest.approx(0.005)
+    assert checked_delay(0.0, 0.001) == 0.0
+    pts = robustness_set((30.0,), (0.0,))
+    with pytest.raises(ConfigError, match="delay_margin"):
+        build_context(paper_arm, pts, duration=1.0, delay_margin=-0.001)
+    with pytest.raises(ConfigError, match="delay_margin_at"):
+        build_context(paper_arm, pts, duration=1.0, delay_margin_at="some")
+
+
+def test_tune_cli_rejects_a_negative_delay_margin(capsys):
+    from flexarm.cli import main
+
+    assert main(["tune", "--delay-margin", "-0.01", "--quiet"]) == 2
+    assert "--delay-margin" in capsys.readouterr().err
+
+
+def test_packaged_adrc_tuned_survives_a_5ms_sensor_delay(paper_arm):
+    """Real simulation of the packaged winner, sensors delayed by 5 ms, nominal point: stable and
+    settling, as its result table (recorded by the tuner) says."""
+    res = load_gains()["adrc_tuned"]["result"]
+    assert res["delay_margin_s"] >= 0.005
+    nominal = res["points"].index(f"{paper_arm.elevation_deg:g}deg/{paper_arm.tip_mass:g}kg")
+    m = run_metrics(run_case(paper_arm, "adrc_tuned", 20.0, sensors=Sensors(delay=0.005)))
+    assert m.stable and math.isfinite(m.settle_1deg_s)
+    assert m.settle_1deg_s == pytest.approx(res["delay_settle_1deg_s"][nominal], abs=1.5e-3)
+    m2 = run_metrics(run_case(paper_arm, "adrc2_tuned", 20.0, sensors=Sensors(delay=0.005)))
+    assert m2.stable and math.isfinite(m2.settle_1deg_s)
