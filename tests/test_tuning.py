@@ -233,12 +233,14 @@ def test_tune_cli_rejects_a_negative_delay_margin(capsys):
 
 
 def test_packaged_adrc_tuned_survives_a_5ms_sensor_delay(paper_arm):
-    """Real simulation of the packaged winner, sensors delayed by 5 ms, nominal point: stable and
-    settling, as its result table (recorded by the tuner) says."""
+    """Real simulation of the packaged winner at the nominal point: stable and settling with the
+    sensors delayed by 5 ms, and with its recorded margin as its result table (the tuner's) says."""
     res = load_gains()["adrc_tuned"]["result"]
     assert res["delay_margin_s"] >= 0.005
     nominal = res["points"].index(f"{paper_arm.elevation_deg:g}deg/{paper_arm.tip_mass:g}kg")
-    m = run_metrics(run_case(paper_arm, "adrc_tuned", 20.0, sensors=Sensors(delay=0.005)))
+    m5 = run_metrics(run_case(paper_arm, "adrc_tuned", 20.0, sensors=Sensors(delay=0.005)))
+    assert m5.stable and math.isfinite(m5.settle_1deg_s)
+    m = run_metrics(run_case(paper_arm, "adrc_tuned", 20.0, sensors=Sensors(delay=res["delay_margin_s"])))
     assert m.stable and math.isfinite(m.settle_1deg_s)
     assert m.settle_1deg_s == pytest.approx(res["delay_settle_1deg_s"][nominal], abs=1.5e-3)
     m2 = run_metrics(run_case(paper_arm, "adrc2_tuned", 20.0, sensors=Sensors(delay=0.005)))
