@@ -17,7 +17,7 @@ import numpy as np
 from ..arm import ArmSpec, load_arm
 from ..errors import ConfigError
 
-__all__ = ["progress", "end_progress", "check_out_target", "check_sample_period", "add_arm_argument", "add_json_flag", "add_out_option", "arm_from_args", "jsonable",
+__all__ = ["write_text_atomic", "progress", "end_progress", "check_out_target", "check_sample_period", "add_arm_argument", "add_json_flag", "add_out_option", "arm_from_args", "jsonable",
            "emit", "output_dir", "table"]
 
 
@@ -36,6 +36,25 @@ def add_out_option(parser: argparse.ArgumentParser) -> None:
 
 def arm_from_args(args: argparse.Namespace) -> ArmSpec:
     return load_arm(args.arm)
+
+
+def write_text_atomic(option: str, path: str | Path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file, so that no half-written file is left.
+
+    ``option`` names the command-line field in the error when the path cannot be written.
+    """
+    path = Path(path)
+    if path.is_dir() or not path.resolve().parent.is_dir():
+        raise ConfigError(option, str(path), "a file path in an existing folder")
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        raise ConfigError(option, str(path), f"a file that can be written ({exc.strerror})") from None
+    return path
 
 
 _progress_open = False

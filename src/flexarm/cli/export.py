@@ -9,12 +9,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from ..controllers.export import export_controller, to_c, to_dict
-from ..errors import ConfigError
 from ..sim.scenarios import make_controller
-from ._common import add_arm_argument, arm_from_args, jsonable
+from ._common import add_arm_argument, arm_from_args, jsonable, write_text_atomic
 
 # case name -> make_controller kind
 CASES = {"adrc_paper": "adrc", "pid_paper": "pid", "pid_tuned": "pid_tuned", "adrc2_tuned": "adrc2_tuned",
@@ -43,15 +41,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None:
         sys.stdout.write(text)
         return 0
-    path = Path(args.out)
-    if path.is_dir() or not path.resolve().parent.is_dir():
-        raise ConfigError("--out", str(path), "a file path in an existing folder")
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
-    except OSError as exc:
-        raise ConfigError("--out", str(path), f"a file that can be written ({exc.strerror})") from None
+    path = write_text_atomic("--out", args.out, text)
     print(f"flexarm export: wrote {args.controller} ({export.order} states, dt = {export.dt:g} s) to {path}",
           file=sys.stderr)
     return 0

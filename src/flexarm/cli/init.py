@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..arm import default_arm_text
 from ..errors import ConfigError
+from ._common import write_text_atomic
 
 
 def register(sub) -> None:
@@ -25,17 +26,6 @@ def run(args: argparse.Namespace) -> int:
     path = Path(args.path)
     if path.exists() and not args.force:
         raise ConfigError("path", str(path), "a file that does not exist yet (or pass --force)")
-    if not path.resolve().parent.is_dir():
-        raise ConfigError("path", str(path), "a path whose folder exists")
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
-    except OSError as exc:
-        try:
-            tmp.unlink(missing_ok=True)
-        except OSError:
-            pass
-        raise ConfigError("path", str(path), f"a file that can be written ({exc.strerror})") from None
+    write_text_atomic("path", path, text)
     print(f"wrote {path}", file=sys.stderr)
     return 0

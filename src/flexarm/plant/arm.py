@@ -290,6 +290,32 @@ def _static_equilibrium(disc: _Discretisation, arm: ArmSpec, K_el: np.ndarray) -
 # ----------------------------------------------------------------------------- the model
 
 
+def damping_and_root(arm: ArmSpec, K: np.ndarray, M: np.ndarray, root: str) -> tuple[np.ndarray, np.ndarray]:
+    """Damping matrix and root condition of a test arm whose coordinate 0 is the root angle.
+
+    The beam's deformation (coordinates 1.., rod 1 held) gets ``arm.modal_damping`` on each of its
+    modes; with the motor ``"locked"`` the cylinder adds its stiffness and damping at O.
+
+    Returns
+    -------
+    K, C : numpy.ndarray
+        Stiffness (a new array) and damping.
+    """
+    n = K.shape[0]
+    K = K.copy()
+    C = np.zeros((n, n))
+    if arm.modal_damping > 0.0:
+        Kb, Mb = K[1:, 1:], M[1:, 1:]
+        lam, Phi = eigh(Kb, Mb)
+        omega = np.sqrt(np.maximum(lam, 0.0))
+        MP = Mb @ Phi
+        C[1:, 1:] = MP @ np.diag(2.0 * arm.modal_damping * omega) @ MP.T
+    if root == "locked":
+        K[0, 0] += arm.cylinder.stiffness
+        C[0, 0] += arm.cylinder.damping
+    return K, C
+
+
 @functools.lru_cache(maxsize=64)
 def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = None,
                    force_position: float | None = None, formulation: str = "hermite") -> TestArm:
@@ -352,17 +378,7 @@ def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = No
     M[0, 0] += arm.root.inertia + arm.root.mass * arm.root.centroid**2
     M = (M + M.T) / 2.0
 
-    # modal damping of the beam's deformation (psi block, rod 1 held)
-    C = np.zeros((n, n))
-    if arm.modal_damping > 0.0:
-        Kb, Mb = K[1:, 1:], M[1:, 1:]
-        lam, Phi = eigh(Kb, Mb)
-        omega = np.sqrt(np.maximum(lam, 0.0))
-        MP = Mb @ Phi
-        C[1:, 1:] = MP @ np.diag(2.0 * arm.modal_damping * omega) @ MP.T
-    if root == "locked":
-        K[0, 0] += arm.cylinder.stiffness
-        C[0, 0] += arm.cylinder.damping
+    K, C = damping_and_root(arm, K, M, root)
 
     placement = sensor_placement(beam_modes(arm, 2, "analytic"))
     a2 = placement.A2

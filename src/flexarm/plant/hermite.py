@@ -51,14 +51,13 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from scipy.linalg import eigh
 
 from ..arm import ArmSpec
 from ..beam import BeamMesh, beam_modes, sensor_placement
 from ..beam.fem import hermite_basis
 from ..errors import DivergenceError
 from ..linear import LinearModel
-from .arm import OUTPUTS, TestArm
+from .arm import OUTPUTS, TestArm, damping_and_root
 
 __all__ = ["HermiteBeam", "build_hermite_arm", "hermite_jacobian", "QUADRATURE_POINTS"]
 
@@ -291,16 +290,7 @@ def build_hermite_arm(arm: ArmSpec, root: str, mesh: BeamMesh, force_position: f
     tau_s = float(grad[0])
     M = beam.mass_matrix(arm, q_s)
 
-    C = np.zeros((n, n))
-    if arm.modal_damping > 0.0:
-        Kb, Mb = K[1:, 1:], M[1:, 1:]
-        lam, Phi = eigh(Kb, Mb)
-        omega = np.sqrt(np.maximum(lam, 0.0))
-        MP = Mb @ Phi
-        C[1:, 1:] = MP @ np.diag(2.0 * arm.modal_damping * omega) @ MP.T
-    if root == "locked":
-        K[0, 0] += arm.cylinder.stiffness
-        C[0, 0] += arm.cylinder.damping
+    K, C = damping_and_root(arm, K, M, root)
 
     a2 = sensor_placement(beam_modes(arm, 2, "analytic")).A2
 
