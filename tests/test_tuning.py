@@ -245,3 +245,32 @@ def test_packaged_adrc_tuned_survives_a_5ms_sensor_delay(paper_arm):
     assert m.settle_1deg_s == pytest.approx(res["delay_settle_1deg_s"][nominal], abs=1.5e-3)
     m2 = run_metrics(run_case(paper_arm, "adrc2_tuned", 20.0, sensors=Sensors(delay=0.005)))
     assert m2.stable and math.isfinite(m2.settle_1deg_s)
+
+
+def test_damper_grid_and_refined_keys():
+    from flexarm.tuning.search import _keys, damper_grid
+
+    base = {"omega_o": 12.0, "omega_c": 1.1, "dt": 0.001, "order": 4, "flex_zeta": 0.7,
+            "observer_flex_zeta": 0.19, "design_fit": "static-w1"}
+    g = damper_grid(base)
+    assert g[0].params.get("damper_gain") is None and len(g) == 1 + 4 * 6 * 2
+    assert _keys("adrc", g[1].params)[-3:] == ("damper_gain", "damper_phase", "damper_zeta")
+    with pytest.raises(ConfigError):
+        damper_grid({**base, "order": 2})
+
+
+def test_packaged_adrc_tuned_damper_adds_mode2_damping(paper_arm, tuned_nominal):
+    """The packaged winner carries the mode-2 damper; without it the second torque-driven mode
+    (~43 rad/s in closed loop) is less damped."""
+    from flexarm.controllers import ModeDamper
+    from flexarm.controllers.design import closed_loop_poles, sample_plant
+    from flexarm.plant.arm import build_test_arm
+
+    assert isinstance(tuned_nominal, ModeDamper)
+    sp = sample_plant(build_test_arm(paper_arm, "torque").linear, tuned_nominal.dt)
+
+    def zeta2(ctrl):
+        s = np.log(closed_loop_poles(sp, ctrl.discrete_matrices()).astype(complex)) / ctrl.dt
+        return min(-p.real / abs(p) for p in s if 35 < abs(p) < 50 and p.imag > 0)
+
+    assert zeta2(tuned_nominal) > zeta2(tuned_nominal.adrc) * 1.2

@@ -46,6 +46,9 @@ def register(sub) -> None:
                         "run), rounded up to whole sample periods; 0 disables (default 0.005)")
     p.add_argument("--delay-margin-at", choices=["nominal", "all"], default="nominal",
                    help="ask the delay margin at the nominal point (default) or at all points")
+    p.add_argument("--damper", action="store_true",
+                   help="ADRC: search the mode-2 damper (damper_gain, damper_phase, damper_zeta) on top of the "
+                        "--gains-in file's [--case] table (order 4/6) on a grid, then refine all jointly")
     p.add_argument("--gains-in", default=None, metavar="FILE",
                    help="merge the result into this gains file's other cases (default: the packaged file)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
@@ -78,13 +81,24 @@ def run(args: argparse.Namespace) -> int:
             b = "none feasible" if best >= 1e3 else f"{best:.3f} s"
             print(f"\r{stage:6s} {done:4d}/{total:<4d} best worst-case {b:<14s}", end="", file=sys.stderr, flush=True)
 
-    res = tune(arm, args.controller, points, args.duration, args.workers, maxiter=args.maxiter,
+    grid = None
+    case = args.case or f"{args.controller}_tuned"
+    if args.damper:
+        from ..gains import case_params
+        from ..tuning.search import damper_grid
+
+        base = case_params(case, args.gains_in) if args.controller == "adrc" else None
+        if base is None:
+            raise ConfigError("--damper", case, "an ADRC table of that name in the --gains-in file")
+        if base.get("design_fit", design_fit) != design_fit:
+            raise ConfigError("--design-fit", design_fit, f"the base table's design_fit {base['design_fit']}")
+        grid = damper_grid(base)
+    res = tune(arm, args.controller, points, args.duration, args.workers, grid=grid, maxiter=args.maxiter,
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
                design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
-    case = args.case or f"{args.controller}_tuned"
     if not case.replace("_", "").isalnum():
         raise ConfigError("--case", case, "a name of letters, digits and underscores")
     params = dict(best.candidate.params)
@@ -118,7 +132,8 @@ def run(args: argparse.Namespace) -> int:
                   f"on {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, arm {arm.source}, "
                   f"points {', '.join(p.label for p in points)}; designed once on the nominal arm.\n"
                   "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
-                  "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-].")
+                  "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-];\n"
+                  "damper_gain [N m/rad], damper_phase [rad], damper_zeta [-]: the mode-2 damper (controllers.damper).")
         with output_dir(args.out) as tmp:
             write_gains(tmp / "tuned_gains.toml", doc, header)
             (tmp / "tune.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")

@@ -60,7 +60,8 @@ class Candidate:
     """A controller kind and its parameters (SI).
 
     ``adrc``: ``omega_o, omega_c`` [rad/s], ``dt`` [s]; optional ``order`` (2, 4, 6), ``known``,
-    ``flex_zeta``, ``observer_flex_zeta`` (:data:`flexarm.controllers.ADRC_OPTIONS`).  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
+    ``flex_zeta``, ``observer_flex_zeta`` (:data:`flexarm.controllers.ADRC_OPTIONS`), and the mode-2
+    damper's ``damper_gain, damper_phase, damper_zeta`` (:mod:`flexarm.controllers.damper`).  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
     N m s/rad], ``tf`` [s], ``dt``.  ``lqr``: ``r`` [1/(N m)^2], ``q_rate`` [1/(rad/s)^2], ``modes``, ``dt``.
     """
 
@@ -213,8 +214,12 @@ def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
     p = cand.params
     dt = float(p.get("dt", ctx.arm.sensors.dt))
     if cand.kind == "adrc":
-        return design_adrc(ctx.flat, float(p["omega_o"]), float(p["omega_c"]), dt, u_limit=ctx.u_limit,
+        from ..controllers.damper import damper_options, design_mode_damper
+
+        adrc = design_adrc(ctx.flat, float(p["omega_o"]), float(p["omega_c"]), dt, u_limit=ctx.u_limit,
                            theta_ref=theta_ref, **adrc_options(p))
+        d = damper_options(p)  # the mode-2 add-on, designed on the nominal arm's beam stage
+        return adrc if d is None else design_mode_damper(adrc, ctx.arm, **d)
     if cand.kind == "pid":
         return design_pid(ctx.flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
                           u_limit=ctx.u_limit, theta_ref=theta_ref)

@@ -2,7 +2,7 @@
 
 Parameters are searched in logarithms.  ADRC: the chain order (2 = the paper's structure, 4, 6),
 ``omega_o``, ``omega_c`` (and for order 4/6 the flexible-mode dampings of the law and observer) on a
-grid, for each sample period of ``dts`` (the sample rate's effect), then Nelder-Mead on the logarithms
+grid (or, with :func:`damper_grid`, the mode-2 damper's gain, phase and damping on top of given gains), for each sample period of ``dts`` (the sample rate's effect), then Nelder-Mead on the logarithms
 of the continuous ones at the grid winner's order and period.  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
 The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
 robustness set, infeasible candidates pushed back).  Every process builds its own
@@ -25,7 +25,7 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from .objective import DEFAULT_DELAY_MARGIN, Candidate, Evaluation, build_context, evaluate
 
-__all__ = ["SearchResult", "default_grid", "tune", "DEFAULT_ADRC_ORDERS"]
+__all__ = ["SearchResult", "default_grid", "damper_grid", "tune", "DEFAULT_ADRC_ORDERS"]
 
 log = logging.getLogger(__name__)
 
@@ -106,11 +106,32 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS) -> list[Candi
     raise ConfigError("controller", kind, 'one of "adrc", "pid"')
 
 
+def damper_grid(base: dict, gains=(10.0, 30.0, 100.0, 300.0), phases_deg=(-150, -90, -30, 30, 90, 180),
+                zetas=(0.15, 0.4)) -> list[Candidate]:
+    """The mode-2 damper (:mod:`flexarm.controllers.damper`) on top of the ADRC ``base`` parameters:
+    ``damper_gain`` [N m/rad] x ``damper_phase`` [rad] x ``damper_zeta`` [-], plus ``base`` itself."""
+    if base.get("order") not in (4, 6):
+        raise ConfigError("order", base.get("order"), "4 or 6 for the mode-2 damper's base ADRC")
+    core = {k: v for k, v in base.items() if k not in ("damper_gain", "damper_phase", "damper_zeta", "result",
+                                                        "design_fit")}
+    out = [Candidate("adrc", dict(core))]
+    out += [Candidate("adrc", {**core, "damper_gain": float(g), "damper_phase": math.radians(ph),
+                               "damper_zeta": float(z)})
+            for g, ph, z in itertools.product(gains, phases_deg, zetas)]
+    return out
+
+
+#: Parameters refined on a linear (not logarithmic) scale.
+_LINEAR_KEYS = ("damper_phase",)
+
+
 def _keys(kind, params=None):
-    """The continuous parameters Nelder-Mead refines (the ADRC's flexible-mode dampings when set)."""
+    """The continuous parameters Nelder-Mead refines (the ADRC's flexible-mode dampings and the
+    mode-2 damper's gain, phase and damping when set)."""
     if kind != "adrc":
         return ("kp", "ki", "kd", "tf")
-    extra = tuple(k for k in ("flex_zeta", "observer_flex_zeta") if (params or {}).get(k) is not None)
+    extra = tuple(k for k in ("flex_zeta", "observer_flex_zeta", "damper_gain", "damper_phase", "damper_zeta")
+                  if (params or {}).get(k) is not None)
     return ("omega_o", "omega_c") + extra
 
 
@@ -189,10 +210,11 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
 
     def cost(x):
         params = dict(fixed)
-        params.update({k: float(v) for k, v in zip(keys, np.exp(x))})
+        params.update({k: float(v if k in _LINEAR_KEYS else np.exp(v)) for k, v in zip(keys, x)})
         if kind == "pid" and params["tf"] < 2 * params["dt"]:
             return 2e3
-        if any(params.get(k) is not None and params[k] > 1.0 for k in ("flex_zeta", "observer_flex_zeta")):
+        if any(params.get(k) is not None and params[k] > 1.0
+               for k in ("flex_zeta", "observer_flex_zeta", "damper_zeta")):
             return 2e3
         ev = _eval(Candidate(kind, params))
         count[0] += 1
@@ -203,8 +225,9 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         return ev.cost
 
     if maxiter > 0 and grid_best.cost < 1e3:
-        x0 = np.log([max(grid_best.candidate.params[k], 1e-6) for k in keys])
-        simplex = [x0] + [x0 + 0.15 * e for e in np.eye(len(keys))]
+        x0 = np.array([grid_best.candidate.params[k] if k in _LINEAR_KEYS
+                       else math.log(max(grid_best.candidate.params[k], 1e-6)) for k in keys])
+        simplex = [x0] + [x0 + (0.5 if k in _LINEAR_KEYS else 0.15) * e for k, e in zip(keys, np.eye(len(keys)))]
         minimize(cost, x0, method="Nelder-Mead",
                  options={"maxiter": maxiter, "maxfev": maxiter * 2, "initial_simplex": np.array(simplex),
                           "xatol": 1e-3, "fatol": 1e-3})
