@@ -53,6 +53,23 @@ def test_eso_gain_matches_the_closed_form_and_poles_sit_at_exp(wo, dt):
     np.testing.assert_allclose(eso.Gam, d.B[:, 0], atol=1e-14)
 
 
+def assert_split_form_reproduces_step(ctrl, th, y, rel, abs_, limit=2.0):
+    """Iterate ``discrete_matrices()`` with clipping at ``+-limit`` beside ``step()`` over the
+    deviations ``y`` (rows) from ``th``, from the controller's current (reset) state."""
+    m = ctrl.discrete_matrices()
+    xc = ctrl.state.copy()
+    clipped = 0
+    for k in range(len(y)):
+        u_step = ctrl.step(th + y[k])
+        u_raw = m.Cc @ xc + m.Dy @ y[k]
+        u = float(np.clip(u_raw, -limit, limit))
+        clipped += abs(u) == limit
+        xc = m.Ac @ xc + m.By @ y[k] + m.Bu * u
+        assert u_step == pytest.approx(u, rel=rel, abs=abs_)
+        assert ctrl.signals["u_raw"] == pytest.approx(u_raw, rel=rel, abs=abs_)
+    assert 20 < clipped < len(y)  # both regimes were exercised
+
+
 def test_eso_error_obeys_the_triple_pole_recurrence():
     """On an exactly sampled double integrator with a constant disturbance (model term 0)."""
     wo, dt, b0, f_true = 3.0, 0.01, 0.7, 0.4
@@ -132,18 +149,7 @@ def test_split_form_with_clipping_reproduces_step(hand, name):
     y = np.cumsum(rng.normal(scale=0.01, size=(400, 3)), axis=0)  # random walk of deviations
     start = th + y[0]
     ctrl.reset(start, u=0.5)
-    m = ctrl.discrete_matrices()
-    xc = ctrl.state.copy()
-    clipped = 0
-    for k in range(len(y)):
-        u_step = ctrl.step(th + y[k])
-        u_raw = m.Cc @ xc + m.Dy @ y[k]
-        u = float(np.clip(u_raw, -2.0, 2.0))
-        clipped += abs(u) == 2.0
-        xc = m.Ac @ xc + m.By @ y[k] + m.Bu * u
-        assert u_step == pytest.approx(u, rel=1e-10, abs=1e-12)
-        assert ctrl.signals["u_raw"] == pytest.approx(u_raw, rel=1e-10, abs=1e-12)
-    assert 20 < clipped < len(y)  # both regimes were exercised
+    assert_split_form_reproduces_step(ctrl, th, y, rel=1e-10, abs_=1e-12)
 
 
 @pytest.mark.parametrize("name", ["adrc", "pid1", "pid2"])
@@ -364,19 +370,8 @@ def test_higher_order_split_form_with_clipping_reproduces_step(hand, name):
     rng = np.random.default_rng(7)
     y = np.cumsum(rng.normal(scale=0.003, size=(400, 3)), axis=0)
     ctrl.reset(th + y[0], u=0.5)
-    m = ctrl.discrete_matrices()
-    assert len(m.states) == ctrl.order + 1
-    xc = ctrl.state.copy()
-    clipped = 0
-    for k in range(len(y)):
-        u_step = ctrl.step(th + y[k])
-        u_raw = m.Cc @ xc + m.Dy @ y[k]
-        u = float(np.clip(u_raw, -2.0, 2.0))
-        clipped += abs(u) == 2.0
-        xc = m.Ac @ xc + m.By @ y[k] + m.Bu * u
-        assert u_step == pytest.approx(u, rel=1e-9, abs=1e-9)
-        assert ctrl.signals["u_raw"] == pytest.approx(u_raw, rel=1e-9, abs=1e-9)
-    assert 20 < clipped < len(y)  # both regimes were exercised
+    assert len(ctrl.discrete_matrices().states) == ctrl.order + 1
+    assert_split_form_reproduces_step(ctrl, th, y, rel=1e-9, abs_=1e-9)
 
 
 @pytest.mark.parametrize("name", ["adrc4", "adrc4_flex", "adrc6"])
