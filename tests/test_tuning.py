@@ -83,6 +83,26 @@ def test_search_never_returns_worse_than_its_grid(paper_arm):
     assert res.grid_best.cost == pytest.approx(brute)
 
 
+
+def test_multi_start_never_returns_worse_than_its_best_start(paper_arm):
+    from flexarm.tuning.search import _starts
+
+    pts = (OperatingPoint(30.0, 0.0),)
+    grid = [Candidate("adrc", {"omega_o": wo, "omega_c": wc, "dt": 0.001}) for wo in (1.1, 3.0) for wc in (1.32, 2.0)]
+    grid.append(Candidate("adrc", {"omega_o": 3.0, "omega_c": 2.0, "dt": 0.001}))  # a duplicate: one start only
+    one = tune(paper_arm, "adrc", pts, duration=12.0, workers=1, grid=grid, maxiter=4)
+    multi = tune(paper_arm, "adrc", pts, duration=12.0, workers=1, grid=grid, maxiter=4, starts=3)
+    ctx1 = build_context(paper_arm, pts, 12.0)
+    evs = [evaluate(ctx1, c) for c in grid]
+    picks = _starts(evs, 3)
+    assert len({tuple(sorted(e.candidate.params.items())) for e in picks}) == len(picks) >= 2
+    assert all(e.cost < 1e3 for e in picks) and picks[0].cost == min(e.cost for e in evs)
+    assert multi.best.cost <= min(e.cost for e in picks) + 1e-12
+    assert multi.best.cost <= one.best.cost + 1e-12  # the first start is the single refinement
+    assert multi.evaluations > one.evaluations
+    with pytest.raises(ConfigError, match="starts"):
+        tune(paper_arm, "adrc", pts, duration=12.0, workers=1, grid=grid, starts=0)
+
 # ----------------------------------------------------------------------------- higher-order ADRC (issue 6)
 
 from flexarm.analysis.frequency import loop_analysis  # noqa: E402

@@ -38,6 +38,9 @@ def register(sub) -> None:
     p.add_argument("--case", default=None, metavar="NAME",
                    help="table name in the gains file (default <controller>_tuned; e.g. adrc2_tuned with --orders 2)")
     p.add_argument("--maxiter", type=int, default=40, help="Nelder-Mead iterations after the grid (default 40)")
+    p.add_argument("--starts", type=int, default=1, metavar="N",
+                   help="multi-start refinement: Nelder-Mead (--maxiter each) from the N best distinct feasible grid "
+                        "points, in parallel over --workers; the best of all wins (default 1: the grid winner only)")
     p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     p.add_argument("--gain-window-at", choices=["nominal", "all"], default="nominal",
                    help="check the [0.7, 1.5] actuator-gain window at the nominal point (default) or at all")
@@ -66,6 +69,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--duration", args.duration, "a duration > 0 s")
     if args.maxiter < 0:
         raise ConfigError("--maxiter", args.maxiter, "a whole number >= 0")
+    if args.starts < 1:
+        raise ConfigError("--starts", args.starts, "a whole number >= 1")
     from ..equivalent import DEFAULT_METHOD, METHODS
 
     design_fit = DEFAULT_METHOD if args.design_fit is None else args.design_fit
@@ -95,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
         grid = damper_grid(base)
     res = tune(arm, args.controller, points, args.duration, args.workers, grid=grid, maxiter=args.maxiter,
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
-               design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at)
+               design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at,
+               starts=args.starts)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
@@ -109,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         "feasible": best.feasible, "worst_settle_1deg_s": best.worst_settle_1deg_s,
         "grid_best": {"params": res.grid_best.candidate.params, "cost": res.grid_best.cost},
         "orders": list(args.orders) if args.controller == "adrc" else None,
-        "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
+        "starts": args.starts, "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
         "delay_margin_s": args.delay_margin, "delay_margin_at": args.delay_margin_at,
         "points": [p.as_dict() for p in best.points],
     }

@@ -3,7 +3,8 @@
 Parameters are searched in logarithms.  ADRC: the chain order (2 = the paper's structure, 4, 6),
 ``omega_o``, ``omega_c`` (and for order 4/6 the flexible-mode dampings of the law and observer) on a
 grid (or, with :func:`damper_grid`, the mode-2 damper's gain, phase and damping on top of given gains), for each sample period of ``dts`` (the sample rate's effect), then Nelder-Mead on the logarithms
-of the continuous ones at the grid winner's order and period.  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
+of the continuous ones at the grid winner's order and period (with ``starts > 1``: from each of the best distinct feasible grid
+points, in parallel).  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
 The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
 robustness set, infeasible candidates pushed back).  Every process builds its own
 :class:`~flexarm.tuning.objective.Context` once (``multiprocessing`` initializer).
@@ -135,10 +136,59 @@ def _keys(kind, params=None):
     return ("omega_o", "omega_c") + extra
 
 
+def _starts(results, n):
+    """The ``n`` best feasible grid results (cost < 1e3), distinct in their parameters, best first."""
+    out, seen = [], set()
+    for ev in sorted(results, key=lambda e: e.cost):
+        if ev.cost >= 1e3 or len(out) >= n:
+            break
+        key = tuple(sorted((k, round(v, 9) if isinstance(v, float) else v)
+                           for k, v in ev.candidate.params.items()))
+        if key not in seen:
+            seen.add(key)
+            out.append(ev)
+    return out
+
+
+def _refine(kind, start: Evaluation, maxiter: int, progress=None):
+    """Nelder-Mead on the logarithms (``_LINEAR_KEYS``: linear) of ``start``'s continuous parameters in
+    this process's context; returns the best :class:`Evaluation` seen (never worse than ``start``) and
+    the number of candidates evaluated."""
+    keys = _keys(kind, start.candidate.params)
+    fixed = {k: v for k, v in start.candidate.params.items() if k not in keys}
+    count = [0]
+    best_ev = [start]
+
+    def cost(x):
+        params = dict(fixed)
+        params.update({k: float(v if k in _LINEAR_KEYS else np.exp(v)) for k, v in zip(keys, x)})
+        if kind == "pid" and params["tf"] < 2 * params["dt"]:
+            return 2e3
+        if any(params.get(k) is not None and params[k] > 1.0
+               for k in ("flex_zeta", "observer_flex_zeta", "damper_zeta")):
+            return 2e3
+        ev = _eval(Candidate(kind, params))
+        count[0] += 1
+        if ev.cost < best_ev[0].cost:
+            best_ev[0] = ev
+        if progress is not None:
+            progress(count[0], best_ev[0].cost)
+        return ev.cost
+
+    p = start.candidate.params
+    x0 = np.array([p[k] if k in _LINEAR_KEYS else math.log(max(p[k], 1e-6)) for k in keys])
+    simplex = [x0] + [x0 + (0.5 if k in _LINEAR_KEYS else 0.15) * e for k, e in zip(keys, np.eye(len(keys)))]
+    minimize(cost, x0, method="Nelder-Mead",
+             options={"maxiter": maxiter, "maxfev": maxiter * 2, "initial_simplex": np.array(simplex),
+                      "xatol": 1e-3, "fatol": 1e-3})
+    return best_ev[0], count[0]
+
+
 def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: int = 2, grid=None,
          maxiter: int = 60, gain_window_at: str = "nominal", progress=None,
          orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None,
-         delay_margin: float = DEFAULT_DELAY_MARGIN, delay_margin_at: str = "nominal") -> SearchResult:
+         delay_margin: float = DEFAULT_DELAY_MARGIN, delay_margin_at: str = "nominal",
+         starts: int = 1) -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
@@ -170,11 +220,17 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         :func:`~flexarm.tuning.objective.build_context`.
     delay_margin_at : str
         ``"nominal"`` (default) or ``"all"``.
+    starts : int
+        Multi-start refinement: Nelder-Mead (``maxiter`` each) from each of the ``starts`` best
+        distinct feasible grid points, in parallel over ``workers``; the winner is the best of all
+        (never worse than the best start).  1 (default): one refinement from the grid winner.
     """
     if kind not in ("adrc", "pid"):
         raise ConfigError("controller", kind, 'one of "adrc", "pid"')
     if workers < 1:
         raise ConfigError("workers", workers, "at least 1 process")
+    if starts < 1:
+        raise ConfigError("starts", starts, "at least 1 start")
     started = time.perf_counter()
     grid = default_grid(kind, arm.sensors.dt, orders) if grid is None else list(grid)
     if not grid:
@@ -200,36 +256,35 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
             pool.shutdown()
     grid_best = min(results, key=lambda e: e.cost)
     log.info("grid: best cost %.4g s at %s", grid_best.cost, grid_best.candidate.params)
-    if workers > 1 or _CTX is None or _CTX.design_fit != (design_fit or _CTX.design_fit) \
-            or (_CTX.delay_margin, _CTX.delay_margin_at) != (float(delay_margin), delay_margin_at):
-        _init(*init_args)
-    keys = _keys(kind, grid_best.candidate.params)
-    fixed = {k: v for k, v in grid_best.candidate.params.items() if k not in keys}
+    picks = _starts(results, starts) if maxiter > 0 else []
+    parallel = workers > 1 and len(picks) > 1
+    if not parallel:
+        if workers > 1 or _CTX is None or _CTX.design_fit != (design_fit or _CTX.design_fit) \
+                or (_CTX.delay_margin, _CTX.delay_margin_at) != (float(delay_margin), delay_margin_at):
+            _init(*init_args)
     count = [len(results)]
     best_ev = [grid_best]
-
-    def cost(x):
-        params = dict(fixed)
-        params.update({k: float(v if k in _LINEAR_KEYS else np.exp(v)) for k, v in zip(keys, x)})
-        if kind == "pid" and params["tf"] < 2 * params["dt"]:
-            return 2e3
-        if any(params.get(k) is not None and params[k] > 1.0
-               for k in ("flex_zeta", "observer_flex_zeta", "damper_zeta")):
-            return 2e3
-        ev = _eval(Candidate(kind, params))
-        count[0] += 1
-        if ev.cost < best_ev[0].cost:
-            best_ev[0] = ev
-        if progress is not None:
-            progress("refine", count[0] - len(results), maxiter, best_ev[0].cost)
-        return ev.cost
-
-    if maxiter > 0 and grid_best.cost < 1e3:
-        x0 = np.array([grid_best.candidate.params[k] if k in _LINEAR_KEYS
-                       else math.log(max(grid_best.candidate.params[k], 1e-6)) for k in keys])
-        simplex = [x0] + [x0 + (0.5 if k in _LINEAR_KEYS else 0.15) * e for k, e in zip(keys, np.eye(len(keys)))]
-        minimize(cost, x0, method="Nelder-Mead",
-                 options={"maxiter": maxiter, "maxfev": maxiter * 2, "initial_simplex": np.array(simplex),
-                          "xatol": 1e-3, "fatol": 1e-3})
+    if len(picks) == 1:
+        ev, n = _refine(kind, picks[0], maxiter, lambda done, b: progress and progress("refine", done, maxiter, b))
+        count[0] += n
+        best_ev[0] = min(best_ev[0], ev, key=lambda e: e.cost)
+    elif not parallel:
+        for i, start in enumerate(picks):
+            ev, n = _refine(kind, start, maxiter)
+            count[0] += n
+            best_ev[0] = min(best_ev[0], ev, key=lambda e: e.cost)
+            if progress is not None:
+                progress("starts", i + 1, len(picks), best_ev[0].cost)
+    else:
+        with ProcessPoolExecutor(workers, initializer=_init, initargs=init_args) as pool:
+            futs = [pool.submit(_refine, kind, start, maxiter) for start in picks]
+            for i, fut in enumerate(futs):
+                ev, n = fut.result()
+                count[0] += n
+                best_ev[0] = min(best_ev[0], ev, key=lambda e: e.cost)
+                if progress is not None:
+                    progress("starts", i + 1, len(picks), best_ev[0].cost)
+        _init(*init_args)
+        log.info("multi-start: %d starts, best cost %.4g s", len(picks), best_ev[0].cost)
     winner = evaluate(_CTX, best_ev[0].candidate, stop_early=False)
     return SearchResult(winner, grid_best, count[0], time.perf_counter() - started)
