@@ -58,3 +58,22 @@ def test_out_under_a_file_is_refused_and_nothing_is_left(tmp_path, capsys):
     code, _, err = run_cli(capsys, "init", str(blocker / "arm.toml"))
     assert code == 2 and "arm.toml" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["blocker"]
+
+
+def test_output_dir_replaces_its_own_earlier_files_only(tmp_path):
+    from flexarm.cli._common import output_dir
+
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "case_old.png").write_text("stale")
+    (out / "notes.txt").write_text("the user's")
+    with output_dir(out, owns=("case_*.png",)) as tmp:
+        (tmp / "case_new.png").write_text("fresh")
+    assert sorted(p.name for p in out.iterdir()) == ["case_new.png", "notes.txt"]
+    # a failing body changes nothing
+    with pytest.raises(RuntimeError):
+        with output_dir(out, owns=("case_*.png",)) as tmp:
+            (tmp / "case_other.png").write_text("half")
+            raise RuntimeError("boom")
+    assert sorted(p.name for p in out.iterdir()) == ["case_new.png", "notes.txt"]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".results")]

@@ -128,10 +128,13 @@ def emit(args: argparse.Namespace, payload: dict, text: str) -> None:
 
 
 @contextlib.contextmanager
-def output_dir(path: str | Path) -> Iterator[Path]:
+def output_dir(path: str | Path, owns: tuple[str, ...] = ()) -> Iterator[Path]:
     """Write into a temporary folder beside ``path``; move the files in only on success.
 
-    Nothing half-written is left behind when the body raises.
+    Nothing half-written is left behind when the body raises.  ``owns`` are glob patterns of the
+    files this command writes (for example ``"case_*.png"``): on success, earlier files in ``path``
+    that match them but were not written this time are removed, so that a folder never mixes two
+    runs' results.  Other files in ``path`` are left alone.
     """
     target = check_out_target(path)
     parent = target.resolve().parent
@@ -143,6 +146,11 @@ def output_dir(path: str | Path) -> Iterator[Path]:
         yield tmp
         try:
             target.mkdir(exist_ok=True)
+            fresh = {item.name for item in tmp.iterdir()}
+            for pattern in owns:
+                for stale in target.glob(pattern):
+                    if stale.is_file() and stale.name not in fresh:
+                        stale.unlink()
             for item in tmp.iterdir():
                 dest = target / item.name
                 if dest.is_dir():

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         from ..analysis.plots import plot_run, plot_tip_overlay
 
-        with output_dir(args.out) as tmp:
+        with output_dir(args.out, owns=("case_*.png", "timeseries_*.csv")) as tmp:
             for name, result in results.items():
                 plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root)")
                 result.to_csv(tmp / f"timeseries_{name}.csv", every=args.csv_every)
