@@ -8,7 +8,7 @@ Every controller has ``dt`` [s], ``u_limit`` [N m], ``theta_ref`` [rad], ``reset
 from .adrc import (ADRC, ADRC_OPTIONS, ADRCGains, PAPER_ADRC, adrc_options, design_adrc, flexible_pole_set,
                    reduced_model_terms)
 from .base import DiscreteController, DiscreteMatrices, uniform_reference
-from .damper import DAMPER_OPTIONS, ModeDamper, damper_options, design_mode_damper  # noqa: F401 - the mode-2 add-on
+from .damper import DAMPER_OPTIONS, ModeDamper, damper_options, design_adrc_from_table, design_mode_damper  # noqa: F401 - the mode-2 add-on
 from .design import (TUNED_PID_ZETA, SampledPlant, closed_loop_matrix, closed_loop_poles, design_pid_tuned,
                      sample_plant, tune_pid, with_modal_damping)
 from .eso import ESO_ORDERS, ExtendedStateObserver, continuous_eso, design_eso

@@ -122,10 +122,7 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     if kind in ("adrc_tuned", "adrc2_tuned"):  # order, known, flex dampings: ADRC_OPTIONS of the file
         if tuned is None:
             raise ConfigError("case", kind, f"a gains file with an [{kind}] table (flexarm tune --out)")
-        adrc = ctl.design_adrc(flat, tuned["omega_o"], tuned["omega_c"], dt, u_limit=u_limit, theta_ref=ref,
-                               **ctl.adrc_options(tuned))
-        d = ctl.damper_options(tuned)  # damper_gain/_phase/_zeta: the mode-2 add-on (controllers.damper)
-        return adrc if d is None else ctl.design_mode_damper(adrc, arm, **d)
+        return ctl.design_adrc_from_table(flat, tuned, dt, arm, u_limit=u_limit, theta_ref=ref)
     if kind == "lqr":  # the reference: LQG on the test arm's own model (full knowledge)
         from ..controllers.lqr import DEFAULT_LQG, design_lqg  # noqa: PLC0415
 
@@ -137,8 +134,7 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     if kind == "adrc":
         g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
-        return ctl.design_adrc(flat, g["omega_o"], g["omega_c"], dt, u_limit=u_limit, theta_ref=ref,
-                               **ctl.adrc_options(g))
+        return ctl.design_adrc_from_table(flat, g, dt, arm, u_limit=u_limit, theta_ref=ref)
     raise ConfigError("controller", kind, 'one of "none", "pid", "adrc"')
 
 

@@ -207,19 +207,13 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
 
 def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
     """The controller of ``cand`` designed on the nominal arm, aimed at ``theta_ref`` [rad]."""
-    from ..controllers import design_adrc, design_pid
-    from ..controllers.adrc import adrc_options
+    from ..controllers import design_adrc_from_table, design_pid
     from ..controllers.lqr import LQGWeights, design_lqg
 
     p = cand.params
     dt = float(p.get("dt", ctx.arm.sensors.dt))
-    if cand.kind == "adrc":
-        from ..controllers.damper import damper_options, design_mode_damper
-
-        adrc = design_adrc(ctx.flat, float(p["omega_o"]), float(p["omega_c"]), dt, u_limit=ctx.u_limit,
-                           theta_ref=theta_ref, **adrc_options(p))
-        d = damper_options(p)  # the mode-2 add-on, designed on the nominal arm's beam stage
-        return adrc if d is None else design_mode_damper(adrc, ctx.arm, **d)
+    if cand.kind == "adrc":  # the mode-2 add-on, if any, is designed on the nominal arm's beam stage
+        return design_adrc_from_table(ctx.flat, p, dt, ctx.arm, u_limit=ctx.u_limit, theta_ref=theta_ref)
     if cand.kind == "pid":
         return design_pid(ctx.flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
                           u_limit=ctx.u_limit, theta_ref=theta_ref)
