@@ -19,9 +19,9 @@ def arm():
 
 @pytest.fixture(scope="module")
 def damped(arm):
-    from flexarm.sim.scenarios import _design_model, controller_reference
+    from flexarm.sim.scenarios import design_model, controller_reference
 
-    _, flat = _design_model(arm)
+    _, flat = design_model(arm)
     ref = controller_reference(arm)
     adrc = design_adrc(flat, 11.9, 1.09, 0.001, u_limit=0.6, theta_ref=ref, order=4, flex_zeta=0.7,
                        observer_flex_zeta=0.19)

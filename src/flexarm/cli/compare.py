@@ -13,8 +13,7 @@ import sys
 import time
 
 from ..analysis.metrics import run_metrics
-from ..sim.scenarios import available_cases, experiment_impact, run_case
-from ..equivalent import fit_equivalent
+from ..sim.scenarios import available_cases, design_model, experiment_impact, run_case
 from ._common import (add_arm_argument, add_json_flag, add_out_option, arm_from_args, check_out_target, emit,
                       end_progress, jsonable, output_dir, progress, table)
 from .simulate import METRIC_COLUMNS, add_run_options, case_row, check_run_options
@@ -35,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     arm = arm_from_args(args)
-    fit_equivalent(arm)  # a design model that cannot be fitted fails here, before any run
+    design_model(arm)  # a design model that cannot be fitted fails here, before any run (cached for the runs)
     impact = experiment_impact(arm, args.peak_force)
     cases = available_cases()
     started = time.perf_counter()

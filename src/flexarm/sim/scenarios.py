@@ -34,7 +34,7 @@ from ..plant.impact import HalfSineImpact, impact_from_arm, size_impact
 from .loop import simulate
 from .result import SimulationResult
 
-__all__ = ["CASES", "ControllerChoice", "controller_reference", "experiment_impact", "impact_experiment",
+__all__ = ["CASES", "ControllerChoice", "controller_reference", "design_model", "experiment_impact", "impact_experiment",
            "make_controller", "run_case", "available_cases", "size_impact"]
 
 log = logging.getLogger(__name__)
@@ -52,7 +52,7 @@ class ControllerChoice:
 
 
 @functools.lru_cache(maxsize=16)
-def _design_model(arm: ArmSpec, fit_method: str | None = None):
+def design_model(arm: ArmSpec, fit_method: str | None = None):
     """``(equivalent linear model, flat output)`` of ``arm`` by the fit ``fit_method`` (None: the
     default; a gains table's ``design_fit``) (cached: the fit takes a second)."""
     from ..equivalent import DEFAULT_METHOD, fit_equivalent  # noqa: PLC0415 - upstream stage
@@ -108,7 +108,7 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     dt = arm.sensors.dt if dt is None else dt
     u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
     source = tuned if kind in ("adrc_tuned", "adrc2_tuned", "pid_tuned") else gains
-    linear, flat = _design_model(arm, (source or {}).get("design_fit"))
+    linear, flat = design_model(arm, (source or {}).get("design_fit"))
     ref = controller_reference(arm, reference)
     if kind == "pid":
         g = dataclasses.asdict(ctl.PAPER_PID)
