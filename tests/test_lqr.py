@@ -67,3 +67,15 @@ def test_modal_truncation_keeps_the_slow_poles():
 def test_bad_weights_raise():
     with pytest.raises(ConfigError, match="weights.r"):
         design_lqg(_pendulum_beam(), 0.01, LQGWeights(r=0.0))
+
+
+def test_lqg_weights_from_a_gains_table():
+    from flexarm.controllers.lqr import DEFAULT_LQG, lqg_weights
+
+    assert lqg_weights({}) == DEFAULT_LQG
+    w = lqg_weights({"r": 2e-5, "q_rate": 0.5, "sigma_w": 3.0, "dt": 0.001, "design_fit": "static-w1"})
+    assert (w.r, w.q_rates, w.sigma_w) == (2e-5, (0.0, 0.0, 0.5), 3.0)
+    assert (w.sigma_y, w.modes, w.q_angles) == (DEFAULT_LQG.sigma_y, DEFAULT_LQG.modes, DEFAULT_LQG.q_angles)
+    assert lqg_weights({"modes": 4}).modes == 4
+    with pytest.raises(ConfigError, match="weights.r"):  # validated where it is designed
+        design_lqg(_pendulum_beam(), 0.01, lqg_weights({"r": -1.0}))

@@ -294,3 +294,65 @@ def test_packaged_adrc_tuned_damper_adds_mode2_damping(paper_arm, tuned_nominal)
         return min(-p.real / abs(p) for p in s if 35 < abs(p) < 50 and p.imag > 0)
 
     assert zeta2(tuned_nominal) > zeta2(tuned_nominal.adrc) * 1.2
+
+
+def test_lqg_tuned_is_designed_on_the_equivalent_model_not_the_test_arm(paper_arm):
+    """The grey-box LQG knows only the three-rod model (6 states), the reference the test arm (20)."""
+    from flexarm.sim.scenarios import design_model, make_controller
+
+    g = {"r": 1e-5, "q_rate": 1e-4, "sigma_w": 1.0, "dt": 0.001}
+    grey = make_controller(paper_arm, "lqg_tuned", gains=g)
+    ref = make_controller(paper_arm, "lqr", gains=g)
+    assert grey.nx == 2 * design_model(paper_arm)[0].n == 6
+    assert ref.nx == 20
+    # its model is the equivalent model's, exactly: the same discrete poles
+    from flexarm.controllers.lqr import _truncate, _zoh
+
+    A, Bu, *_ = _truncate(design_model(paper_arm)[0], None, None)
+    Phi, _ = _zoh(A, Bu[:, None], 0.001)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(grey.Phi)), np.sort_complex(np.linalg.eigvals(Phi)),
+                               rtol=1e-10)
+    with pytest.raises(ConfigError, match="lqg_tuned"):
+        make_controller(paper_arm, "lqg_tuned", gains_file=_empty_gains_file())
+
+
+def _empty_gains_file():
+    import tempfile
+    from pathlib import Path
+
+    p = Path(tempfile.mkdtemp()) / "g.toml"
+    p.write_text("")
+    return p
+
+
+def test_lqg_grid_and_refined_keys():
+    from flexarm.tuning.search import _keys, default_grid
+
+    grid = default_grid("lqg", 0.001)
+    assert {c.kind for c in grid} == {"lqg"}
+    assert {c.params["dt"] for c in grid} == {0.001, 0.002}
+    assert all(set(c.params) == {"r", "q_rate", "sigma_w", "dt"} for c in grid)
+    assert _keys("lqg") == ("r", "q_rate", "sigma_w")
+
+
+def test_lqg_search_on_one_point_never_worse_than_its_grid(paper_arm):
+    pts = (OperatingPoint(30.0, 0.0),)
+    grid = [Candidate("lqg", {"r": r, "q_rate": 1e-3, "sigma_w": 1.0, "dt": 0.001}) for r in (3e-5, 1e-4)]
+    res = tune(paper_arm, "lqg", pts, duration=12.0, workers=1, grid=grid, maxiter=6)
+    assert res.best.cost <= res.grid_best.cost < 12.0
+    assert res.best.candidate.kind == "lqg"
+
+
+def test_packaged_lqg_tuned_settles_as_its_result_table_says(paper_arm):
+    """The packaged grey-box LQG, re-measured over the whole robustness set with the tuner's own
+    objective (nine real simulations), gives the numbers its result table records."""
+    doc = load_gains()
+    params, res = case_params("lqg_tuned"), doc["lqg_tuned"]["result"]
+    ctx9 = build_context(paper_arm, duration=20.0, delay_margin=res["delay_margin_s"], design_fit=params["design_fit"])
+    ev = evaluate(ctx9, Candidate("lqg", params), stop_early=False)
+    assert ev.feasible
+    assert [p.point.label for p in ev.points] == res["points"]
+    np.testing.assert_allclose([p.settle_1deg_s for p in ev.points], res["settle_1deg_s"], atol=1.5e-3)
+    assert ev.worst_settle_1deg_s == pytest.approx(res["worst_settle_1deg_s"], abs=1.5e-3)
+    # issue 6's targets, met by this grey-box design: < 3 s at the nominal point, < 4 s at every point
+    assert ev.points[ctx9.nominal_index].settle_1deg_s < 3.0 and ev.worst_settle_1deg_s < 4.0

@@ -5,6 +5,7 @@ Layout: a comment header (the command that produced it, and when), then one tabl
     [adrc_tuned]          # omega_o, omega_c [rad/s], dt [s]; optional order, known, flex_zeta, observer_flex_zeta
     [adrc2_tuned]         # the same, the paper's structure (order 2)
     [pid_tuned]           # kp [N m/rad], ki [N m/(rad s)], kd [N m s/rad], tf [s], dt [s]
+    [lqg_tuned]           # LQG on the equivalent model: r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m], dt [s]
     [lqr]                 # r [1/(N m)^2], q_rate [1/(rad/s)^2], modes, dt [s]
 
 and optional ``[<case>.result]`` sub-tables with the worst-case metrics the search found.  This
@@ -23,7 +24,8 @@ from .errors import ConfigError
 __all__ = ["default_gains_path", "load_gains", "write_gains", "case_params", "REQUIRED"]
 
 #: Keys each case needs.
-REQUIRED = {"adrc_tuned": ("omega_o", "omega_c"), "adrc2_tuned": ("omega_o", "omega_c"), "pid_tuned": ("kp", "ki", "kd", "tf"), "lqr": ("r",)}
+REQUIRED = {"adrc_tuned": ("omega_o", "omega_c"), "adrc2_tuned": ("omega_o", "omega_c"), "pid_tuned": ("kp", "ki", "kd", "tf"),
+            "lqg_tuned": ("r",), "lqr": ("r",)}
 
 
 def default_gains_path() -> Path:

@@ -14,7 +14,7 @@ import sys
 from ..analysis.metrics import run_metrics
 from ..errors import ConfigError
 from ..plant.arm import build_test_arm
-from ..sim.scenarios import ControllerChoice, experiment_impact, run_case
+from ..sim.scenarios import TUNED_CASES, ControllerChoice, experiment_impact, run_case
 from ._common import add_arm_argument, add_json_flag, check_sample_period, add_out_option, arm_from_args, emit, jsonable, output_dir, table
 
 METRIC_COLUMNS = [("stable", "stable"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3deg_s", "< 3 deg after [s]"),
@@ -40,7 +40,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="one impact run on the high-fidelity arm (free, PID or ADRC)")
     add_arm_argument(p)
-    p.add_argument("--controller", choices=["none", "pid", "adrc", "adrc_tuned", "adrc2_tuned", "pid_tuned", "lqr"], default="adrc",
+    p.add_argument("--controller", choices=["none", "pid", "adrc", *TUNED_CASES], default="adrc",
                    help="none = motor locked, free decay; pid / adrc on the torque-driven arm (default adrc)")
     g = p.add_argument_group("gains (default: the paper's)")
     g.add_argument("--kp", type=float, help="PID proportional gain [N m/rad]")
@@ -85,7 +85,7 @@ def _choice(args) -> ControllerChoice:
         raise ConfigError("--tuned", True, "either --tuned or PID gains, not both")
     if args.controller == "none":
         return ControllerChoice("none")
-    if args.controller in ("adrc_tuned", "adrc2_tuned", "pid_tuned", "lqr"):
+    if args.controller in TUNED_CASES:
         return ControllerChoice(args.controller)
     if args.tuned:
         return ControllerChoice("pid_tuned")

@@ -1,4 +1,7 @@
-"""``flexarm tune [ARM] --controller adrc|pid [--json] [--out DIR]``: search gains for settling time.
+"""``flexarm tune [ARM] --controller adrc|pid|lqg [--json] [--out DIR]``: search gains for settling time.
+
+``lqg`` is the grey-box LQG from the three tilt angles, designed on the equivalent model like the
+ADRC (weights ``r``, ``q_rate``, ``sigma_w``).
 
 Designs once on the nominal arm, tests at every operating point of the robustness set
 (elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to
@@ -21,9 +24,10 @@ from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_a
 
 
 def register(sub) -> None:
-    p = sub.add_parser("tune", help="search ADRC/PID gains for the shortest worst-case settling time")
+    p = sub.add_parser("tune", help="search ADRC/PID/LQG gains for the shortest worst-case settling time")
     add_arm_argument(p)
-    p.add_argument("--controller", choices=["adrc", "pid"], default="adrc", help="what to tune (default adrc)")
+    p.add_argument("--controller", choices=["adrc", "pid", "lqg"], default="adrc",
+                   help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model")
     p.add_argument("--duration", type=float, default=20.0, metavar="S", help="simulated time per run [s] (default 20)")
     p.add_argument("--elevations", type=float, nargs="+", default=[15.0, 30.0, 45.0], metavar="DEG",
                    help="root elevations of the robustness set [deg] (default 15 30 45)")
@@ -33,7 +37,7 @@ def register(sub) -> None:
                    help="ADRC chain orders to search: 2 = the paper's structure (3rd-order ESO), 4 = the first "
                         "flexible mode in the model (5th-order ESO), 6 = the whole flat model (default 2 4)")
     p.add_argument("--design-fit", default=None, metavar="METHOD",
-                   help="equivalent fit of the ADRC/PID design model (flexarm equivalent --method; default: "
+                   help="equivalent fit of the ADRC/PID/LQG design model (flexarm equivalent --method; default: "
                         "the default fit); written to the gains table as design_fit")
     p.add_argument("--case", default=None, metavar="NAME",
                    help="table name in the gains file (default <controller>_tuned; e.g. adrc2_tuned with --orders 2)")
@@ -108,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
     if not case.replace("_", "").isalnum():
         raise ConfigError("--case", case, "a name of letters, digits and underscores")
     params = dict(best.candidate.params)
-    if args.controller in ("adrc", "pid"):
+    if args.controller in ("adrc", "pid", "lqg"):
         params["design_fit"] = design_fit
     payload = {
         "arm": arm.source, "controller": args.controller, "case": case, "params": params,
@@ -139,7 +143,8 @@ def run(args: argparse.Namespace) -> int:
                   f"points {', '.join(p.label for p in points)}; designed once on the nominal arm.\n"
                   "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
                   "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-];\n"
-                  "damper_gain [N m/rad], damper_phase [rad], damper_zeta [-]: the mode-2 damper (controllers.damper).")
+                  "damper_gain [N m/rad], damper_phase [rad], damper_zeta [-]: the mode-2 damper (controllers.damper);\n"
+                  "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m] (controllers.lqr).")
         with output_dir(args.out) as tmp:
             write_gains(tmp / "tuned_gains.toml", doc, header)
             (tmp / "tune.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")

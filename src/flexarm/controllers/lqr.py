@@ -1,8 +1,13 @@
 """LQR / LQG from the three tilt angles, designed on any :class:`~flexarm.linear.LinearModel`.
 
-This is the *reference* controller of issue 6: pass it the high-fidelity arm's own model
-(``build_test_arm(arm, "torque").linear``) and it is the best a model-based controller with full
-knowledge of that model does with the same three sensors and the same actuator limit.
+Two uses (issue 6):
+
+- the *reference*: on the high-fidelity arm's own model (``build_test_arm(arm, "torque").linear``)
+  it is the best a model-based controller with full knowledge of that model does with the same
+  three sensors and the same actuator limit (case ``lqr``);
+- a *grey-box* design: on the equivalent three-rod model (``fit_equivalent(arm).linear``, the
+  same model the ADRC is designed on, six states) it knows nothing of the test arm (case
+  ``lqg_tuned``, weights from ``flexarm tune --controller lqg``).
 
 Design (discrete, at the controller's sample period ``dt``, plant ZOH-discretised exactly):
 
@@ -27,7 +32,7 @@ modes of ``(K, M)`` (modal truncation, the damping projected), which keeps the c
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import eig, expm, solve_discrete_are
@@ -36,7 +41,7 @@ from ..errors import ConfigError
 from ..linear import LinearModel
 from .base import DiscreteController, DiscreteMatrices, check_common
 
-__all__ = ["LQG", "LQGWeights", "design_lqg", "DEFAULT_LQG"]
+__all__ = ["LQG", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights"]
 
 log = logging.getLogger(__name__)
 
@@ -74,6 +79,22 @@ class LQGWeights:
 
 #: The default reference design (weights picked once by hand on the built-in arm, see docs/tuning.md).
 DEFAULT_LQG = LQGWeights()
+
+#: Keys of a gains table that set :class:`LQGWeights` (``q_rate`` = the tip-rate weight
+#: ``q_rates[2]``); a missing key keeps :data:`DEFAULT_LQG`'s value.
+LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes")
+
+
+def lqg_weights(params: dict) -> LQGWeights:
+    """:class:`LQGWeights` from a gains table's :data:`LQG_OPTIONS` (``modes = 0`` or absent in
+    ``params`` keeps the default truncation; the equivalent model has fewer modes anyway)."""
+    w = DEFAULT_LQG
+    changes = {k: float(params[k]) for k in ("r", "sigma_w", "sigma_f", "sigma_y") if params.get(k) is not None}
+    if params.get("q_rate") is not None:
+        changes["q_rates"] = (0.0, 0.0, float(params["q_rate"]))
+    if params.get("modes"):
+        changes["modes"] = int(params["modes"])
+    return replace(w, **changes)
 
 
 def _truncate(model: LinearModel, modes: int | None, B_dist):

@@ -9,7 +9,10 @@ locked (or with the file's ``peak_force``).  Cases:
 - ``pid_tuned`` (/ ``adrc_tuned``): the best stable design the controllers module offers
   (only when it offers one); ``adrc_tuned`` / ``adrc2_tuned`` from the gains file (``order`` and
   the other :data:`flexarm.controllers.ADRC_OPTIONS` read from it; ``adrc2_tuned`` = the paper's
-  structure, order 2).
+  structure, order 2);
+- ``lqg_tuned``: LQG from the three tilt angles designed on the *equivalent* model (grey-box, like
+  the ADRC; weights from the gains file's ``[lqg_tuned]``);
+- ``lqr``: the reference, LQG on the test arm's own model (full knowledge).
 
 The controllers' target is the test arm's tilt readings at rest (``reference="static"``) unless
 ``reference="uniform"`` (the paper's single target elevation).
@@ -35,11 +38,13 @@ from .loop import simulate
 from .result import SimulationResult
 
 __all__ = ["CASES", "ControllerChoice", "controller_reference", "design_model", "experiment_impact", "impact_experiment",
-           "make_controller", "run_case", "available_cases", "size_impact"]
+           "make_controller", "run_case", "available_cases", "size_impact", "TUNED_CASES"]
 
 log = logging.getLogger(__name__)
 
-CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc2_tuned", "adrc_tuned", "lqr")
+CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc2_tuned", "adrc_tuned", "lqg_tuned", "lqr")
+#: The cases whose parameters come from the gains file.
+TUNED_CASES = ("adrc_tuned", "adrc2_tuned", "pid_tuned", "lqg_tuned", "lqr")
 
 
 @dataclass(frozen=True)
@@ -88,7 +93,7 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     arm : ArmSpec
     kind : str
         ``"pid"``, ``"adrc"``, ``"pid_tuned"`` (:func:`flexarm.controllers.design_pid_tuned`),
-        ``"adrc_tuned"``, ``"adrc2_tuned"`` or ``"lqr"``.
+        ``"adrc_tuned"``, ``"adrc2_tuned"``, ``"lqg_tuned"`` or ``"lqr"``.
     gains : dict, optional
         PID ``kp, ki, kd, tf`` [N m/rad, N m/(rad s), N m s/rad, s]; ADRC ``omega_o, omega_c``
         [rad/s] and optionally ``order`` etc. (:data:`flexarm.controllers.ADRC_OPTIONS`); missing
@@ -101,13 +106,14 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     reference : str
         See :func:`controller_reference`.
     """
-    if kind in ("adrc_tuned", "adrc2_tuned", "pid_tuned", "lqr"):
+    tuned = None
+    if kind in TUNED_CASES:
         tuned = _tuned_params(kind, gains_file) if gains is None else dict(gains)
         if tuned is not None and dt is None and "dt" in tuned:
             dt = float(tuned["dt"])
     dt = arm.sensors.dt if dt is None else dt
     u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
-    source = tuned if kind in ("adrc_tuned", "adrc2_tuned", "pid_tuned") else gains
+    source = tuned if kind in TUNED_CASES else gains
     linear, flat = design_model(arm, (source or {}).get("design_fit"))
     ref = controller_reference(arm, reference)
     if kind == "pid":
@@ -123,14 +129,14 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
         if tuned is None:
             raise ConfigError("case", kind, f"a gains file with an [{kind}] table (flexarm tune --out)")
         return ctl.design_adrc_from_table(flat, tuned, dt, arm, u_limit=u_limit, theta_ref=ref)
-    if kind == "lqr":  # the reference: LQG on the test arm's own model (full knowledge)
-        from ..controllers.lqr import DEFAULT_LQG, design_lqg  # noqa: PLC0415
+    if kind in ("lqg_tuned", "lqr"):
+        from ..controllers.lqr import design_lqg, lqg_weights  # noqa: PLC0415
 
-        t = tuned or {}
-        w = dataclasses.replace(DEFAULT_LQG, r=float(t.get("r", DEFAULT_LQG.r)),
-                                q_rates=(0.0, 0.0, float(t.get("q_rate", DEFAULT_LQG.q_rates[2]))),
-                                modes=int(t["modes"]) if "modes" in t else DEFAULT_LQG.modes)
-        return design_lqg(build_test_arm(arm, "torque").linear, dt, w, u_limit=u_limit, theta_ref=ref)
+        if kind == "lqg_tuned" and tuned is None:
+            raise ConfigError("case", kind, "a gains file with an [lqg_tuned] table (flexarm tune --controller lqg --out)")
+        # lqg_tuned: grey-box, on the equivalent model; lqr: the reference, on the test arm's own model
+        model = linear if kind == "lqg_tuned" else build_test_arm(arm, "torque").linear
+        return design_lqg(model, dt, lqg_weights(tuned or {}), u_limit=u_limit, theta_ref=ref)
     if kind == "adrc":
         g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
@@ -139,10 +145,10 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
 
 
 def available_cases() -> list[str]:
-    """The cases that can run: the paper's, the tuned PID, the tuned ADRCs the packaged gains file
-    holds (``adrc2_tuned``, ``adrc_tuned``), and the LQG reference."""
+    """The cases that can run: the paper's, the tuned PID, the tuned ADRCs and grey-box LQG the
+    packaged gains file holds (``adrc2_tuned``, ``adrc_tuned``, ``lqg_tuned``), and the LQG reference."""
     cases = ["free", "pid_paper", "adrc_paper", "pid_tuned"]
-    for case in ("adrc2_tuned", "adrc_tuned"):
+    for case in ("adrc2_tuned", "adrc_tuned", "lqg_tuned"):
         if _tuned_params(case, None) is not None:
             cases.append(case)
     cases.append("lqr")

@@ -1,8 +1,10 @@
 """One candidate controller evaluated over the robustness set: the objective of the search.
 
 Design once, test everywhere (what a deployed controller does): the ADRC/PID are designed on the
-*nominal* arm's equivalent model (fit ``design_fit``, default the package's default fit) (its flat output ``c``, ``b0``, ``a0/a2``), the LQG on the
-nominal high-fidelity arm's model; the same gains then run at every operating point.  The only
+*nominal* arm's equivalent model (fit ``design_fit``, default the package's default fit) (its
+flat output ``c``, ``b0``, ``a0/a2``), the grey-box LQG (kind ``lqg``) on the same equivalent
+model (its six states), the reference LQG (kind ``lqr``) on the nominal high-fidelity arm's
+model; the same gains then run at every operating point.  The only
 thing taken from the operating point is the target: the tilt readings at rest just before the
 impact (``theta_ref = static angles``), which a machine holding its pose reads off its sensors.
 
@@ -50,7 +52,7 @@ log = logging.getLogger(__name__)
 GAIN_CHECKS = (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 #: Cost of an infeasible candidate (plus one per failed point) [s].
 INFEASIBLE = 1000.0
-KINDS = ("adrc", "pid", "lqr")
+KINDS = ("adrc", "pid", "lqg", "lqr")
 #: Sensor delay [s] a candidate must survive at the nominal point (MEMS inclinometer class).
 DEFAULT_DELAY_MARGIN = 0.005
 
@@ -62,7 +64,9 @@ class Candidate:
     ``adrc``: ``omega_o, omega_c`` [rad/s], ``dt`` [s]; optional ``order`` (2, 4, 6), ``known``,
     ``flex_zeta``, ``observer_flex_zeta`` (:data:`flexarm.controllers.ADRC_OPTIONS`), and the mode-2
     damper's ``damper_gain, damper_phase, damper_zeta`` (:mod:`flexarm.controllers.damper`).  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
-    N m s/rad], ``tf`` [s], ``dt``.  ``lqr``: ``r`` [1/(N m)^2], ``q_rate`` [1/(rad/s)^2], ``modes``, ``dt``.
+    N m s/rad], ``tf`` [s], ``dt``.  ``lqg`` (on the equivalent model) and ``lqr`` (on the test
+    arm's): :data:`flexarm.controllers.lqr.LQG_OPTIONS` (``r`` [1/(N m)^2], ``q_rate``
+    [1/(rad/s)^2], ``sigma_w`` [N m], ...) and ``dt``.
     """
 
     kind: str
@@ -127,6 +131,8 @@ class Context:
     u_limit: float
     flat: object
     nominal_model: object
+    #: The nominal arm's equivalent linear model (the grey-box design model of every kind but ``lqr``).
+    design_linear: object = None
     test_arms: list = field(default_factory=list)
     impacts: list = field(default_factory=list)
     gain_window_at: str = "nominal"
@@ -193,7 +199,7 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
     nominal = build_test_arm(arm, "torque", force_position=imp0.position)
     dist = [abs(p.elevation_deg - arm.elevation_deg) + 10.0 * abs(p.tip_mass - arm.tip_mass) for p in points]
     ctx = Context(arm, points, float(duration), float(arm.actuator.torque_limit), flat, nominal.linear,
-                  gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)), design_fit=design_fit,
+                  design_linear=linear, gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)), design_fit=design_fit,
                   delay_margin=float(delay_margin), delay_margin_at=delay_margin_at)
     for p in points:
         a = p.apply(arm)
@@ -208,7 +214,7 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
 def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
     """The controller of ``cand`` designed on the nominal arm, aimed at ``theta_ref`` [rad]."""
     from ..controllers import design_adrc_from_table, design_pid
-    from ..controllers.lqr import LQGWeights, design_lqg
+    from ..controllers.lqr import design_lqg, lqg_weights
 
     p = cand.params
     dt = float(p.get("dt", ctx.arm.sensors.dt))
@@ -217,9 +223,8 @@ def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
     if cand.kind == "pid":
         return design_pid(ctx.flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
                           u_limit=ctx.u_limit, theta_ref=theta_ref)
-    w = LQGWeights(q_rates=(0.0, 0.0, float(p.get("q_rate", 0.0))), r=float(p["r"]),
-                   modes=None if p.get("modes") is None else int(p["modes"]))
-    return design_lqg(ctx.nominal_model, dt, w, u_limit=ctx.u_limit, theta_ref=theta_ref)
+    model = ctx.design_linear if cand.kind == "lqg" else ctx.nominal_model
+    return design_lqg(model, dt, lqg_weights(p), u_limit=ctx.u_limit, theta_ref=theta_ref)
 
 
 def _gain_ok(ctx: Context, i: int, controller) -> bool:

@@ -5,6 +5,8 @@ Parameters are searched in logarithms.  ADRC: the chain order (2 = the paper's s
 grid (or, with :func:`damper_grid`, the mode-2 damper's gain, phase and damping on top of given gains), for each sample period of ``dts`` (the sample rate's effect), then Nelder-Mead on the logarithms
 of the continuous ones at the grid winner's order and period (with ``starts > 1``: from each of the best distinct feasible grid
 points, in parallel).  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
+Grey-box LQG (``lqg``, on the equivalent model): ``r, q_rate, sigma_w`` on a grid at ``dt, 2 dt``,
+then Nelder-Mead on the three.
 The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
 robustness set, infeasible candidates pushed back).  Every process builds its own
 :class:`~flexarm.tuning.objective.Context` once (``multiprocessing`` initializer).
@@ -69,7 +71,7 @@ DEFAULT_ADRC_ORDERS = (2, 4)
 
 
 def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS) -> list[Candidate]:
-    """The coarse grid of ``kind`` (``"adrc"`` or ``"pid"``).
+    """The coarse grid of ``kind`` (``"adrc"``, ``"pid"`` or ``"lqg"``).
 
     ADRC order 2 (the paper's structure): ``omega_o`` x ``omega_c`` (8 x 7) at ``dt, 2 dt, 5 dt``.
     Order 4 (the first flexible mode in the model): ``omega_o`` x ``omega_c`` x the law's and the
@@ -97,6 +99,10 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS) -> list[Candi
                                        "flex_zeta": zc, "observer_flex_zeta": zo})
                     for a, b, zc, zo in itertools.product((4.0, 12.0, 25.0), (1.0, 2.0), (0.1, 0.3), (None, 0.2))]
         return out
+    if kind == "lqg":  # the Kalman gain depends on sigma_w / sigma_y only: sigma_y stays at its default
+        return [Candidate("lqg", {"r": float(r), "q_rate": float(qv), "sigma_w": float(sw), "dt": float(d)})
+                for d, r, qv, sw in itertools.product(sorted({dt, 2 * dt}), (1e-5, 3e-5, 1e-4, 3e-4),
+                                                      (1e-5, 1e-3), (0.3, 1.0, 3.0, 10.0, 30.0))]
     if kind == "pid":
         kps = np.geomspace(2.0, 60.0, 5)
         kds = np.geomspace(0.5, 20.0, 5)
@@ -104,7 +110,7 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS) -> list[Candi
         tfs = (0.01, 0.05, 0.2)
         return [Candidate("pid", {"kp": float(a), "ki": float(c), "kd": float(b), "tf": float(f), "dt": float(dt)})
                 for a, b, c, f in itertools.product(kps, kds, kis, tfs)]
-    raise ConfigError("controller", kind, 'one of "adrc", "pid"')
+    raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg"')
 
 
 def damper_grid(base: dict, gains=(10.0, 30.0, 100.0, 300.0), phases_deg=(-150, -90, -30, 30, 90, 180),
@@ -129,6 +135,8 @@ _LINEAR_KEYS = ("damper_phase",)
 def _keys(kind, params=None):
     """The continuous parameters Nelder-Mead refines (the ADRC's flexible-mode dampings and the
     mode-2 damper's gain, phase and damping when set)."""
+    if kind == "lqg":
+        return ("r", "q_rate", "sigma_w")
     if kind != "adrc":
         return ("kp", "ki", "kd", "tf")
     extra = tuple(k for k in ("flex_zeta", "observer_flex_zeta", "damper_gain", "damper_phase", "damper_zeta")
@@ -195,7 +203,7 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     ----------
     arm : ArmSpec
         The nominal arm (design point).
-    kind : {"adrc", "pid"}
+    kind : {"adrc", "pid", "lqg"}
     points : sequence of OperatingPoint, optional
         Robustness set (default :func:`~flexarm.tuning.points.robustness_set`).
     duration : float
@@ -225,8 +233,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         distinct feasible grid points, in parallel over ``workers``; the winner is the best of all
         (never worse than the best start).  1 (default): one refinement from the grid winner.
     """
-    if kind not in ("adrc", "pid"):
-        raise ConfigError("controller", kind, 'one of "adrc", "pid"')
+    if kind not in ("adrc", "pid", "lqg"):
+        raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg"')
     if workers < 1:
         raise ConfigError("workers", workers, "at least 1 process")
     if starts < 1:
