@@ -1,7 +1,8 @@
 """Settling below 1 deg [s] of every case over the robustness set (elevation x tip mass), one table.
 
-ADRC/PID are designed once on the nominal arm (gains: packaged tuned_gains.toml for adrc_tuned, whose
-``order`` is read from the file, and adrc2_tuned, the paper's structure tuned);
+ADRC/PID and the grey-box LQG are designed once on the nominal arm's equivalent model (gains: packaged
+tuned_gains.toml for adrc_tuned, whose ``order`` is read from the file, adrc2_tuned, the paper's
+structure tuned, and lqg_tuned, LQG from the three angles on the equivalent model);
 lqr is re-designed on each point's own test-arm model (the full-knowledge reference); the bound
 is the LP lower bound of :mod:`flexarm.analysis.bounds` at each point (5 ms input hold).
 Run: ``.venv/bin/python benchmarks/bench_robustness.py [duration_s]``.
@@ -28,10 +29,10 @@ arm = default_arm()
 ctx = build_context(arm, duration=duration)
 cases = {"adrc_paper": Candidate("adrc", {"omega_o": 1.1, "omega_c": 1.32}),
          "pid_paper": Candidate("pid", {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02})}
-for case in ("adrc2_tuned", "adrc_tuned"):
+for case, kind in (("adrc2_tuned", "adrc"), ("adrc_tuned", "adrc"), ("lqg_tuned", "lqg")):
     tuned = case_params(case)
     if tuned:
-        cases[case] = Candidate("adrc", tuned)
+        cases[case] = Candidate(kind, tuned)
 rows = []
 for i, p in enumerate(ctx.points):
     a = p.apply(arm)

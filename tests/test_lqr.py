@@ -79,3 +79,30 @@ def test_lqg_weights_from_a_gains_table():
     assert lqg_weights({"modes": 4}).modes == 4
     with pytest.raises(ConfigError, match="weights.r"):  # validated where it is designed
         design_lqg(_pendulum_beam(), 0.01, lqg_weights({"r": -1.0}))
+
+
+def _hold_against_a_constant_input_disturbance(ctl, d0=0.3, steps=4000):
+    """Closed loop on the sampled pendulum model with ``u + d0`` acting: final angles, last state."""
+    from flexarm.controllers.design import sample_plant
+
+    plant = sample_plant(_pendulum_beam(), ctl.dt)
+    x = np.zeros(plant.Phi.shape[0])
+    for _ in range(steps):
+        y = plant.Cy @ x
+        u = ctl.step(y)
+        x = plant.Phi @ x + plant.Gam * (u + d0)
+    return plant.Cy @ x, ctl.state
+
+
+def test_input_disturbance_state_removes_the_offset_of_a_constant_disturbance():
+    """Without the extended state a constant input disturbance leaves a steady offset (LQR has no
+    integral action); with it the estimate converges to the disturbance and the offset vanishes."""
+    y_plain, _ = _hold_against_a_constant_input_disturbance(design_lqg(_pendulum_beam(), 0.01, LQGWeights(modes=None)))
+    ext = design_lqg(_pendulum_beam(), 0.01, LQGWeights(modes=None, sigma_d=1.0))
+    assert ext.nx == 7
+    y_ext, x_ext = _hold_against_a_constant_input_disturbance(ext)
+    assert np.max(np.abs(y_plain)) > 1e-3
+    assert np.max(np.abs(y_ext)) < 1e-6
+    assert x_ext[-1] == pytest.approx(0.3, rel=1e-4)  # the estimated disturbance (a-priori state)
+    with pytest.raises(ConfigError, match="sigma_d"):
+        design_lqg(_pendulum_beam(), 0.01, LQGWeights(sigma_d=-1.0))

@@ -356,3 +356,24 @@ def test_packaged_lqg_tuned_settles_as_its_result_table_says(paper_arm):
     assert ev.worst_settle_1deg_s == pytest.approx(res["worst_settle_1deg_s"], abs=1.5e-3)
     # issue 6's targets, met by this grey-box design: < 3 s at the nominal point, < 4 s at every point
     assert ev.points[ctx9.nominal_index].settle_1deg_s < 3.0 and ev.worst_settle_1deg_s < 4.0
+
+
+def test_tune_cli_lqg_writes_a_table_simulate_reads(tmp_path, capsys):
+    """End to end on one point: flexarm tune --controller lqg writes [lqg_tuned], and
+    flexarm simulate --controller lqg_tuned --gains FILE runs it and reproduces its time."""
+    import json
+
+    from flexarm.cli import main
+
+    out = tmp_path / "t"
+    assert main(["tune", "--controller", "lqg", "--elevations", "30", "--tip-masses", "0", "--maxiter", "0",
+                 "--workers", "1", "--duration", "8", "--quiet", "--json", "--out", str(out)]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    table = load_gains(out / "tuned_gains.toml")["lqg_tuned"]
+    assert table["design_fit"] == payload["params"]["design_fit"] == "static-w1"
+    assert set(table) >= {"r", "q_rate", "sigma_w", "dt", "result"}
+    assert table["result"]["settle_1deg_s"][0] == pytest.approx(payload["worst_settle_1deg_s"])
+    assert main(["simulate", "--controller", "lqg_tuned", "--gains", str(out / "tuned_gains.toml"),
+                 "--duration", "8", "--json"]) == 0
+    sim = json.loads(capsys.readouterr().out)
+    assert sim["metrics"]["settle_1deg_s"] == pytest.approx(payload["worst_settle_1deg_s"], abs=1.5e-3)

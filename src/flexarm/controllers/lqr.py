@@ -25,7 +25,9 @@ One sample of :meth:`LQG.step`::
     xbar  = Phi xhat + Gam u               (predict with the *applied* u: no windup)
 
 Split form: ``Cc = -K (I - L Cy)``, ``Dy = -K L``, ``Ac = Phi (I - L Cy)``, ``By = Phi L``,
-``Bu = Gam``.  With ``modes`` the observer and regulator use only the slowest ``modes``
+``Bu = Gam``.  With ``sigma_d > 0`` (:class:`LQGWeights`) the controller's model carries one more
+state, an input disturbance ``d`` that the estimator tracks and the law cancels (``u = -K xhat -
+dhat``): the ADRC's extended state on the whole model.  With ``modes`` the observer and regulator use only the slowest ``modes``
 modes of ``(K, M)`` (modal truncation, the damping projected), which keeps the controller small.
 """
 
@@ -66,6 +68,12 @@ class LQGWeights:
         Measurement-noise standard deviation of each angle [rad].
     modes : int or None
         Keep only the slowest ``modes`` modes for the controller (None: the full model).
+    sigma_d : float
+        Random-walk intensity of an *input disturbance* state ``d`` [N m/sqrt(s)] (0: none, the
+        default).  With ``sigma_d > 0`` the estimator carries ``d`` (``x+ = Phi x + Gam (u + d)``,
+        ``d+ = d + w``, ``var(w) = sigma_d^2 dt``) and the law cancels it, ``u = -K xhat - dhat``:
+        the extended state of an ADRC (the total disturbance at the input), estimated here from
+        the three angles on the whole model (a model-based ESO).
     """
 
     q_angles: tuple[float, float, float] = (0.0, 0.0, 1.0)
@@ -75,6 +83,7 @@ class LQGWeights:
     sigma_f: float = 20.0
     sigma_y: float = 1e-3
     modes: int | None = 10
+    sigma_d: float = 0.0
 
 
 #: The default reference design (weights picked once by hand on the built-in arm, see docs/tuning.md).
@@ -82,14 +91,15 @@ DEFAULT_LQG = LQGWeights()
 
 #: Keys of a gains table that set :class:`LQGWeights` (``q_rate`` = the tip-rate weight
 #: ``q_rates[2]``); a missing key keeps :data:`DEFAULT_LQG`'s value.
-LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes")
+LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes", "sigma_d")
 
 
 def lqg_weights(params: dict) -> LQGWeights:
     """:class:`LQGWeights` from a gains table's :data:`LQG_OPTIONS` (``modes = 0`` or absent in
     ``params`` keeps the default truncation; the equivalent model has fewer modes anyway)."""
     w = DEFAULT_LQG
-    changes = {k: float(params[k]) for k in ("r", "sigma_w", "sigma_f", "sigma_y") if params.get(k) is not None}
+    changes = {k: float(params[k]) for k in ("r", "sigma_w", "sigma_f", "sigma_y", "sigma_d")
+               if params.get(k) is not None}
     if params.get("q_rate") is not None:
         changes["q_rates"] = (0.0, 0.0, float(params["q_rate"]))
     if params.get("modes"):
@@ -235,8 +245,10 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         v = getattr(weights, name)
         if not (np.isfinite(v) and v > 0):
             raise ConfigError(f"weights.{name}", v, "a finite value > 0")
-    if not (np.isfinite(weights.sigma_f) and weights.sigma_f >= 0):
-        raise ConfigError("weights.sigma_f", weights.sigma_f, "a finite value >= 0")
+    for name in ("sigma_f", "sigma_d"):
+        v = getattr(weights, name)
+        if not (np.isfinite(v) and v >= 0):
+            raise ConfigError(f"weights.{name}", v, "a finite value >= 0")
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, 3)
     A, Bu, Bd, Cq, Cv = _truncate(model, weights.modes, B_dist)
     Phi, G = _zoh(A, np.column_stack([Bu, Bd]), dt)
@@ -247,13 +259,27 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     try:
         P = solve_discrete_are(Phi, Gam[:, None], Q, R)
         K = np.linalg.solve(R + Gam[None, :] @ P @ Gam[:, None], Gam[None, :] @ P @ Phi)[0]
-        W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d) + 1e-12 * np.eye(nx)
+        W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d)
+        if weights.sigma_d > 0:  # the extended state d at the input: estimated, then cancelled
+            Phi, Gam, Cq, K, W = _with_input_disturbance(Phi, Gam, Cq, K, W, weights.sigma_d**2 * dt)
+        W = W + 1e-12 * np.eye(Phi.shape[0])
         V = weights.sigma_y**2 * np.eye(3)
         S = solve_discrete_are(Phi.T, Cq.T, W, V)       # a-priori error covariance
         L = S @ Cq.T @ np.linalg.inv(Cq @ S @ Cq.T + V)  # current-estimator gain
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise ConfigError("weights", weights, f"weights with a stabilising Riccati solution ({exc})") from None
-    rho_c = np.max(np.abs(np.linalg.eigvals(Phi - np.outer(Gam, K))))
+    rho_c = np.max(np.abs(np.linalg.eigvals(Phi[:nx, :nx] - np.outer(Gam[:nx], K[:nx]))))
     rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cq @ Phi)))
-    log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", nx, dt, rho_c, rho_o)
+    log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
+             rho_o)
     return LQG(Phi, Gam, Cq, K, L, dt, u_limit, ref, weights)
+
+
+def _with_input_disturbance(Phi, Gam, Cq, K, W, q_d):
+    """The model with an input-disturbance state appended (``d+ = d``, acting like ``u``), the law
+    that cancels it (``K_a = [K, 1]``) and its process noise ``q_d`` [(N m)^2] per sample."""
+    nx = Phi.shape[0]
+    Phi_a = np.block([[Phi, Gam[:, None]], [np.zeros((1, nx)), np.ones((1, 1))]])
+    W_a = np.zeros((nx + 1, nx + 1))
+    W_a[:nx, :nx], W_a[nx, nx] = W, q_d
+    return Phi_a, np.append(Gam, 0.0), np.hstack([Cq, np.zeros((Cq.shape[0], 1))]), np.append(K, 1.0), W_a
