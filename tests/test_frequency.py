@@ -165,3 +165,47 @@ def test_cli_design_json_and_figures(tmp_path, capsys):
 def test_cli_design_bad_dt_exits_2(capsys):
     assert main(["design", "--dt", "-1"]) == 2
     assert "--dt" in capsys.readouterr().err
+
+
+class _StaticFeedback:
+    """``u = -k y[0]`` (one dummy state): a controller whose static loop has a closed form."""
+
+    def __init__(self, k: float, dt: float):
+        self.k, self.dt = k, dt
+
+    def discrete_matrices(self):
+        from flexarm.controllers.base import DiscreteMatrices
+
+        return DiscreteMatrices(Ac=np.zeros((1, 1)), By=np.zeros((1, 3)), Bu=np.zeros(1), Cc=np.zeros(1),
+                                Dy=np.array([-self.k, 0.0, 0.0]), dt=self.dt, states=("dummy",))
+
+
+def test_load_offset_matches_the_stiffness_closed_form():
+    """Static output feedback u = -k q0 on M q'' + C q' + K q = B (u + d): (K + k B e0^T) q = B d."""
+    from flexarm.analysis.frequency import load_offset
+
+    M = np.array([[3.0, 0.5, 0.1], [0.5, 2.0, 0.3], [0.1, 0.3, 1.0]])
+    K = np.array([[-4.0, -1.0, 0.0], [-1.0, 60.0, -20.0], [0.0, -20.0, 20.0]])
+    B = np.array([1.0, 0.0, 0.0])
+    model = LinearModel(M, np.diag([0.5, 0.05, 0.05]), K, B, np.eye(3))
+    k = 10.0
+    expect = np.linalg.solve(K + k * np.outer(B, [1.0, 0.0, 0.0]), B)
+    np.testing.assert_allclose(load_offset(model, _StaticFeedback(k, 0.01)), expect, rtol=1e-9)
+    assert np.all(np.isnan(load_offset(model, _StaticFeedback(2.0, 0.01))))  # K00 - 4 + 2 < 0: unstable
+
+
+def test_extended_state_and_integral_action_hold_the_pose_under_a_load(paper_arm):
+    """On the test arm: the ADRC (extended state) and the LQG with sigma_d have no static offset;
+    the plain LQG has one (the number the README quotes per 10 N m)."""
+    from flexarm.analysis.frequency import load_offset
+    from flexarm.plant.arm import build_test_arm
+    from flexarm.sim.scenarios import make_controller
+
+    model = build_test_arm(paper_arm, "torque").linear
+    adrc = make_controller(paper_arm, "adrc")
+    g = {"r": 1e-5, "q_rate": 1e-5, "sigma_w": 0.5, "dt": 0.001}
+    plain = make_controller(paper_arm, "lqg_tuned", gains=g)
+    ext = make_controller(paper_arm, "lqg_tuned", gains={**g, "sigma_d": 0.01})
+    assert np.max(np.abs(load_offset(model, adrc))) < 1e-9
+    assert np.max(np.abs(load_offset(model, ext))) < 1e-9
+    assert np.min(np.abs(load_offset(model, plain))) > math.radians(0.05)  # > 0.05 deg per N m

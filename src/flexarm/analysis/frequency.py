@@ -34,7 +34,7 @@ from ..controllers.design import SampledPlant, closed_loop_matrix, sample_plant
 from ..errors import ConfigError
 from ..linear import LinearModel
 
-__all__ = ["LoopAnalysis", "loop_analysis", "loop_response", "gain_window", "bode_plot"]
+__all__ = ["LoopAnalysis", "loop_analysis", "loop_response", "gain_window", "load_offset", "bode_plot"]
 
 log = logging.getLogger(__name__)
 
@@ -269,6 +269,32 @@ def gain_window(plant: SampledPlant, controller, low: float = 1e-3, high: float 
 
     lo, hi = edge(below), edge(above)
     return (0.0 if lo is None else lo, math.inf if hi is None else hi)
+
+
+def load_offset(model: LinearModel, controller) -> np.ndarray:
+    """Static tilt deviations [rad] (3,) per N m of a constant *unmodelled* torque at the root.
+
+    The sampled closed loop (unlimited command, actuator gain 1) with a constant torque ``d`` added
+    to the plant's input only (the controller is not told): ``x = (I - A_cl)^-1 B_d d``.  It is
+    what an unknown load does to the pose: a tip mass ``m`` at reach ``l`` adds ``m g l cos(theta)``.
+    Zero (to rounding) for a design with integral action or an extended state (ADRC, PID with
+    ``ki > 0``, LQG with ``sigma_d > 0``); NaN when the loop is unstable.
+
+    Parameters
+    ----------
+    model : LinearModel
+        The plant (``C_out`` rows 0..2 the tilt angles, input the root torque [N m]).
+    controller
+        A flexarm controller (``dt``, ``discrete_matrices()``).
+    """
+    plant = sample_plant(model, controller.dt)
+    Acl = closed_loop_matrix(plant, controller.discrete_matrices())
+    if np.max(np.abs(np.linalg.eigvals(Acl))) >= 1.0:
+        return np.full(3, np.nan)
+    n = plant.Phi.shape[0]
+    Bd = np.concatenate([plant.Gam, np.zeros(Acl.shape[0] - n)])
+    x = np.linalg.solve(np.eye(Acl.shape[0]) - Acl, Bd)
+    return plant.Cy[:3] @ x[:n]
 
 
 def loop_analysis(model: LinearModel, controller, points: int = 20000) -> LoopAnalysis:

@@ -9,14 +9,23 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
 from ..analysis.metrics import run_metrics
-from ..sim.scenarios import available_cases, design_model, experiment_impact, run_case
+from ..sim.scenarios import available_cases, case_choice, design_model, experiment_impact, make_controller, run_case
 from ._common import (add_arm_argument, add_json_flag, add_out_option, arm_from_args, check_out_target, emit,
                       end_progress, jsonable, output_dir, progress, table)
 from .simulate import METRIC_COLUMNS, add_run_options, case_row, check_run_options
+
+
+#: The unmodelled root torque [N m] whose static effect on the tip the table reports.
+LOAD_STEP = 10.0
+
+
+def _offset_cell(value: float):
+    return "-" if math.isnan(value) else round(value, 3) + 0.0
 
 
 def register(sub) -> None:
@@ -49,10 +58,19 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         progress(f"[{len(cases)}/{len(cases)}] runs done ({time.perf_counter() - started:5.1f} s); lower bound ...")
     from ..analysis.bounds import settling_lower_bound
+    from ..analysis.frequency import load_offset
     from ..plant.arm import build_test_arm
 
-    bound = settling_lower_bound(build_test_arm(arm, "torque", force_position=impact.position), impact,
-                                 arm.actuator.torque_limit).summary()
+    torque_arm = build_test_arm(arm, "torque", force_position=impact.position)
+    for case in cases:  # what an unknown load does to the pose (0 with integral action / an extended state)
+        choice, _ = case_choice(case)
+        offset = math.nan
+        if choice.kind != "none":
+            controller = make_controller(arm, choice.kind, choice.gains, args.dt, reference=args.reference,
+                                         gains_file=args.gains)
+            offset = math.degrees(float(load_offset(torque_arm.linear, controller)[2])) * LOAD_STEP
+        metrics[case]["tip_offset_per_load_step_deg"] = offset
+    bound = settling_lower_bound(torque_arm, impact, arm.actuator.torque_limit).summary()
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
     payload = {
@@ -62,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
         "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
                    "impulse": impact.impulse},
         "bounds": {"settle_1deg_lower_bound": bound},
+        "load_step_nm": LOAD_STEP,
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
                          "u_limit": results[name].u_limit} for name in cases},
     }
@@ -80,12 +99,15 @@ def run(args: argparse.Namespace) -> int:
         f"arm: {arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
         f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
         "",
-        table([case_row(name, metrics[name]) for name in cases], ["case"] + [h for _, h in METRIC_COLUMNS]),
+        table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"])]
+               for name in cases], ["case"] + [h for _, h in METRIC_COLUMNS] + [f"tip offset, {LOAD_STEP:g} N m load [deg]"]),
         f"lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
         f"{bound['lower_bound_s']:.3g} s",
         "",
         "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
         f"limited to +-{arm.actuator.torque_limit:g} N m about the holding torque.",
+        f"tip offset: the static tip-angle error a constant unmodelled {LOAD_STEP:g} N m at the root leaves "
+        "(an unknown load: 0.5 kg more at the tip needs about 24 N m more at 30 deg); 0 = integral action or an extended state.",
     ]
     unstable = [n for n in cases if not metrics[n]["stable"]]
     if unstable:

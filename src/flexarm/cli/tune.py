@@ -56,6 +56,9 @@ def register(sub) -> None:
     p.add_argument("--damper", action="store_true",
                    help="ADRC: search the mode-2 damper (damper_gain, damper_phase, damper_zeta) on top of the "
                         "--gains-in file's [--case] table (order 4/6) on a grid, then refine all jointly")
+    p.add_argument("--extended-state", action="store_true",
+                   help="lqg: give the estimator an input-disturbance state that the law cancels (sigma_d, the ADRC's "
+                        "extended state; it holds the pose under an unknown load) and search its intensity too")
     p.add_argument("--gains-in", default=None, metavar="FILE",
                    help="merge the result into this gains file's other cases (default: the packaged file)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
@@ -92,6 +95,8 @@ def run(args: argparse.Namespace) -> int:
 
     grid = None
     case = args.case or f"{args.controller}_tuned"
+    if args.extended_state and args.controller != "lqg":
+        raise ConfigError("--extended-state", args.controller, "--controller lqg (the ADRC has its own)")
     if args.damper:
         from ..gains import case_params
         from ..tuning.search import damper_grid
@@ -105,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     res = tune(arm, args.controller, points, args.duration, args.workers, grid=grid, maxiter=args.maxiter,
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
                design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at,
-               starts=args.starts)
+               starts=args.starts, extended_state=args.extended_state)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best

@@ -38,7 +38,7 @@ from .loop import simulate
 from .result import SimulationResult
 
 __all__ = ["CASES", "ControllerChoice", "controller_reference", "design_model", "experiment_impact", "impact_experiment",
-           "make_controller", "run_case", "available_cases", "size_impact", "TUNED_CASES"]
+           "make_controller", "run_case", "case_choice", "available_cases", "size_impact", "TUNED_CASES"]
 
 log = logging.getLogger(__name__)
 
@@ -164,6 +164,21 @@ def experiment_impact(arm: ArmSpec, peak_force: float | None = None) -> HalfSine
     return impact
 
 
+def case_choice(case: str | ControllerChoice) -> tuple[ControllerChoice, str]:
+    """``(ControllerChoice, name)`` of a case of :data:`CASES` (``"free"``: kind ``"none"``) or of an
+    explicit choice (its kind is its name)."""
+    if not isinstance(case, str):
+        return case, case.kind
+    if case not in CASES:
+        raise ConfigError("case", case, f"one of {', '.join(CASES)}")
+    if case == "free":
+        return ControllerChoice("none"), case
+    if case not in available_cases():
+        raise ConfigError("case", case, f"one of the cases offered here: {', '.join(available_cases())}")
+    kind, _, variant = case.partition("_")
+    return ControllerChoice(kind if variant == "paper" else case), case
+
+
 def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0, *, dt: float | None = None,
              impact: HalfSineImpact | None = None, method: str = "compiled", reference: str = "static",
              gains_file=None, **kwargs) -> SimulationResult:
@@ -187,20 +202,7 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
     **kwargs
         Passed to :func:`flexarm.sim.loop.simulate` (``sensors``, ``actuator``, ...).
     """
-    if isinstance(case, str):
-        if case not in CASES:
-            raise ConfigError("case", case, f"one of {', '.join(CASES)}")
-        if case == "free":
-            choice = ControllerChoice("none")
-        else:
-            if case not in available_cases():
-                raise ConfigError("case", case, f"one of the cases offered here: {', '.join(available_cases())}")
-            kind, _, variant = case.partition("_")
-            choice = ControllerChoice(kind if variant == "paper" else case)
-        name = case
-    else:
-        choice = case
-        name = choice.kind
+    choice, name = case_choice(case)
     impact = experiment_impact(arm) if impact is None else impact
     if choice.kind == "none":
         plant = build_test_arm(arm, "locked", force_position=impact.position)
