@@ -1,8 +1,9 @@
 """Settling below 1 deg [s] of every case over the robustness set (elevation x tip mass), one table.
 
 ADRC/PID and the grey-box LQG are designed once on the nominal arm's equivalent model (gains: packaged
-tuned_gains.toml for adrc_tuned, whose ``order`` is read from the file, adrc2_tuned, the paper's
-structure tuned, and lqg_tuned, LQG from the three angles on the equivalent model);
+tuned_gains.toml: adrc2_tuned, the paper's structure tuned; adrc4_tuned, the order-4 flat-output ADRC
+with the mode-2 damper; adrc_tuned, the model-based ADRC; lqg_tuned, LQG from the three angles
+without an extended state);
 lqr is re-designed on each point's own test-arm model (the full-knowledge reference); the bound
 is the LP lower bound of :mod:`flexarm.analysis.bounds` at each point (5 ms input hold).
 Run: ``.venv/bin/python benchmarks/bench_robustness.py [duration_s]``.
@@ -29,7 +30,7 @@ arm = default_arm()
 ctx = build_context(arm, duration=duration)
 cases = {"adrc_paper": Candidate("adrc", {"omega_o": 1.1, "omega_c": 1.32}),
          "pid_paper": Candidate("pid", {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02})}
-for case, kind in (("adrc2_tuned", "adrc"), ("adrc_tuned", "adrc"), ("lqg_tuned", "lqg")):
+for case, kind in (("adrc2_tuned", "adrc"), ("adrc4_tuned", "adrc"), ("adrc_tuned", "adrc"), ("lqg_tuned", "lqg")):
     tuned = case_params(case)
     if tuned:
         cases[case] = Candidate(kind, tuned)

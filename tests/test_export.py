@@ -12,7 +12,7 @@ from flexarm.controllers.export import export_controller, to_c
 from flexarm.sim import run_case
 from flexarm.sim.scenarios import make_controller
 
-CASES = ["adrc", "pid", "adrc_tuned", "lqr"]
+CASES = ["adrc", "pid", "adrc_tuned", "adrc4_tuned", "lqr"]
 
 
 @pytest.fixture(scope="module")

@@ -106,3 +106,19 @@ def test_input_disturbance_state_removes_the_offset_of_a_constant_disturbance():
     assert x_ext[-1] == pytest.approx(0.3, rel=1e-4)  # the estimated disturbance (a-priori state)
     with pytest.raises(ConfigError, match="sigma_d"):
         design_lqg(_pendulum_beam(), 0.01, LQGWeights(sigma_d=-1.0))
+
+
+def test_extended_state_kalman_gain_matches_python_control_dlqe():
+    """The augmented estimator [x, d] against python-control's dlqe on the same augmented model:
+    dlqe returns the predictor gain A P C^T (C P C^T + R)^-1 = Phi_a L (ours is the current gain)."""
+    w = LQGWeights(modes=None, sigma_d=0.7, sigma_w=2.0, sigma_f=0.0, sigma_y=1e-2)
+    ctl = design_lqg(_pendulum_beam(), 0.01, w)
+    Phi_a, Cy_a = ctl.Phi, ctl.Cy
+    n = Phi_a.shape[0]
+    assert n == 7 and np.all(Phi_a[-1, :-1] == 0) and Phi_a[-1, -1] == 1.0  # d+ = d
+    np.testing.assert_allclose(Phi_a[:-1, -1], ctl.Gam[:-1])  # d acts like u
+    assert ctl.K[-1] == 1.0  # the law cancels dhat
+    W = w.sigma_w**2 * np.outer(ctl.Gam, ctl.Gam) + 1e-12 * np.eye(n)
+    W[-1, -1] += w.sigma_d**2 * 0.01
+    L_pred, P, _ = ct.dlqe(Phi_a, np.eye(n), Cy_a, W, w.sigma_y**2 * np.eye(3))
+    np.testing.assert_allclose(Phi_a @ ctl.L, L_pred, rtol=1e-6, atol=1e-9)

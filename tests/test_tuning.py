@@ -69,8 +69,11 @@ def test_gains_file_round_trip(tmp_path):
         load_gains(tmp_path / "bad.toml")
 
 
-def test_packaged_gains_file_has_adrc_tuned():
-    assert set(case_params("adrc_tuned")) >= {"omega_o", "omega_c"}
+def test_packaged_gains_file_has_the_adrcs():
+    """adrc_tuned is the model-based ADRC (with its extended state), adrc4_tuned the flat-output one."""
+    t = case_params("adrc_tuned")
+    assert t["structure"] == "model" and t["sigma_d"] > 0
+    assert set(case_params("adrc4_tuned")) >= {"omega_o", "omega_c", "damper_gain"}
 
 
 def test_search_never_returns_worse_than_its_grid(paper_arm):
@@ -132,35 +135,54 @@ def test_candidate_carries_the_order_into_the_controller(ctx):
 
 
 def test_packaged_gains_keep_the_paper_structure_beside_the_winner():
-    t2, t = case_params("adrc2_tuned"), case_params("adrc_tuned")
-    assert t2["order"] == 2
-    assert t.get("order", 2) in (2, 4, 6)
-    assert {"adrc2_tuned", "adrc_tuned"} <= set(available_cases())
+    t2, t4 = case_params("adrc2_tuned"), case_params("adrc4_tuned")
+    assert t2["order"] == 2 and t4["order"] == 4
+    assert {"adrc2_tuned", "adrc4_tuned", "adrc_tuned"} <= set(available_cases())
 
 
 @pytest.fixture(scope="module")
 def tuned_nominal(paper_arm):
-    return make_controller(paper_arm, "adrc_tuned")
+    """The packaged flat-output order-4 ADRC with the mode-2 damper."""
+    return make_controller(paper_arm, "adrc4_tuned")
 
 
-def test_packaged_adrc_tuned_is_stable_on_the_nominal_test_arm_with_the_gain_window(paper_arm, tuned_nominal):
-    an = loop_analysis(build_test_arm(paper_arm, "torque").linear, tuned_nominal, points=2000)
+@pytest.mark.parametrize("case", ["adrc_tuned", "adrc4_tuned"])
+def test_packaged_adrcs_are_stable_on_the_nominal_test_arm_with_the_gain_window(paper_arm, case):
+    an = loop_analysis(build_test_arm(paper_arm, "torque").linear, make_controller(paper_arm, case), points=2000)
     assert an.stable and an.max_real_pole < 0
     lo, hi = an.gain_window
     assert lo <= 0.7 and hi >= 1.5
 
 
-def test_packaged_adrc_tuned_settles_as_its_result_table_says(paper_arm):
+@pytest.mark.parametrize("case", ["adrc_tuned", "adrc4_tuned"])
+def test_packaged_adrc_settles_as_its_result_table_says(paper_arm, case):
     doc = load_gains()
-    res = doc["adrc_tuned"]["result"]
+    res = doc[case]["result"]
     nominal = res["points"].index(f"{paper_arm.elevation_deg:g}deg/{paper_arm.tip_mass:g}kg")
-    m = run_metrics(run_case(paper_arm, "adrc_tuned", 20.0))  # recomputed: the real simulation
+    m = run_metrics(run_case(paper_arm, case, 20.0))  # recomputed: the real simulation
     assert m.stable
     assert m.settle_1deg_s == pytest.approx(res["settle_1deg_s"][nominal], abs=1.5e-3)
     assert max(res["settle_1deg_s"]) == pytest.approx(res["worst_settle_1deg_s"])
-    # the higher-order structure beats the paper's tuned structure by a wide margin at nominal
+    # both beat the paper's structure tuned the same way by a wide margin at nominal
     m2 = run_metrics(run_case(paper_arm, "adrc2_tuned", 20.0))
     assert m.settle_1deg_s < 0.5 * m2.settle_1deg_s
+
+
+def test_packaged_model_adrc_meets_the_issue_targets_over_the_whole_set(paper_arm):
+    """Issue 6's acceptance, re-measured with the tuner's own objective (nine real simulations of
+    the compiled loop, designed once on the nominal arm's equivalent model): adrc_tuned below 1 deg
+    within 3 s at the nominal point and within 4 s at every point, feasible (gain window, 10 ms
+    delay margin), and holding the pose under an unknown load (no static offset)."""
+    from flexarm.analysis.frequency import load_offset
+
+    params, res = case_params("adrc_tuned"), load_gains()["adrc_tuned"]["result"]
+    ctx9 = build_context(paper_arm, duration=20.0, delay_margin=res["delay_margin_s"], design_fit=params["design_fit"])
+    ev = evaluate(ctx9, Candidate("adrc", params), stop_early=False)
+    assert ev.feasible
+    np.testing.assert_allclose([p.settle_1deg_s for p in ev.points], res["settle_1deg_s"], atol=1.5e-3)
+    assert ev.points[ctx9.nominal_index].settle_1deg_s < 3.0 and ev.worst_settle_1deg_s < 4.0
+    ctrl = make_controller(paper_arm, "adrc_tuned")
+    assert np.max(np.abs(load_offset(build_test_arm(paper_arm, "torque").linear, ctrl))) < 1e-9
 
 
 def test_design_fit_selects_the_design_model(paper_arm, tmp_path):
@@ -279,7 +301,7 @@ def test_damper_grid_and_refined_keys():
         damper_grid({**base, "order": 2})
 
 
-def test_packaged_adrc_tuned_damper_adds_mode2_damping(paper_arm, tuned_nominal):
+def test_packaged_adrc4_tuned_damper_adds_mode2_damping(paper_arm, tuned_nominal):
     """The packaged winner carries the mode-2 damper; without it the second torque-driven mode
     (~43 rad/s in closed loop) is less damped."""
     from flexarm.controllers import ModeDamper

@@ -2,7 +2,10 @@
 
 Layout: a comment header (the command that produced it, and when), then one table per case::
 
-    [adrc_tuned]          # omega_o, omega_c [rad/s], dt [s]; optional order, known, flex_zeta, observer_flex_zeta
+    [adrc_tuned]          # structure = "model": sigma_d [N m/sqrt(s)], r, q_rate, sigma_w, dt (controllers.model_adrc);
+                          # else (structure "flat"): omega_o, omega_c [rad/s], dt [s]; optional order, known,
+                          # flex_zeta, observer_flex_zeta, damper_gain/phase/zeta
+    [adrc4_tuned]         # a flat-output ADRC (order 4 with the mode-2 damper)
     [adrc2_tuned]         # the same, the paper's structure (order 2)
     [pid_tuned]           # kp [N m/rad], ki [N m/(rad s)], kd [N m s/rad], tf [s], dt [s]
     [lqg_tuned]           # LQG on the equivalent model: r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m], dt [s]
@@ -24,8 +27,13 @@ from .errors import ConfigError
 __all__ = ["default_gains_path", "load_gains", "write_gains", "case_params", "REQUIRED"]
 
 #: Keys each case needs.
-REQUIRED = {"adrc_tuned": ("omega_o", "omega_c"), "adrc2_tuned": ("omega_o", "omega_c"), "pid_tuned": ("kp", "ki", "kd", "tf"),
+REQUIRED = {"adrc_tuned": ("omega_o", "omega_c"), "adrc2_tuned": ("omega_o", "omega_c"),
+            "adrc4_tuned": ("omega_o", "omega_c"), "pid_tuned": ("kp", "ki", "kd", "tf"),
             "lqg_tuned": ("r",), "lqr": ("r",)}
+
+
+#: Keys an ADRC table with ``structure = "model"`` needs (the extended state's intensity).
+MODEL_REQUIRED = ("sigma_d",)
 
 
 def default_gains_path() -> Path:
@@ -45,6 +53,8 @@ def load_gains(path: str | Path | None = None) -> dict:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError("--gains", str(p), f"a valid TOML gains file ({exc})") from None
     for case, keys in REQUIRED.items():
+        if case in doc and isinstance(doc[case], dict) and doc[case].get("structure") == "model":
+            keys = MODEL_REQUIRED  # the model-based ADRC (controllers.model_adrc) has weights, not bandwidths
         if case in doc:
             missing = [k for k in keys if k not in doc[case]]
             if missing:

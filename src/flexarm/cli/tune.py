@@ -56,9 +56,10 @@ def register(sub) -> None:
     p.add_argument("--damper", action="store_true",
                    help="ADRC: search the mode-2 damper (damper_gain, damper_phase, damper_zeta) on top of the "
                         "--gains-in file's [--case] table (order 4/6) on a grid, then refine all jointly")
-    p.add_argument("--extended-state", action="store_true",
-                   help="lqg: give the estimator an input-disturbance state that the law cancels (sigma_d, the ADRC's "
-                        "extended state; it holds the pose under an unknown load) and search its intensity too")
+    p.add_argument("--structure", choices=["flat", "model"], default="flat",
+                   help="adrc: flat = the ESO on the fused flat output (chain order --orders; default); model = the "
+                        "model-based ADRC, an ESO on the whole equivalent model fed the three angles (weights r, "
+                        "q_rate, sigma_w and the extended state's sigma_d)")
     p.add_argument("--gains-in", default=None, metavar="FILE",
                    help="merge the result into this gains file's other cases (default: the packaged file)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
@@ -95,8 +96,8 @@ def run(args: argparse.Namespace) -> int:
 
     grid = None
     case = args.case or f"{args.controller}_tuned"
-    if args.extended_state and args.controller != "lqg":
-        raise ConfigError("--extended-state", args.controller, "--controller lqg (the ADRC has its own)")
+    if args.structure != "flat" and args.controller != "adrc":
+        raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
     if args.damper:
         from ..gains import case_params
         from ..tuning.search import damper_grid
@@ -110,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     res = tune(arm, args.controller, points, args.duration, args.workers, grid=grid, maxiter=args.maxiter,
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
                design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at,
-               starts=args.starts, extended_state=args.extended_state)
+               starts=args.starts, structure=args.structure)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
@@ -123,7 +124,8 @@ def run(args: argparse.Namespace) -> int:
         "arm": arm.source, "controller": args.controller, "case": case, "params": params,
         "feasible": best.feasible, "worst_settle_1deg_s": best.worst_settle_1deg_s,
         "grid_best": {"params": res.grid_best.candidate.params, "cost": res.grid_best.cost},
-        "orders": list(args.orders) if args.controller == "adrc" else None,
+        "orders": list(args.orders) if args.controller == "adrc" and args.structure == "flat" else None,
+        "structure": args.structure if args.controller == "adrc" else None,
         "starts": args.starts, "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
         "delay_margin_s": args.delay_margin, "delay_margin_at": args.delay_margin_at,
         "points": [p.as_dict() for p in best.points],
@@ -149,7 +151,8 @@ def run(args: argparse.Namespace) -> int:
                   "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
                   "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-];\n"
                   "damper_gain [N m/rad], damper_phase [rad], damper_zeta [-]: the mode-2 damper (controllers.damper);\n"
-                  "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m] (controllers.lqr).")
+                  "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m] (controllers.lqr); structure = \"model\":\n"
+                  "the model-based ADRC (controllers.model_adrc), sigma_d [N m/sqrt(s)] its extended state.")
         with output_dir(args.out) as tmp:
             write_gains(tmp / "tuned_gains.toml", doc, header)
             (tmp / "tune.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")

@@ -1,4 +1,4 @@
-"""Discrete controllers on the flat output: grey-box ADRC and PID, and their design helpers.
+"""Discrete controllers: grey-box ADRC (on the flat output, or model-based), PID, LQG, design helpers.
 
 Every controller has ``dt`` [s], ``u_limit`` [N m], ``theta_ref`` [rad], ``reset(angles, u)``,
 ``step(angles) -> u``, ``F(angles)``, ``signals``, ``discrete_matrices()`` and
@@ -8,7 +8,9 @@ Every controller has ``dt`` [s], ``u_limit`` [N m], ``theta_ref`` [rad], ``reset
 from .adrc import (ADRC, ADRC_OPTIONS, ADRCGains, PAPER_ADRC, adrc_options, design_adrc, flexible_pole_set,
                    reduced_model_terms)
 from .base import DiscreteController, DiscreteMatrices, uniform_reference
-from .damper import DAMPER_OPTIONS, ModeDamper, damper_options, design_adrc_from_table, design_mode_damper  # noqa: F401 - the mode-2 add-on
+from .damper import DAMPER_OPTIONS, ModeDamper, damper_options, design_mode_damper  # noqa: F401 - the mode-2 add-on
+from .model_adrc import MODEL_ADRC_KEYS, design_model_adrc  # noqa: F401 - the model-based ADRC
+from .tables import ADRC_STRUCTURES, adrc_structure, design_adrc_from_table  # noqa: F401 - gains table -> ADRC
 from .design import (TUNED_PID_ZETA, SampledPlant, closed_loop_matrix, closed_loop_poles, design_pid_tuned,
                      sample_plant, tune_pid, with_modal_damping)
 from .eso import ESO_ORDERS, ExtendedStateObserver, continuous_eso, design_eso

@@ -38,8 +38,7 @@ from ..errors import ConfigError
 from .adrc import ADRC
 from .base import DiscreteController, DiscreteMatrices
 
-__all__ = ["ModeDamper", "DamperFilter", "damper_filter", "modal_weights", "design_mode_damper",
-           "DAMPER_OPTIONS", "damper_options", "design_adrc_from_table"]
+__all__ = ["ModeDamper", "DamperFilter", "modal_weights", "design_mode_damper", "DAMPER_OPTIONS", "damper_options"]
 
 #: Optional keys of a gains table that add the damper (gain [N m/rad], phase [rad], zeta [-]).
 DAMPER_OPTIONS = ("damper_gain", "damper_phase", "damper_zeta")
@@ -201,18 +200,3 @@ def design_mode_damper(adrc: ADRC, arm, gain: float, phase: float = 0.0, zeta: f
         omega = float(h.omega[1]) if omega is None else omega
         weights = modal_weights(h.angles, 1) if weights is None else weights
     return ModeDamper(adrc, weights, DamperFilter(float(omega), float(zeta), float(gain), float(phase), adrc.dt))
-
-
-def design_adrc_from_table(flat, params: dict, dt: float, arm, u_limit=None, theta_ref=None):
-    """The ADRC a gains table describes (``omega_o``, ``omega_c`` and the optional
-    :data:`~flexarm.controllers.adrc.ADRC_OPTIONS`), with the mode-2 damper when the table has
-    ``damper_gain`` (:data:`DAMPER_OPTIONS`; ``arm`` is the design arm it is built from).
-
-    The one place that turns a table into a controller: the scenarios and the tuner both call it.
-    """
-    from .adrc import adrc_options, design_adrc  # noqa: PLC0415 - sibling, imported where used
-
-    adrc = design_adrc(flat, float(params["omega_o"]), float(params["omega_c"]), dt, u_limit=u_limit,
-                       theta_ref=theta_ref, **adrc_options(params))
-    d = damper_options(params)
-    return adrc if d is None else design_mode_damper(adrc, arm, **d)

@@ -6,10 +6,11 @@ locked (or with the file's ``peak_force``).  Cases:
 
 - ``free``: motor locked (the cylinder as a spring and damper), no control;
 - ``pid_paper`` / ``adrc_paper``: the torque-driven arm under the paper's gains;
-- ``pid_tuned`` (/ ``adrc_tuned``): the best stable design the controllers module offers
-  (only when it offers one); ``adrc_tuned`` / ``adrc2_tuned`` from the gains file (``order`` and
-  the other :data:`flexarm.controllers.ADRC_OPTIONS` read from it; ``adrc2_tuned`` = the paper's
-  structure, order 2);
+- ``pid_tuned``: the gains file's ``[pid_tuned]``, else the controllers module's own tuned PID;
+- ``adrc2_tuned`` / ``adrc4_tuned`` / ``adrc_tuned``: ADRCs from the gains file
+  (:func:`flexarm.controllers.design_adrc_from_table`): ``adrc2_tuned`` the paper's structure
+  tuned (order 2 on the flat output), ``adrc4_tuned`` the order-4 flat-output ADRC with the
+  mode-2 damper, ``adrc_tuned`` our best (the packaged one is the model-based ADRC);
 - ``lqg_tuned``: LQG from the three tilt angles designed on the *equivalent* model (grey-box, like
   the ADRC; weights from the gains file's ``[lqg_tuned]``);
 - ``lqr``: the reference, LQG on the test arm's own model (full knowledge).
@@ -38,13 +39,16 @@ from .loop import simulate
 from .result import SimulationResult
 
 __all__ = ["CASES", "ControllerChoice", "controller_reference", "design_model", "experiment_impact", "impact_experiment",
-           "make_controller", "run_case", "case_choice", "available_cases", "size_impact", "TUNED_CASES"]
+           "make_controller", "run_case", "case_choice", "available_cases", "size_impact", "TUNED_CASES", "ADRC_CASES"]
 
 log = logging.getLogger(__name__)
 
-CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc2_tuned", "adrc_tuned", "lqg_tuned", "lqr")
+CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc2_tuned", "adrc4_tuned", "adrc_tuned", "lqg_tuned",
+         "lqr")
+#: The ADRC cases of the gains file.
+ADRC_CASES = ("adrc2_tuned", "adrc4_tuned", "adrc_tuned")
 #: The cases whose parameters come from the gains file.
-TUNED_CASES = ("adrc_tuned", "adrc2_tuned", "pid_tuned", "lqg_tuned", "lqr")
+TUNED_CASES = ADRC_CASES + ("pid_tuned", "lqg_tuned", "lqr")
 
 
 @dataclass(frozen=True)
@@ -93,7 +97,7 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     arm : ArmSpec
     kind : str
         ``"pid"``, ``"adrc"``, ``"pid_tuned"`` (:func:`flexarm.controllers.design_pid_tuned`),
-        ``"adrc_tuned"``, ``"adrc2_tuned"``, ``"lqg_tuned"`` or ``"lqr"``.
+        ``"adrc2_tuned"``, ``"adrc4_tuned"``, ``"adrc_tuned"``, ``"lqg_tuned"`` or ``"lqr"``.
     gains : dict, optional
         PID ``kp, ki, kd, tf`` [N m/rad, N m/(rad s), N m s/rad, s]; ADRC ``omega_o, omega_c``
         [rad/s] and optionally ``order`` etc. (:data:`flexarm.controllers.ADRC_OPTIONS`); missing
@@ -125,10 +129,10 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
             return ctl.design_pid(flat, tuned["kp"], tuned["ki"], tuned["kd"], tuned["tf"], dt, u_limit=u_limit,
                                   theta_ref=ref)
         return ctl.design_pid_tuned(linear, flat, dt, u_limit=u_limit, theta_ref=ref)[0]
-    if kind in ("adrc_tuned", "adrc2_tuned"):  # order, known, flex dampings: ADRC_OPTIONS of the file
+    if kind in ADRC_CASES:  # structure, order, dampings, damper, weights: the file's table
         if tuned is None:
             raise ConfigError("case", kind, f"a gains file with an [{kind}] table (flexarm tune --out)")
-        return ctl.design_adrc_from_table(flat, tuned, dt, arm, u_limit=u_limit, theta_ref=ref)
+        return ctl.design_adrc_from_table(flat, tuned, dt, arm, u_limit=u_limit, theta_ref=ref, linear=linear)
     if kind in ("lqg_tuned", "lqr"):
         from ..controllers.lqr import design_lqg, lqg_weights  # noqa: PLC0415
 
@@ -140,15 +144,15 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     if kind == "adrc":
         g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
-        return ctl.design_adrc_from_table(flat, g, dt, arm, u_limit=u_limit, theta_ref=ref)
+        return ctl.design_adrc_from_table(flat, g, dt, arm, u_limit=u_limit, theta_ref=ref, linear=linear)
     raise ConfigError("controller", kind, 'one of "none", "pid", "adrc"')
 
 
 def available_cases() -> list[str]:
     """The cases that can run: the paper's, the tuned PID, the tuned ADRCs and grey-box LQG the
-    packaged gains file holds (``adrc2_tuned``, ``adrc_tuned``, ``lqg_tuned``), and the LQG reference."""
+    packaged gains file holds (:data:`ADRC_CASES`, ``lqg_tuned``), and the LQG reference."""
     cases = ["free", "pid_paper", "adrc_paper", "pid_tuned"]
-    for case in ("adrc2_tuned", "adrc_tuned", "lqg_tuned"):
+    for case in ADRC_CASES + ("lqg_tuned",):
         if _tuned_params(case, None) is not None:
             cases.append(case)
     cases.append("lqr")
@@ -198,7 +202,7 @@ def run_case(arm: ArmSpec, case: str | ControllerChoice, duration: float = 100.0
     reference : str
         The controllers' target, see :func:`controller_reference`.
     gains_file : str or Path, optional
-        Gains file for ``adrc_tuned`` / ``pid_tuned`` / ``lqr`` (default: the packaged one).
+        Gains file for the :data:`TUNED_CASES` (default: the packaged one).
     **kwargs
         Passed to :func:`flexarm.sim.loop.simulate` (``sensors``, ``actuator``, ...).
     """

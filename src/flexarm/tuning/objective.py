@@ -63,7 +63,8 @@ class Candidate:
 
     ``adrc``: ``omega_o, omega_c`` [rad/s], ``dt`` [s]; optional ``order`` (2, 4, 6), ``known``,
     ``flex_zeta``, ``observer_flex_zeta`` (:data:`flexarm.controllers.ADRC_OPTIONS`), and the mode-2
-    damper's ``damper_gain, damper_phase, damper_zeta`` (:mod:`flexarm.controllers.damper`).  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
+    damper's ``damper_gain, damper_phase, damper_zeta`` (:mod:`flexarm.controllers.damper`); or
+    ``structure = "model"`` with :data:`flexarm.controllers.MODEL_ADRC_KEYS` and ``dt``.  ``pid``: ``kp, ki, kd`` [N m/rad, N m/(rad s),
     N m s/rad], ``tf`` [s], ``dt``.  ``lqg`` (on the equivalent model) and ``lqr`` (on the test
     arm's): :data:`flexarm.controllers.lqr.LQG_OPTIONS` (``r`` [1/(N m)^2], ``q_rate``
     [1/(rad/s)^2], ``sigma_w`` [N m], ...) and ``dt``.
@@ -219,7 +220,8 @@ def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
     p = cand.params
     dt = float(p.get("dt", ctx.arm.sensors.dt))
     if cand.kind == "adrc":  # the mode-2 add-on, if any, is designed on the nominal arm's beam stage
-        return design_adrc_from_table(ctx.flat, p, dt, ctx.arm, u_limit=ctx.u_limit, theta_ref=theta_ref)
+        return design_adrc_from_table(ctx.flat, p, dt, ctx.arm, u_limit=ctx.u_limit, theta_ref=theta_ref,
+                                      linear=ctx.design_linear)
     if cand.kind == "pid":
         return design_pid(ctx.flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
                           u_limit=ctx.u_limit, theta_ref=theta_ref)

@@ -5,9 +5,9 @@ Parameters are searched in logarithms.  ADRC: the chain order (2 = the paper's s
 grid (or, with :func:`damper_grid`, the mode-2 damper's gain, phase and damping on top of given gains), for each sample period of ``dts`` (the sample rate's effect), then Nelder-Mead on the logarithms
 of the continuous ones at the grid winner's order and period (with ``starts > 1``: from each of the best distinct feasible grid
 points, in parallel).  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
-Grey-box LQG (``lqg``, on the equivalent model): ``r, q_rate, sigma_w`` (with ``extended_state``
-also the input-disturbance intensity ``sigma_d``, the ADRC's extended state) on a grid at ``dt, 2 dt``,
-then Nelder-Mead on them.
+Grey-box LQG (``lqg``, on the equivalent model): ``r, q_rate, sigma_w`` on a grid at ``dt, 2 dt``,
+then Nelder-Mead on them; the model-based ADRC (``adrc`` with ``structure="model"``) the same plus
+its extended state's intensity ``sigma_d``.
 The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
 robustness set, infeasible candidates pushed back).  Every process builds its own
 :class:`~flexarm.tuning.objective.Context` once (``multiprocessing`` initializer).
@@ -71,7 +71,19 @@ class SearchResult:
 DEFAULT_ADRC_ORDERS = (2, 4)
 
 
-def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, extended_state: bool = False) -> list[Candidate]:
+def _weights_grid(dt: float, sigma_ds=(None,), extra=None) -> list[Candidate]:
+    """LQR/Kalman weights ``r`` x ``q_rate`` x ``sigma_w`` (x ``sigma_d``) at ``dt, 2 dt``: the grey-box
+    LQG's grid (kind ``lqg``) or, with ``sigma_ds`` and ``extra = {"structure": "model"}``, the
+    model-based ADRC's (kind ``adrc``).  The Kalman gain depends on ``sigma_w / sigma_y`` only, so
+    ``sigma_y`` stays at its default."""
+    kind = "lqg" if extra is None else "adrc"
+    return [Candidate(kind, {**(extra or {}), "r": float(r), "q_rate": float(qv), "sigma_w": float(sw),
+                             "dt": float(d), **({} if sd is None else {"sigma_d": float(sd)})})
+            for d, r, qv, sw, sd in itertools.product(sorted({dt, 2 * dt}), (1e-5, 3e-5, 1e-4, 3e-4), (1e-5, 1e-3),
+                                                      (0.3, 1.0, 3.0, 10.0, 30.0), sigma_ds)]
+
+
+def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: str = "flat") -> list[Candidate]:
     """The coarse grid of ``kind`` (``"adrc"``, ``"pid"`` or ``"lqg"``).
 
     ADRC order 2 (the paper's structure): ``omega_o`` x ``omega_c`` (8 x 7) at ``dt, 2 dt, 5 dt``.
@@ -79,7 +91,11 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, extended_stat
     observer's flexible-mode damping ``flex_zeta`` x ``observer_flex_zeta`` (None = every observer
     pole at ``-omega_o``) at the same periods.  Order 6: a small slice at ``dt``.
     """
+    if kind == "adrc" and structure == "model":
+        return _weights_grid(dt, (0.003, 0.01, 0.03), {"structure": "model"})
     if kind == "adrc":
+        if structure != "flat":
+            raise ConfigError("structure", structure, 'one of "flat", "model"')
         dts = sorted({dt, 2 * dt, 5 * dt})
         bad = [o for o in orders if o not in (2, 4, 6)]
         if bad or not orders:
@@ -100,12 +116,8 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, extended_stat
                                        "flex_zeta": zc, "observer_flex_zeta": zo})
                     for a, b, zc, zo in itertools.product((4.0, 12.0, 25.0), (1.0, 2.0), (0.1, 0.3), (None, 0.2))]
         return out
-    if kind == "lqg":  # the Kalman gain depends on sigma_w / sigma_y only: sigma_y stays at its default
-        sds = (None,) if not extended_state else (0.003, 0.01, 0.03)
-        return [Candidate("lqg", {"r": float(r), "q_rate": float(qv), "sigma_w": float(sw), "dt": float(d),
-                                  **({} if sd is None else {"sigma_d": float(sd)})})
-                for d, r, qv, sw, sd in itertools.product(sorted({dt, 2 * dt}), (1e-5, 3e-5, 1e-4, 3e-4),
-                                                          (1e-5, 1e-3), (0.3, 1.0, 3.0, 10.0, 30.0), sds)]
+    if kind == "lqg":
+        return _weights_grid(dt)
     if kind == "pid":
         kps = np.geomspace(2.0, 60.0, 5)
         kds = np.geomspace(0.5, 20.0, 5)
@@ -138,7 +150,7 @@ _LINEAR_KEYS = ("damper_phase",)
 def _keys(kind, params=None):
     """The continuous parameters Nelder-Mead refines (the ADRC's flexible-mode dampings and the
     mode-2 damper's gain, phase and damping when set)."""
-    if kind == "lqg":
+    if kind == "lqg" or (params or {}).get("structure") == "model":
         return ("r", "q_rate", "sigma_w") + (("sigma_d",) if (params or {}).get("sigma_d") else ())
     if kind != "adrc":
         return ("kp", "ki", "kd", "tf")
@@ -199,7 +211,7 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
          maxiter: int = 60, gain_window_at: str = "nominal", progress=None,
          orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None,
          delay_margin: float = DEFAULT_DELAY_MARGIN, delay_margin_at: str = "nominal",
-         starts: int = 1, extended_state: bool = False) -> SearchResult:
+         starts: int = 1, structure: str = "flat") -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
@@ -235,9 +247,10 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         Multi-start refinement: Nelder-Mead (``maxiter`` each) from each of the ``starts`` best
         distinct feasible grid points, in parallel over ``workers``; the winner is the best of all
         (never worse than the best start).  1 (default): one refinement from the grid winner.
-    extended_state : bool
-        ``lqg``: search with the input-disturbance state (``sigma_d > 0``) of
-        :class:`~flexarm.controllers.lqr.LQGWeights` (the default grid only).
+    structure : {"flat", "model"}
+        ``adrc``: the flat-output ADRC (default) or the model-based ADRC
+        (:mod:`flexarm.controllers.model_adrc`: ``r, q_rate, sigma_w`` and the extended state's
+        ``sigma_d``); the default grid only.
     """
     if kind not in ("adrc", "pid", "lqg"):
         raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg"')
@@ -246,7 +259,7 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     if starts < 1:
         raise ConfigError("starts", starts, "at least 1 start")
     started = time.perf_counter()
-    grid = default_grid(kind, arm.sensors.dt, orders, extended_state) if grid is None else list(grid)
+    grid = default_grid(kind, arm.sensors.dt, orders, structure) if grid is None else list(grid)
     if not grid:
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
