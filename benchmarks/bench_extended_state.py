@@ -43,7 +43,7 @@ nominal = ctx.test_arms[ctx.nominal_index]
 for name, cand in rows:
     ev = evaluate(ctx, cand, stop_early=False)
     worst = f"{ev.worst_settle_1deg_s:.2f}" if ev.feasible else "infeas."
-    offset = math.degrees(10.0 * float(load_offset(nominal.linear, make_candidate(ctx, cand,
-                                                                                  np.array(nominal.static_angles)))[2]))
+    controller = make_candidate(ctx, cand, np.array(nominal.static_angles))
+    offset = 0.0 + round(math.degrees(10.0 * float(load_offset(nominal.linear, controller)[2])), 2)  # no "-0.00"
     print(f"{name:>42s} " + " ".join(f"{cell(p):>13s}" for p in ev.points) + f" {worst:>8s} {offset:9.2f} deg",
           flush=True)
