@@ -399,3 +399,30 @@ def test_tune_cli_lqg_writes_a_table_simulate_reads(tmp_path, capsys):
                  "--duration", "8", "--json"]) == 0
     sim = json.loads(capsys.readouterr().out)
     assert sim["metrics"]["settle_1deg_s"] == pytest.approx(payload["worst_settle_1deg_s"], abs=1.5e-3)
+
+
+def test_model_adrc_grid_refines_its_extended_state_and_refuses_none(paper_arm):
+    from flexarm.controllers import design_adrc_from_table
+    from flexarm.sim.scenarios import design_model
+    from flexarm.tuning.search import _keys, default_grid
+
+    grid = default_grid("adrc", 0.001, structure="model")
+    assert {c.params["structure"] for c in grid} == {"model"} and all(c.params["sigma_d"] > 0 for c in grid)
+    assert _keys("adrc", grid[0].params) == ("r", "q_rate", "sigma_w", "sigma_d")
+    with pytest.raises(ConfigError, match="structure"):
+        default_grid("adrc", 0.001, structure="chain")
+    linear, flat = design_model(paper_arm)
+    table = {"structure": "model", "r": 1e-5, "q_rate": 1e-5, "sigma_w": 0.5, "dt": 0.001}
+    with pytest.raises(ConfigError, match="sigma_d"):  # no extended state: not an ADRC
+        design_adrc_from_table(flat, table, 0.001, paper_arm, linear=linear)
+    with pytest.raises(ConfigError, match="linear"):
+        design_adrc_from_table(flat, {**table, "sigma_d": 0.01}, 0.001, paper_arm)
+    c = design_adrc_from_table(flat, {**table, "sigma_d": 0.01}, 0.001, paper_arm, linear=linear)
+    assert c.nx == 7 and c.K[-1] == 1.0
+
+
+def test_tune_cli_rejects_a_structure_for_pid(capsys):
+    from flexarm.cli import main
+
+    assert main(["tune", "--controller", "pid", "--structure", "model", "--quiet"]) == 2
+    assert "--structure" in capsys.readouterr().err

@@ -100,14 +100,16 @@ def run(args: argparse.Namespace) -> int:
         f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
         "",
         table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"])]
-               for name in cases], ["case"] + [h for _, h in METRIC_COLUMNS] + [f"tip offset, {LOAD_STEP:g} N m load [deg]"]),
+               for name in cases],
+              ["case"] + [h for _, h in METRIC_COLUMNS] + [f"tip offset, {LOAD_STEP:g} N m load [deg]"]),
         f"lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
         f"{bound['lower_bound_s']:.3g} s",
         "",
         "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
         f"limited to +-{arm.actuator.torque_limit:g} N m about the holding torque.",
         f"tip offset: the static tip-angle error a constant unmodelled {LOAD_STEP:g} N m at the root leaves "
-        "(an unknown load: 0.5 kg more at the tip needs about 24 N m more at 30 deg); 0 = integral action or an extended state.",
+        "(an unknown load: 0.5 kg more at the tip needs about 24 N m more at 30 deg);\n"
+        "0 = integral action or an extended state.",
     ]
     unstable = [n for n in cases if not metrics[n]["stable"]]
     if unstable:

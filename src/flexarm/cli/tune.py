@@ -1,7 +1,9 @@
-"""``flexarm tune [ARM] --controller adrc|pid|lqg [--json] [--out DIR]``: search gains for settling time.
+"""``flexarm tune [ARM] --controller adrc|pid|lqg [--structure flat|model] [--json] [--out DIR]``.
 
-``lqg`` is the grey-box LQG from the three tilt angles, designed on the equivalent model like the
-ADRC (weights ``r``, ``q_rate``, ``sigma_w``).
+Searches gains for settling time. ``--structure model`` is the model-based ADRC
+(:mod:`flexarm.controllers.model_adrc`: weights ``r``, ``q_rate``, ``sigma_w`` and the extended
+state's ``sigma_d``); ``lqg`` is the grey-box LQG from the three tilt angles without an extended
+state; both are designed on the equivalent model like the flat-output ADRC.
 
 Designs once on the nominal arm, tests at every operating point of the robustness set
 (elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to

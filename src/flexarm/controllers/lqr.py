@@ -26,9 +26,11 @@ One sample of :meth:`LQG.step`::
 
 Split form: ``Cc = -K (I - L Cy)``, ``Dy = -K L``, ``Ac = Phi (I - L Cy)``, ``By = Phi L``,
 ``Bu = Gam``.  With ``sigma_d > 0`` (:class:`LQGWeights`) the controller's model carries one more
-state, an input disturbance ``d`` that the estimator tracks and the law cancels (``u = -K xhat -
-dhat``): the ADRC's extended state on the whole model.  With ``modes`` the observer and regulator use only the slowest ``modes``
-modes of ``(K, M)`` (modal truncation, the damping projected), which keeps the controller small.
+state, an input disturbance ``d`` that the estimator tracks and the law cancels
+(``u = -K xhat - dhat``): the ADRC's extended state on the whole model
+(:mod:`flexarm.controllers.model_adrc`).  With ``modes`` the observer and regulator use only the
+slowest ``modes`` modes of ``(K, M)`` (modal truncation, the damping projected), which keeps the
+controller small.
 """
 
 from __future__ import annotations
