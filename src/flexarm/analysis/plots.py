@@ -5,6 +5,7 @@ Plotting is kept here: the simulation never imports matplotlib.  Angles in degre
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -64,23 +65,38 @@ def plot_run(result, path: str | Path, title: str | None = None) -> Path:
     return path
 
 
-def plot_tip_overlay(results: dict, path: str | Path, window: float | None = 30.0) -> Path:
-    """Tip-angle deviation of several runs on one axis (first ``window`` [s], None for all)."""
+def plot_tip_overlay(results: dict, path: str | Path, window: float | None = 30.0, zoom: float | None = 6.0) -> Path:
+    """Tip-angle deviation of several runs on one axis (first ``window`` [s], None for all), and below
+    it the first ``zoom`` [s] of the runs that stay below 1 deg within ``zoom``, at +-5 deg (None: no
+    zoom panel)."""
+    from .metrics import settling_time  # noqa: PLC0415 - sibling
+
+
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    for name, result in results.items():
-        k = _every(result)
-        t = result.t[::k]
-        mask = t <= window if window is not None else slice(None)
-        label = name + (" (diverged)" if result.diverged else "")
-        ax.plot(t[mask], np.degrees(result["dtheta_tip"][::k][mask]), lw=0.8, label=label)
-    for bound in (1.0, 3.0):
-        ax.axhline(bound, color="0.5", lw=0.5, ls="--")
-        ax.axhline(-bound, color="0.5", lw=0.5, ls="--")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("tip angle deviation [deg]")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
+    fig, axes = plt.subplots(2 if zoom else 1, 1, figsize=(9, 7.5 if zoom else 4.5), squeeze=False)
+    panels = [(axes[0, 0], window, None)] + ([(axes[1, 0], zoom, 5.0)] if zoom else [])
+    for ax, span, ylim in panels:
+        for i, (name, result) in enumerate(results.items()):
+            if ylim is not None and (result.diverged or not
+                                     settling_time(result.t, result["dtheta_tip"], math.radians(1.0)) <= span):
+                continue
+            k = _every(result)
+            t = result.t[::k]
+            mask = t <= span if span is not None else slice(None)
+            label = name + (" (diverged)" if result.diverged else "")
+            ax.plot(t[mask], np.degrees(result["dtheta_tip"][::k][mask]), lw=0.8, label=label, color=f"C{i % 10}")
+        for bound in (1.0, 3.0):
+            ax.axhline(bound, color="0.5", lw=0.5, ls="--")
+            ax.axhline(-bound, color="0.5", lw=0.5, ls="--")
+        if ylim is not None:
+            ax.set_ylim(-ylim, ylim)
+            ax.set_title(f"the runs below 1 deg within {span:g} s (dashed: +-1 and +-3 deg)", fontsize=9)
+            if ax.lines:
+                ax.legend(fontsize=8, loc="lower right")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("tip angle deviation [deg]")
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8, ncol=2)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
