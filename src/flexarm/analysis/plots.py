@@ -91,7 +91,7 @@ def plot_tip_overlay(results: dict, path: str | Path, window: float | None = 30.
         if ylim is not None:
             ax.set_ylim(-ylim, ylim)
             ax.set_title(f"the runs below 1 deg within {span:g} s (dashed: +-1 and +-3 deg)", fontsize=9)
-            if ax.lines:
+            if any(not line.get_label().startswith("_") for line in ax.lines):
                 ax.legend(fontsize=8, loc="lower right")
         ax.set_xlabel("time [s]")
         ax.set_ylabel("tip angle deviation [deg]")
