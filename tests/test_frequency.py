@@ -209,3 +209,32 @@ def test_extended_state_and_integral_action_hold_the_pose_under_a_load(paper_arm
     assert np.max(np.abs(load_offset(model, adrc))) < 1e-9
     assert np.max(np.abs(load_offset(model, ext))) < 1e-9
     assert np.min(np.abs(load_offset(model, plain))) > math.radians(0.05)  # > 0.05 deg per N m
+
+
+def test_tip_load_offset_matches_the_simulation_and_the_static_closed_form(paper_arm):
+    """An unknown 0.5 kg at the tip, three ways: the loop's DC gain (load_offset), the compiled
+    simulation's steady state under the constant tip force, and (for a flat ADRC, which holds F = 0
+    by its extended state) the static solve K q = B tau + f_tip with c . angles = 0."""
+    from flexarm.analysis.frequency import load_offset
+    from flexarm.plant import tip_load
+    from flexarm.sim.loop import simulate
+    from flexarm.sim.scenarios import design_model, make_controller
+
+    load = tip_load(paper_arm, 0.5)
+    ta = load.test_arm
+    assert load.force == pytest.approx(-0.5 * 9.81 * math.cos(ta.static_angles[2]))
+    # a flat-output ADRC without the damper (the damper's filter leaks at DC; the paper's gains
+    # diverge on this step: the slow loop lets the arm swing past 45 deg)
+    adrc = make_controller(paper_arm, "adrc2_tuned")
+    dc = load_offset(ta.linear, adrc, load.generalised_force)
+    n = int(round(80.0 / adrc.dt))
+    run = simulate(ta, adrc, 80.0, force=np.full(n, load.force))
+    final = np.array([run[s][-1] for s in ("dtheta1", "dtheta_A2", "dtheta_tip")])
+    np.testing.assert_allclose(final, dc, atol=2e-5)
+    # static closed form: [K  -B; c C  0] [q; tau] = [f; 0]
+    m = ta.linear
+    c = design_model(paper_arm)[1].c
+    A = np.block([[m.K, -m.B[:, None]], [(c @ m.C_out[:3])[None, :], np.zeros((1, 1))]])
+    q = np.linalg.solve(A, np.concatenate([load.generalised_force, [0.0]]))[:-1]
+    np.testing.assert_allclose(dc, m.C_out[:3] @ q, rtol=1e-6, atol=1e-9)
+    assert abs(c @ dc) < 1e-9 and math.degrees(dc[2]) < -1.0  # F held; the tip still sags

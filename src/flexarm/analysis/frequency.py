@@ -21,6 +21,7 @@ draws it.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import warnings
@@ -271,14 +272,17 @@ def gain_window(plant: SampledPlant, controller, low: float = 1e-3, high: float 
     return (0.0 if lo is None else lo, math.inf if hi is None else hi)
 
 
-def load_offset(model: LinearModel, controller) -> np.ndarray:
-    """Static tilt deviations [rad] (3,) per N m of a constant *unmodelled* torque at the root.
+def load_offset(model: LinearModel, controller, generalised_force=None) -> np.ndarray:
+    """Static tilt deviations [rad] (3,) per unit of a constant *unmodelled* load.
 
-    The sampled closed loop (unlimited command, actuator gain 1) with a constant torque ``d`` added
-    to the plant's input only (the controller is not told): ``x = (I - A_cl)^-1 B_d d``.  It is
-    what an unknown load does to the pose: a tip mass ``m`` at reach ``l`` adds ``m g l cos(theta)``.
-    Zero (to rounding) for a design with integral action or an extended state (ADRC, PID with
-    ``ki > 0``, LQG with ``sigma_d > 0``); NaN when the loop is unstable.
+    The sampled closed loop (unlimited command, actuator gain 1) with a constant load added to the
+    plant only (the controller is not told): ``x = (I - A_cl)^-1 B_d``.  The load is a torque at the
+    root [N m] (default: the model's input column), or a force [N] whose generalised-force vector in
+    the model's coordinates is ``generalised_force`` (e.g. :attr:`flexarm.plant.TestArm.B_force` of
+    a test arm built with ``force_position`` at the tip).  Zero (to rounding) at the root for a
+    design with integral action or an input extended state (ADRC, PID with ``ki > 0``, LQG with
+    ``sigma_d > 0``); a load elsewhere bends the beam, so the angles move even when the controller
+    holds its own target (the flat ADRC holds ``F``).  NaN when the loop is unstable.
 
     Parameters
     ----------
@@ -286,13 +290,20 @@ def load_offset(model: LinearModel, controller) -> np.ndarray:
         The plant (``C_out`` rows 0..2 the tilt angles, input the root torque [N m]).
     controller
         A flexarm controller (``dt``, ``discrete_matrices()``).
+    generalised_force : array_like, optional
+        ``(n,)`` generalised force of a unit load [N -> model coordinates]; default: the input.
     """
     plant = sample_plant(model, controller.dt)
     Acl = closed_loop_matrix(plant, controller.discrete_matrices())
     if np.max(np.abs(np.linalg.eigvals(Acl))) >= 1.0:
         return np.full(3, np.nan)
+    if generalised_force is None:
+        gam_d = plant.Gam
+    else:
+        b = np.asarray(generalised_force, dtype=float).reshape(model.n)
+        gam_d = sample_plant(dataclasses.replace(model, B=b), controller.dt).Gam
     n = plant.Phi.shape[0]
-    Bd = np.concatenate([plant.Gam, np.zeros(Acl.shape[0] - n)])
+    Bd = np.concatenate([gam_d, np.zeros(Acl.shape[0] - n)])
     x = np.linalg.solve(np.eye(Acl.shape[0]) - Acl, Bd)
     return plant.Cy[:3] @ x[:n]
 

@@ -22,6 +22,8 @@ from .simulate import METRIC_COLUMNS, add_run_options, case_row, check_run_optio
 
 #: The unmodelled root torque [N m] whose static effect on the tip the table reports.
 LOAD_STEP = 10.0
+#: The unknown mass [kg] hung at the tip whose static effect on the tip the table reports.
+TIP_LOAD = 0.5
 
 
 def _offset_cell(value: float):
@@ -61,15 +63,20 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.frequency import load_offset
     from ..plant.arm import build_test_arm
 
+    from ..plant.load import tip_load
+
     torque_arm = build_test_arm(arm, "torque", force_position=impact.position)
-    for case in cases:  # what an unknown load does to the pose (0 with integral action / an extended state)
+    load = tip_load(arm, TIP_LOAD)
+    for case in cases:  # what an unknown load does to the pose: at the root, and hung at the tip
         choice, _ = case_choice(case)
-        offset = math.nan
+        root, tip = math.nan, math.nan
         if choice.kind != "none":
             controller = make_controller(arm, choice.kind, choice.gains, args.dt, reference=args.reference,
                                          gains_file=args.gains)
-            offset = math.degrees(float(load_offset(torque_arm.linear, controller)[2])) * LOAD_STEP
-        metrics[case]["tip_offset_per_load_step_deg"] = offset
+            root = math.degrees(float(load_offset(torque_arm.linear, controller)[2])) * LOAD_STEP
+            tip = math.degrees(float(load_offset(load.test_arm.linear, controller, load.generalised_force)[2]))
+        metrics[case]["tip_offset_per_load_step_deg"] = root
+        metrics[case]["tip_offset_tip_load_deg"] = tip
     bound = settling_lower_bound(torque_arm, impact, arm.actuator.torque_limit).summary()
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
@@ -81,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
                    "impulse": impact.impulse},
         "bounds": {"settle_1deg_lower_bound": bound},
         "load_step_nm": LOAD_STEP,
+        "tip_load_kg": TIP_LOAD,
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
                          "u_limit": results[name].u_limit} for name in cases},
     }
@@ -99,17 +107,20 @@ def run(args: argparse.Namespace) -> int:
         f"arm: {arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
         f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
         "",
-        table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"])]
+        table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
+                                                 _offset_cell(metrics[name]["tip_offset_tip_load_deg"])]
                for name in cases],
-              ["case"] + [h for _, h in METRIC_COLUMNS] + [f"tip offset, {LOAD_STEP:g} N m load [deg]"]),
+              ["case"] + [h for _, h in METRIC_COLUMNS]
+              + [f"tip offset, {LOAD_STEP:g} N m at root [deg]", f"tip offset, {TIP_LOAD:g} kg at tip [deg]"]),
         f"lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
         f"{bound['lower_bound_s']:.3g} s",
         "",
         "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
         f"limited to +-{arm.actuator.torque_limit:g} N m about the holding torque.",
-        f"tip offset: the static tip-angle error a constant unmodelled {LOAD_STEP:g} N m at the root leaves "
-        "(an unknown load: 0.5 kg more at the tip needs about 24 N m more at 30 deg);\n"
-        "0 = integral action or an extended state.",
+        f"tip offset: the static tip-angle error an unknown load leaves: {LOAD_STEP:g} N m at the root (0 = integral "
+        "action or an extended state at the input),\n"
+        f"or {TIP_LOAD:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees the "
+        "tip sag a few degrees).",
     ]
     unstable = [n for n in cases if not metrics[n]["stable"]]
     if unstable:
