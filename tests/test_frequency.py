@@ -238,3 +238,20 @@ def test_tip_load_offset_matches_the_simulation_and_the_static_closed_form(paper
     q = np.linalg.solve(A, np.concatenate([load.generalised_force, [0.0]]))[:-1]
     np.testing.assert_allclose(dc, m.C_out[:3] @ q, rtol=1e-6, atol=1e-9)
     assert abs(c @ dc) < 1e-9 and math.degrees(dc[2]) < -1.0  # F held; the tip still sags
+
+
+def test_under_a_tip_load_the_flat_adrc_holds_F_and_the_model_based_one_does_not(paper_arm):
+    """The documented trade: 0.5 kg unknown at the tip. The flat-output ADRC holds F (its one
+    extended state integrates the F error); the model-based ADRC's input extended state does not,
+    and its tip ends far lower (docs/tuning.md quotes -3.4 and -16.8 deg)."""
+    from flexarm.analysis.frequency import load_offset
+    from flexarm.plant import tip_load
+    from flexarm.sim.scenarios import design_model, make_controller
+
+    load = tip_load(paper_arm, 0.5)
+    c = design_model(paper_arm)[1].c
+    flat2 = load_offset(load.test_arm.linear, make_controller(paper_arm, "adrc2_tuned"), load.generalised_force)
+    model = load_offset(load.test_arm.linear, make_controller(paper_arm, "adrc_tuned"), load.generalised_force)
+    assert abs(c @ flat2) < 1e-9
+    assert math.degrees(abs(c @ model)) > 5.0
+    assert math.degrees(model[2]) < 3 * math.degrees(flat2[2]) < 0.0
