@@ -165,14 +165,16 @@ def test_linear_system_matches_unlimited_step(hand, name):
     np.testing.assert_allclose(resp.outputs[0], u, rtol=1e-9, atol=1e-12 * np.abs(u).max())
 
 
-@pytest.mark.parametrize("name", ["adrc", "pid1", "pid2"])
+@pytest.mark.parametrize("name, tol", [("adrc", 1e-12), ("pid1", 1e-12), ("pid2", 1e-12),
+                                       ("adrc4", 1e-9), ("adrc4_flex", 1e-9), ("adrc6", 1e-9)])
 @pytest.mark.parametrize("u0", [0.0, 1.7])
-def test_bumpless_start(hand, name, u0):
+def test_bumpless_start(hand, name, tol, u0):
+    """The first command after ``reset(angles, u)`` is ``u`` (order 2, PID; and orders 4 / 6)."""
     _, th, flat = hand
-    ctrl = _controllers(flat, th, u_limit=None)[name]
+    ctrl = {**_controllers(flat, th, u_limit=None), **_order4_controllers(flat, th, u_limit=None)}[name]
     measured = th + np.array([0.01, -0.02, 0.03])
     ctrl.reset(measured, u=u0)
-    assert ctrl.step(measured) == pytest.approx(u0, abs=1e-12)
+    assert ctrl.step(measured) == pytest.approx(u0, abs=tol)
 
 
 def test_uniform_reference_shifts_F_by_the_static_sag(hand):
@@ -372,16 +374,6 @@ def test_higher_order_split_form_with_clipping_reproduces_step(hand, name):
     ctrl.reset(th + y[0], u=0.5)
     assert len(ctrl.discrete_matrices().states) == ctrl.order + 1
     assert_split_form_reproduces_step(ctrl, th, y, rel=1e-9, abs_=1e-9)
-
-
-@pytest.mark.parametrize("name", ["adrc4", "adrc4_flex", "adrc6"])
-@pytest.mark.parametrize("u0", [0.0, 1.7])
-def test_higher_order_bumpless_start(hand, name, u0):
-    _, th, flat = hand
-    ctrl = _order4_controllers(flat, th, u_limit=None)[name]
-    measured = th + np.array([0.01, -0.02, 0.03])
-    ctrl.reset(measured, u=u0)
-    assert ctrl.step(measured) == pytest.approx(u0, abs=1e-9)
 
 
 @pytest.mark.parametrize("kwargs, match", [
