@@ -316,6 +316,24 @@ def damping_and_root(arm: ArmSpec, K: np.ndarray, M: np.ndarray, root: str) -> t
     return K, C
 
 
+def assemble_test_arm(arm: ArmSpec, root: str, mesh: BeamMesh, M, C, K, C_out, coordinates, B_force,
+                      force_position: float, sensor_positions, static_q, static_angles, holding_torque: float,
+                      static_tip_deflection: float, nodes_xy, formulation: str) -> TestArm:
+    """The last step of both formulations: the input column (the torque acts on coordinate 0, the
+    root angle), the :class:`LinearModel`, every array made read-only, and the :class:`TestArm`."""
+    B = np.zeros(M.shape[0])
+    B[0] = 1.0
+    linear = LinearModel(M, C, K, B, C_out, coordinates=coordinates, outputs=OUTPUTS, input="u [N m]")
+    for a in (M, C, K, B, C_out, B_force, static_q, static_angles, nodes_xy):
+        a.setflags(write=False)
+    log.info("test arm (%s, %s root, %d elements): tau_s = %.4g N m, static tip %.3f deg", formulation, root,
+             mesh.elements, holding_torque, np.degrees(static_angles[2]))
+    return TestArm(arm=arm, root=root, mesh=mesh, linear=linear, B_force=B_force, force_position=force_position,
+                   sensor_positions=sensor_positions, static_q=static_q, static_angles=static_angles,
+                   holding_torque=holding_torque, static_tip_deflection=static_tip_deflection,
+                   static_x=nodes_xy[:, 0], static_y=nodes_xy[:, 1], formulation=formulation)
+
+
 @functools.lru_cache(maxsize=64)
 def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = None,
                    force_position: float | None = None, formulation: str = "hermite") -> TestArm:
@@ -395,19 +413,9 @@ def build_test_arm(arm: ArmSpec, root: str = "torque", elements: int | None = No
     th_f = float(disc.basis(ef, xif)[0] @ q_s)
     B_force = np.array([-np.sin(th_f), np.cos(th_f)]) @ disc.jacobian(q_s, [s_force])[0]
 
-    B = np.zeros(n)
-    B[0] = 1.0
     coords = ("th1 [rad]",) + tuple(f"psi{i} [rad]" for i in range(1, n))
-    linear = LinearModel(M, C, K, B, C_out, coordinates=coords, outputs=OUTPUTS, input="u [N m]")
-
     static_angles = np.array([q_s[0], float(row_a2 @ q_s), float(row_tip @ q_s)])
     nodes_xy = disc.position(q_s, mesh.nodes)
     tip_xy = nodes_xy[-1] - arm.root.length * np.array([np.cos(q_s[0]), np.sin(q_s[0])])
-    tip_defl = float(normal0 @ tip_xy)
-    for a in (M, C, K, B, C_out, B_force, q_s, static_angles, nodes_xy):
-        a.setflags(write=False)
-    log.info("test arm (%s, %d elements): tau_s = %.4g N m, static tip %.3f deg", root, mesh.elements,
-             tau_s, np.degrees(static_angles[2]))
-    return TestArm(arm=arm, root=root, mesh=mesh, linear=linear, B_force=B_force, force_position=s_force,
-                   sensor_positions=(a2, L), static_q=q_s, static_angles=static_angles, holding_torque=tau_s,
-                   static_tip_deflection=tip_defl, static_x=nodes_xy[:, 0], static_y=nodes_xy[:, 1])
+    return assemble_test_arm(arm, root, mesh, M, C, K, C_out, coords, B_force, s_force, (a2, L), q_s, static_angles,
+                             tau_s, float(normal0 @ tip_xy), nodes_xy, "angle")

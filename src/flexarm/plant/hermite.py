@@ -56,8 +56,7 @@ from ..arm import ArmSpec
 from ..beam import BeamMesh, beam_modes, sensor_placement
 from ..beam.fem import hermite_basis
 from ..errors import DivergenceError
-from ..linear import LinearModel
-from .arm import OUTPUTS, TestArm, damping_and_root
+from .arm import TestArm, assemble_test_arm, damping_and_root
 
 __all__ = ["HermiteBeam", "build_hermite_arm", "hermite_jacobian", "QUADRATURE_POINTS"]
 
@@ -315,20 +314,8 @@ def build_hermite_arm(arm: ArmSpec, root: str, mesh: BeamMesh, force_position: f
     normal_f = np.array([-a_f, np.sqrt(1.0 - a_f * a_f)])   # upward normal of the sagged beam, frame of rod 1
     B_force = normal_f @ beam.jacobian(q_s, [force_position])[0]
 
-    B = np.zeros(n)
-    B[0] = 1.0
     coords = ("th1 [rad]",) + tuple(f"{name}{i} [{unit}]" for i in range(1, mesh.elements + 1)
                                     for name, unit in (("w", "m"), ("dw", "-")))
-    linear = LinearModel(M, C, K, B, C_out, coordinates=coords, outputs=OUTPUTS, input="u [N m]")
-
     static_angles = np.array([q_s[0], th_a2, th_tip])
-    nodes_xy = beam.position(q_s, mesh.nodes)
-    tip_defl = float(beam.tip[0] @ q_s)
-    for arr in (M, C, K, B, C_out, B_force, q_s, static_angles, nodes_xy):
-        arr.setflags(write=False)
-    log.info("Hermite test arm (%s, %d elements): tau_s = %.4g N m, static tip %.3f deg", root, mesh.elements,
-             tau_s, np.degrees(static_angles[2]))
-    return TestArm(arm=arm, root=root, mesh=mesh, linear=linear, B_force=B_force, force_position=force_position,
-                   sensor_positions=(a2, L), static_q=q_s, static_angles=static_angles, holding_torque=tau_s,
-                   static_tip_deflection=tip_defl, static_x=nodes_xy[:, 0], static_y=nodes_xy[:, 1],
-                   formulation="hermite")
+    return assemble_test_arm(arm, root, mesh, M, C, K, C_out, coords, B_force, force_position, (a2, L), q_s,
+                             static_angles, tau_s, float(beam.tip[0] @ q_s), beam.position(q_s, mesh.nodes), "hermite")
