@@ -30,7 +30,8 @@ arm = default_arm()
 ctx = build_context(arm, duration=duration)
 cases = {"adrc_paper": Candidate("adrc", {"omega_o": 1.1, "omega_c": 1.32}),
          "pid_paper": Candidate("pid", {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02})}
-for case, kind in (("adrc2_tuned", "adrc"), ("adrc4_tuned", "adrc"), ("adrc_tuned", "adrc"), ("lqg_tuned", "lqg")):
+for case, kind in (("adrc2_tuned", "adrc"), ("adrc4_tuned", "adrc"), ("adrc_tuned", "adrc"), ("lqg_tuned", "lqg"),
+                   ("lqi_tuned", "lqi")):
     tuned = case_params(case)
     if tuned:
         cases[case] = Candidate(kind, tuned)

@@ -122,3 +122,49 @@ def test_extended_state_kalman_gain_matches_python_control_dlqe():
     W[-1, -1] += w.sigma_d**2 * 0.01
     L_pred, P, _ = ct.dlqe(Phi_a, np.eye(n), Cy_a, W, w.sigma_y**2 * np.eye(3))
     np.testing.assert_allclose(Phi_a @ ctl.L, L_pred, rtol=1e-6, atol=1e-9)
+
+
+def test_integral_action_split_form_equals_step_and_dlqr_on_the_augmented_model():
+    """q_int: the LQR on [x; z] (z+ = z + dt w . y) against python-control's dlqr, and the split form
+    (with the integrator state) reproducing step()."""
+    model = _pendulum_beam()
+    w_int = np.array([0.2, 0.3, 0.5])
+    w = LQGWeights(modes=None, q_int=3.0, r=0.01)
+    ctl = design_lqg(model, 0.01, w, u_limit=0.5, int_weights=w_int)
+    A, B, Cs, _ = model.state_space()
+    sysd = ct.c2d(ct.ss(A, B, Cs, np.zeros((3, 1))), 0.01, method="zoh")
+    n = sysd.A.shape[0]
+    Cq = np.hstack([np.eye(3), np.zeros((3, 3))])
+    Pa = np.block([[sysd.A, np.zeros((n, 1))], [0.01 * (w_int @ Cq)[None, :], np.ones((1, 1))]])
+    Ga = np.vstack([sysd.B, [[0.0]]])
+    Q = np.zeros((n + 1, n + 1))
+    Q[:n, :n] = Cq.T @ np.diag(w.q_angles) @ Cq + 1e-9 * np.eye(n)
+    Q[n, n] = 3.0
+    Ka, _, _ = ct.dlqr(Pa, Ga, Q, np.array([[0.01]]))
+    np.testing.assert_allclose(np.append(ctl.K, ctl.Kz), Ka[0], rtol=1e-6, atol=1e-9)
+    m = ctl.discrete_matrices()
+    assert m.states[-1] == "z" and m.Ac.shape == (n + 1, n + 1)
+    rng = np.random.default_rng(3)
+    x = ctl.state
+    for _ in range(60):
+        y = rng.normal(scale=0.2, size=3)
+        u = ctl.step(y)
+        assert u == pytest.approx(np.clip(m.Cc @ x + m.Dy @ y, -0.5, 0.5), abs=1e-12)
+        x = m.Ac @ x + m.By @ y + m.Bu * u
+        np.testing.assert_allclose(ctl.state, x, atol=1e-12)
+    with pytest.raises(ConfigError, match="int_weights"):
+        design_lqg(model, 0.01, w)
+
+
+def test_integral_action_holds_the_integrated_combination_under_any_constant_load():
+    """A constant force on coordinate 2 (not at the input): the integral holds w . y = 0 at rest;
+    without it there is an offset."""
+    from flexarm.analysis.frequency import load_offset
+
+    model = _pendulum_beam()
+    w_int = np.array([0.2, 0.3, 0.5])
+    force = np.array([0.0, 0.0, 1.0])
+    with_int = design_lqg(model, 0.01, LQGWeights(modes=None, q_int=3.0), int_weights=w_int)
+    plain = design_lqg(model, 0.01, LQGWeights(modes=None))
+    assert abs(w_int @ load_offset(model, with_int, force)) < 1e-9
+    assert abs(w_int @ load_offset(model, plain, force)) > 1e-3

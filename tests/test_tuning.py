@@ -426,3 +426,29 @@ def test_tune_cli_rejects_a_structure_for_pid(capsys):
 
     assert main(["tune", "--controller", "pid", "--structure", "model", "--quiet"]) == 2
     assert "--structure" in capsys.readouterr().err
+
+
+def test_lqi_grid_and_a_design_model_inside_the_set(paper_arm):
+    """kind lqi: integral weight in the grid and the refinement; design_tip_mass designs every
+    candidate (and the scenarios' controller) on the arm with that tip mass."""
+    from flexarm.controllers.lqr import design_lqg, lqg_weights
+    from flexarm.sim.scenarios import design_model
+    from flexarm.tuning.search import _keys, default_grid
+
+    grid = default_grid("lqi", 0.001)
+    assert {c.kind for c in grid} == {"lqi"} and all(c.params["q_int"] > 0 for c in grid)
+    assert _keys("lqi", grid[0].params) == ("r", "q_rate", "sigma_w", "q_int")
+    ctx1 = build_context(paper_arm, (OperatingPoint(30.0, 0.0),), 8.0)
+    assert ctx1.design_for({})[1] is ctx1.design_linear
+    arm_d, lin_d, flat_d = ctx1.design_for({"design_tip_mass": 0.2})
+    assert arm_d.tip_mass == 0.2
+    np.testing.assert_allclose(lin_d.K, design_model(paper_arm.with_tip_mass(0.2))[0].K)
+    assert not np.allclose(lin_d.M, ctx1.design_linear.M)
+    g = {"r": 1e-6, "q_rate": 1e-5, "sigma_w": 0.3, "q_int": 5.0, "dt": 0.001, "design_tip_mass": 0.2}
+    c = make_controller(paper_arm, "lqi_tuned", gains=g)
+    ref = design_lqg(lin_d, 0.001, lqg_weights(g), int_weights=flat_d.c)
+    np.testing.assert_allclose(c.K, ref.K)
+    assert c.Kz == pytest.approx(ref.Kz)
+    assert not np.allclose(c.K, make_controller(paper_arm, "lqi_tuned", gains={**g, "design_tip_mass": 0.0}).K)
+    with pytest.raises(ConfigError, match="design_tip_mass"):
+        tune(paper_arm, "lqi", (OperatingPoint(30.0, 0.0),), grid=grid[:1], maxiter=0, workers=1, design_tip_mass=-1.0)

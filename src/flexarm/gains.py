@@ -9,6 +9,7 @@ Layout: a comment header (the command that produced it, and when), then one tabl
     [adrc2_tuned]         # the same, the paper's structure (order 2)
     [pid_tuned]           # kp [N m/rad], ki [N m/(rad s)], kd [N m s/rad], tf [s], dt [s]
     [lqg_tuned]           # LQG on the equivalent model: r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m], dt [s]
+    [lqi_tuned]           # the same with integral action on F: q_int [1/(rad s)^2]; optional design_tip_mass [kg]
     [lqr]                 # r [1/(N m)^2], q_rate [1/(rad/s)^2], modes, dt [s]
 
 and optional ``[<case>.result]`` sub-tables with the worst-case metrics the search found.  This
@@ -29,7 +30,7 @@ __all__ = ["default_gains_path", "load_gains", "write_gains", "case_params", "RE
 #: Keys each case needs.
 REQUIRED = {"adrc_tuned": ("omega_o", "omega_c"), "adrc2_tuned": ("omega_o", "omega_c"),
             "adrc4_tuned": ("omega_o", "omega_c"), "pid_tuned": ("kp", "ki", "kd", "tf"),
-            "lqg_tuned": ("r",), "lqr": ("r",)}
+            "lqg_tuned": ("r",), "lqi_tuned": ("r", "q_int"), "lqr": ("r",)}
 
 
 #: Keys an ADRC table with ``structure = "model"`` needs (the extended state's intensity).

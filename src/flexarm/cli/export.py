@@ -16,7 +16,8 @@ from ._common import add_arm_argument, arm_from_args, jsonable, write_text_atomi
 
 # case name -> make_controller kind
 CASES = {"adrc_paper": "adrc", "pid_paper": "pid", "pid_tuned": "pid_tuned", "adrc2_tuned": "adrc2_tuned",
-         "adrc4_tuned": "adrc4_tuned", "adrc_tuned": "adrc_tuned", "lqg_tuned": "lqg_tuned", "lqr": "lqr"}
+         "adrc4_tuned": "adrc4_tuned", "adrc_tuned": "adrc_tuned", "lqg_tuned": "lqg_tuned", "lqi_tuned": "lqi_tuned",
+         "lqr": "lqr"}
 
 
 def register(sub) -> None:

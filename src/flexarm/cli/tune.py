@@ -1,9 +1,10 @@
-"""``flexarm tune [ARM] --controller adrc|pid|lqg [--structure flat|model] [--json] [--out DIR]``.
+"""``flexarm tune [ARM] --controller adrc|pid|lqg|lqi [--structure flat|model] [--json] [--out DIR]``.
 
 Searches gains for settling time. ``--structure model`` is the model-based ADRC
 (:mod:`flexarm.controllers.model_adrc`: weights ``r``, ``q_rate``, ``sigma_w`` and the extended
 state's ``sigma_d``); ``lqg`` is the grey-box LQG from the three tilt angles without an extended
-state; both are designed on the equivalent model like the flat-output ADRC.
+state, ``lqi`` the same with integral action on the flat output F; all are designed on the
+equivalent model like the flat-output ADRC (``--design-tip-mass``: of the arm with that tip mass).
 
 Designs once on the nominal arm, tests at every operating point of the robustness set
 (elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to
@@ -28,8 +29,12 @@ from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_a
 def register(sub) -> None:
     p = sub.add_parser("tune", help="search ADRC/PID/LQG gains for the shortest worst-case settling time")
     add_arm_argument(p)
-    p.add_argument("--controller", choices=["adrc", "pid", "lqg"], default="adrc",
-                   help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model")
+    p.add_argument("--controller", choices=["adrc", "pid", "lqg", "lqi"], default="adrc",
+                   help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model; "
+                        "lqi = the same with integral action on the flat output F (holds F under any load)")
+    p.add_argument("--design-tip-mass", type=float, default=None, metavar="KG",
+                   help="design on the nominal arm with this tip mass [kg] (one controller for every point; "
+                        "default: the arm file's); written to the gains table as design_tip_mass")
     p.add_argument("--duration", type=float, default=20.0, metavar="S", help="simulated time per run [s] (default 20)")
     p.add_argument("--elevations", type=float, nargs="+", default=[15.0, 30.0, 45.0], metavar="DEG",
                    help="root elevations of the robustness set [deg] (default 15 30 45)")
@@ -113,14 +118,14 @@ def run(args: argparse.Namespace) -> int:
     res = tune(arm, args.controller, points, args.duration, args.workers, grid=grid, maxiter=args.maxiter,
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
                design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at,
-               starts=args.starts, structure=args.structure)
+               starts=args.starts, structure=args.structure, design_tip_mass=args.design_tip_mass)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
     if not case.replace("_", "").isalnum():
         raise ConfigError("--case", case, "a name of letters, digits and underscores")
     params = dict(best.candidate.params)
-    if args.controller in ("adrc", "pid", "lqg"):
+    if args.controller in ("adrc", "pid", "lqg", "lqi"):
         params["design_fit"] = design_fit
     payload = {
         "arm": arm.source, "controller": args.controller, "case": case, "params": params,
@@ -153,7 +158,8 @@ def run(args: argparse.Namespace) -> int:
                   "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
                   "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-];\n"
                   "damper_gain [N m/rad], damper_phase [rad], damper_zeta [-]: the mode-2 damper (controllers.damper);\n"
-                  "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m] (controllers.lqr); structure = \"model\":\n"
+                  "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m], q_int [1/(rad s)^2] (controllers.lqr);\n"
+                  "design_tip_mass [kg]: the design model's tip mass; structure = \"model\":\n"
                   "the model-based ADRC (controllers.model_adrc), sigma_d [N m/sqrt(s)] its extended state.")
         with output_dir(args.out) as tmp:
             write_gains(tmp / "tuned_gains.toml", doc, header)

@@ -70,6 +70,11 @@ class LQGWeights:
         Measurement-noise standard deviation of each angle [rad].
     modes : int or None
         Keep only the slowest ``modes`` modes for the controller (None: the full model).
+    q_int : float
+        Weight on the integral ``z = sum dt (w . y)`` of a measured angle combination ``w`` (the
+        flat output's ``c``, passed to :func:`design_lqg` as ``int_weights``) [1/(rad s)^2] (0: no
+        integral action, the default).  With ``q_int > 0`` the law also feeds back ``z``, so at
+        rest ``w . y = 0`` under any constant load, wherever it acts.
     sigma_d : float
         Random-walk intensity of an *input disturbance* state ``d`` [N m/sqrt(s)] (0: none, the
         default).  With ``sigma_d > 0`` the estimator carries ``d`` (``x+ = Phi x + Gam (u + d)``,
@@ -86,6 +91,7 @@ class LQGWeights:
     sigma_y: float = 1e-3
     modes: int | None = 10
     sigma_d: float = 0.0
+    q_int: float = 0.0
 
 
 #: The default reference design (weights picked once by hand on the built-in arm, see docs/tuning.md).
@@ -93,14 +99,14 @@ DEFAULT_LQG = LQGWeights()
 
 #: Keys of a gains table that set :class:`LQGWeights` (``q_rate`` = the tip-rate weight
 #: ``q_rates[2]``); a missing key keeps :data:`DEFAULT_LQG`'s value.
-LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes", "sigma_d")
+LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes", "sigma_d", "q_int")
 
 
 def lqg_weights(params: dict) -> LQGWeights:
     """:class:`LQGWeights` from a gains table's :data:`LQG_OPTIONS` (``modes = 0`` or absent in
     ``params`` keeps the default truncation; the equivalent model has fewer modes anyway)."""
     w = DEFAULT_LQG
-    changes = {k: float(params[k]) for k in ("r", "sigma_w", "sigma_f", "sigma_y", "sigma_d")
+    changes = {k: float(params[k]) for k in ("r", "sigma_w", "sigma_f", "sigma_y", "sigma_d", "q_int")
                if params.get(k) is not None}
     if params.get("q_rate") is not None:
         changes["q_rates"] = (0.0, 0.0, float(params["q_rate"]))
@@ -163,13 +169,19 @@ class LQG(DiscreteController):
     Phi, Gam, Cy : numpy.ndarray
         The controller's discrete model.
     weights : LQGWeights
+    Kz : float
+        Gain on the integral state ``z`` [N m/(rad s)] (0 without integral action).
+    int_weights : numpy.ndarray or None
+        ``(3,)`` the integrated angle combination ``w`` (None: no integrator state).
     signals : dict
         Last ``F`` (tip), ``u_raw``, ``u``.
     """
 
-    def __init__(self, Phi, Gam, Cy, K, L, dt, u_limit, theta_ref, weights):
+    def __init__(self, Phi, Gam, Cy, K, L, dt, u_limit, theta_ref, weights, Kz: float = 0.0, int_weights=None):
         self.Phi, self.Gam, self.Cy = Phi, Gam, Cy
         self.K, self.L = K, L
+        self.Kz = float(Kz)
+        self.int_weights = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(3)
         self.dt, self.u_limit, self.theta_ref = dt, u_limit, theta_ref
         self.weights = weights
         self.c = np.array([0.0, 0.0, 1.0])
@@ -186,33 +198,41 @@ class LQG(DiscreteController):
         ``u`` is recorded only; the estimator starts at rest, so the first command is ``-K L y``.
         """
         self._xbar = np.zeros(self.nx)
+        self._z = 0.0
         self.signals = {"F": self.F(angles), "u_raw": float(u), "u": float(u)}
 
     def step(self, angles) -> float:
         """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
         y = self._angles(angles) - self.theta_ref
         xhat = self._xbar + self.L @ (y - self.Cy @ self._xbar)
-        u_raw = float(-self.K @ xhat)
+        u_raw = float(-self.K @ xhat - self.Kz * self._z)
         u = self.limit(u_raw)
         self._xbar = self.Phi @ xhat + self.Gam * u
+        if self.int_weights is not None:
+            self._z += self.dt * float(self.int_weights @ y)
         self.signals = {"F": float(y[2]), "u_raw": u_raw, "u": u}
         return u
 
     @property
     def state(self) -> np.ndarray:
-        """The controller state ``x_c`` (the estimator's prediction for the next sample)."""
-        return self._xbar.copy()
+        """The controller state ``x_c`` (the estimator's prediction for the next sample, then ``z``)."""
+        return self._xbar.copy() if self.int_weights is None else np.append(self._xbar, self._z)
 
     def discrete_matrices(self) -> DiscreteMatrices:
         """The split form of one sample (see the module text)."""
         ILC = np.eye(self.nx) - self.L @ self.Cy
-        return DiscreteMatrices(Ac=self.Phi @ ILC, By=self.Phi @ self.L, Bu=self.Gam.copy(),
-                                Cc=-self.K @ ILC, Dy=-self.K @ self.L, dt=self.dt,
-                                states=tuple(f"xhat{i}" for i in range(self.nx)))
+        Ac, By, Bu, Cc = self.Phi @ ILC, self.Phi @ self.L, self.Gam.copy(), -self.K @ ILC
+        states = tuple(f"xhat{i}" for i in range(self.nx))
+        if self.int_weights is not None:  # z+ = z + dt w . y;  u gets -Kz z
+            n = self.nx
+            Ac = np.block([[Ac, np.zeros((n, 1))], [np.zeros((1, n)), np.ones((1, 1))]])
+            By = np.vstack([By, self.dt * self.int_weights[None, :]])
+            Bu, Cc, states = np.append(Bu, 0.0), np.append(Cc, -self.Kz), states + ("z",)
+        return DiscreteMatrices(Ac=Ac, By=By, Bu=Bu, Cc=Cc, Dy=-self.K @ self.L, dt=self.dt, states=states)
 
 
 def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG, u_limit: float | None = None,
-               theta_ref=None, B_dist=None) -> LQG:
+               theta_ref=None, B_dist=None, int_weights=None) -> LQG:
     """An LQG controller on ``model`` from its three tilt angles.
 
     Parameters
@@ -231,6 +251,10 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     B_dist : array_like or None
         ``(n,)`` generalised force of a unit disturbance force (e.g. ``TestArm.B_force``) for the
         Kalman design; None: input-channel noise only.
+    int_weights : array_like or None
+        ``(3,)`` the measured angle combination whose integral ``weights.q_int`` penalises (e.g. the
+        flat output's ``c``); required when ``q_int > 0``.  The LQR is then solved on
+        ``[x; z]`` with ``z+ = z + dt w . Cy x``.
 
     Raises
     ------
@@ -247,20 +271,34 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         v = getattr(weights, name)
         if not (np.isfinite(v) and v > 0):
             raise ConfigError(f"weights.{name}", v, "a finite value > 0")
-    for name in ("sigma_f", "sigma_d"):
+    for name in ("sigma_f", "sigma_d", "q_int"):
         v = getattr(weights, name)
         if not (np.isfinite(v) and v >= 0):
             raise ConfigError(f"weights.{name}", v, "a finite value >= 0")
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, 3)
+    w_int = None
+    if weights.q_int > 0:
+        w_int = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(-1)
+        if w_int is None or w_int.shape != (3,) or not np.all(np.isfinite(w_int)) or not np.any(w_int):
+            raise ConfigError("int_weights", int_weights, "three finite angle weights, not all 0 (q_int > 0)")
     A, Bu, Bd, Cq, Cv = _truncate(model, weights.modes, B_dist)
     Phi, G = _zoh(A, np.column_stack([Bu, Bd]), dt)
     Gam, Gam_d = G[:, 0], G[:, 1]
     nx = Phi.shape[0]
     Q = Cq.T @ np.diag(qa) @ Cq + Cv.T @ np.diag(qv) @ Cv + 1e-9 * np.eye(nx)
     R = np.array([[weights.r]])
+    Kz = 0.0
     try:
-        P = solve_discrete_are(Phi, Gam[:, None], Q, R)
-        K = np.linalg.solve(R + Gam[None, :] @ P @ Gam[:, None], Gam[None, :] @ P @ Phi)[0]
+        if w_int is None:
+            P = solve_discrete_are(Phi, Gam[:, None], Q, R)
+            K = np.linalg.solve(R + Gam[None, :] @ P @ Gam[:, None], Gam[None, :] @ P @ Phi)[0]
+        else:  # integral action: the LQR on [x; z], z+ = z + dt w . Cy x
+            Phi_z = np.block([[Phi, np.zeros((nx, 1))], [dt * (w_int @ Cq)[None, :], np.ones((1, 1))]])
+            Gam_z = np.append(Gam, 0.0)
+            Q_z = np.block([[Q, np.zeros((nx, 1))], [np.zeros((1, nx)), np.full((1, 1), weights.q_int)]])
+            P = solve_discrete_are(Phi_z, Gam_z[:, None], Q_z, R)
+            K_z = np.linalg.solve(R + Gam_z[None, :] @ P @ Gam_z[:, None], Gam_z[None, :] @ P @ Phi_z)[0]
+            K, Kz = K_z[:nx], float(K_z[nx])
         W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d)
         if weights.sigma_d > 0:  # the extended state d at the input: estimated, then cancelled
             Phi, Gam, Cq, K, W = _with_input_disturbance(Phi, Gam, Cq, K, W, weights.sigma_d**2 * dt)
@@ -274,7 +312,7 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cq @ Phi)))
     log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
              rho_o)
-    return LQG(Phi, Gam, Cq, K, L, dt, u_limit, ref, weights)
+    return LQG(Phi, Gam, Cq, K, L, dt, u_limit, ref, weights, Kz=Kz, int_weights=w_int)
 
 
 def _with_input_disturbance(Phi, Gam, Cq, K, W, q_d):

@@ -12,7 +12,8 @@ locked (or with the file's ``peak_force``).  Cases:
   tuned (order 2 on the flat output), ``adrc4_tuned`` the order-4 flat-output ADRC with the
   mode-2 damper, ``adrc_tuned`` our best (the packaged one is the model-based ADRC);
 - ``lqg_tuned``: LQG from the three tilt angles designed on the *equivalent* model (grey-box, like
-  the ADRC; weights from the gains file's ``[lqg_tuned]``);
+  the ADRC; weights from the gains file's ``[lqg_tuned]``); ``lqi_tuned``: the same with integral
+  action on the flat output F (``q_int``), which holds F under any constant load;
 - ``lqr``: the reference, LQG on the test arm's own model (full knowledge).
 
 The controllers' target is the test arm's tilt readings at rest (``reference="static"``) unless
@@ -44,11 +45,11 @@ __all__ = ["CASES", "ControllerChoice", "controller_reference", "design_model", 
 log = logging.getLogger(__name__)
 
 CASES = ("free", "pid_paper", "adrc_paper", "pid_tuned", "adrc2_tuned", "adrc4_tuned", "adrc_tuned", "lqg_tuned",
-         "lqr")
+         "lqi_tuned", "lqr")
 #: The ADRC cases of the gains file.
 ADRC_CASES = ("adrc2_tuned", "adrc4_tuned", "adrc_tuned")
 #: The cases whose parameters come from the gains file.
-TUNED_CASES = ADRC_CASES + ("pid_tuned", "lqg_tuned", "lqr")
+TUNED_CASES = ADRC_CASES + ("pid_tuned", "lqg_tuned", "lqi_tuned", "lqr")
 
 
 @dataclass(frozen=True)
@@ -97,12 +98,13 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     arm : ArmSpec
     kind : str
         ``"pid"``, ``"adrc"``, ``"pid_tuned"`` (:func:`flexarm.controllers.design_pid_tuned`),
-        ``"adrc2_tuned"``, ``"adrc4_tuned"``, ``"adrc_tuned"``, ``"lqg_tuned"`` or ``"lqr"``.
+        ``"adrc2_tuned"``, ``"adrc4_tuned"``, ``"adrc_tuned"``, ``"lqg_tuned"``, ``"lqi_tuned"`` or ``"lqr"``.
     gains : dict, optional
         PID ``kp, ki, kd, tf`` [N m/rad, N m/(rad s), N m s/rad, s]; ADRC ``omega_o, omega_c``
         [rad/s] and optionally ``order`` etc. (:data:`flexarm.controllers.ADRC_OPTIONS`); missing
         keys take the paper's.  ``design_fit`` (here or in the gains file's table) names the
-        equivalent fit of the design model (default: :data:`flexarm.equivalent.DEFAULT_METHOD`).
+        equivalent fit of the design model (default: :data:`flexarm.equivalent.DEFAULT_METHOD`),
+        ``design_tip_mass`` [kg] the tip mass of the arm it is designed on (default: ``arm``'s).
     dt : float, optional
         Sample period [s] (default: the arm's sensor rate).
     u_limit : float, optional
@@ -117,8 +119,9 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
             dt = float(tuned["dt"])
     dt = arm.sensors.dt if dt is None else dt
     u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
-    source = tuned if kind in TUNED_CASES else gains
-    linear, flat = design_model(arm, (source or {}).get("design_fit"))
+    source = (tuned if kind in TUNED_CASES else gains) or {}
+    design_arm = arm if source.get("design_tip_mass") is None else arm.with_tip_mass(float(source["design_tip_mass"]))
+    linear, flat = design_model(design_arm, source.get("design_fit"))
     ref = controller_reference(arm, reference)
     if kind == "pid":
         g = dataclasses.asdict(ctl.PAPER_PID)
@@ -132,15 +135,18 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     if kind in ADRC_CASES:  # structure, order, dampings, damper, weights: the file's table
         if tuned is None:
             raise ConfigError("case", kind, f"a gains file with an [{kind}] table (flexarm tune --out)")
-        return ctl.design_adrc_from_table(flat, tuned, dt, arm, u_limit=u_limit, theta_ref=ref, linear=linear)
-    if kind in ("lqg_tuned", "lqr"):
+        return ctl.design_adrc_from_table(flat, tuned, dt, design_arm, u_limit=u_limit, theta_ref=ref,
+                                          linear=linear)
+    if kind in ("lqg_tuned", "lqi_tuned", "lqr"):
         from ..controllers.lqr import design_lqg, lqg_weights  # noqa: PLC0415
 
-        if kind == "lqg_tuned" and tuned is None:
-            raise ConfigError("case", kind, "a gains file with an [lqg_tuned] table (flexarm tune --controller lqg --out)")
-        # lqg_tuned: grey-box, on the equivalent model; lqr: the reference, on the test arm's own model
-        model = linear if kind == "lqg_tuned" else build_test_arm(arm, "torque").linear
-        return design_lqg(model, dt, lqg_weights(tuned or {}), u_limit=u_limit, theta_ref=ref)
+        if kind != "lqr" and tuned is None:
+            raise ConfigError("case", kind, f"a gains file with an [{kind}] table "
+                                            f"(flexarm tune --controller {kind[:3]} --out)")
+        # lqg/lqi_tuned: grey-box, on the equivalent model; lqr: the reference, on the test arm's own model
+        model = build_test_arm(arm, "torque").linear if kind == "lqr" else linear
+        return design_lqg(model, dt, lqg_weights(tuned or {}), u_limit=u_limit, theta_ref=ref,
+                          int_weights=flat.c if kind == "lqi_tuned" else None)
     if kind == "adrc":
         g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
@@ -150,9 +156,9 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
 
 def available_cases() -> list[str]:
     """The cases that can run: the paper's, the tuned PID, the tuned ADRCs and grey-box LQG the
-    packaged gains file holds (:data:`ADRC_CASES`, ``lqg_tuned``), and the LQG reference."""
+    packaged gains file holds (:data:`ADRC_CASES`, ``lqg_tuned``, ``lqi_tuned``), and the LQG reference."""
     cases = ["free", "pid_paper", "adrc_paper", "pid_tuned"]
-    for case in ADRC_CASES + ("lqg_tuned",):
+    for case in ADRC_CASES + ("lqg_tuned", "lqi_tuned"):
         if _tuned_params(case, None) is not None:
             cases.append(case)
     cases.append("lqr")

@@ -52,7 +52,7 @@ log = logging.getLogger(__name__)
 GAIN_CHECKS = (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 #: Cost of an infeasible candidate (plus one per failed point) [s].
 INFEASIBLE = 1000.0
-KINDS = ("adrc", "pid", "lqg", "lqr")
+KINDS = ("adrc", "pid", "lqg", "lqi", "lqr")
 #: Sensor delay [s] a candidate must survive at the nominal point (MEMS inclinometer class).
 DEFAULT_DELAY_MARGIN = 0.005
 
@@ -142,6 +142,22 @@ class Context:
     delay_margin: float = DEFAULT_DELAY_MARGIN
     delay_margin_at: str = "nominal"
     _sampled: dict = field(default_factory=dict)
+    _designs: dict = field(default_factory=dict)
+
+    def design_for(self, params: dict):
+        """``(design arm, equivalent linear model, flat output)`` of a candidate: the nominal arm's,
+        or with ``params["design_tip_mass"]`` [kg] the nominal arm with that tip mass (designed
+        once all the same: one controller for every point)."""
+        m = params.get("design_tip_mass")
+        if m is None or float(m) == self.arm.tip_mass:
+            return self.arm, self.design_linear, self.flat
+        key = float(m)
+        if key not in self._designs:
+            from ..sim.scenarios import design_model
+
+            arm = self.arm.with_tip_mass(key)
+            self._designs[key] = (arm, *design_model(arm, self.design_fit))
+        return self._designs[key]
 
     def sampled(self, i: int, dt: float):
         from ..controllers.design import sample_plant
@@ -213,20 +229,23 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
 
 
 def make_candidate(ctx: Context, cand: Candidate, theta_ref) -> object:
-    """The controller of ``cand`` designed on the nominal arm, aimed at ``theta_ref`` [rad]."""
+    """The controller of ``cand`` designed once (on the nominal arm, or on ``design_tip_mass``), aimed at
+    ``theta_ref`` [rad]."""
     from ..controllers import design_adrc_from_table, design_pid
     from ..controllers.lqr import design_lqg, lqg_weights
 
     p = cand.params
     dt = float(p.get("dt", ctx.arm.sensors.dt))
-    if cand.kind == "adrc":  # the mode-2 add-on, if any, is designed on the nominal arm's beam stage
-        return design_adrc_from_table(ctx.flat, p, dt, ctx.arm, u_limit=ctx.u_limit, theta_ref=theta_ref,
-                                      linear=ctx.design_linear)
+    if cand.kind == "lqr":  # the reference: the nominal test arm's own model
+        return design_lqg(ctx.nominal_model, dt, lqg_weights(p), u_limit=ctx.u_limit, theta_ref=theta_ref)
+    arm, linear, flat = ctx.design_for(p)
+    if cand.kind == "adrc":  # the mode-2 add-on, if any, is designed on the design arm's beam stage
+        return design_adrc_from_table(flat, p, dt, arm, u_limit=ctx.u_limit, theta_ref=theta_ref, linear=linear)
     if cand.kind == "pid":
-        return design_pid(ctx.flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
+        return design_pid(flat, float(p["kp"]), float(p["ki"]), float(p["kd"]), float(p["tf"]), dt,
                           u_limit=ctx.u_limit, theta_ref=theta_ref)
-    model = ctx.design_linear if cand.kind == "lqg" else ctx.nominal_model
-    return design_lqg(model, dt, lqg_weights(p), u_limit=ctx.u_limit, theta_ref=theta_ref)
+    return design_lqg(linear, dt, lqg_weights(p), u_limit=ctx.u_limit, theta_ref=theta_ref,
+                      int_weights=flat.c if cand.kind == "lqi" else None)
 
 
 def _gain_ok(ctx: Context, i: int, controller) -> bool:

@@ -6,7 +6,7 @@ grid (or, with :func:`damper_grid`, the mode-2 damper's gain, phase and damping 
 of the continuous ones at the grid winner's order and period (with ``starts > 1``: from each of the best distinct feasible grid
 points, in parallel).  PID: ``kp, ki, kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.
 Grey-box LQG (``lqg``, on the equivalent model): ``r, q_rate, sigma_w`` on a grid at ``dt, 2 dt``,
-then Nelder-Mead on them; the model-based ADRC (``adrc`` with ``structure="model"``) the same plus
+then Nelder-Mead on them (``lqi``: the same with integral action on the flat output, ``q_int``); the model-based ADRC (``adrc`` with ``structure="model"``) the same plus
 its extended state's intensity ``sigma_d``.
 The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
 robustness set, infeasible candidates pushed back).  Every process builds its own
@@ -118,6 +118,11 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
         return out
     if kind == "lqg":
         return _weights_grid(dt)
+    if kind == "lqi":  # the grey-box LQG with integral action on the flat output (weight q_int)
+        return [Candidate("lqi", {"r": float(r), "q_rate": float(qv), "sigma_w": float(sw), "q_int": float(qi),
+                                  "dt": float(d)})
+                for d, r, qv, sw, qi in itertools.product(sorted({dt, 2 * dt}), (1e-6, 3e-6, 1e-5), (1e-5, 1e-4),
+                                                          (0.3, 1.0), (1.0, 5.0, 20.0))]
     if kind == "pid":
         kps = np.geomspace(2.0, 60.0, 5)
         kds = np.geomspace(0.5, 20.0, 5)
@@ -125,7 +130,7 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
         tfs = (0.01, 0.05, 0.2)
         return [Candidate("pid", {"kp": float(a), "ki": float(c), "kd": float(b), "tf": float(f), "dt": float(dt)})
                 for a, b, c, f in itertools.product(kps, kds, kis, tfs)]
-    raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg"')
+    raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg", "lqi"')
 
 
 def damper_grid(base: dict, gains=(10.0, 30.0, 100.0, 300.0), phases_deg=(-150, -90, -30, 30, 90, 180),
@@ -150,8 +155,8 @@ _LINEAR_KEYS = ("damper_phase",)
 def _keys(kind, params=None):
     """The continuous parameters Nelder-Mead refines (the ADRC's flexible-mode dampings and the
     mode-2 damper's gain, phase and damping when set)."""
-    if kind == "lqg" or (params or {}).get("structure") == "model":
-        return ("r", "q_rate", "sigma_w") + (("sigma_d",) if (params or {}).get("sigma_d") else ())
+    if kind in ("lqg", "lqi") or (params or {}).get("structure") == "model":
+        return ("r", "q_rate", "sigma_w") + tuple(k for k in ("sigma_d", "q_int") if (params or {}).get(k))
     if kind != "adrc":
         return ("kp", "ki", "kd", "tf")
     extra = tuple(k for k in ("flex_zeta", "observer_flex_zeta", "damper_gain", "damper_phase", "damper_zeta")
@@ -211,14 +216,14 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
          maxiter: int = 60, gain_window_at: str = "nominal", progress=None,
          orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None,
          delay_margin: float = DEFAULT_DELAY_MARGIN, delay_margin_at: str = "nominal",
-         starts: int = 1, structure: str = "flat") -> SearchResult:
+         starts: int = 1, structure: str = "flat", design_tip_mass: float | None = None) -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
     ----------
     arm : ArmSpec
         The nominal arm (design point).
-    kind : {"adrc", "pid", "lqg"}
+    kind : {"adrc", "pid", "lqg", "lqi"}
     points : sequence of OperatingPoint, optional
         Robustness set (default :func:`~flexarm.tuning.points.robustness_set`).
     duration : float
@@ -251,15 +256,22 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         ``adrc``: the flat-output ADRC (default) or the model-based ADRC
         (:mod:`flexarm.controllers.model_adrc`: ``r, q_rate, sigma_w`` and the extended state's
         ``sigma_d``); the default grid only.
+    design_tip_mass : float, optional
+        Design every candidate on the nominal arm with this tip mass [kg] (one controller for
+        every point all the same; a design model inside the set); written as ``design_tip_mass``.
     """
-    if kind not in ("adrc", "pid", "lqg"):
-        raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg"')
+    if kind not in ("adrc", "pid", "lqg", "lqi"):
+        raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg", "lqi"')
     if workers < 1:
         raise ConfigError("workers", workers, "at least 1 process")
     if starts < 1:
         raise ConfigError("starts", starts, "at least 1 start")
     started = time.perf_counter()
     grid = default_grid(kind, arm.sensors.dt, orders, structure) if grid is None else list(grid)
+    if design_tip_mass is not None:
+        if not (math.isfinite(design_tip_mass) and design_tip_mass >= 0):
+            raise ConfigError("design_tip_mass", design_tip_mass, "a tip mass >= 0 kg")
+        grid = [Candidate(c.kind, {**c.params, "design_tip_mass": float(design_tip_mass)}) for c in grid]
     if not grid:
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
