@@ -6,8 +6,9 @@ tuner's own objective and constraints: gain window, 10 ms delay margin) with an 
 state added to its estimator and cancelled by its law (``sigma_d``, the ADRC's extended state on the
 whole model) at several intensities, *without retuning the other weights*; then the packaged
 model-based ADRC ``adrc_tuned`` (the same structure with all four weights tuned together) and the
-flat-output ``adrc4_tuned``.  The last column is the static tip error a constant unmodelled 10 N m
-at the root leaves (0 with an extended state).  Cells: time to stay below 1 deg [s]; ``U``
+flat-output ``adrc4_tuned`` and ``lqi_tuned`` (integral action on F).  The last two columns are the
+static tip error an unknown load leaves: 10 N m at the root (0 with an extended state), and 0.5 kg
+hung at the tip (:func:`flexarm.plant.tip_load`; a loop that holds F still sees the beam bend).  Cells: time to stay below 1 deg [s]; ``U``
 unstable, ``G`` gain window fails, ``D`` the delayed run fails.
 Run: ``.venv/bin/python benchmarks/bench_extended_state.py``.
 """
@@ -19,6 +20,7 @@ import numpy as np
 from flexarm.analysis.frequency import load_offset
 from flexarm.arm import default_arm
 from flexarm.gains import case_params
+from flexarm.plant import tip_load
 from flexarm.tuning.objective import Candidate, build_context, evaluate, make_candidate
 
 arm = default_arm()
@@ -28,6 +30,8 @@ rows = [(f"lqg_tuned, sigma_d = {sd:g} N m/sqrt(s)", Candidate("lqg", {**lqg, "s
         for sd in (0.0, 0.0003, 0.001, 0.003, 0.01, 0.03, 0.1)]
 rows.append(("adrc_tuned (model-based, all tuned)", Candidate("adrc", case_params("adrc_tuned"))))
 rows.append(("adrc4_tuned (flat output, order 4)", Candidate("adrc", case_params("adrc4_tuned"))))
+if case_params("lqi_tuned"):
+    rows.append(("lqi_tuned (integral action on F)", Candidate("lqi", case_params("lqi_tuned"))))
 
 
 def cell(p) -> str:
@@ -38,12 +42,15 @@ def cell(p) -> str:
 
 print("settling below 1 deg [s] over the robustness set, 20 s runs, designed once on the nominal arm")
 labels = [p.label for p in ctx.points]
-print(f"{'design':>42s} " + " ".join(f"{lab:>13s}" for lab in labels) + f" {'worst':>8s} {'10 N m load':>12s}")
+print(f"{'design':>42s} " + " ".join(f"{lab:>13s}" for lab in labels)
+      + f" {'worst':>8s} {'10 N m root':>12s} {'0.5 kg tip':>12s}")
 nominal = ctx.test_arms[ctx.nominal_index]
+load = tip_load(arm, 0.5)
 for name, cand in rows:
     ev = evaluate(ctx, cand, stop_early=False)
     worst = f"{ev.worst_settle_1deg_s:.2f}" if ev.feasible else "infeas."
     controller = make_candidate(ctx, cand, np.array(nominal.static_angles))
-    offset = 0.0 + round(math.degrees(10.0 * float(load_offset(nominal.linear, controller)[2])), 2)  # no "-0.00"
-    print(f"{name:>42s} " + " ".join(f"{cell(p):>13s}" for p in ev.points) + f" {worst:>8s} {offset:9.2f} deg",
-          flush=True)
+    root = 0.0 + round(math.degrees(10.0 * float(load_offset(nominal.linear, controller)[2])), 2)  # no "-0.00"
+    tip = math.degrees(float(load_offset(load.test_arm.linear, controller, load.generalised_force)[2]))
+    print(f"{name:>42s} " + " ".join(f"{cell(p):>13s}" for p in ev.points)
+          + f" {worst:>8s} {root:9.2f} deg {tip:9.2f} deg", flush=True)

@@ -452,3 +452,19 @@ def test_lqi_grid_and_a_design_model_inside_the_set(paper_arm):
     assert not np.allclose(c.K, make_controller(paper_arm, "lqi_tuned", gains={**g, "design_tip_mass": 0.0}).K)
     with pytest.raises(ConfigError, match="design_tip_mass"):
         tune(paper_arm, "lqi", (OperatingPoint(30.0, 0.0),), grid=grid[:1], maxiter=0, workers=1, design_tip_mass=-1.0)
+
+
+def test_nominal_weight_is_the_larger_of_the_worst_and_the_weighted_nominal_time(paper_arm, capsys):
+    from flexarm.cli import main
+
+    pts = (OperatingPoint(30.0, 0.0), OperatingPoint(45.0, 0.0))
+    cand = Candidate("adrc", {"omega_o": 3.0, "omega_c": 1.32, "dt": 0.001})
+    ev1 = evaluate(build_context(paper_arm, pts, 12.0, delay_margin=0.0), cand, stop_early=False)
+    ev2 = evaluate(build_context(paper_arm, pts, 12.0, delay_margin=0.0, nominal_weight=2.0), cand, stop_early=False)
+    nominal = ev1.points[0].settle_1deg_s
+    assert ev1.cost == pytest.approx(ev1.worst_settle_1deg_s)
+    assert ev2.cost == pytest.approx(max(ev1.worst_settle_1deg_s, 2.0 * nominal)) and ev2.cost > ev1.cost
+    with pytest.raises(ConfigError, match="nominal_weight"):
+        build_context(paper_arm, pts, 12.0, nominal_weight=0.5)
+    assert main(["tune", "--nominal-weight", "0.5", "--quiet"]) == 2
+    assert "--nominal-weight" in capsys.readouterr().err

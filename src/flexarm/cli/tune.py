@@ -32,6 +32,9 @@ def register(sub) -> None:
     p.add_argument("--controller", choices=["adrc", "pid", "lqg", "lqi"], default="adrc",
                    help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model; "
                         "lqi = the same with integral action on the flat output F (holds F under any load)")
+    p.add_argument("--nominal-weight", type=float, default=1.0, metavar="W",
+                   help="minimise max(worst, W x nominal point's time): W = 4/3 for targets of 3 s nominal and "
+                        "4 s worst (default 1: the worst case alone)")
     p.add_argument("--design-tip-mass", type=float, default=None, metavar="KG",
                    help="design on the nominal arm with this tip mass [kg] (one controller for every point; "
                         "default: the arm file's); written to the gains table as design_tip_mass")
@@ -86,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--maxiter", args.maxiter, "a whole number >= 0")
     if args.starts < 1:
         raise ConfigError("--starts", args.starts, "a whole number >= 1")
+    if not (math.isfinite(args.nominal_weight) and args.nominal_weight >= 1.0):
+        raise ConfigError("--nominal-weight", args.nominal_weight, "a weight >= 1 (1: the worst case alone)")
     from ..equivalent import DEFAULT_METHOD, METHODS
 
     design_fit = DEFAULT_METHOD if args.design_fit is None else args.design_fit
@@ -118,7 +123,8 @@ def run(args: argparse.Namespace) -> int:
     res = tune(arm, args.controller, points, args.duration, args.workers, grid=grid, maxiter=args.maxiter,
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
                design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at,
-               starts=args.starts, structure=args.structure, design_tip_mass=args.design_tip_mass)
+               starts=args.starts, structure=args.structure, design_tip_mass=args.design_tip_mass,
+               nominal_weight=args.nominal_weight)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
@@ -135,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
         "structure": args.structure if args.controller == "adrc" else None,
         "starts": args.starts, "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
         "delay_margin_s": args.delay_margin, "delay_margin_at": args.delay_margin_at,
+        "nominal_weight": args.nominal_weight,
         "points": [p.as_dict() for p in best.points],
     }
     cmd = "flexarm tune " + " ".join(sys.argv[2:] if sys.argv[0].endswith("flexarm") else [f"--controller {args.controller}"])
@@ -151,6 +158,7 @@ def run(args: argparse.Namespace) -> int:
                                           "settle_1deg_s": [p.settle_1deg_s for p in best.points],
                                           "delay_margin_s": args.delay_margin,
                                           "delay_margin_at": args.delay_margin_at,
+                                          "nominal_weight": args.nominal_weight,
                                           "delay_settle_1deg_s": [p.delay_settle_1deg_s for p in best.points]}}
         header = (f"flexarm tuned gains. [{case}] produced by: {cmd}\n"
                   f"on {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, arm {arm.source}, "

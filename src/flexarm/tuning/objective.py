@@ -25,7 +25,8 @@ experiment, for the arm file's tip swing with the motor locked):
   point (``delay_margin_at="all"``: at every point).  A real simulation, not a linear margin: a
   deployed loop sees at least its sensors' transport delay and the sample it spends computing.
 
-Objective: the worst ``settle_1deg_s`` over the points; an infeasible candidate costs
+Objective: the worst ``settle_1deg_s`` over the points (with ``nominal_weight > 1``: the larger of
+that and ``nominal_weight`` times the nominal point's); an infeasible candidate costs
 ``INFEASIBLE + (number of failed points)`` so that a local search is pushed back.
 """
 
@@ -141,6 +142,8 @@ class Context:
     design_fit: str = "static-w1"
     delay_margin: float = DEFAULT_DELAY_MARGIN
     delay_margin_at: str = "nominal"
+    #: The cost is ``max(worst, nominal_weight x nominal point's time)`` (1: the worst case alone).
+    nominal_weight: float = 1.0
     _sampled: dict = field(default_factory=dict)
     _designs: dict = field(default_factory=dict)
 
@@ -170,7 +173,7 @@ class Context:
 
 def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window_at: str = "nominal",
                   design_fit: str | None = None, delay_margin: float = DEFAULT_DELAY_MARGIN,
-                  delay_margin_at: str = "nominal") -> Context:
+                  delay_margin_at: str = "nominal", nominal_weight: float = 1.0) -> Context:
     """Design model (nominal), test arms and impacts of every operating point.
 
     Parameters
@@ -192,6 +195,9 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
         0 disables the check.
     delay_margin_at : str
         ``"nominal"`` or ``"all"``: where the delayed run is asked.
+    nominal_weight : float
+        ``>= 1``: the cost is ``max(worst, nominal_weight * nominal)`` (e.g. 4/3 for targets of 3 s
+        nominal and 4 s worst); 1 (default) is the worst case alone.
     """
     from ..equivalent import DEFAULT_METHOD, METHODS, fit_equivalent
     from ..flatness import flat_output
@@ -205,6 +211,8 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
         raise ConfigError("gain_window_at", gain_window_at, 'one of "nominal", "all"')
     if delay_margin_at not in ("nominal", "all"):
         raise ConfigError("delay_margin_at", delay_margin_at, 'one of "nominal", "all"')
+    if not (isinstance(nominal_weight, (int, float)) and math.isfinite(nominal_weight) and nominal_weight >= 1.0):
+        raise ConfigError("nominal_weight", nominal_weight, "a weight >= 1 on the nominal point's time")
     if not (isinstance(delay_margin, (int, float)) and math.isfinite(delay_margin) and 0.0 <= delay_margin <= 1.0):
         raise ConfigError("delay_margin", delay_margin, "a sensor delay in [0, 1] s (0 disables)")
     design_fit = DEFAULT_METHOD if design_fit is None else design_fit
@@ -217,7 +225,8 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
     dist = [abs(p.elevation_deg - arm.elevation_deg) + 10.0 * abs(p.tip_mass - arm.tip_mass) for p in points]
     ctx = Context(arm, points, float(duration), float(arm.actuator.torque_limit), flat, nominal.linear,
                   design_linear=linear, gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)), design_fit=design_fit,
-                  delay_margin=float(delay_margin), delay_margin_at=delay_margin_at)
+                  delay_margin=float(delay_margin), delay_margin_at=delay_margin_at,
+                  nominal_weight=float(nominal_weight))
     for p in points:
         a = p.apply(arm)
         imp = experiment_impact(a)
@@ -344,5 +353,6 @@ def evaluate(ctx: Context, cand: Candidate, check_gain: bool = True, stop_early:
         slots[i] = pr
         failed += 0 if pr.feasible else 1
     results = tuple(slots)
-    cost = max(r.settle_1deg_s for r in results) if failed == 0 else INFEASIBLE + failed
+    cost = (max(max(r.settle_1deg_s for r in results), ctx.nominal_weight * results[ctx.nominal_index].settle_1deg_s)
+            if failed == 0 else INFEASIBLE + failed)
     return Evaluation(cand, results, float(cost))

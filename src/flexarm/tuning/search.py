@@ -37,9 +37,10 @@ _CTX = None
 
 
 def _init(arm, points, duration, gain_window_at, design_fit=None, delay_margin=DEFAULT_DELAY_MARGIN,
-          delay_margin_at="nominal"):
+          delay_margin_at="nominal", nominal_weight=1.0):
     global _CTX
-    _CTX = build_context(arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at)
+    _CTX = build_context(arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at,
+                         nominal_weight)
 
 
 def _eval(cand: Candidate) -> Evaluation:
@@ -216,7 +217,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
          maxiter: int = 60, gain_window_at: str = "nominal", progress=None,
          orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None,
          delay_margin: float = DEFAULT_DELAY_MARGIN, delay_margin_at: str = "nominal",
-         starts: int = 1, structure: str = "flat", design_tip_mass: float | None = None) -> SearchResult:
+         starts: int = 1, structure: str = "flat", design_tip_mass: float | None = None,
+         nominal_weight: float = 1.0) -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
@@ -259,6 +261,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     design_tip_mass : float, optional
         Design every candidate on the nominal arm with this tip mass [kg] (one controller for
         every point all the same; a design model inside the set); written as ``design_tip_mass``.
+    nominal_weight : float
+        See :func:`~flexarm.tuning.objective.build_context` (1: the worst case alone).
     """
     if kind not in ("adrc", "pid", "lqg", "lqi"):
         raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg", "lqi"')
@@ -276,7 +280,7 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
     best = math.inf
-    init_args = (arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at)
+    init_args = (arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at, nominal_weight)
     if workers == 1:
         _init(*init_args)
         it = map(_eval, grid)
@@ -297,10 +301,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     log.info("grid: best cost %.4g s at %s", grid_best.cost, grid_best.candidate.params)
     picks = _starts(results, starts) if maxiter > 0 else []
     parallel = workers > 1 and len(picks) > 1
-    if not parallel:
-        if workers > 1 or _CTX is None or _CTX.design_fit != (design_fit or _CTX.design_fit) \
-                or (_CTX.delay_margin, _CTX.delay_margin_at) != (float(delay_margin), delay_margin_at):
-            _init(*init_args)
+    if not parallel and workers > 1:  # the grid ran in other processes; with 1 worker _init ran above
+        _init(*init_args)
     count = [len(results)]
     best_ev = [grid_best]
     if len(picks) == 1:
