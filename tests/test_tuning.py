@@ -458,9 +458,10 @@ def test_nominal_weight_is_the_larger_of_the_worst_and_the_weighted_nominal_time
     from flexarm.cli import main
 
     pts = (OperatingPoint(30.0, 0.0), OperatingPoint(45.0, 0.0))
-    cand = Candidate("adrc", {"omega_o": 3.0, "omega_c": 1.32, "dt": 0.001})
+    cand = Candidate("adrc", case_params("adrc4_tuned"))
     ev1 = evaluate(build_context(paper_arm, pts, 12.0, delay_margin=0.0), cand, stop_early=False)
     ev2 = evaluate(build_context(paper_arm, pts, 12.0, delay_margin=0.0, nominal_weight=2.0), cand, stop_early=False)
+    assert ev1.feasible
     nominal = ev1.points[0].settle_1deg_s
     assert ev1.cost == pytest.approx(ev1.worst_settle_1deg_s)
     assert ev2.cost == pytest.approx(max(ev1.worst_settle_1deg_s, 2.0 * nominal)) and ev2.cost > ev1.cost
