@@ -469,3 +469,23 @@ def test_nominal_weight_is_the_larger_of_the_worst_and_the_weighted_nominal_time
         build_context(paper_arm, pts, 12.0, nominal_weight=0.5)
     assert main(["tune", "--nominal-weight", "0.5", "--quiet"]) == 2
     assert "--nominal-weight" in capsys.readouterr().err
+
+
+def test_packaged_lqi_tuned_meets_the_targets_and_holds_F_under_a_tip_load(paper_arm):
+    """The grey-box LQG with integral action on F: its result table re-measured over the set (the
+    tuner's objective), issue 6's targets, and F held at rest under an unknown 0.5 kg at the tip."""
+    from flexarm.analysis.frequency import load_offset
+    from flexarm.plant import tip_load
+    from flexarm.sim.scenarios import design_model
+
+    params, res = case_params("lqi_tuned"), load_gains()["lqi_tuned"]["result"]
+    ctx9 = build_context(paper_arm, duration=20.0, delay_margin=res["delay_margin_s"], design_fit=params["design_fit"],
+                         nominal_weight=res["nominal_weight"])
+    ev = evaluate(ctx9, Candidate("lqi", params), stop_early=False)
+    assert ev.feasible
+    np.testing.assert_allclose([p.settle_1deg_s for p in ev.points], res["settle_1deg_s"], atol=1.5e-3)
+    assert ev.points[ctx9.nominal_index].settle_1deg_s < 3.0 and ev.worst_settle_1deg_s < 4.0
+    load = tip_load(paper_arm, 0.5)
+    off = load_offset(load.test_arm.linear, make_controller(paper_arm, "lqi_tuned"), load.generalised_force)
+    c = design_model(paper_arm.with_tip_mass(params.get("design_tip_mass", paper_arm.tip_mass)))[1].c
+    assert abs(c @ off) < 1e-9
