@@ -120,7 +120,8 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     dt = arm.sensors.dt if dt is None else dt
     u_limit = arm.actuator.torque_limit if u_limit is None else u_limit
     source = (tuned if kind in TUNED_CASES else gains) or {}
-    design_arm = arm if source.get("design_tip_mass") is None else arm.with_tip_mass(float(source["design_tip_mass"]))
+    m_design = source.get("design_tip_mass")
+    design_arm = arm if m_design is None else arm.with_tip_mass(float(m_design))
     linear, flat = design_model(design_arm, source.get("design_fit"))
     ref = controller_reference(arm, reference)
     if kind == "pid":
@@ -150,7 +151,7 @@ def make_controller(arm: ArmSpec, kind: str, gains: dict | None = None, dt: floa
     if kind == "adrc":
         g = dataclasses.asdict(ctl.PAPER_ADRC)
         g.update(gains or {})
-        return ctl.design_adrc_from_table(flat, g, dt, arm, u_limit=u_limit, theta_ref=ref, linear=linear)
+        return ctl.design_adrc_from_table(flat, g, dt, design_arm, u_limit=u_limit, theta_ref=ref, linear=linear)
     raise ConfigError("controller", kind, 'one of "none", "pid", "adrc"')
 
 
