@@ -74,7 +74,9 @@ class LQGWeights:
         Weight on the integral ``z = sum dt (w . y)`` of a measured angle combination ``w`` (the
         flat output's ``c``, passed to :func:`design_lqg` as ``int_weights``) [1/(rad s)^2] (0: no
         integral action, the default).  With ``q_int > 0`` the law also feeds back ``z``, so at
-        rest ``w . y = 0`` under any constant load, wherever it acts.
+        rest ``w . y = 0`` under any constant load, wherever it acts.  ``z`` keeps integrating
+        while the command is at its limit (no anti-windup yet; the packaged ``lqi_tuned`` never
+        reaches the limit in the impact experiment).
     sigma_d : float
         Random-walk intensity of an *input disturbance* state ``d`` [N m/sqrt(s)] (0: none, the
         default).  With ``sigma_d > 0`` the estimator carries ``d`` (``x+ = Phi x + Gam (u + d)``,
