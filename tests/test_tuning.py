@@ -489,3 +489,17 @@ def test_packaged_lqi_tuned_meets_the_targets_and_holds_F_under_a_tip_load(paper
     off = load_offset(load.test_arm.linear, make_controller(paper_arm, "lqi_tuned"), load.generalised_force)
     c = design_model(paper_arm.with_tip_mass(params.get("design_tip_mass", paper_arm.tip_mass)))[1].c
     assert abs(c @ off) < 1e-9
+
+
+def test_delay_max_settle_turns_the_delayed_run_into_a_performance_bound(paper_arm):
+    """The delayed run's own time decides: a bound below it makes the candidate infeasible."""
+    pts = (OperatingPoint(30.0, 0.0),)
+    cand = Candidate("adrc", case_params("adrc_tuned"))
+    loose = evaluate(build_context(paper_arm, pts, 20.0, delay_margin=0.010), cand)
+    t_delayed = loose.points[0].delay_settle_1deg_s
+    assert loose.feasible and 1.0 < t_delayed < 19.0
+    tight = evaluate(build_context(paper_arm, pts, 20.0, delay_margin=0.010, delay_max_settle=t_delayed - 0.1), cand)
+    ok = evaluate(build_context(paper_arm, pts, 20.0, delay_margin=0.010, delay_max_settle=t_delayed + 0.1), cand)
+    assert not tight.feasible and not tight.points[0].delay_ok and ok.feasible
+    with pytest.raises(ConfigError, match="delay_max_settle"):
+        build_context(paper_arm, pts, 20.0, delay_max_settle=0.0)

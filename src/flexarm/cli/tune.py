@@ -61,6 +61,9 @@ def register(sub) -> None:
     p.add_argument("--delay-margin", type=float, default=0.005, metavar="S",
                    help="tilt-sensor delay [s] a feasible candidate must survive (stable and below 1 deg within the "
                         "run), rounded up to whole sample periods; 0 disables (default 0.005)")
+    p.add_argument("--delay-max-settle", type=float, default=None, metavar="S",
+                   help="the delayed run must stay below 1 deg after at most S seconds (default: within the run, "
+                        "a stability test only)")
     p.add_argument("--delay-margin-at", choices=["nominal", "all"], default="nominal",
                    help="ask the delay margin at the nominal point (default) or at all points")
     p.add_argument("--damper", action="store_true",
@@ -89,6 +92,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--maxiter", args.maxiter, "a whole number >= 0")
     if args.starts < 1:
         raise ConfigError("--starts", args.starts, "a whole number >= 1")
+    if args.delay_max_settle is not None and not (math.isfinite(args.delay_max_settle) and args.delay_max_settle > 0):
+        raise ConfigError("--delay-max-settle", args.delay_max_settle, "a time > 0 s")
     if not (math.isfinite(args.nominal_weight) and args.nominal_weight >= 1.0):
         raise ConfigError("--nominal-weight", args.nominal_weight, "a weight >= 1 (1: the worst case alone)")
     from ..equivalent import DEFAULT_METHOD, METHODS
@@ -124,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
                gain_window_at=args.gain_window_at, progress=progress, orders=tuple(args.orders),
                design_fit=design_fit, delay_margin=args.delay_margin, delay_margin_at=args.delay_margin_at,
                starts=args.starts, structure=args.structure, design_tip_mass=args.design_tip_mass,
-               nominal_weight=args.nominal_weight)
+               nominal_weight=args.nominal_weight, delay_max_settle=args.delay_max_settle)
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
@@ -141,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
         "structure": args.structure if args.controller == "adrc" else None,
         "starts": args.starts, "evaluations": res.evaluations, "wall_time_s": res.wall_time_s, "gain_window_at": args.gain_window_at,
         "delay_margin_s": args.delay_margin, "delay_margin_at": args.delay_margin_at,
-        "nominal_weight": args.nominal_weight,
+        "nominal_weight": args.nominal_weight, "delay_max_settle_s": args.delay_max_settle,
         "points": [p.as_dict() for p in best.points],
     }
     cmd = "flexarm tune " + " ".join(sys.argv[2:] if sys.argv[0].endswith("flexarm") else [f"--controller {args.controller}"])
@@ -159,6 +164,8 @@ def run(args: argparse.Namespace) -> int:
                                           "delay_margin_s": args.delay_margin,
                                           "delay_margin_at": args.delay_margin_at,
                                           "nominal_weight": args.nominal_weight,
+                                          "delay_max_settle_s": (math.inf if args.delay_max_settle is None
+                                                                 else args.delay_max_settle),
                                           "delay_settle_1deg_s": [p.delay_settle_1deg_s for p in best.points]}}
         header = (f"flexarm tuned gains. [{case}] produced by: {cmd}\n"
                   f"on {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, arm {arm.source}, "

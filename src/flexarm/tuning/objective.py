@@ -21,8 +21,9 @@ experiment, for the arm file's tip swing with the motor locked):
 - *delay margin* (``delay_margin`` s, default :data:`DEFAULT_DELAY_MARGIN`, 0 disables): the same
   impact run with the tilt sensors delayed by ``delay_margin`` (the arm file's sensors with
   ``Sensors.delay`` replaced; rounded *up* to whole sample periods, so a 2 ms loop is checked at
-  6 ms, never at 4 ms) must be stable and settle below 1 deg within the run, at the nominal
-  point (``delay_margin_at="all"``: at every point).  A real simulation, not a linear margin: a
+  6 ms, never at 4 ms) must be stable and settle below 1 deg within the run (with
+  ``delay_max_settle``: within that time), at the nominal point (``delay_margin_at="all"``: at
+  every point).  A real simulation, not a linear margin: a
   deployed loop sees at least its sensors' transport delay and the sample it spends computing.
 
 Objective: the worst ``settle_1deg_s`` over the points (with ``nominal_weight > 1``: the larger of
@@ -144,6 +145,8 @@ class Context:
     delay_margin_at: str = "nominal"
     #: The cost is ``max(worst, nominal_weight x nominal point's time)`` (1: the worst case alone).
     nominal_weight: float = 1.0
+    #: The delayed run must get below 1 deg within this time [s] (None: within the run).
+    delay_max_settle: float | None = None
     _sampled: dict = field(default_factory=dict)
     _designs: dict = field(default_factory=dict)
 
@@ -173,7 +176,8 @@ class Context:
 
 def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window_at: str = "nominal",
                   design_fit: str | None = None, delay_margin: float = DEFAULT_DELAY_MARGIN,
-                  delay_margin_at: str = "nominal", nominal_weight: float = 1.0) -> Context:
+                  delay_margin_at: str = "nominal", nominal_weight: float = 1.0,
+                  delay_max_settle: float | None = None) -> Context:
     """Design model (nominal), test arms and impacts of every operating point.
 
     Parameters
@@ -198,6 +202,9 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
     nominal_weight : float
         ``>= 1``: the cost is ``max(worst, nominal_weight * nominal)`` (e.g. 4/3 for targets of 3 s
         nominal and 4 s worst); 1 (default) is the worst case alone.
+    delay_max_settle : float, optional
+        A performance bound on the delayed run [s]: it must stay below 1 deg after at most this
+        time (default None: "within the run", a stability test only).
     """
     from ..equivalent import DEFAULT_METHOD, METHODS, fit_equivalent
     from ..flatness import flat_output
@@ -211,6 +218,9 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
         raise ConfigError("gain_window_at", gain_window_at, 'one of "nominal", "all"')
     if delay_margin_at not in ("nominal", "all"):
         raise ConfigError("delay_margin_at", delay_margin_at, 'one of "nominal", "all"')
+    if delay_max_settle is not None and not (isinstance(delay_max_settle, (int, float))
+                                             and math.isfinite(delay_max_settle) and delay_max_settle > 0):
+        raise ConfigError("delay_max_settle", delay_max_settle, "a time > 0 s (or None)")
     if not (isinstance(nominal_weight, (int, float)) and math.isfinite(nominal_weight) and nominal_weight >= 1.0):
         raise ConfigError("nominal_weight", nominal_weight, "a weight >= 1 on the nominal point's time")
     if not (isinstance(delay_margin, (int, float)) and math.isfinite(delay_margin) and 0.0 <= delay_margin <= 1.0):
@@ -226,7 +236,8 @@ def build_context(arm: ArmSpec, points=None, duration: float = 15.0, gain_window
     ctx = Context(arm, points, float(duration), float(arm.actuator.torque_limit), flat, nominal.linear,
                   design_linear=linear, gain_window_at=gain_window_at, nominal_index=int(np.argmin(dist)), design_fit=design_fit,
                   delay_margin=float(delay_margin), delay_margin_at=delay_margin_at,
-                  nominal_weight=float(nominal_weight))
+                  nominal_weight=float(nominal_weight),
+                  delay_max_settle=None if delay_max_settle is None else float(delay_max_settle))
     for p in points:
         a = p.apply(arm)
         imp = experiment_impact(a)
@@ -347,7 +358,8 @@ def evaluate(ctx: Context, cand: Candidate, check_gain: bool = True, stop_early:
                 and (ideal_ok or not stop_early)):
             md = delay_check(ta, ctrl, ctx.duration, imp, ctx.delay_margin)
             delay_settle = md.settle_1deg_s if md.stable else math.inf
-            delay_ok = bool(md.stable) and math.isfinite(md.settle_1deg_s)
+            limit = math.inf if ctx.delay_max_settle is None else ctx.delay_max_settle
+            delay_ok = bool(md.stable) and math.isfinite(md.settle_1deg_s) and md.settle_1deg_s <= limit
         pr = PointResult(point, bool(m.stable), gain_ok, m.settle_1deg_s, m.settle_3deg_s, m.peak_tip_deg,
                          m.peak_command, m.saturated_fraction, delay_ok, float(delay_settle))
         slots[i] = pr

@@ -37,10 +37,10 @@ _CTX = None
 
 
 def _init(arm, points, duration, gain_window_at, design_fit=None, delay_margin=DEFAULT_DELAY_MARGIN,
-          delay_margin_at="nominal", nominal_weight=1.0):
+          delay_margin_at="nominal", nominal_weight=1.0, delay_max_settle=None):
     global _CTX
     _CTX = build_context(arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at,
-                         nominal_weight)
+                         nominal_weight, delay_max_settle)
 
 
 def _eval(cand: Candidate) -> Evaluation:
@@ -218,7 +218,7 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
          orders=DEFAULT_ADRC_ORDERS, design_fit: str | None = None,
          delay_margin: float = DEFAULT_DELAY_MARGIN, delay_margin_at: str = "nominal",
          starts: int = 1, structure: str = "flat", design_tip_mass: float | None = None,
-         nominal_weight: float = 1.0) -> SearchResult:
+         nominal_weight: float = 1.0, delay_max_settle: float | None = None) -> SearchResult:
     """Search ``kind``'s parameters for the shortest worst-case time below 1 deg.
 
     Parameters
@@ -261,8 +261,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
     design_tip_mass : float, optional
         Design every candidate on the nominal arm with this tip mass [kg] (one controller for
         every point all the same; a design model inside the set); written as ``design_tip_mass``.
-    nominal_weight : float
-        See :func:`~flexarm.tuning.objective.build_context` (1: the worst case alone).
+    nominal_weight, delay_max_settle : optional
+        See :func:`~flexarm.tuning.objective.build_context`.
     """
     if kind not in ("adrc", "pid", "lqg", "lqi"):
         raise ConfigError("controller", kind, 'one of "adrc", "pid", "lqg", "lqi"')
@@ -280,7 +280,8 @@ def tune(arm: ArmSpec, kind: str, points=None, duration: float = 15.0, workers: 
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
     best = math.inf
-    init_args = (arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at, nominal_weight)
+    init_args = (arm, points, duration, gain_window_at, design_fit, delay_margin, delay_margin_at, nominal_weight,
+                 delay_max_settle)
     if workers == 1:
         _init(*init_args)
         it = map(_eval, grid)
