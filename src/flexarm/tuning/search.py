@@ -72,16 +72,23 @@ class SearchResult:
 DEFAULT_ADRC_ORDERS = (2, 4)
 
 
-def _weights_grid(dt: float, sigma_ds=(None,), extra=None) -> list[Candidate]:
-    """LQR/Kalman weights ``r`` x ``q_rate`` x ``sigma_w`` (x ``sigma_d``) at ``dt, 2 dt``: the grey-box
-    LQG's grid (kind ``lqg``) or, with ``sigma_ds`` and ``extra = {"structure": "model"}``, the
-    model-based ADRC's (kind ``adrc``).  The Kalman gain depends on ``sigma_w / sigma_y`` only, so
+#: The command weights ``r`` [1/(N m)^2] of the lqg and model-based ADRC grids.
+_LQG_RS = (1e-5, 3e-5, 1e-4, 3e-4)
+
+
+def _weights_grid(kind: str, dt: float, rs, extra_key=None, extra_values=(None,), fixed=None,
+                  q_rates=(1e-5, 1e-3), sigma_ws=(0.3, 1.0, 3.0, 10.0, 30.0)) -> list[Candidate]:
+    """LQR/Kalman weights ``r`` (``rs``) x ``q_rate`` x ``sigma_w`` (x ``extra_key`` over ``extra_values``)
+    at ``dt, 2 dt``, plus the ``fixed`` parameters: the grids of ``lqg``, ``lqi`` (``q_int``) and the
+    model-based ADRC (``sigma_d``).  The Kalman gain depends on ``sigma_w / sigma_y`` only, so
     ``sigma_y`` stays at its default."""
-    kind = "lqg" if extra is None else "adrc"
-    return [Candidate(kind, {**(extra or {}), "r": float(r), "q_rate": float(qv), "sigma_w": float(sw),
-                             "dt": float(d), **({} if sd is None else {"sigma_d": float(sd)})})
-            for d, r, qv, sw, sd in itertools.product(sorted({dt, 2 * dt}), (1e-5, 3e-5, 1e-4, 3e-4), (1e-5, 1e-3),
-                                                      (0.3, 1.0, 3.0, 10.0, 30.0), sigma_ds)]
+    out = []
+    for d, r, qv, sw, x in itertools.product(sorted({dt, 2 * dt}), rs, q_rates, sigma_ws, extra_values):
+        params = {**(fixed or {}), "r": float(r), "q_rate": float(qv), "sigma_w": float(sw), "dt": float(d)}
+        if x is not None:
+            params[extra_key] = float(x)
+        out.append(Candidate(kind, params))
+    return out
 
 
 def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: str = "flat") -> list[Candidate]:
@@ -93,7 +100,7 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
     pole at ``-omega_o``) at the same periods.  Order 6: a small slice at ``dt``.
     """
     if kind == "adrc" and structure == "model":
-        return _weights_grid(dt, (0.003, 0.01, 0.03), {"structure": "model"})
+        return _weights_grid("adrc", dt, _LQG_RS, "sigma_d", (0.003, 0.01, 0.03), {"structure": "model"})
     if kind == "adrc":
         if structure != "flat":
             raise ConfigError("structure", structure, 'one of "flat", "model"')
@@ -118,12 +125,10 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
                     for a, b, zc, zo in itertools.product((4.0, 12.0, 25.0), (1.0, 2.0), (0.1, 0.3), (None, 0.2))]
         return out
     if kind == "lqg":
-        return _weights_grid(dt)
+        return _weights_grid("lqg", dt, _LQG_RS)
     if kind == "lqi":  # the grey-box LQG with integral action on the flat output (weight q_int)
-        return [Candidate("lqi", {"r": float(r), "q_rate": float(qv), "sigma_w": float(sw), "q_int": float(qi),
-                                  "dt": float(d)})
-                for d, r, qv, sw, qi in itertools.product(sorted({dt, 2 * dt}), (1e-6, 3e-6, 1e-5), (1e-5, 1e-4),
-                                                          (0.3, 1.0), (1.0, 5.0, 20.0))]
+        return _weights_grid("lqi", dt, (1e-6, 3e-6, 1e-5), "q_int", (1.0, 5.0, 20.0), q_rates=(1e-5, 1e-4),
+                             sigma_ws=(0.3, 1.0))
     if kind == "pid":
         kps = np.geomspace(2.0, 60.0, 5)
         kds = np.geomspace(0.5, 20.0, 5)
