@@ -8,8 +8,9 @@ whole model) at several intensities, *without retuning the other weights*; then 
 model-based ADRC ``adrc_tuned`` (the same structure with all four weights tuned together) and the
 flat-output ``adrc4_tuned`` and ``lqi_tuned`` (integral action on F).  The last two columns are the
 static tip error an unknown load leaves: 10 N m at the root (0 with an extended state), and 0.5 kg
-hung at the tip (:func:`flexarm.plant.tip_load`; a loop that holds F still sees the beam bend).  Cells: time to stay below 1 deg [s]; ``U``
-unstable, ``G`` gain window fails, ``D`` the delayed run fails.
+hung at the tip (:func:`flexarm.plant.tip_load`; a loop that holds F still sees the beam bend).
+Cells: time to stay below 1 deg [s]; ``U`` unstable, ``G`` gain window fails, ``D`` the delayed
+run fails.
 Run: ``.venv/bin/python benchmarks/bench_extended_state.py``.
 """
 
