@@ -8,6 +8,7 @@ from scipy.linalg import expm
 
 from flexarm.controllers import ModeDamper, design_adrc, design_mode_damper
 from flexarm.controllers.damper import DamperFilter, damper_options, modal_weights
+from flexarm.controllers.sensor_faults import SensorFaultPolicy
 from flexarm.errors import ConfigError
 
 
@@ -15,7 +16,9 @@ from flexarm.errors import ConfigError
 def damped(paper_ws):
     adrc = design_adrc(paper_ws.flat, 11.9, 1.09, 0.001, u_limit=0.6, theta_ref=paper_ws.theta_ref(), order=4,
                        flex_zeta=0.7, observer_flex_zeta=0.19)
-    return design_mode_damper(adrc, paper_ws.arm, gain=100.0, phase=-math.pi / 2, zeta=0.3)
+    damped = design_mode_damper(adrc, paper_ws.arm, gain=100.0, phase=-math.pi / 2, zeta=0.3)
+    damped.set_fault_policy(SensorFaultPolicy(max_rate=1e6))  # the tests' readings jump more than an arm can
+    return damped
 
 
 def test_split_form_reproduces_step(damped):

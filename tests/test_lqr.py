@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from flexarm.controllers.lqr import LQGWeights, design_lqg
+from flexarm.controllers.sensor_faults import SensorFaultPolicy
 from flexarm.controllers.design import closed_loop_poles, sample_plant
 from flexarm.errors import ConfigError
 from flexarm.linear import LinearModel
@@ -20,6 +21,7 @@ def _pendulum_beam():
 def test_split_form_equals_step():
     model = _pendulum_beam()
     ctl = design_lqg(model, 0.01, LQGWeights(modes=None), u_limit=0.5)
+    ctl.set_fault_policy(SensorFaultPolicy(max_rate=1e6))  # white 0.2 rad readings: no arm moves so fast
     m = ctl.discrete_matrices()
     rng = np.random.default_rng(1)
     x = ctl.state
@@ -144,6 +146,7 @@ def test_integral_action_split_form_equals_step_and_dlqr_on_the_augmented_model(
     np.testing.assert_allclose(np.append(ctl.K, ctl.Kz), Ka[0], rtol=1e-6, atol=1e-9)
     m = ctl.discrete_matrices()
     assert m.states[-1] == "z" and m.Ac.shape == (n + 1, n + 1)
+    ctl.set_fault_policy(SensorFaultPolicy(max_rate=1e6))  # white 0.2 rad readings: no arm moves so fast
     rng = np.random.default_rng(3)
     x = ctl.state
     for _ in range(60):

@@ -13,6 +13,7 @@ __all__ = [
     "FitError",
     "NotFlatError",
     "DivergenceError",
+    "InputTypeError",
 ]
 
 
@@ -22,6 +23,17 @@ class FlexArmError(Exception):
 
 class ConfigError(FlexArmError, ValueError):
     """An arm file or a parameter is missing, misspelt, of the wrong type or out of range."""
+
+    def __init__(self, field: str, value: object, expected: str):
+        self.field = field
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{field} = {_show(value)}: expected {expected}")
+
+
+class InputTypeError(FlexArmError, TypeError):
+    """A value of the wrong *type* handed to a library call (a string, a dict, a complex number or
+    an object array where numbers are expected); same one-line form as :class:`ConfigError`."""
 
     def __init__(self, field: str, value: object, expected: str):
         self.field = field

@@ -164,7 +164,7 @@ class ADRC(DiscreteController):
         self.signals: dict[str, float] = {}
         self.reset(theta_ref)
 
-    def reset(self, angles, u: float = 0.0) -> None:
+    def _start(self, angles, u: float = 0.0) -> None:
         """Bumpless start from measured absolute angles [rad] with the command ``u`` [N m] in force.
 
         ``z1 = F``, ``z2 .. zn = 0`` and ``z_{n+1}`` such that the first command equals ``u``
@@ -180,8 +180,9 @@ class ADRC(DiscreteController):
         self.signals = {"F": F, **{f"z{i + 1}": float(v) for i, v in enumerate(self._xbar)},
                         "u_raw": float(u), "u": float(u)}
 
-    def step(self, angles) -> float:
-        """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
+    def _update(self, angles) -> float:
+        """One sample on trusted readings: absolute angles [rad] -> applied command ``u`` [N m]
+        (:meth:`step` guards the readings first)."""
         F = self.F(angles)
         zhat = self.eso.correct(self._xbar, F)
         u_raw = float(self.Kz @ zhat)

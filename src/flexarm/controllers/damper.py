@@ -130,15 +130,16 @@ class ModeDamper(DiscreteController):
         self.signals: dict[str, float] = {}
         self.reset(self.theta_ref)
 
-    def reset(self, angles, u: float = 0.0) -> None:
+    def _start(self, angles, u: float = 0.0) -> None:
         """Bumpless start: the ADRC's reset (first command ``u``), the filter at rest (``u_d = 0``)."""
-        self.adrc.reset(angles, u)
+        self.adrc._start(angles, u)
         self._xf = np.zeros(2)
         s = float(self.weights @ (self._angles(angles) - self.theta_ref))
         self.signals = {**self.adrc.signals, "s": s, "u_adrc": float(u), "u_damper": 0.0}
 
-    def step(self, angles) -> float:
-        """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
+    def _update(self, angles) -> float:
+        """One sample on trusted readings: absolute angles [rad] -> applied command ``u`` [N m]
+        (:meth:`step` guards the readings first)."""
         a = self.adrc
         y = self._angles(angles) - self.theta_ref
         F = float(a.c @ y)

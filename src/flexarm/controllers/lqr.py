@@ -186,7 +186,7 @@ class LQG(DiscreteController):
     def nx(self) -> int:
         return self.Phi.shape[0]
 
-    def reset(self, angles, u: float = 0.0) -> None:
+    def _start(self, angles, u: float = 0.0) -> None:
         """Start from rest: the prediction ``xbar = 0`` (the arm at its static state).
 
         ``u`` is recorded only; the estimator starts at rest, so the first command is ``-K L y``.
@@ -195,8 +195,9 @@ class LQG(DiscreteController):
         self._z = 0.0
         self.signals = {"F": self.F(angles), "u_raw": float(u), "u": float(u)}
 
-    def step(self, angles) -> float:
-        """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
+    def _update(self, angles) -> float:
+        """One sample on trusted readings: absolute angles [rad] -> applied command ``u`` [N m]
+        (:meth:`step` guards the readings first)."""
         y = self._angles(angles) - self.theta_ref
         xhat = self._xbar + self.L @ (y - self.Cy @ self._xbar)
         u_raw = float(-self.K @ xhat - self.Kz * self._z)

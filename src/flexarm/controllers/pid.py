@@ -102,7 +102,7 @@ class PID(DiscreteController):
         self.signals: dict[str, float] = {}
         self.reset(theta_ref)
 
-    def reset(self, angles, u: float = 0.0) -> None:
+    def _start(self, angles, u: float = 0.0) -> None:
         """Bumpless start: filter states at the measured ``F`` (no derivative kick), ``I`` set so
         that the first command equals ``u`` [N m]."""
         F = self.F(angles)
@@ -110,8 +110,9 @@ class PID(DiscreteController):
         self._I = float(u) + self.kp * F
         self.signals = {"F": F, "I": self._I, "D": 0.0, "u_raw": float(u), "u": float(u)}
 
-    def step(self, angles) -> float:
-        """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
+    def _update(self, angles) -> float:
+        """One sample on trusted readings: absolute angles [rad] -> applied command ``u`` [N m]
+        (:meth:`step` guards the readings first)."""
         F = self.F(angles)
         w = F if self.filter_order == 1 else self._xf[-2]
         D = -self.kd * (w - self._xf[-1]) / self.tf

@@ -175,7 +175,13 @@ class DesignContext:
 
 
 def design(spec: ControllerSpec, context: DesignContext):
-    """The controller of ``spec`` (None for :class:`~flexarm.controllers.specs.FreeSpec`)."""
+    """The controller of ``spec`` (None for :class:`~flexarm.controllers.specs.FreeSpec`), with the
+    sensor-fault policy of ``context.arm`` (:meth:`~flexarm.controllers.sensor_faults.SensorFaultPolicy.for_arm`)."""
     if not isinstance(spec, ControllerSpec):
         raise ConfigError("spec", type(spec).__name__, "a controller spec (flexarm.controllers.specs)")
-    return spec.design(context)
+    controller = spec.design(context)
+    if controller is not None and hasattr(controller, "set_fault_policy") and context.arm is not None:
+        from .sensor_faults import SensorFaultPolicy  # noqa: PLC0415 - numpy only when designing
+
+        controller.set_fault_policy(SensorFaultPolicy.for_arm(context.arm))
+    return controller

@@ -6,7 +6,11 @@ One sample ``k`` (``t_k = k dt``), in this order:
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
 3. sensors: the true angles ``static + s_k[0:3]`` delayed by ``delay`` samples, plus noise,
    quantised, held for ``hold`` samples;
-4. controller: ``y = meas - theta_ref``, ``u_raw = Cc xc + Dy y``, ``u = clip(u_raw, +-u_lim_ctrl)``,
+4. controller: the readings through the sensor-fault guard
+   (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled): on
+   recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
+   in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref``,
+   ``u_raw = Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
    ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``;
 5. log, then ``z_{k+1} = Ad z_k + Bm_u u_a + Bm_f f_k`` (block-tridiagonal modal ``Ad`` or dense);
    states below 1e-200 are flushed to zero (subnormal numbers are slow).
@@ -15,16 +19,16 @@ One sample ``k`` (``t_k = k dt``), in this order:
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step
 
 __all__ = ["run_loop"]
 
 
-@njit(cache=True, fastmath=False, nogil=True)
-def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
-             ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
-             y_static, theta_ref, noise, quant, delay, hold, div_limit,
-             S, MEAS, URAW, UC, ZF):
+def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
+              ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
+              y_static, theta_ref, noise, quant, delay, hold, div_limit,
+              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -34,6 +38,7 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
     xcn = np.empty(nc)
     y = np.zeros(3)
     meas = np.zeros(3)
+    clean = np.zeros(3)
     for k in range(n_steps + 1):
         # 1. plant signals
         for i in range(ns):
@@ -60,22 +65,34 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
                 meas[i] = v
         for i in range(3):
             MEAS[k, i] = meas[i]
-        # 4. controller and actuator
+        # 4. controller (behind the sensor-fault guard) and actuator
         u_raw = 0.0
+        u = 0.0
+        word = 0
+        run = False
         if ctrl_on:
-            for i in range(3):
-                y[i] = meas[i] - theta_ref[i]
-            u_raw = 0.0
-            for j in range(nc):
-                u_raw += Cc[j] * xc[j]
-            for i in range(3):
-                u_raw += Dy[i] * y[i]
-        u = u_raw
-        if u > u_lim_ctrl:
-            u = u_lim_ctrl
-        elif u < -u_lim_ctrl:
-            u = -u_lim_ctrl
-        if ctrl_on:
+            word = _guard(meas, fp, g, clean)
+            if word & RECOVERED:
+                _restart(xc, Ry, clean, theta_ref)
+            if not word & SAFE:
+                for i in range(3):
+                    y[i] = clean[i] - theta_ref[i]
+                for j in range(nc):
+                    u_raw += Cc[j] * xc[j]
+                for i in range(3):
+                    u_raw += Dy[i] * y[i]
+                if np.isfinite(u_raw):
+                    run = True
+                else:
+                    word |= COMMAND_FAULT
+                    _restart(xc, Ry, clean, theta_ref)
+                    u_raw = 0.0
+        if run:
+            u = u_raw
+            if u > u_lim_ctrl:
+                u = u_lim_ctrl
+            elif u < -u_lim_ctrl:
+                u = -u_lim_ctrl
             for i in range(nc):
                 acc = Bc[i] * u
                 for j in range(nc):
@@ -92,6 +109,7 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
             ua = -u_lim_act
         URAW[k] = u_raw
         UC[k] = u
+        STATUS[k] = word
         for i in range(ns):
             S[k, i] += Dm[i] * ua
         if k == n_steps:
@@ -122,3 +140,73 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
     for i in range(nz):
         ZF[i] = z[i]
     return 0, n_steps, -1
+
+
+def _restart_py(xc, Ry, clean, theta_ref):
+    """``xc = Ry (clean - theta_ref)``: the bumpless start with the safe command (0) in force."""
+    for i in range(xc.shape[0]):
+        acc = 0.0
+        for j in range(3):
+            acc += Ry[i, j] * (clean[j] - theta_ref[j])
+        xc[i] = acc
+
+
+# ------------------------------------------------------------------------------ compilation
+#
+# Compiled on first use, cached on disk when numba finds a writable cache folder (next to this file,
+# NUMBA_CACHE_DIR or the user's cache).  Without one, numba refuses cache=True ("cannot cache
+# function"); the loop then compiles uncached (every new process pays the compile) and says so once.
+#
+# numba's cache does not see a change in a function the cached one calls: the kernel's cache key
+# is this file and _run_loop's bytecode, not sensor_faults.guard_step's.  GUARD_SOURCE_SHA256 pins
+# the guard's source (tests/test_faults.py checks it), so a change there forces an edit here, which
+# invalidates the cache.
+GUARD_SOURCE_SHA256 = "dc7cb0ca599458a56f78c38589009e0ad5b364fe9c3172d6d871a2f5e0528980"
+
+_compiled = {}
+
+
+def _build(cache: bool):
+    from numba import njit
+
+    global _guard, _restart
+    _guard = njit(cache=cache, fastmath=False, nogil=True)(guard_step)
+    _restart = njit(cache=cache, fastmath=False, nogil=True)(_restart_py)
+    return njit(cache=cache, fastmath=False, nogil=True)(_run_loop)
+
+
+def _uncached(reason: str):
+    import warnings
+
+    msg = (f"flexarm: no writable numba cache ({reason}); the simulation loop is compiled without a cache "
+           "(each new process compiles it again, about 10 s); set NUMBA_CACHE_DIR to a writable folder")
+    warnings.warn(msg, RuntimeWarning, stacklevel=3)
+    _compiled["loop"] = _build(False)
+    _compiled["cached"] = False
+    return _compiled["loop"]
+
+
+def _loop():
+    if "loop" not in _compiled:
+        try:
+            _compiled["loop"] = _build(True)
+            _compiled["cached"] = True
+        except (RuntimeError, OSError) as exc:  # numba: "cannot cache function ...: no locator available"
+            return _uncached(str(exc).split(":")[0])
+    return _compiled["loop"]
+
+
+def cache_in_use() -> bool | None:
+    """Whether the compiled loop is cached on disk (None: not compiled yet)."""
+    return _compiled.get("cached")
+
+
+def run_loop(*args):
+    """The compiled loop (module text); arguments as :func:`_run_loop`'s."""
+    loop = _loop()
+    try:
+        return loop(*args)
+    except OSError as exc:  # the cache folder was found but writing the compiled code failed
+        if not _compiled.get("cached"):
+            raise
+        return _uncached(f"writing the cache failed: {exc}")(*args)

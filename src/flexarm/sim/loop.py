@@ -219,6 +219,50 @@ def controller_split_form(controller) -> SplitForm:
     return SplitForm(*(np.ascontiguousarray(a) for a in (Ac, By, Bu, Cc, Dy, x0)))
 
 
+# ----------------------------------------------------------------------------- the sensor-fault guard
+
+
+def controller_guard(controller, meas0):
+    """``(parameters, guard state after the reset, Ry)`` of the controller's sensor-fault guard for the
+    compiled loop (:mod:`flexarm.controllers.sensor_faults`), the controller reset from ``meas0``.
+
+    A controller object without a policy of its own gets a transparent guard (never safe)."""
+    from ..controllers import sensor_faults as sf  # noqa: PLC0415
+    from ..controllers.base import start_map  # noqa: PLC0415
+
+    if controller is None:
+        return sf.transparent_parameters(), sf.new_guard(), np.zeros((1, 3))
+    params = getattr(controller, "fault_parameters", None)
+    if params is None:
+        controller.reset(meas0, 0.0)
+        g = sf.new_guard()
+        p = sf.transparent_parameters()
+        sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g,
+                       np.empty(3))
+        return p, g, np.zeros((controller_split_form(controller).x0.shape[0], 3))
+    Ry, _ = start_map(controller)
+    controller.reset(meas0, 0.0)
+    return np.asarray(params, dtype=float), np.array(controller._guard, dtype=float), Ry
+
+
+def _status_word(controller) -> int:
+    status = getattr(controller, "status", None)
+    return int(getattr(status, "word", 0) or 0)
+
+
+def fault_summary(status: np.ndarray, dt: float) -> dict:
+    """What the sensor-fault guard did in a run: ``faulty_samples`` (a reading rejected or a sensor
+    stuck), ``safe_samples``, ``safe_time`` [s], ``recoveries``."""
+    from ..controllers import sensor_faults as sf  # noqa: PLC0415
+
+    w = np.asarray(status, dtype=np.int64)
+    faulty = (w & (sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3 | sf.STUCK)) != 0
+    safe = (w & sf.SAFE) != 0
+    return {"faulty_samples": int(faulty.sum()), "safe_samples": int(safe.sum()), "safe_time": float(safe.sum() * dt),
+            "recoveries": int(((w & sf.RECOVERED) != 0).sum()),
+            "command_faults": int(((w & sf.COMMAND_FAULT) != 0).sum())}
+
+
 # ----------------------------------------------------------------------------- the loop
 
 
@@ -332,10 +376,10 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
     started = time.perf_counter()
     if method == "compiled":
-        S, MEAS, URAW, UC, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
+        S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
                                                    u_lim_ctrl, u_lim_act, sensors, divergence_angle)
     else:
-        S, MEAS, URAW, UC, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
+        S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
                                                     u_lim_act, sensors, divergence_angle)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
@@ -353,6 +397,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         "meas1": MEAS[:, 0], "meas2": MEAS[:, 1], "meas3": MEAS[:, 2],
         "u_raw": URAW, "u": UC, "torque": S[:, _TORQUE],
         "force": np.concatenate([f, [0.0]]),
+        "sensor_status": STATUS,
     }
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_signal = PLANT_SIGNALS[i_div] if diverged else None
@@ -373,6 +418,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         "theta_ref": theta_ref,
         "modal": plant.modal,
         "final_state": np.asarray(final_state, dtype=float),
+        "sensor_faults": fault_summary(STATUS[:k_div] if diverged else STATUS, dt),
     }
     return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
                             controller=ctrl_name, root=test_arm.root, holding_torque=test_arm.holding_torque,
@@ -389,15 +435,17 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
     MEAS = np.empty((n_steps + 1, 3))
     URAW = np.empty(n_steps + 1)
     UC = np.empty(n_steps + 1)
+    STATUS = np.zeros(n_steps + 1)
     ZF = np.empty(plant.nx)
     if controller is not None:
         meas0 = _initial_reading(plant, x0, y_static, sensors)
-        controller.reset(meas0, 0.0)
+        guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
         ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
     else:
         z1 = np.zeros(1)
         ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
+        guard = controller_guard(None, None)
     noise = sensors.noise_samples(n_steps + 1)
     z0 = plant.to_kernel(x0)
     # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
@@ -407,9 +455,9 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
                       arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
-                      float(divergence_angle), S, MEAS, URAW, UC, ZF)
+                      float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF)
     final = plant.V @ ZF if plant.modal else ZF
-    return S, MEAS, URAW, UC, (status, final)
+    return S, MEAS, URAW, UC, STATUS, (status, final)
 
 
 def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
@@ -426,6 +474,7 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
     MEAS = np.full((n_steps + 1, 3), np.nan)
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
+    STATUS = np.zeros(n_steps + 1)
     chain = SensorChain(sensors, plant.dt, n_steps + 1)
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
@@ -434,7 +483,7 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         S[k] = s
         bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
         if np.any(bad):
-            return S, MEAS, URAW, UC, ((1, k, int(np.argmax(bad))), x)
+            return S, MEAS, URAW, UC, STATUS, ((1, k, int(np.argmax(bad))), x)
         meas = chain.read(k, y_static + s[:3])
         MEAS[k] = meas
         if controller is None:
@@ -443,6 +492,7 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
             if k == 0:
                 controller.reset(meas, 0.0)
             u = float(controller.step(meas))
+            STATUS[k] = _status_word(controller)
         ua = min(max(u, -u_lim_act), u_lim_act)
         URAW[k] = float(controller.signals.get("u_raw", u)) if controller is not None and hasattr(controller, "signals") else u
         UC[k] = u
@@ -450,4 +500,4 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         if k == n_steps:
             break
         x = Ad @ x + Bd[:, 0] * ua + Bd[:, 1] * f[k]
-    return S, MEAS, URAW, UC, ((0, n_steps, -1), x)
+    return S, MEAS, URAW, UC, STATUS, ((0, n_steps, -1), x)

@@ -25,6 +25,7 @@ SIGNAL_UNITS = {
     "u": "N m",               # controller command after its limit (torque increment)
     "torque": "N m",          # torque increment acting at O (actuator output, or cylinder when locked)
     "force": "N",             # impact force (mean over each sample)
+    "sensor_status": "-",     # the controller's sensor-fault status word (flexarm.controllers.sensor_faults)
 }
 
 

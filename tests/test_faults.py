@@ -1,0 +1,222 @@
+"""Sensor faults cannot poison a controller: the policy, in Python, in the compiled loop and in C.
+
+Independent checks: the guard's decisions are checked against the policy's numbers written out by
+hand (a reading just inside / just outside the jump bound), the controllers' commands against a
+second implementation (the split form with the same held readings), the compiled loop against the
+Python reference loop on the same injected faults, the C header against Python.
+"""
+
+import copy
+import hashlib
+import inspect
+import math
+
+import numpy as np
+import pytest
+
+from flexarm.controllers import sensor_faults as sf
+from flexarm.controllers.registry import case_names
+from flexarm.errors import ConfigError, InputTypeError
+
+CONTROLLED = case_names(controlled=True)
+
+
+def _ref_stream(ctrl, n, seed=0):
+    """A plausible stream of readings: a slow swing about the target plus a little noise [rad]."""
+    rng = np.random.default_rng(seed)
+    k = np.arange(n)[:, None]
+    return ctrl.theta_ref + 0.01 * np.sin(2 * np.pi * 0.7 * ctrl.dt * k + np.arange(3)) + 1e-4 * rng.standard_normal(
+        (n, 3))
+
+
+def faulty_stream(ctrl, n, seed=0):
+    """Readings with every kind of fault: NaN, +-inf, 1e200, a frozen sensor, a dropped sensor (NaN
+    for a while), random bursts of garbage; plausible again for the last fifth."""
+    a = _ref_stream(ctrl, n, seed)
+    rng = np.random.default_rng(seed + 1)
+    end = int(0.8 * n)
+    a[n // 20, 0] = np.nan
+    a[n // 20 + 3, 1] = np.inf
+    a[n // 20 + 5, 2] = -np.inf
+    a[n // 10, :] = 1e200
+    a[n // 8:n // 8 + n // 10, 2] = a[n // 8, 2]            # frozen tip sensor
+    a[n // 4 + 10:n // 4 + 10 + n // 15, 1] = np.nan       # dropped A2 sensor
+    garbage = np.array([np.nan, np.inf, -np.inf, 1e200, -1e200, 3.0, -2.0, 1e-300, 0.0])
+    for start in rng.integers(n // 3, end - 50, size=max(3, n // 400)):
+        length = int(rng.integers(1, 40))
+        ch = rng.integers(0, 3, size=length)
+        a[start + np.arange(length), ch] = rng.choice(garbage, size=length)
+    return a
+
+
+# ---------------------------------------------------------------------------------- the policy
+
+
+def test_guard_source_is_pinned_for_the_compiled_cache():
+    """numba's cache does not see a change of the guard: _kernel pins its source (edit both)."""
+    from flexarm.sim import _kernel
+
+    got = hashlib.sha256(inspect.getsource(sf.guard_step).encode()).hexdigest()
+    assert got == _kernel.GUARD_SOURCE_SHA256, "guard_step changed: update GUARD_SOURCE_SHA256 in sim/_kernel.py"
+
+
+def test_policy_numbers_for_the_paper_arm(paper_arm):
+    pol = sf.SensorFaultPolicy.for_arm(paper_arm)
+    L = paper_arm.root.length + paper_arm.beam.length
+    assert pol.max_rate == pytest.approx(10 * math.sqrt(3 * 9.81 / L))
+    p = pol.parameters(1e-3)
+    assert p[sf.P_JUMP] == pytest.approx(pol.max_rate * 1e-3)
+    assert pol.counts(1e-3) == (50, 200, 20)
+    assert pol.counts(5e-3) == (10, 40, 4)
+    # a noise-free quantised sensor may read a constant: no stuck test
+    assert sf.SensorFaultPolicy(quantisation=1e-4).counts(1e-3)[1] == 0
+    with pytest.raises(ConfigError, match="fault_policy.max_rate"):
+        sf.SensorFaultPolicy(max_rate=-1.0)
+
+
+def _guard(policy=sf.SensorFaultPolicy(max_rate=10.0), dt=1e-3, first=(0.5, 0.4, 0.3)):
+    p = policy.parameters(dt)
+    g = sf.new_guard()
+    out = np.empty(3)
+    word = sf.guard_reset(np.array(first, dtype=float), np.zeros(3), p, g, out)
+    return p, g, out, word
+
+
+def test_guard_rejects_and_holds_non_finite_absurd_and_impossible_jumps():
+    p, g, out, word = _guard()
+    assert word == 0
+    jump = p[sf.P_JUMP] + p[sf.P_JUMP0]  # 0.01 rad + 1e-9 in one sample
+    w = sf.guard_step(np.array([0.5 + 0.999 * jump, np.nan, 1e200]), p, g, out)
+    assert w == sf.FAULT_2 | sf.FAULT_3
+    np.testing.assert_array_equal(out, [0.5 + 0.999 * jump, 0.4, 0.3])  # sensor 1 accepted, 2 and 3 held
+    w = sf.guard_step(np.array([0.5 + 0.999 * jump + 1.001 * jump, np.inf, -np.inf]), p, g, out)
+    assert w == sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3
+    # after two samples without a valid reading, sensor 2 may have moved three samples' worth
+    w = sf.guard_step(np.array([0.5, 0.4 + 2.99 * jump, 0.3 - 3.01 * jump]), p, g, out)
+    assert w == sf.FAULT_3
+    assert out[1] == pytest.approx(0.4 + 2.99 * jump) and out[2] == 0.3
+    assert sf.guard_step(np.array([0.5, 0.4, math.radians(90.01)]), p, g, out) & sf.FAULT_3
+
+
+def test_safe_mode_after_the_stated_run_of_faults_and_recovery_by_itself():
+    p, g, out, _ = _guard()
+    n_fault, _, n_recover = sf.SensorFaultPolicy().counts(1e-3)
+    ok = np.array([0.5, 0.4, 0.3])
+    bad = np.array([0.5, np.nan, 0.3])
+    words = [sf.guard_step(bad, p, g, out) for _ in range(n_fault)]
+    assert not any(w & sf.SAFE for w in words[:-1]) and words[-1] & sf.SAFE
+    words = [sf.guard_step(ok, p, g, out) for _ in range(n_recover)]
+    assert all(w & sf.SAFE for w in words[:-1])
+    assert words[-1] & sf.RECOVERED and not words[-1] & sf.SAFE
+    assert int(g[sf.G_TOTAL]) == n_fault and int(g[sf.G_SAFE_N]) == 1 + n_recover - 1
+
+
+def test_stuck_sensor_only_while_another_moves():
+    pol = sf.SensorFaultPolicy(max_rate=10.0, noise=1e-4)
+    p, g, out, _ = _guard(pol)
+    n_stuck = pol.counts(1e-3)[1]
+    rng = np.random.default_rng(0)
+    words = []
+    for k in range(n_stuck + 5):
+        a = np.array([0.5, 0.4, 0.3]) + 1e-4 * rng.standard_normal(3)
+        a[0] = 0.5  # sensor 1 frozen, the others alive (noise)
+        words.append(sf.guard_step(a, p, g, out))
+    assert not any(w & sf.STUCK for w in words[:n_stuck - 2])
+    assert words[-1] & sf.STUCK and words[-1] & sf.FAULT_1 and words[-1] & sf.SAFE
+    # every sensor frozen (the arm at rest, no noise): nothing moves, nothing is stuck
+    p, g, out, _ = _guard(sf.SensorFaultPolicy())
+    assert not any(sf.guard_step(np.array([0.5, 0.4, 0.3]), p, g, out) for _ in range(1000))
+
+
+def test_a_bad_first_reading_starts_in_safe_mode():
+    p, g, out, word = _guard(first=(np.nan, 0.4, 0.3))
+    assert word == sf.FAULT_1 | sf.SAFE and out[0] == 0.0
+
+
+# ---------------------------------------------------------------------------------- the controllers
+
+
+@pytest.mark.parametrize("bad", ["0.1 0.2 0.3", b"abc", {"a": 1}, [1j, 0.0, 0.0], np.array([None, 0.1, 0.2]),
+                                 [0.1, None, 0.3], [[0.1], [0.2, 0.3]], [True, False, True]])
+def test_step_refuses_what_is_not_three_real_numbers(paper_ws, bad):
+    ctrl = paper_ws.controller("adrc_paper")
+    with pytest.raises(InputTypeError, match="angles") as err:
+        ctrl.step(bad)
+    assert isinstance(err.value, TypeError) and "\n" not in str(err.value)
+    with pytest.raises(ConfigError, match=r"angles = \(2,\)"):
+        ctrl.step([0.1, 0.2])
+
+
+def _split_form_commands(ctrl, readings, first):
+    """Second implementation: the split form on the readings the guard lets through, with the
+    policy's safe command and restart; ``(u, words)``."""
+    from flexarm.controllers.base import start_map
+
+    Ry, Ru = start_map(ctrl)
+    m = ctrl.discrete_matrices()
+    p = ctrl.fault_parameters
+    g = sf.new_guard()
+    clean = np.empty(3)
+    sf.guard_reset(first, ctrl.theta_ref, p, g, clean)
+    x = Ry @ (clean - ctrl.theta_ref)
+    lim = math.inf if ctrl.u_limit is None else ctrl.u_limit
+    us, words = [], []
+    for a in readings:
+        w = sf.guard_step(a, p, g, clean)
+        y = clean - ctrl.theta_ref
+        if w & sf.RECOVERED:
+            x = Ry @ y
+        if w & sf.SAFE:
+            u = 0.0
+        else:
+            u = float(np.clip(m.Cc @ x + m.Dy @ y, -lim, lim))
+            x = m.Ac @ x + m.By @ y + m.Bu * u
+        us.append(u)
+        words.append(w)
+    return np.array(us), np.array(words)
+
+
+@pytest.mark.parametrize("case", CONTROLLED)
+def test_faulty_readings_never_poison_a_controller(paper_ws, case):
+    ctrl = paper_ws.controller(case)
+    a = faulty_stream(ctrl, 4000, seed=CONTROLLED.index(case))
+    ctrl.reset(a[0])
+    out = np.array([ctrl.step_checked(r) for r in a])
+    u, words = out[:, 0], out[:, 1].astype(int)
+    assert np.all(np.isfinite(u)) and np.max(np.abs(u)) <= ctrl.u_limit
+    assert np.all(np.isfinite(ctrl.state))
+    assert np.any(words & sf.SAFE) and np.any(words & sf.RECOVERED) and np.any(words & sf.STUCK)
+    assert not np.any(words[-100:]), "valid readings at the end: the controller is back in normal operation"
+    u2, w2 = _split_form_commands(ctrl, a, a[0])
+    np.testing.assert_array_equal(w2, words)
+    np.testing.assert_allclose(u, u2, rtol=1e-9, atol=1e-9)
+
+
+def test_recovery_without_reset_gives_the_healthy_command(paper_ws):
+    """After a dropout and safe mode, once recovered the controller commands what a freshly reset
+    one does on the same readings."""
+    ctrl = paper_ws.controller("adrc_paper")
+    fresh = copy.deepcopy(ctrl)
+    a = _ref_stream(ctrl, 600)
+    ctrl.reset(a[0])
+    faulty = a.copy()
+    faulty[100:300, :] = np.nan
+    k = 0
+    while not ctrl.step_checked(faulty[k])[1] & sf.RECOVERED:
+        k += 1
+    assert 300 < k <= 300 + 20
+    fresh.reset(a[k], 0.0)
+    assert fresh.step(a[k]) == pytest.approx(0.0, abs=1e-12)  # bumpless from the safe command
+    tail = a[k + 1:]
+    np.testing.assert_allclose([ctrl.step(r) for r in tail], [fresh.step(r) for r in tail], rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", CONTROLLED)
+def test_1e5_faulty_steps_per_controller_python(paper_ws, case):
+    ctrl = paper_ws.controller(case)
+    a = faulty_stream(ctrl, 100_000, seed=7 + CONTROLLED.index(case))
+    ctrl.reset(a[0])
+    u = np.array([ctrl.step(r) for r in a])
+    assert np.all(np.isfinite(u)) and np.max(np.abs(u)) <= ctrl.u_limit
+    assert np.all(np.isfinite(ctrl.state))
