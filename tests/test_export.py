@@ -66,10 +66,10 @@ def test_c_header_compiles_and_matches_step(paper_ws, readings, kind, tmp_path):
 #include <stdio.h>
 #include "ctrl.h"
 int main(void) {
-    double a[3], x[CTL_NC]; int first = 1;
+    double a[3]; ctl_state s; int first = 1; unsigned w;
     while (scanf("%lf %lf %lf", &a[0], &a[1], &a[2]) == 3) {
-        if (first) { ctl_reset(x, a, 0.0); first = 0; }
-        printf("%.17g\\n", ctl_step(x, a));
+        if (first) { ctl_reset(&s, a, NULL, 0.0, &w); first = 0; }
+        printf("%.17g\\n", ctl_step(&s, a, NULL, 0.0, &w));
     }
     return 0;
 }

@@ -220,3 +220,150 @@ def test_1e5_faulty_steps_per_controller_python(paper_ws, case):
     u = np.array([ctrl.step(r) for r in a])
     assert np.all(np.isfinite(u)) and np.max(np.abs(u)) <= ctrl.u_limit
     assert np.all(np.isfinite(ctrl.state))
+
+
+# ---------------------------------------------------------------------------------- the exported C
+
+C_MAIN = """
+#include <stdio.h>
+#include <stdlib.h>
+%(includes)s
+/* argv: case index, steps compared; stdin: n, then n x 3 doubles; stdout: per step command, status (doubles),
+ * then the count of non-finite or out-of-limit commands and of samples in safe mode */
+int main(int argc, char **argv) {
+    int which = argc > 1 ? atoi(argv[1]) : -1;
+    long n; double a[3]; unsigned w; long bad = 0, safe = 0;
+    if (fread(&n, sizeof n, 1, stdin) != 1) return 3;
+    for (long k = 0; k < n; ++k) {
+        double tau = 0.0, lim = 0.0, hold = 0.0;
+        if (fread(a, sizeof(double), 3, stdin) != 3) return 4;
+        switch (which) {
+%(cases)s
+        default: return 5;
+        }
+        double u = tau - hold, out[2] = {tau, (double)w};
+        if (!(u == u) || u > lim || u < -lim) ++bad;
+        if (w & 16u) ++safe;
+        fwrite(out, sizeof(double), 2, stdout);
+    }
+    double tail[2] = {(double)bad, (double)safe};
+    fwrite(tail, sizeof(double), 2, stdout);
+    return 0;
+}
+"""
+
+C_CASE = """        case %(i)d: {
+            static %(p)s_state s; static int first = 1;
+            if (first) { %(p)s_reset(&s, a, NULL, 0.0, &w); first = 0; }
+            hold = %(P)s_HOLDING_TORQUE; lim = %(p)s_u_limit;
+            tau = %(p)s_step(&s, a, NULL, hold, &w);
+            break; }"""
+
+
+@pytest.fixture(scope="module")
+def c_programs(paper_ws, tmp_path_factory):
+    """One program holding every case's header, built -O2 and -O3 -ffast-math."""
+    import shutil
+    import subprocess
+
+    from flexarm.controllers.export import export_controller, to_c
+
+    if shutil.which("gcc") is None:
+        pytest.skip("needs a C compiler")
+    d = tmp_path_factory.mktemp("c")
+    hold = paper_ws.test_arm("torque").holding_torque
+    for i, case in enumerate(CONTROLLED):
+        ex = export_controller(paper_ws.controller(case), case, holding_torque=hold, provenance=("arm: paper",))
+        (d / f"c{i}.h").write_text(to_c(ex, f"c{i}"))
+    (d / "main.c").write_text(C_MAIN % {
+        "includes": "\n".join(f'#include "c{i}.h"' for i in range(len(CONTROLLED))),
+        "cases": "\n".join(C_CASE % {"i": i, "p": f"c{i}", "P": f"C{i}"} for i in range(len(CONTROLLED)))})
+    exes = {}
+    for tag, flags in (("O2", ["-O2"]), ("fast", ["-O3", "-ffast-math"])):
+        exe = d / f"run_{tag}"
+        subprocess.run(["gcc", "-std=c99", *flags, "-Wall", "-Wextra", "-Werror", "-o", str(exe), str(d / "main.c")],
+                       check=True, capture_output=True)
+        exes[tag] = exe
+    return exes, hold
+
+
+def _run_c(exe, which, readings):
+    import subprocess
+
+    feed = np.array([len(readings)], dtype=np.int64).tobytes() + np.ascontiguousarray(readings, dtype=float).tobytes()
+    out = subprocess.run([str(exe), str(which)], input=feed, capture_output=True, check=True).stdout
+    v = np.frombuffer(out, dtype=float)
+    steps, tail = v[:-2].reshape(-1, 2), v[-2:]
+    return steps[:, 0], steps[:, 1].astype(int), int(tail[0]), int(tail[1])
+
+
+def test_c_header_needs_only_stddef_and_names_its_conventions(paper_ws):
+    from flexarm.controllers.export import export_controller, to_c
+
+    text = to_c(export_controller(paper_ws.controller("adrc_paper"), "adrc_paper", holding_torque=12.5,
+                                  provenance=("arm: the paper's",)), "ctl")
+    includes = [line for line in text.splitlines() if line.startswith("#include")]
+    assert includes == ["#include <stddef.h>"]
+    assert "isnan" not in text and "INFINITY" not in text
+    for needle in ("Sample period: 0.001 s", "rod 1, at A2 and at the tip", "up (counter-clockwise) positive",
+                   "CTL_HOLDING_TORQUE 12.5", "arm: the paper's", "-ffast-math", "#define CTL_SAFE 16u"):
+        assert needle in text
+
+
+@pytest.mark.parametrize("tag", ["O2", "fast"])
+def test_c_matches_python_on_faulty_streams_and_is_never_poisoned(paper_ws, c_programs, tag):
+    """Every case, 1e5 faulty samples in C (-O2 and -O3 -ffast-math): no command non-finite or beyond
+    its limit; the first 4000 equal Python's step() to 1e-9, status words identical."""
+    exes, hold = c_programs
+    for i, case in enumerate(CONTROLLED):
+        ctrl = paper_ws.controller(case)
+        a = faulty_stream(ctrl, 100_000, seed=100 + i)
+        tau, words, bad, safe = _run_c(exes[tag], i, a)
+        assert bad == 0 and safe > 0, case
+        assert np.all(np.isfinite(tau)) and np.max(np.abs(tau - hold)) <= ctrl.u_limit
+        n = 4000
+        ctrl.reset(a[0])
+        ref = np.array([ctrl.step_checked(r) for r in a[:n]])
+        np.testing.assert_array_equal(words[:n], ref[:, 1].astype(int), err_msg=case)
+        np.testing.assert_allclose(tau[:n] - hold, ref[:, 0], rtol=1e-9, atol=1e-9, err_msg=case)
+        assert words[0] == 0 and not np.any(words[-1000:]), case
+
+
+def test_c_target_and_holding_torque_are_inputs(paper_ws, c_programs, tmp_path):
+    """step(target, holding_torque): the same controller aimed elsewhere; a NaN target or holding
+    torque falls back to the export's and says so."""
+    import subprocess
+
+    from flexarm.controllers.export import export_controller, to_c
+
+    ctrl = paper_ws.controller("adrc_paper")
+    (tmp_path / "c.h").write_text(to_c(export_controller(ctrl, "adrc_paper", holding_torque=7.0), "c"))
+    (tmp_path / "main.c").write_text("""
+#include <stdio.h>
+#include "c.h"
+int main(void) {
+    c_state s; unsigned w; double a[3], t[3], nan_t[3];
+    volatile double zero = 0.0;
+    for (int j = 0; j < 3; ++j) { t[j] = c_theta_ref[j] + 0.01; a[j] = t[j] + 0.002; nan_t[j] = zero / zero; }
+    double tau;
+    c_reset(&s, a, t, 0.0, &w);
+    tau = c_step(&s, a, t, 3.0, &w); printf("%.17g %u\\n", tau, w);
+    tau = c_step(&s, a, t, zero / zero, &w); printf("%.17g %u\\n", tau, w);
+    tau = c_step(&s, a, nan_t, 3.0, &w); printf("%.17g %u\\n", tau, w);
+    return 0;
+}
+""")
+    exe = tmp_path / "t"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Werror", "-o", str(exe), str(tmp_path / "main.c")],
+                   check=True, capture_output=True)
+    lines = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split("\n")
+    c = [(float(x.split()[0]), int(x.split()[1])) for x in lines if x]
+    # Python: the same law with theta_ref moved to the target (y = a - t)
+    shifted = copy.deepcopy(ctrl)
+    shifted.theta_ref = ctrl.theta_ref + 0.01
+    a = shifted.theta_ref + 0.002
+    shifted.reset(a, 0.0)
+    u1, u2 = shifted.step(a), shifted.step(a)
+    assert c[0][0] == pytest.approx(3.0 + u1, abs=1e-9) and c[0][1] == 0
+    assert c[1][0] == pytest.approx(7.0 + u2, abs=1e-9) and c[1][1] == sf.COMMAND_FAULT
+    assert math.isfinite(c[2][0]) and c[2][1] == sf.COMMAND_FAULT

@@ -43,7 +43,12 @@ def run(args: argparse.Namespace) -> int:
         check_out_file("--out", args.out)
     name = resolve_case(args.controller, "--controller").name
     ws = workspace_from_args(args)
-    export = export_controller(ws.controller(name), name)
+    from_file = ws.gains.spec(name) is not None
+    provenance = (f"arm: {ws.arm.source}",
+                  f"gains: table [{name}] of {ws.gains.source}" if from_file else f"gains: {name}, built-in (registry)",
+                  f"design: {ws.spec(name)!r}")
+    export = export_controller(ws.controller(name), name, holding_torque=ws.test_arm("torque").holding_torque,
+                               provenance=provenance)
     if args.format == "c":
         text = to_c(export, args.prefix)
     else:
