@@ -73,7 +73,9 @@ def with_solve_ivp(plant, controller, impact, duration, method):
         u = controller.step(plant.static_angles + y[:3])
         if k == n:
             break
-        rhs = lambda t, s: A @ s + B[:, 0] * u + B[:, 1] * impact.force(t)  # noqa: E731
+        def rhs(t, s, u=u):
+            return A @ s + B[:, 0] * u + B[:, 1] * impact.force(t)
+
         x = solve_ivp(rhs, (k * dt, (k + 1) * dt), x, method=method, rtol=1e-6, atol=1e-10).y[:, -1]
     return duration / (time.perf_counter() - t0), tip
 

@@ -127,7 +127,6 @@ def main() -> None:
     rounds = [(sweep(spec, 2), sweep(spec, 1)) for _ in range(ROUNDS)]   # alternated: the load drifts
     warm = [(warmed(spec, 2, N // 2), warmed(spec, 1, N // 2)) for _ in range(ROUNDS)]
     two = max((r[0] for r in rounds), key=lambda r: r["rate"])
-    one = max((r[1] for r in rounds), key=lambda r: r["rate"])
     loop = serial(spec, max(4, N // 8))
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     done = subprocess.run([sys.executable, __file__, "--serial", str(N)], capture_output=True, text=True, env=env,

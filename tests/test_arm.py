@@ -1,5 +1,6 @@
 """The arm file: defaults, SI conversion, and one clear error per kind of bad input."""
 
+import dataclasses
 import math
 import re
 
@@ -96,6 +97,6 @@ def test_variants_are_validated(paper_arm):
 
 
 def test_frozen(paper_arm):
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         paper_arm.elevation = 0.0  # type: ignore[misc]
     assert default_arm() == default_arm()

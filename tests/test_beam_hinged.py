@@ -56,7 +56,7 @@ def _hinged_closed_form(arm, count, A2):
         _, _, vt = np.linalg.svd(matrix(b))
         A, B, C, D = vt[-1]
 
-        def slope(x):
+        def slope(x, b=b, A=A, B=B, C=C, D=D):
             return b * (A * math.sinh(b * x) + B * math.cosh(b * x) - C * math.sin(b * x) + D * math.cos(b * x))
 
         angles.append([slope(0.0), slope(A2), slope(L)])
@@ -77,7 +77,7 @@ def test_massless_root_of_zero_length_is_the_pinned_free_beam(paper_arm):
     for n, x in enumerate(bl[:2]):
         b = x / L
 
-        def slope(s):
+        def slope(s, x=x, b=b):
             return math.sinh(x) * math.cos(b * s) + math.sin(x) * math.cosh(b * s)
 
         exact_angles = np.array([slope(0.0), slope(A2), slope(L)])

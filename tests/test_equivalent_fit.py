@@ -187,7 +187,6 @@ def _rod_moments(model, i):
 
 def _check_static_modal(arm, fit):
     """Every claim of static-modal against independent references (beam modes, elastica, quadrature)."""
-    t = fit.targets
     modes = beam_modes(arm, 3)
     sag = static_sag_elastica(arm)
     place = sensor_placement(modes)
@@ -278,7 +277,6 @@ def _torque_driven_undamped(M, K):
 
 
 def _check_static_hinged(arm, fit):
-    t = fit.targets
     sag = static_sag_elastica(arm)
     place = sensor_placement(beam_modes(arm, 3))
     # the beam's hinged modes, independently and on a finer mesh

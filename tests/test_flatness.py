@@ -1,6 +1,5 @@
 """The flat output: its defining conditions, the input map, and the maps back to the angles."""
 
-import math
 
 import control as ct
 import numpy as np
@@ -13,7 +12,7 @@ from flexarm.flatness import flat_output
 from flexarm.linear import LinearModel
 
 
-def three_rod_model(l=(0.7, 1.98, 2.22), m=(5.0, 1.0, 1.1), k=(300.0, 100.0), theta1=math.radians(30.0),
+def three_rod_model(l=(0.7, 1.98, 2.22), m=(5.0, 1.0, 1.1), k=(300.0, 100.0), theta1=0.5235987755982988,  # 30 deg
                     g=9.81, dampers=(0.0, 0.0)):
     """The 3-rod / 2-spring model assembled by hand from docs/theory.md Sec. 2 (not flexarm.equivalent)."""
     l1, l2, _ = l

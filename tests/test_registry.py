@@ -145,8 +145,7 @@ def test_the_commands_refuse_a_bad_gains_file_in_one_line(tmp_path, capsys, argv
 
 def test_the_gain_options_and_the_tables_share_their_limits(capsys):
     """--dt, --order, --tf on the command line are refused where the same value in a table is."""
-    for option, value, key, table in (("--dt", "0.5", "dt", GOOD), ("--tf", "0", "tf", GOOD),
-                                      ("--kp", "-1", "kp", GOOD)):
+    for option, value, key in (("--dt", "0.5", "dt"), ("--tf", "0", "tf"), ("--kp", "-1", "kp")):
         assert main(["simulate", "--controller", "pid", option, value, "--duration", "1"]) == 2
         cli = capsys.readouterr().err
         with pytest.raises(ConfigError) as err:

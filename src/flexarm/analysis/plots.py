@@ -69,7 +69,7 @@ def plot_tip_overlay(results: dict, path: str | Path, window: float | None = 30.
     """Tip-angle deviation of several runs on one axis (first ``window`` [s], None for all), and below
     it the first ``zoom`` [s] of the runs that stay below 1 deg within ``zoom``, at +-5 deg (None: no
     zoom panel)."""
-    from .metrics import settling_time  # noqa: PLC0415 - sibling
+    from .metrics import settling_time
 
 
     plt = _pyplot()

@@ -99,7 +99,7 @@ def check_run_options(args) -> None:
 
 def check_out_file(option: str, path) -> None:
     """A file to write (``export``, ``init``), checked before any work: not a folder, in an existing folder."""
-    from pathlib import Path  # noqa: PLC0415
+    from pathlib import Path
 
     p = Path(path)
     if str(path) == "" or p.is_dir() or not p.resolve().parent.is_dir():
@@ -108,9 +108,9 @@ def check_out_file(option: str, path) -> None:
 
 def workspace_from_args(args: argparse.Namespace):
     """The arm's :class:`~flexarm.experiments.Workspace` with the ``--gains`` file (and ``--peak-force``)."""
-    from ..controllers.gains_file import load_gains  # noqa: PLC0415
-    from ..experiments import Workspace  # noqa: PLC0415
-    from ._common import arm_from_args  # noqa: PLC0415
+    from ..controllers.gains_file import load_gains
+    from ..experiments import Workspace
+    from ._common import arm_from_args
 
     arm = arm_from_args(args)
     gains = load_gains(args.gains, "--gains")

@@ -39,10 +39,10 @@ def run(args: argparse.Namespace) -> int:
     check_run_options(args)
     if args.out:
         check_out_target(args.out)
-    from ..experiments import compare  # noqa: PLC0415 - the numerical stack, only to run
-    from ._cases import workspace_from_args  # noqa: PLC0415
-    from ._common import end_progress, jsonable, output_dir, progress  # noqa: PLC0415
-    from .simulate import METRIC_COLUMNS, case_row  # noqa: PLC0415
+    from ..experiments import compare
+    from ._cases import workspace_from_args
+    from ._common import end_progress, jsonable, output_dir, progress
+    from .simulate import METRIC_COLUMNS, case_row
 
     ws = workspace_from_args(args)
     started = time.perf_counter()
@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
                          "u_limit": results[name].u_limit} for name in cases},
     }
     if args.out:
-        from ..analysis.plots import plot_run, plot_tip_overlay  # noqa: PLC0415
+        from ..analysis.plots import plot_run, plot_tip_overlay
 
         with output_dir(args.out, owns=("case_*.png", "timeseries_*.csv")) as tmp:
             for name, result in results.items():

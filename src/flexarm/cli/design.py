@@ -47,7 +47,7 @@ def _fmt(x: float, unit: str = "") -> str:
 
 def _user_loops(gains: dict) -> dict:
     """``{"adrc": ADRC gains, "pid": PID gains}`` of the gain options given."""
-    from ..controllers.specs import PIDSpec  # noqa: PLC0415
+    from ..controllers.specs import PIDSpec
 
     pid = {k: v for k, v in gains.items() if k in PIDSpec.params()}
     return {"adrc": {k: v for k, v in gains.items() if k not in pid}, "pid": pid}
@@ -58,10 +58,10 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     gains = given_gains(args)
-    from ..analysis.frequency import bode_plot, loop_analysis  # noqa: PLC0415 - the numerical stack, only to run
-    from ..controllers.registry import resolve_case  # noqa: PLC0415
-    from ._cases import workspace_from_args  # noqa: PLC0415
-    from ._common import output_dir  # noqa: PLC0415
+    from ..analysis.frequency import bode_plot, loop_analysis
+    from ..controllers.registry import resolve_case
+    from ._cases import workspace_from_args
+    from ._common import output_dir
 
     names = None if args.controller is None else [resolve_case(c, "--controller").name for c in args.controller]
     ws = workspace_from_args(args)

@@ -33,9 +33,9 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import difflib  # noqa: PLC0415
+    import difflib
 
-    from ..equivalent import CONDITIONS, DEFAULT_METHOD, HINGED_CONDITIONS, METHODS, fit_equivalent  # noqa: PLC0415
+    from ..equivalent import CONDITIONS, DEFAULT_METHOD, HINGED_CONDITIONS, METHODS, fit_equivalent
 
     method = DEFAULT_METHOD if args.method is None else args.method
     if method not in METHODS:

@@ -32,10 +32,10 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..controllers.export import export_controller, to_c, to_dict  # noqa: PLC0415 - only to run
-    from ..controllers.registry import resolve_case  # noqa: PLC0415
-    from ._cases import workspace_from_args  # noqa: PLC0415
-    from ._common import jsonable, write_text_atomic  # noqa: PLC0415
+    from ..controllers.export import export_controller, to_c, to_dict
+    from ..controllers.registry import resolve_case
+    from ._cases import workspace_from_args
+    from ._common import jsonable, write_text_atomic
 
     if not args.prefix.isidentifier():
         raise ConfigError("--prefix", args.prefix, "a C identifier (letters, digits, underscores)")

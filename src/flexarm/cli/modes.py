@@ -31,7 +31,7 @@ def _static(arm, sag, placement) -> dict:
 def run(args: argparse.Namespace) -> int:
     if not 2 <= args.modes <= 8:
         raise ConfigError("--modes", args.modes, "a number of modes in [2, 8]")
-    from ..beam import beam_modes, sensor_placement, static_sag  # noqa: PLC0415 - the numerical stack, only to run
+    from ..beam import beam_modes, sensor_placement, static_sag
 
     arm = arm_from_args(args)
     modes = beam_modes(arm, args.modes, args.method)

@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     if not out.name.endswith((".html", ".htm")) or out.is_dir() or not out.resolve().parent.is_dir():
         raise ConfigError("--out", args.out, "an .html file in an existing folder")
     cases = None if args.cases is None else [c.strip() for c in args.cases.split(",") if c.strip()]
-    from ..report import build_report, to_html  # noqa: PLC0415 - the numerical stack, only to run
+    from ..report import build_report, to_html
 
     arm = arm_from_args(args)
     report = build_report(arm, args.sweep, cases, args.duration, args.gains,

@@ -49,11 +49,11 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     gains = given_gains(args)
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415 - the numerical stack, only to run
-    from ..controllers.registry import resolve_case  # noqa: PLC0415
-    from ..experiments import run_case  # noqa: PLC0415
-    from ._cases import workspace_from_args  # noqa: PLC0415
-    from ._common import jsonable, output_dir  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
+    from ..controllers.registry import resolve_case
+    from ..experiments import run_case
+    from ._cases import workspace_from_args
+    from ._common import jsonable, output_dir
 
     name = resolve_case(args.controller, "--controller").name
     if args.vary:  # designed on ARM, run on ARM with the sweep's dimensions changed (flexarm.sweep.rerun)
@@ -65,8 +65,8 @@ def run(args: argparse.Namespace) -> int:
     ws = workspace_from_args(args)
     spec = with_gains(ws.spec(name), gains, args.controller)
     if args.vary:
-        from ..experiments import Workspace  # noqa: PLC0415
-        from ..sweep import varied_run  # noqa: PLC0415
+        from ..experiments import Workspace
+        from ..sweep import varied_run
 
         result, varied = varied_run(ws.arm, name, args.vary, args.duration, gains=args.gains)
         ws = Workspace(varied, ws.gains)
@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         "wall_time_s": result.info["wall_time_s"],
     }
     if args.out:
-        from ..analysis.plots import plot_run  # noqa: PLC0415
+        from ..analysis.plots import plot_run
 
         with output_dir(args.out) as tmp:
             plot_run(result, tmp / "run.png", title=f"{name} ({result.root} root)")

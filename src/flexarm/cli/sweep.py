@@ -87,11 +87,11 @@ def _rho(x) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    import logging  # noqa: PLC0415
+    import logging
 
-    import distributed  # noqa: F401, PLC0415 - its import sets its loggers' levels; ours follow -v
+    import distributed  # noqa: F401 - its import sets its loggers' levels; ours follow -v
 
-    from ..sweep import load_spec, run_sweep  # noqa: PLC0415 - the numerical stack, only to run
+    from ..sweep import load_spec, run_sweep
 
     logging.getLogger("distributed").setLevel(logging.WARNING - 10 * getattr(args, "verbose", 0))
 

@@ -94,8 +94,8 @@ def register(sub) -> None:
 
 def _options(args):
     """The objective's and the search's options, every argument checked (named as its option)."""
-    from ..tuning.objective import ObjectiveOptions  # noqa: PLC0415
-    from ..tuning.search import SearchOptions  # noqa: PLC0415
+    from ..tuning.objective import ObjectiveOptions
+    from ..tuning.search import SearchOptions
 
     if args.structure != "flat" and args.controller != "adrc":
         raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
@@ -110,16 +110,16 @@ def _options(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..controllers.registry import search_case  # noqa: PLC0415
+    from ..controllers.registry import search_case
 
     objective, search = _options(args)
     case = search_case(args.controller, args.case)
     if args.out:
         check_out_target(args.out)
-    from ..controllers.gains_file import gains_text, load_gains  # noqa: PLC0415 - the numerical stack, only to run
-    from ..tuning.points import robustness_set  # noqa: PLC0415
-    from ..tuning.search import damper_grid, tune  # noqa: PLC0415
-    from ._common import arm_from_args, jsonable, output_dir  # noqa: PLC0415
+    from ..controllers.gains_file import gains_text, load_gains
+    from ..tuning.points import robustness_set
+    from ..tuning.search import damper_grid, tune
+    from ._common import arm_from_args, jsonable, output_dir
 
     arm = arm_from_args(args)
     points = robustness_set(args.elevations, args.tip_masses)

@@ -1,4 +1,4 @@
-"""Grey-box linear ADRC on the flat output, of chain order 2 (the paper's), 4 or 6 (MATH.md Sec. 5).
+"""Grey-box linear ADRC on the flat output, of chain order 2 (the paper's), 4 or 6 (docs/theory.md Sec. 6).
 
 Reduced model of order ``n`` (``b0 = 1/a_n``, known terms ``m_k = a_k/a_n``, k even < n)::
 

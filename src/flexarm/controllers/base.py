@@ -57,7 +57,7 @@ class DiscreteMatrices:
 
 
 def uniform_reference(theta0: float, n: int = 3) -> np.ndarray:
-    """The paper's single target elevation for every rod (MATH.md Sec. 4, last bullet) [rad].
+    """The paper's single target elevation for every rod (docs/theory.md Sec. 5) [rad].
 
     Mind that ``c^T (theta - theta0)`` differs from ``c^T (theta - theta_s)`` by the static sag
     ``c^T (theta_s - theta0)``: a controller aimed at it lifts the arm until the weighted mean

@@ -191,7 +191,7 @@ def design_mode_damper(adrc: ADRC, arm, gain: float, phase: float = 0.0, zeta: f
         Override the frequency [rad/s] / the modal weights (3,).
     """
     if omega is None or weights is None:
-        from ..beam import hinged_modes  # noqa: PLC0415 - upstream stage
+        from ..beam import hinged_modes
 
         h = hinged_modes(arm, 2)
         omega = float(h.omega[1]) if omega is None else omega

@@ -1,6 +1,6 @@
 """The extended state observer (ESO) of the grey-box ADRC, of any chain order, exactly discretised.
 
-Reduced model of order ``n`` (MATH.md Sec. 5 for ``n = 2``; ``n = 4, 6`` keep more of the flat
+Reduced model of order ``n`` (docs/theory.md Sec. 6 for ``n = 2``; ``n = 4, 6`` keep more of the flat
 model ``u = a0 F + a2 F'' + a4 F'''' + a6 F^(6)``)::
 
     F^(n) = -sum_{k even, k < n} (a_k / a_n) F^(k) + b0 u + f,     b0 = 1 / a_n.

@@ -1,6 +1,6 @@
 """LQR / LQG from the three tilt angles, designed on any :class:`~flexarm.linear.LinearModel`.
 
-Two uses (issue 6):
+Two uses:
 
 - the *reference*: on the high-fidelity arm's own model (``build_linearised_arm(arm, "torque").linear``)
   it is the best a model-based controller with full knowledge of that model does with the same

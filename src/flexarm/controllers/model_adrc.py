@@ -1,8 +1,8 @@
 """ADRC with a model-based extended state observer on the whole equivalent model.
 
 The paper's ADRC (and our order 2/4/6 chains, :mod:`flexarm.controllers.adrc`) observe the fused
-flat output ``F`` alone.  This structure goes further, as issue 6 allows ("an observer that uses
-more of the flat model"): its observer carries the *whole* equivalent three-rod model (six
+flat output ``F`` alone.  This structure goes further (an observer that uses
+more of the flat model): its observer carries the *whole* equivalent three-rod model (six
 states, the same model the flat output is computed from) plus the ADRC's extended state, and it
 reads the three tilt angles separately instead of their fused ``F``.
 

@@ -17,7 +17,7 @@ One sample of :meth:`PID.step` (order of operations):
 4. ``I += dt (-Ki F + kaw (u - u_raw))``; filter states advance with ``F`` held;
 5. return ``u``.
 
-Note (MATH.md Sec. 5, and proved here): on an *undamped* model whose ``u -> F`` transfer
+Note (docs/theory.md Sec. 8, and proved here): on an *undamped* model whose ``u -> F`` transfer
 function has only even powers of ``s`` (as the flat output's does), no PID with a first-order
 derivative filter is asymptotically stable: the closed-loop polynomial has
 ``p8 = tf a6, p7 = a6, p6 = tf a4, p5 = a4``, so the Hurwitz determinant

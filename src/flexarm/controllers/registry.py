@@ -24,13 +24,13 @@ __all__ = ["Case", "CASES", "SHORT_NAMES", "SEARCHES", "DesignModel", "DesignCon
 
 
 def _paper_pid() -> PIDSpec:
-    from .pid import PAPER_PID  # noqa: PLC0415 - the numbers live with the PID
+    from .pid import PAPER_PID
 
     return PIDSpec(kp=PAPER_PID.kp, ki=PAPER_PID.ki, kd=PAPER_PID.kd, tf=PAPER_PID.tf)
 
 
 def _paper_adrc() -> FlatADRCSpec:
-    from .adrc import PAPER_ADRC  # noqa: PLC0415
+    from .adrc import PAPER_ADRC
 
     return FlatADRCSpec(omega_o=PAPER_ADRC.omega_o, omega_c=PAPER_ADRC.omega_c)
 
@@ -94,7 +94,7 @@ def resolve_case(name: str, field: str = "case") -> Case:
     """The :class:`Case` of ``name`` (or of a :data:`SHORT_NAMES` alias)."""
     name = SHORT_NAMES.get(name, name)
     if name not in CASES:
-        import difflib  # noqa: PLC0415
+        import difflib
 
         close = difflib.get_close_matches(str(name), list(CASES), n=1)
         hint = f" (did you mean {close[0]}?)" if close else ""

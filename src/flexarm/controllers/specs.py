@@ -114,19 +114,19 @@ def _param(default: Any = dataclasses.MISSING, **rule) -> Any:
 
 
 def _fits() -> tuple:
-    from ..equivalent import METHODS  # noqa: PLC0415 - only when a value is checked
+    from ..equivalent import METHODS
 
     return tuple(METHODS)
 
 
 def _orders() -> tuple:
-    from .eso import ESO_ORDERS  # noqa: PLC0415
+    from .eso import ESO_ORDERS
 
     return tuple(ESO_ORDERS)
 
 
 def _known_terms() -> tuple:
-    from .adrc import KNOWN_TERMS  # noqa: PLC0415
+    from .adrc import KNOWN_TERMS
 
     return tuple(KNOWN_TERMS)
 
@@ -268,8 +268,8 @@ class FlatADRCSpec(GreyBoxSpec):
                 raise ConfigError(key, getattr(self, key), "no value with order 2 (order 2 has no flexible mode)")
 
     def design(self, context):
-        from .adrc import adrc_options, design_adrc  # noqa: PLC0415 - the numerical stack only when designing
-        from .damper import damper_options, design_mode_damper  # noqa: PLC0415
+        from .adrc import adrc_options, design_adrc
+        from .damper import damper_options, design_mode_damper
 
         dm = self.model(context)
         table = self.to_table()
@@ -300,7 +300,7 @@ class ModelADRCSpec(GreyBoxSpec):
     sigma_y: float | None = _param(None, **_SIGMA_Y)
 
     def design(self, context):
-        from .model_adrc import design_model_adrc  # noqa: PLC0415
+        from .model_adrc import design_model_adrc
 
         return design_model_adrc(self.model(context).linear, self.to_table(), self.sample_period(context),
                                  u_limit=context.u_limit, theta_ref=context.theta_ref)
@@ -317,7 +317,7 @@ class PIDSpec(GreyBoxSpec):
     tf: float = _param(low=0.0, low_open=True, unit="s", noun="time constant", doc="derivative filter time constant")
 
     def design(self, context):
-        from .pid import design_pid  # noqa: PLC0415
+        from .pid import design_pid
 
         return design_pid(self.model(context).flat, self.kp, self.ki, self.kd, self.tf, self.sample_period(context),
                           u_limit=context.u_limit, theta_ref=context.theta_ref)
@@ -337,7 +337,7 @@ class _LQGWeightFields:
 
     def weights(self):
         """:class:`flexarm.controllers.lqr.LQGWeights` of the weights set (:func:`~flexarm.controllers.lqr.lqg_weights`)."""
-        from .lqr import LQG_OPTIONS, lqg_weights  # noqa: PLC0415
+        from .lqr import LQG_OPTIONS, lqg_weights
 
         table = self.to_table()
         return lqg_weights({k: table[k] for k in LQG_OPTIONS if k in table})
@@ -352,7 +352,7 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
     q_int: float | None = _param(None, low=0.0, unit="1/(rad s)^2", doc="weight on the integral of F (0: none)")
 
     def design(self, context):
-        from .lqr import design_lqg  # noqa: PLC0415
+        from .lqr import design_lqg
 
         dm = self.model(context)
         return design_lqg(dm.linear, self.sample_period(context), self.weights(), u_limit=context.u_limit,
@@ -365,7 +365,7 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
 
 
     def design(self, context):
-        from .lqr import design_lqg  # noqa: PLC0415
+        from .lqr import design_lqg
 
         if context.test_model is None:
             raise ConfigError("lqr", "no test arm", "a design context with the test arm's model (test_model)")

@@ -41,7 +41,7 @@ def run_case_exudyn(arm: ArmSpec | Workspace, case: str, duration: float = 100.0
     gains : optional
         The gains file (only with an ``ArmSpec``).
     """
-    from ..sim.exudyn_loop import simulate_exudyn  # noqa: PLC0415 - Exudyn only when asked
+    from ..sim.exudyn_loop import simulate_exudyn
 
     ws = _workspace(arm, gains)
     controller = ws.controller(ws.spec(case), reference)
@@ -62,7 +62,7 @@ def impact_experiment_exudyn(arm: ArmSpec, cases=None, duration: float = 100.0, 
 
     ``workers > 1`` runs the cases in that many processes (each case is one single-threaded Exudyn run).
     """
-    from ..plant.damping_models import calibrate_damping  # noqa: PLC0415
+    from ..plant.damping_models import calibrate_damping
 
     if not (isinstance(workers, int) and workers >= 1):
         raise ConfigError("workers", workers, "a whole number of processes >= 1")

@@ -85,7 +85,7 @@ def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: flo
     -------
     SimulationResult
     """
-    from ..sim import simulate  # noqa: PLC0415
+    from ..sim import simulate
 
     ws = _workspace(arm, gains)
     dws = ws if design is None else (design if isinstance(design, Workspace) else Workspace(design, ws.gains))
@@ -147,7 +147,7 @@ class CompareResult:
 
 def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_mass: float = TIP_LOAD) -> LoadOffsets:
     """:class:`LoadOffsets` of ``controller`` on the workspace's torque-driven test arm."""
-    from ..analysis.frequency import load_offset  # noqa: PLC0415
+    from ..analysis.frequency import load_offset
 
     if controller is None:
         return LoadOffsets(math.nan, math.nan)
@@ -181,7 +181,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
         ``progress(stage, index, count)`` before each case (``stage`` its name) and before the bound
         (``stage = "bound"``).
     """
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
 
     ws = _workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
@@ -197,7 +197,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
             offs[case] = load_offsets(ws, ws.controller(spec, reference), load_step, tip_load)
     lower = None
     if bound:
-        from ..analysis.bounds import settling_lower_bound  # noqa: PLC0415
+        from ..analysis.bounds import settling_lower_bound
 
         if progress is not None:
             progress("bound", len(names), len(names))

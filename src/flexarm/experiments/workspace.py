@@ -44,7 +44,7 @@ REFERENCES = ("static", "uniform")
 def experiment_impact(arm: ArmSpec, locked, peak_force: float | None = None):
     """The arm file's impact at ``t = 0``: ``peak_force`` [N] if given (or in the file), else sized
     for the file's ``tip_swing_deg`` on the motor-locked test arm ``locked``."""
-    from ..plant import impact_from_arm, size_impact  # noqa: PLC0415
+    from ..plant import impact_from_arm, size_impact
 
     impact = impact_from_arm(arm, peak_force)
     if peak_force is None and arm.impact.peak_force is None:
@@ -88,8 +88,8 @@ class Workspace:
     def design_model(self, fit: str | None = None, tip_mass: float | None = None) -> DesignModel:
         """The equivalent model of the arm (with ``tip_mass`` [kg] at the tip, default the arm's) by
         the fit ``fit`` (default :data:`flexarm.equivalent.DEFAULT_METHOD`), and its flat output."""
-        from ..equivalent import DEFAULT_METHOD, fit_equivalent  # noqa: PLC0415
-        from ..flatness import flat_output  # noqa: PLC0415
+        from ..equivalent import DEFAULT_METHOD, fit_equivalent
+        from ..flatness import flat_output
 
         fit = DEFAULT_METHOD if fit is None else fit
         tip = None if tip_mass is None or float(tip_mass) == self.arm.tip_mass else float(tip_mass)
@@ -120,7 +120,7 @@ class Workspace:
 
     def test_arm(self, root: str = "torque"):
         """The linearised test arm (``"torque"`` or ``"locked"``) with the impact's force position."""
-        from ..plant import build_linearised_arm  # noqa: PLC0415
+        from ..plant import build_linearised_arm
 
         return self._once(("test arm", root),
                           lambda: build_linearised_arm(self.arm, root, force_position=self.impact_position))
@@ -132,20 +132,20 @@ class Workspace:
 
     def tip_load(self, mass: float):
         """The static tip load of an unknown ``mass`` [kg] (:func:`flexarm.plant.tip_load`)."""
-        from ..plant import tip_load  # noqa: PLC0415
+        from ..plant import tip_load
 
         return self._once(("tip load", float(mass)), lambda: tip_load(self.arm, float(mass)))
 
     def discrete(self, root: str, dt: float, lag: float = 0.0):
         """The test arm discretised for the loop (:func:`flexarm.sim.discretise`)."""
-        from ..sim import discretise  # noqa: PLC0415
+        from ..sim import discretise
 
         return self._once(("discrete", root, float(dt), float(lag)),
                           lambda: discretise(self.test_arm(root), float(dt), float(lag)))
 
     def sampled(self, dt: float, root: str = "torque"):
         """The test arm's linear model sampled for loop analysis (:func:`flexarm.controllers.sample_plant`)."""
-        from ..controllers import sample_plant  # noqa: PLC0415
+        from ..controllers import sample_plant
 
         return self._once(("sampled", root, float(dt)), lambda: sample_plant(self.test_arm(root).linear, float(dt)))
 

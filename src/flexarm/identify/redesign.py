@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..arm import ArmSpec
-from ..errors import ConfigError
 
 __all__ = ["LoopCheck", "settling_on_plant"]
 

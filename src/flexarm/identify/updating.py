@@ -44,7 +44,7 @@ from scipy.optimize import least_squares, linear_sum_assignment
 from ..arm import ArmSpec
 from ..errors import ConfigError, FitError
 from ..plant import build_linearised_arm
-from .parameters import DEFAULT_FIT, PARAMETERS, UNITS
+from .parameters import DEFAULT_FIT, PARAMETERS
 from .poles import mac
 
 __all__ = ["PARAMETERS", "DEFAULT_FIT", "ModelMode", "FittedParameter", "Residual",

@@ -157,7 +157,7 @@ def static_sag(disc: BeamDiscretisation, iterations: int = 60) -> np.ndarray:
     q = np.zeros(disc.n)
     q[0] = disc.arm.elevation
     big = np.inf
-    for iteration in range(iterations):
+    for iteration in range(iterations):  # noqa: B007 - read after the loop
         grad, hess = disc.gradient_hessian(q)
         try:
             step = np.linalg.solve(hess[1:, 1:], -grad[1:])

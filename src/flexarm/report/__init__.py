@@ -37,7 +37,7 @@ def build_report(arm: ArmSpec, sweep=None, cases=None, duration: float = 30.0, g
     progress : callable, optional
         ``progress(section_title)`` before each section is gathered.
     """
-    from ..flatness import flat_output  # noqa: PLC0415
+    from ..flatness import flat_output
 
     cases = report_cases(cases, gains)
     sweep_part = sweep_section(sweep) if sweep is not None else None   # a bad folder fails before any work

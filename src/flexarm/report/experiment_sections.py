@@ -28,7 +28,7 @@ _METRICS = (("stable", "stable"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3
 def report_cases(cases=None, gains=None) -> list[str]:
     """The cases of the report: ``cases`` (each checked, with its table in the gains file where it needs
     one) or every case the gains file offers."""
-    from ..sweep import case_table, known_cases  # noqa: PLC0415
+    from ..sweep import case_table, known_cases
 
     if cases is None:
         offered = []
@@ -50,8 +50,8 @@ def report_cases(cases=None, gains=None) -> list[str]:
 
 def design_sections(arm: ArmSpec, fit, cases, gains=None) -> Section:
     """Every controlled case: its parameters, its loop on the equivalent model, its Bode plot."""
-    from ..analysis import bode_plot, loop_analysis  # noqa: PLC0415
-    from ..experiments import Workspace  # noqa: PLC0415
+    from ..analysis import bode_plot, loop_analysis
+    from ..experiments import Workspace
 
     ws = Workspace(arm, gains)
     rows, blocks = [], []
@@ -78,9 +78,9 @@ def design_sections(arm: ArmSpec, fit, cases, gains=None) -> Section:
 
 def impact_section(arm: ArmSpec, cases, duration: float, gains=None) -> Section:
     """The impact experiment: every case's metrics on the test arm, and the tip angles overlaid."""
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
-    from ..analysis.plots import plot_tip_overlay  # noqa: PLC0415
-    from ..experiments import Workspace, run_case  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
+    from ..analysis.plots import plot_tip_overlay
+    from ..experiments import Workspace, run_case
 
     ws = Workspace(arm, gains)
     impact = ws.impact

@@ -20,10 +20,10 @@ __all__ = ["arm_section", "modes_section", "equivalent_section", "flat_section",
 
 
 def _pyplot():
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     return plt
 
@@ -77,7 +77,7 @@ def arm_section(arm: ArmSpec) -> Section:
 
 def modes_section(arm: ArmSpec, count: int = 4) -> Section:
     """The clamped beam's modes, the sensor places, the static sag (linear and elastica)."""
-    from ..beam import beam_modes, sensor_placement, static_sag  # noqa: PLC0415
+    from ..beam import beam_modes, sensor_placement, static_sag
 
     modes = beam_modes(arm, count)
     place = sensor_placement(modes)
@@ -119,7 +119,7 @@ def modes_section(arm: ArmSpec, count: int = 4) -> Section:
 
 def equivalent_section(arm: ArmSpec):
     """``(section, fit)``: the three-rod model, its residuals, its frequencies beside the beam's."""
-    from ..equivalent import CONDITIONS, fit_equivalent  # noqa: PLC0415
+    from ..equivalent import CONDITIONS, fit_equivalent
 
     fit = fit_equivalent(arm)
     m, t = fit.model, fit.targets

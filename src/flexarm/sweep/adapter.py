@@ -45,7 +45,7 @@ METRIC_FIELDS = ("stable", "diverged", "diverged_time_s", "peak_tip_deg", "settl
 
 def known_cases() -> tuple[str, ...]:
     """Every case of the experiment (:data:`flexarm.controllers.registry.CASES`)."""
-    from ..controllers.registry import CASES  # noqa: PLC0415
+    from ..controllers.registry import CASES
 
     return tuple(CASES)
 
@@ -54,8 +54,8 @@ def case_table(field: str, case: str, gains: str | None):
     """``case``'s spec (:mod:`flexarm.controllers.specs`): the gains file ``gains``'s table (None: the
     packaged file), else the registry's built-in one; checked now, so that a missing table stops the
     sweep before any work.  Workers get the spec itself and need no file."""
-    from ..controllers.gains_file import load_gains  # noqa: PLC0415
-    from ..controllers.registry import builtin_spec, resolve_case  # noqa: PLC0415
+    from ..controllers.gains_file import load_gains
+    from ..controllers.registry import builtin_spec, resolve_case
 
     name = resolve_case(case, field).name
     spec = load_gains(gains).spec(name) or builtin_spec(name)
@@ -82,7 +82,7 @@ def design_cases(nominal: ArmSpec, cases: Mapping[str, tuple]) -> Designs:
     """Design every ``{name: (case, spec, gains file)}`` on ``nominal`` (its equivalent model, its
     sensor rate unless the spec has ``dt``, its actuator limit, aimed at its own readings at rest);
     a spec of None is looked up (:func:`case_table`)."""
-    from ..experiments import Workspace  # noqa: PLC0415
+    from ..experiments import Workspace
 
     ws = Workspace(nominal)
     controllers = {}
@@ -95,9 +95,9 @@ def design_cases(nominal: ArmSpec, cases: Mapping[str, tuple]) -> Designs:
 def experiment_arm(nominal: ArmSpec) -> ArmSpec:
     """``nominal`` with its experiment's impact force fixed (module text): the arm every sample's
     dimensions are applied to."""
-    from dataclasses import replace  # noqa: PLC0415
+    from dataclasses import replace
 
-    from ..experiments import Workspace  # noqa: PLC0415
+    from ..experiments import Workspace
 
     force = float(Workspace(nominal).impact.peak_force)
     return replace(nominal, impact=replace(nominal.impact, peak_force=force))
@@ -146,8 +146,8 @@ def run_sample(designs: Designs, arm: ArmSpec, duration: float, names=None) -> d
     motor-locked arm when it has none), the test arms and their discretisations are built once for
     the sample (its workspace) and shared by its cases.
     """
-    from ..experiments import Workspace  # noqa: PLC0415
-    from ..sim import simulate  # noqa: PLC0415
+    from ..experiments import Workspace
+    from ..sim import simulate
 
     names = list(designs.controllers) if names is None else list(names)
     ws = Workspace(arm)
@@ -167,7 +167,7 @@ def run_sample(designs: Designs, arm: ArmSpec, duration: float, names=None) -> d
 def sample_metrics(result) -> dict:
     """``{metric: value}`` of one run, :data:`METRIC_FIELDS`, plus the impact's ``impact_peak_force``
     [N] (the size it took on this sample's arm)."""
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
 
     m = run_metrics(result).as_dict()
     out = {k: m[k] for k in METRIC_FIELDS}

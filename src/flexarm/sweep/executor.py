@@ -134,7 +134,7 @@ def run_batch(setup: WorkerSetup, work: Callable, batch: Sequence) -> list:
 
 def flexarm_version() -> str:
     """The installed flexarm's version (a worker that can run this can import the package)."""
-    from importlib.metadata import version  # noqa: PLC0415
+    from importlib.metadata import version
 
     return version("flexarm")
 
@@ -166,7 +166,7 @@ class Executor:
         self._client = self._cluster = None
 
     def __enter__(self) -> "Executor":
-        from distributed import Client, LocalCluster  # noqa: PLC0415 - only to run
+        from distributed import Client, LocalCluster
 
         if self.scheduler == "local":
             self._cluster = LocalCluster(n_workers=self.workers or default_workers(), threads_per_worker=1,
@@ -224,7 +224,7 @@ class Executor:
         progress : callable, optional
             Called with a :class:`Progress` after each batch.
         """
-        from distributed import as_completed  # noqa: PLC0415
+        from distributed import as_completed
 
         if self._client is None:
             raise RuntimeError("Executor.map_batched outside its with block")

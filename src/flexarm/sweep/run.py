@@ -76,7 +76,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str = "local", worker
                 store.write([row for sample in rows for row in sample])
     else:
         store = ResultStore.open(out, spec)
-    from .summary import summarise  # noqa: PLC0415
+    from .summary import summarise
 
     table = store.read()
     summary = summarise(spec, table)

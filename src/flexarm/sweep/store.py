@@ -159,6 +159,6 @@ class ResultStore:
 
 
 def _version() -> str:
-    from .executor import flexarm_version  # noqa: PLC0415
+    from .executor import flexarm_version
 
     return flexarm_version()

@@ -43,7 +43,7 @@ CONFIDENCE = 0.95
 
 def pass_rate_ci(passed: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
     """The Clopper-Pearson interval of a pass rate, ``passed`` of ``n`` (``(nan, nan)`` for n = 0)."""
-    from scipy.stats import binomtest  # noqa: PLC0415
+    from scipy.stats import binomtest
 
     if n == 0:
         return math.nan, math.nan
@@ -73,7 +73,7 @@ def _quantiles(values: np.ndarray) -> dict:
 
 
 def _spearman(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
-    from scipy.stats import spearmanr  # noqa: PLC0415
+    from scipy.stats import spearmanr
 
     if len(x) < 3 or np.all(x == x[0]) or np.all(y == y[0]):
         return math.nan, math.nan

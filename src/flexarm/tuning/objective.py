@@ -101,7 +101,7 @@ class ObjectiveOptions:
     delay_max_settle: float | None = None
 
     def __post_init__(self):
-        from ..equivalent import DEFAULT_METHOD, METHODS  # noqa: PLC0415
+        from ..equivalent import DEFAULT_METHOD, METHODS
 
         if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and self.duration > 0):
             raise ConfigError("duration", self.duration, "a duration > 0 s")
@@ -238,14 +238,14 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
 
 def _simulate(ws: Workspace, controller, duration: float, sensors=None):
     """The impact run of ``controller`` on ``ws``'s torque-driven test arm."""
-    from ..sim import simulate  # noqa: PLC0415
+    from ..sim import simulate
 
     return simulate(ws.test_arm("torque"), controller, duration, impact=ws.impact, sensors=sensors,
                     discrete=ws.discrete("torque", controller.dt, ws.arm.actuator.lag))
 
 
 def _gain_ok(ws: Workspace, controller) -> bool:
-    from ..controllers import closed_loop_matrix  # noqa: PLC0415
+    from ..controllers import closed_loop_matrix
 
     plant = ws.sampled(controller.dt)
     m = controller.discrete_matrices()
@@ -285,8 +285,8 @@ def delay_check(ws: Workspace, controller, duration: float, delay_margin: float)
     RunMetrics
         Of the delayed run; the check passes when ``stable`` and ``settle_1deg_s`` is finite.
     """
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
-    from ..plant import sensors_from_arm  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
+    from ..plant import sensors_from_arm
 
     sensors = dataclasses.replace(sensors_from_arm(ws.arm), delay=checked_delay(delay_margin, controller.dt))
     return run_metrics(_simulate(ws, controller, duration, sensors))
@@ -301,7 +301,7 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
     without running them (the search only needs the cost).  ``check_gain`` / ``check_delay``:
     ask the gain window / the delay margin (``ctx.options.delay_margin``) at all.
     """
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
 
     opt = ctx.options
     n = len(ctx.points)

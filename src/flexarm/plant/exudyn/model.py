@@ -56,7 +56,7 @@ ROOTS = ("torque", "locked")
 def require_exudyn():
     """The ``exudyn`` module, or a one-line :class:`ConfigError` saying it is not installed."""
     try:
-        import exudyn  # noqa: PLC0415 - optional dependency
+        import exudyn
     except ImportError:
         raise ConfigError("plant", "exudyn", f"the exudyn package (pip install exudyn=={EXUDYN_VERSION}; "
                                              "without a wheel for this platform only the linear plant runs)") from None
@@ -174,7 +174,7 @@ class ArmSystem:
     def __init__(self, arm: ArmSpec, root: str, damping: DampingModel | None, force_position: float | None,
                  options: ExudynOptions):
         exu = require_exudyn()
-        from exudyn import itemInterface as ei  # noqa: PLC0415
+        from exudyn import itemInterface as ei
 
         if root not in ROOTS:
             raise ConfigError("root", root, f"one of {', '.join(ROOTS)}")
