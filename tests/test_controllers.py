@@ -11,7 +11,7 @@ from flexarm.controllers import (PAPER_ADRC, PAPER_PID, SampledPlant, closed_loo
                                  design_pid, uniform_reference)
 from flexarm.errors import ConfigError
 from flexarm.flatness import flat_output
-from test_flatness import three_rod_model
+from models import three_rod_model
 
 
 @pytest.fixture(scope="module")

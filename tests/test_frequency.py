@@ -13,7 +13,7 @@ from flexarm.controllers import PAPER_ADRC, PAPER_PID, closed_loop_poles, design
 from flexarm.errors import ConfigError
 from flexarm.flatness import flat_output
 from flexarm.linear import LinearModel
-from test_flatness import three_rod_model
+from models import three_rod_model
 
 
 @pytest.fixture(scope="module")

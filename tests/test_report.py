@@ -15,7 +15,7 @@ import flexarm
 from flexarm.cli import main
 from flexarm.report import SECTION_KEYS
 
-from test_sweep_adapter import OTHER_ARM
+from models import OTHER_ARM
 
 
 class _Collect(HTMLParser):

@@ -11,26 +11,8 @@ from flexarm.sweep import aimed, apply_values, design_cases, parse_spec, run_sam
 from flexarm.sweep.adapter import sample_metrics
 from flexarm.sweep.executor import WorkerSetup, run_batch
 from flexarm.sweep.job import build_worker, sample_rows
+from models import OTHER_ARM
 
-OTHER_ARM = """
-[arm]
-elevation_deg = 25.0
-[root]
-length = 0.5
-mass = 4.0
-[beam]
-length = 3.2
-youngs_modulus = 69e9
-density = 2700.0
-elements = 12
-[beam.section]
-shape = "rect_tube"
-width = 0.030
-height = 0.020
-wall = 0.002
-[tip]
-mass = 0.2
-"""
 
 
 @pytest.fixture(scope="module")

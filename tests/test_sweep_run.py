@@ -21,7 +21,7 @@ import pytest
 from flexarm.sweep import load_spec, run_sweep
 from flexarm.sweep.store import ResultStore
 
-from test_sweep_adapter import OTHER_ARM
+from models import OTHER_ARM
 
 BIN = Path(sys.executable).parent
 SPEC = """

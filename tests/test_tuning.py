@@ -337,7 +337,7 @@ def test_packaged_adrc4_tuned_damper_adds_mode2_damping(paper_arm, tuned_nominal
     assert zeta2(tuned_nominal) > zeta2(tuned_nominal.adrc) * 1.2
 
 
-def test_lqg_tuned_is_designed_on_the_equivalent_model_not_the_test_arm(paper_arm, paper_ws):
+def test_lqg_tuned_is_designed_on_the_equivalent_model_not_the_test_arm(paper_arm, paper_ws, tmp_path):
     """The grey-box LQG knows only the three-rod model (6 states), the reference the test arm (20)."""
     from flexarm.experiments import Workspace
 
@@ -355,14 +355,11 @@ def test_lqg_tuned_is_designed_on_the_equivalent_model_not_the_test_arm(paper_ar
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(grey.Phi)), np.sort_complex(np.linalg.eigvals(Phi)),
                                rtol=1e-10)
     with pytest.raises(ConfigError, match="lqg_tuned"):
-        Workspace(paper_arm, _empty_gains_file()).controller("lqg_tuned")
+        Workspace(paper_arm, _empty_gains_file(tmp_path)).controller("lqg_tuned")
 
 
-def _empty_gains_file():
-    import tempfile
-    from pathlib import Path
-
-    p = Path(tempfile.mkdtemp()) / "g.toml"
+def _empty_gains_file(folder):
+    p = folder / "g.toml"
     p.write_text("")
     return p
 
