@@ -54,9 +54,10 @@ def faulty_stream(ctrl, n, seed=0):
 
 def test_guard_source_is_pinned_for_the_compiled_cache():
     """numba's cache does not see a change of the guard: _kernel pins its source (edit both)."""
+    from flexarm.plant.sensor_faults import inject
     from flexarm.sim import _kernel
 
-    got = hashlib.sha256(inspect.getsource(sf.guard_step).encode()).hexdigest()
+    got = hashlib.sha256((inspect.getsource(sf.guard_step) + inspect.getsource(inject)).encode()).hexdigest()
     assert got == _kernel.GUARD_SOURCE_SHA256, "guard_step changed: update GUARD_SOURCE_SHA256 in sim/_kernel.py"
 
 
@@ -367,3 +368,112 @@ int main(void) {
     assert c[0][0] == pytest.approx(3.0 + u1, abs=1e-9) and c[0][1] == 0
     assert c[1][0] == pytest.approx(7.0 + u2, abs=1e-9) and c[1][1] == sf.COMMAND_FAULT
     assert math.isfinite(c[2][0]) and c[2][1] == sf.COMMAND_FAULT
+
+
+# ---------------------------------------------------------------------------------- injected in simulations
+
+FAULTS = dict(dropout_rate=4.0, dropout_burst=0.015, nan_frame_rate=10.0, stuck_sensor=2, stuck_at=0.6,
+              stuck_for=0.4, faults_until=2.0)
+
+
+def _with_faults(arm, **changes):
+    import dataclasses
+
+    return dataclasses.replace(arm, sensors=dataclasses.replace(arm.sensors, **{**FAULTS, **changes}))
+
+
+def test_arm_file_fault_options_parse_and_are_checked():
+    from flexarm.arm import default_arm_text, parse_arm
+    from flexarm.plant.sensor_faults import faults_from_arm
+
+    text = default_arm_text().replace("seed = 0", "seed = 0\ndropout_rate = 2.5\ndropout_burst = 0.01\n"
+                                      "nan_frame_rate = 1.0\nstuck_sensor = 3\nstuck_at = 1.5\nfaults_until = 4.0", 1)
+    f = faults_from_arm(parse_arm(text))
+    assert (f.dropout_rate, f.dropout_burst, f.nan_frame_rate, f.stuck_sensor, f.stuck_at, f.faults_until) == (
+        2.5, 0.01, 1.0, 3, 1.5, 4.0)
+    for bad, field in (("stuck_sensor = 4", "sensors.stuck_sensor"), ("dropout_rate = -1.0", "sensors.dropout_rate"),
+                       ('nan_frame_rate = "often"', "sensors.nan_frame_rate"), ("stuck_sensor = 1.5", "sensors.stuck_sensor")):
+        with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+            parse_arm(default_arm_text().replace("seed = 0", "seed = 0\n" + bad, 1))
+
+
+def test_fault_plan_is_seeded_and_follows_its_options():
+    from flexarm.plant.sensor_faults import DROP, STUCK, SensorFaults
+
+    f = SensorFaults(dropout_rate=5.0, dropout_burst=0.01, nan_frame_rate=20.0, stuck_sensor=3, stuck_at=1.0,
+                     stuck_for=0.5, faults_from=0.5, faults_until=3.0, seed=4)
+    p = f.plan(5001, 1e-3)
+    np.testing.assert_array_equal(p, f.plan(5001, 1e-3))
+    assert not np.array_equal(p, SensorFaults(**{**f.__dict__, "seed": 5}).plan(5001, 1e-3))
+    assert np.all(p[:500] == 0) and np.all(p[3010:, :2] == 0)          # the window (bursts end by 3.0 s)
+    assert np.all(p[1000:1500, 2] == STUCK) and not np.any(p[1500:, 2] == STUCK)
+    frames = np.all(p == DROP, axis=1).sum()
+    assert 20 <= frames <= 90                                           # 20/s over 2.5 s: 50 expected
+    drops = (np.diff(np.concatenate([np.zeros((1, 2)), (p[:, :2] == DROP)]), axis=0) == 1).sum()
+    assert 60 <= drops <= 200    # 2 sensors x (5/s dropouts + 20/s frames) x 2.5 s: 125 expected
+
+
+@pytest.mark.parametrize("case", CONTROLLED)
+def test_injected_faults_are_the_same_in_the_compiled_and_the_reference_loop(paper_arm, case):
+    from flexarm.experiments import Workspace, run_case
+
+    ws = Workspace(_with_faults(paper_arm))
+    ref = run_case(ws, case, 2.5, method="reference")
+    com = run_case(ws, case, 2.5, method="compiled")
+    assert com.info["sensor_faults"]["faulty_samples"] > 50
+    np.testing.assert_array_equal(np.isnan(com["meas2"]), np.isnan(ref["meas2"]))
+    assert np.isnan(com["meas1"]).sum() > 10 and np.all(np.isfinite(com["u"][~np.isnan(com["dtheta1"])]))
+    np.testing.assert_array_equal(com["sensor_status"], ref["sensor_status"])
+    # modal against dense plant: rounding grows with the open-loop instability (as in test_sim)
+    np.testing.assert_allclose(com["u"], ref["u"], rtol=0, atol=1e-6 * np.nanmax(np.abs(ref["u"])))
+    assert com.info["sensor_faults"] == ref.info["sensor_faults"]
+
+
+def _settling_cases(ws, duration):
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.experiments import run_case
+
+    return [c for c in CONTROLLED if math.isfinite(run_metrics(run_case(ws, c, duration)).settle_1deg_s)]
+
+
+@pytest.mark.parametrize("arm_name", ["paper_arm", "other_arm"])
+def test_runs_settle_after_the_faults_end(request, arm_name):
+    """Every case that settles without faults settles with them once they end (2 s), its command
+    finite and within the limit throughout, and the metrics report the faults and the safe time."""
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.experiments import Workspace, run_case
+
+    arm = request.getfixturevalue(arm_name)
+    healthy = _settling_cases(Workspace(arm), 8.0)
+    assert len(healthy) >= 5
+    ws = Workspace(_with_faults(arm))
+    for case in healthy:
+        r = run_case(ws, case, 8.0)
+        m = run_metrics(r)
+        u = r["u"]
+        assert not r.diverged and np.all(np.isfinite(u)) and np.max(np.abs(u)) <= r.u_limit, case
+        assert math.isfinite(m.settle_1deg_s), case
+        assert m.sensor_faults > 20 and m.safe_mode_s > 0.1, case
+        assert not np.any(r["sensor_status"][int(3.0 / r.dt):]), case  # normal operation after the faults
+
+
+def test_stuck_sensor_under_noise_on_a_non_paper_arm(other_arm):
+    """With sensor noise a frozen sensor is found even though it holds a plausible value; the run
+    reports it and recovers.  Compiled and reference agree."""
+    import dataclasses
+
+    from flexarm.experiments import Workspace, run_case
+
+    arm = dataclasses.replace(other_arm, sensors=dataclasses.replace(
+        other_arm.sensors, noise=math.radians(0.01), quantisation=math.radians(0.001), seed=3, stuck_sensor=1,
+        stuck_at=0.8, stuck_for=0.6))
+    ws = Workspace(arm)
+    com = run_case(ws, "lqr", 3.0)
+    ref = run_case(ws, "lqr", 3.0, method="reference")
+    w = com["sensor_status"].astype(int)
+    k_stuck = int(0.8 / com.dt)
+    first = int(np.argmax((w & sf.STUCK) != 0))
+    assert k_stuck < first <= k_stuck + int(0.2 / com.dt) + 2   # within the policy's stuck time
+    assert np.any(w & sf.RECOVERED) and not np.any(w[int(1.6 / com.dt):])
+    np.testing.assert_array_equal(w, ref["sensor_status"].astype(int))
+    np.testing.assert_allclose(com["u"], ref["u"], rtol=0, atol=1e-6 * np.nanmax(np.abs(ref["u"])))

@@ -10,7 +10,8 @@ The public file format (see ``data/paper_arm.toml``)::
     [damping]      modal_ratio
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, lag
-    [sensors]      rate, noise_deg, quantisation_deg, delay, seed
+    [sensors]      rate, noise_deg, quantisation_deg, delay, seed; injected faults: dropout_rate,
+                   dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from, faults_until
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
 
 Angles are degrees in the file and radians inside (``ArmSpec.elevation``).
@@ -188,7 +189,12 @@ class SensorSpec:
     delay : float
         Transport delay [s].
     seed : int
-        Seed of the noise generator.
+        Seed of the noise generator (and, on its own stream, of the injected faults).
+    dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from, faults_until
+        Sensor faults injected in simulations (:mod:`flexarm.plant.sensor_faults`): dropouts per
+        second per sensor [1/s] and their length [s], whole NaN frames per second [1/s], a stuck
+        sensor (1 rod 1, 2 A2, 3 tip; 0 none) from ``stuck_at`` [s] for ``stuck_for`` [s] (0: to
+        the end), the window of the random faults [s] (``faults_until = 0``: to the end).
     """
 
     rate: float = 1000.0
@@ -196,6 +202,14 @@ class SensorSpec:
     quantisation: float = 0.0
     delay: float = 0.0
     seed: int = 0
+    dropout_rate: float = 0.0
+    dropout_burst: float = 0.0
+    nan_frame_rate: float = 0.0
+    stuck_sensor: int = 0
+    stuck_at: float = 0.0
+    stuck_for: float = 0.0
+    faults_from: float = 0.0
+    faults_until: float = 0.0
 
     @property
     def dt(self) -> float:
@@ -394,6 +408,15 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "quantisation_deg": (False, 0.0, _between(0.0, 10.0)),
         "delay": (False, 0.0, _between(0.0, 1.0)),
         "seed": (False, 0, _seed),
+        # injected sensor faults (flexarm.plant.sensor_faults)
+        "dropout_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "dropout_burst": (False, 0.0, _between(0.0, 10.0)),
+        "nan_frame_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "stuck_sensor": (False, 0, lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
+        "stuck_at": (False, 0.0, _between(0.0, 1.0e6)),
+        "stuck_for": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_from": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_until": (False, 0.0, _between(0.0, 1.0e6)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -491,6 +514,8 @@ def _build(doc: dict, source: str) -> ArmSpec:
             quantisation=math.radians(s["quantisation_deg"]),
             delay=s["delay"],
             seed=s["seed"],
+            **{k: s[k] for k in ("dropout_rate", "dropout_burst", "nan_frame_rate", "stuck_sensor", "stuck_at",
+                                 "stuck_for", "faults_from", "faults_until")},
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),

@@ -10,6 +10,9 @@ All on the tip-angle deviation ``dtheta_tip`` from the static state, in degrees 
 - ``saturated_fraction``: share of samples with ``|u|`` at the limit;
 - ``root_excursion_deg``: ``max |dtheta1|``, the excursion of the root angle (rod 1);
 - ``peak_torque``: ``max |torque|`` at O (the cylinder's reaction when the motor is locked) [N m];
+- ``sensor_faults`` / ``safe_mode_s``: samples in which the controller's sensor-fault guard rejected a
+  reading (or found a sensor stuck), and the time it spent in safe mode (the safe command)
+  (:mod:`flexarm.controllers.sensor_faults`; 0 without faults);
 - ``stable``: the run did not diverge and its tip vibration is not growing: the RMS tip deviation
   over the last tenth of the run is below 0.05 deg or at most 1.05 times the RMS over the tenth
   before (RMS rather than peak, so that sensor noise alone does not read as growth).
@@ -43,6 +46,8 @@ class RunMetrics:
     root_excursion_deg: float
     peak_torque: float
     final_tip_offset_deg: float
+    sensor_faults: int = 0
+    safe_mode_s: float = 0.0
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -72,6 +77,7 @@ def run_metrics(result) -> RunMetrics:
     growing = not (last < 0.05 or last <= 1.05 * before)
     stable = (not result.diverged) and not growing
     tail = tip_deg[-max(int(round(5.0 / result.dt)), 1):]
+    faults = (result.info or {}).get("sensor_faults") or {}
     return RunMetrics(
         stable=bool(stable),
         diverged=bool(result.diverged),
@@ -85,4 +91,6 @@ def run_metrics(result) -> RunMetrics:
         root_excursion_deg=float(np.nanmax(np.abs(np.degrees(result["dtheta1"])))) if np.any(ok) else math.nan,
         peak_torque=float(np.nanmax(np.abs(result["torque"]))) if np.any(ok) else math.nan,
         final_tip_offset_deg=float(np.mean(tail)) if np.all(np.isfinite(tail)) else math.nan,
+        sensor_faults=int(faults.get("faulty_samples", 0)),
+        safe_mode_s=float(faults.get("safe_time", 0.0)),
     )

@@ -5,7 +5,8 @@ One sample ``k`` (``t_k = k dt``), in this order:
 1. plant signals ``s_k = Cm z_k`` (the torque row's feedthrough is added in step 5);
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
 3. sensors: the true angles ``static + s_k[0:3]`` delayed by ``delay`` samples, plus noise,
-   quantised, held for ``hold`` samples;
+   quantised, held for ``hold`` samples; then the injected faults of the plan ``fcode``
+   (:func:`flexarm.plant.sensor_faults.inject`, this very function compiled);
 4. controller: the readings through the sensor-fault guard
    (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled): on
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
@@ -21,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step
+from ..plant.sensor_faults import inject
 
 __all__ = ["run_loop"]
 
@@ -28,7 +30,7 @@ __all__ = ["run_loop"]
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
               y_static, theta_ref, noise, quant, delay, hold, div_limit,
-              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF):
+              has_faults, fcode, fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -38,6 +40,8 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
     xcn = np.empty(nc)
     y = np.zeros(3)
     meas = np.zeros(3)
+    fm = np.zeros(3)
+    held = np.full(3, np.nan)
     clean = np.zeros(3)
     for k in range(n_steps + 1):
         # 1. plant signals
@@ -64,14 +68,18 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
                     v = np.round(v / quant) * quant
                 meas[i] = v
         for i in range(3):
-            MEAS[k, i] = meas[i]
+            fm[i] = meas[i]
+        if has_faults:
+            _inject(fcode[k], fm, held)
+        for i in range(3):
+            MEAS[k, i] = fm[i]
         # 4. controller (behind the sensor-fault guard) and actuator
         u_raw = 0.0
         u = 0.0
         word = 0
         run = False
         if ctrl_on:
-            word = _guard(meas, fp, g, clean)
+            word = _guard(fm, fp, g, clean)
             if word & RECOVERED:
                 _restart(xc, Ry, clean, theta_ref)
             if not word & SAFE:
@@ -158,10 +166,11 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # function"); the loop then compiles uncached (every new process pays the compile) and says so once.
 #
 # numba's cache does not see a change in a function the cached one calls: the kernel's cache key
-# is this file and _run_loop's bytecode, not sensor_faults.guard_step's.  GUARD_SOURCE_SHA256 pins
-# the guard's source (tests/test_faults.py checks it), so a change there forces an edit here, which
-# invalidates the cache.
-GUARD_SOURCE_SHA256 = "dc7cb0ca599458a56f78c38589009e0ad5b364fe9c3172d6d871a2f5e0528980"
+# is this file and _run_loop's bytecode, not those of the functions it calls from other modules
+# (controllers.sensor_faults.guard_step, plant.sensor_faults.inject).  GUARD_SOURCE_SHA256 pins their
+# source (tests/test_faults.py checks it), so a change there forces an edit here, which invalidates
+# the cache.
+GUARD_SOURCE_SHA256 = "e70f95b46d31db03a73d35f88f2f6da6e4223f3d90bb789fd3edbde555704198"
 
 _compiled = {}
 
@@ -169,8 +178,9 @@ _compiled = {}
 def _build(cache: bool):
     from numba import njit
 
-    global _guard, _restart
+    global _guard, _restart, _inject
     _guard = njit(cache=cache, fastmath=False, nogil=True)(guard_step)
+    _inject = njit(cache=cache, fastmath=False, nogil=True)(inject)
     _restart = njit(cache=cache, fastmath=False, nogil=True)(_restart_py)
     return njit(cache=cache, fastmath=False, nogil=True)(_run_loop)
 

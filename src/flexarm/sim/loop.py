@@ -32,6 +32,7 @@ from ..errors import ConfigError, DivergenceError
 from ..linear import zoh
 from ..plant import LinearisedArm, checked_actuator
 from ..plant.impact import HalfSineImpact
+from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
 from ..plant.sensors import SensorChain, Sensors, sensors_from_arm
 from .result import SIGNAL_UNITS, SimulationResult
 
@@ -286,7 +287,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
              actuator: ActuatorSpec | None = None, sensors: Sensors | None = None,
              initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
              method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
-             impact_position_check: bool = True, discrete: DiscretePlant | None = None) -> SimulationResult:
+             impact_position_check: bool = True, discrete: DiscretePlant | None = None,
+             sensor_faults: SensorFaults | None = None) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
@@ -307,6 +309,10 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         Default: the arm file's (limit and lag).
     sensors : Sensors, optional
         Default: the arm file's.
+    sensor_faults : SensorFaults, optional
+        Faults injected into the readings (:mod:`flexarm.plant.sensor_faults`); default: the arm
+        file's ``[sensors]`` fault options.  ``info["sensor_faults"]`` reports what the controller's
+        guard did (faulty samples, time in safe mode).
     initial_state : numpy.ndarray, optional
         ``x(0) = [dq, dq']`` (``(2n,)``) deviation from the static state.
     divergence_angle : float
@@ -344,6 +350,9 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                           f"the test arm's force position {test_arm.force_position:g} m (build it with that point)")
     actuator = checked_actuator(test_arm.arm.actuator if actuator is None else actuator)
     sensors = sensors_from_arm(test_arm.arm) if sensors is None else sensors
+    faults = faults_from_arm(test_arm.arm) if sensor_faults is None else sensor_faults
+    if not isinstance(faults, SensorFaults):
+        raise ConfigError("sensor_faults", type(faults).__name__, "a SensorFaults (flexarm.plant.sensor_faults)")
     n_steps = int(round(duration / dt))
     if n_steps < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
@@ -377,10 +386,10 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     started = time.perf_counter()
     if method == "compiled":
         S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle)
+                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle, faults)
     else:
         S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                    u_lim_act, sensors, divergence_angle)
+                                                    u_lim_act, sensors, divergence_angle, faults)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -418,7 +427,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         "theta_ref": theta_ref,
         "modal": plant.modal,
         "final_state": np.asarray(final_state, dtype=float),
-        "sensor_faults": fault_summary(STATUS[:k_div] if diverged else STATUS, dt),
+        "sensor_faults": {"injected": faults.describe(),
+                          **fault_summary(STATUS[:k_div] if diverged else STATUS, dt)},
     }
     return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
                             controller=ctrl_name, root=test_arm.root, holding_torque=test_arm.holding_torque,
@@ -427,7 +437,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
 
 def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_ctrl, u_lim_act, sensors,
-                  divergence_angle):
+                  divergence_angle, faults):
     from ._kernel import run_loop
 
     ns = len(PLANT_SIGNALS)
@@ -437,8 +447,10 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
     UC = np.empty(n_steps + 1)
     STATUS = np.zeros(n_steps + 1)
     ZF = np.empty(plant.nx)
+    plan = faults.plan(n_steps + 1, plant.dt) if not faults.none else np.zeros((1, 3))
     if controller is not None:
         meas0 = _initial_reading(plant, x0, y_static, sensors)
+        inject(plan[0], meas0, np.full(3, np.nan))
         guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
         ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
@@ -455,7 +467,8 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
                       arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
-                      float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF)
+                      float(divergence_angle), not faults.none, arr(plan), *(arr(a) for a in guard),
+                      S, MEAS, URAW, UC, STATUS, ZF)
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
@@ -468,7 +481,7 @@ def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
 
 
 def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_act, sensors,
-                   divergence_angle):
+                   divergence_angle, faults):
     ns = len(PLANT_SIGNALS)
     S = np.full((n_steps + 1, ns), np.nan)
     MEAS = np.full((n_steps + 1, 3), np.nan)
@@ -476,6 +489,8 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
     chain = SensorChain(sensors, plant.dt, n_steps + 1)
+    plan = None if faults.none else faults.plan(n_steps + 1, plant.dt)
+    held = np.full(3, np.nan)
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
     for k in range(n_steps + 1):
@@ -485,6 +500,8 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         if np.any(bad):
             return S, MEAS, URAW, UC, STATUS, ((1, k, int(np.argmax(bad))), x)
         meas = chain.read(k, y_static + s[:3])
+        if plan is not None:
+            inject(plan[k], meas, held)
         MEAS[k] = meas
         if controller is None:
             u = 0.0
