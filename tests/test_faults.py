@@ -477,3 +477,42 @@ def test_stuck_sensor_under_noise_on_a_non_paper_arm(other_arm):
     assert np.any(w & sf.RECOVERED) and not np.any(w[int(1.6 / com.dt):])
     np.testing.assert_array_equal(w, ref["sensor_status"].astype(int))
     np.testing.assert_allclose(com["u"], ref["u"], rtol=0, atol=1e-6 * np.nanmax(np.abs(ref["u"])))
+
+
+# ---------------------------------------------------------------------------------- no writable numba cache
+
+
+@pytest.mark.slow
+def test_simulate_runs_without_a_writable_numba_cache(tmp_path):
+    """A user with no writable cache folder (NUMBA_CACHE_DIR unwritable, the install tree read-only:
+    only the user-provided locator, under /proc where not even root can write): the command runs,
+    compiled without a cache, and says so once."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": "/proc/flexarm-no-cache", "NUMBA_CACHE_LOCATOR_CLASSES":
+           "UserProvidedCacheLocator", "OPENBLAS_NUM_THREADS": "1"}
+    code = ("import sys; from flexarm.cli import main; from flexarm.sim import _kernel\n"
+            "rc = main(['simulate', '--controller', 'lqr', '--duration', '0.5'])\n"
+            "rc2 = main(['simulate', '--controller', 'adrc_paper', '--duration', '0.5'])\n"
+            "print('cached', _kernel.cache_in_use(), rc, rc2)\n")
+    p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=tmp_path,
+                       timeout=900)
+    assert p.returncode == 0, p.stderr
+    assert "cached False 0 0" in p.stdout
+    assert p.stderr.count("no writable numba cache") == 1, p.stderr
+    assert "Traceback" not in p.stderr
+
+
+def test_a_failing_cache_write_falls_back_to_an_uncached_compile(monkeypatch):
+    from flexarm.sim import _kernel
+
+    def cached_loop(*args):
+        raise OSError(30, "Read-only file system")
+
+    monkeypatch.setattr(_kernel, "_compiled", {"loop": cached_loop, "cached": True})
+    monkeypatch.setattr(_kernel, "_build", lambda cache: (lambda *args: ("uncached", cache, args)))
+    with pytest.warns(RuntimeWarning, match="no writable numba cache"):
+        assert _kernel.run_loop(1, 2) == ("uncached", False, (1, 2))
+    assert _kernel.cache_in_use() is False
