@@ -243,7 +243,12 @@ def controller_guard(controller, meas0):
         return p, g, np.zeros((controller_split_form(controller).x0.shape[0], 3))
     Ry, _ = start_map(controller)
     controller.reset(meas0, 0.0)
-    return np.asarray(params, dtype=float), np.array(controller._guard, dtype=float), Ry
+    # the guard in the loop's coordinates (a view that shifts the readings, such as the sweep's aimed
+    # controller, keeps its own guard on the shifted ones): the same reset on the loop's first reading
+    p = np.asarray(params, dtype=float)
+    g = sf.new_guard()
+    sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g, np.empty(3))
+    return p, g, Ry
 
 
 def _status_word(controller) -> int:

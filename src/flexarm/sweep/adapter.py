@@ -36,11 +36,11 @@ __all__ = ["Designs", "design_cases", "experiment_arm", "run_sample", "sample_me
 
 #: The meaning of a run (what this module runs on a sample, and how); part of a sweep's fingerprint,
 #: so that a folder written under another meaning is not resumed.  Raise it when that changes.
-ROWS_VERSION = 1
+ROWS_VERSION = 2
 #: The metrics of one run, in the order of the results' columns.
 METRIC_FIELDS = ("stable", "diverged", "diverged_time_s", "peak_tip_deg", "settle_3deg_s", "settle_1deg_s",
                  "peak_command", "rms_command", "saturated_fraction", "root_excursion_deg", "peak_torque",
-                 "final_tip_offset_deg")
+                 "final_tip_offset_deg", "sensor_faults", "safe_mode_s")
 
 
 def known_cases() -> tuple[str, ...]:
