@@ -516,3 +516,20 @@ def test_a_failing_cache_write_falls_back_to_an_uncached_compile(monkeypatch):
     with pytest.warns(RuntimeWarning, match="no writable numba cache"):
         assert _kernel.run_loop(1, 2) == ("uncached", False, (1, 2))
     assert _kernel.cache_in_use() is False
+
+
+def test_cli_simulate_reports_the_injected_faults(tmp_path, capsys):
+    import json
+
+    from flexarm.arm import default_arm_text
+    from flexarm.cli import main
+
+    arm = tmp_path / "arm.toml"
+    arm.write_text(default_arm_text().replace("seed = 0", "seed = 0\nnan_frame_rate = 20.0\nstuck_sensor = 2\n"
+                                              "stuck_at = 0.5\nstuck_for = 0.3\nfaults_until = 1.0", 1))
+    assert main(["simulate", str(arm), "--controller", "lqr", "--duration", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "sensor faults injected: NaN frames 20/s" in out and "sensor 2 stuck at 0.5 s for 0.3 s" in out
+    assert main(["simulate", str(arm), "--controller", "lqr", "--duration", "3", "--json"]) == 0
+    m = json.loads(capsys.readouterr().out)["metrics"]
+    assert m["sensor_faults"] > 80 and 0.1 < m["safe_mode_s"] < 0.4 and m["stable"]

@@ -121,5 +121,11 @@ def run(args: argparse.Namespace) -> int:
             f"{n} (diverged at {metrics[n]['diverged_time_s']:.2f} s: {metrics[n]['diverged_signal']} beyond 45 deg)"
             if metrics[n]["diverged"] else n
             for n in unstable))
+    injected = {(results[n].info.get("sensor_faults") or {}).get("injected", "none") for n in cases} - {"none"}
+    if injected:
+        text.append("sensor faults injected: " + "; ".join(sorted(injected)) + "; per case, samples with a rejected "
+                    "reading / time at the safe command: " + ", ".join(
+                        f"{n} {metrics[n]['sensor_faults']} / {metrics[n]['safe_mode_s']:.3g} s" for n in cases
+                        if metrics[n].get("sensor_faults")))
     emit(args, payload, "\n".join(text))
     return 0

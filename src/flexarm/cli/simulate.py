@@ -105,6 +105,11 @@ def run(args: argparse.Namespace) -> int:
         "",
         table([case_row(name, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
     ]
+    faults = result.info.get("sensor_faults") or {}
+    if faults.get("injected", "none") != "none" or faults.get("faulty_samples"):
+        text.append(f"\nsensor faults injected: {faults.get('injected', 'none')}; the controller rejected readings "
+                    f"in {faults['faulty_samples']} samples, held the safe command (u = 0) for "
+                    f"{faults['safe_time']:.3g} s, recoveries: {faults['recoveries']}")
     if result.diverged:
         text.append(f"\ndiverged at t = {result.diverged_time:.3f} s ({result.diverged_signal} beyond 45 deg)")
     emit(args, payload, "\n".join(text))
