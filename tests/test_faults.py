@@ -533,3 +533,33 @@ def test_cli_simulate_reports_the_injected_faults(tmp_path, capsys):
     assert main(["simulate", str(arm), "--controller", "lqr", "--duration", "3", "--json"]) == 0
     m = json.loads(capsys.readouterr().out)["metrics"]
     assert m["sensor_faults"] > 80 and 0.1 < m["safe_mode_s"] < 0.4 and m["stable"]
+
+
+def test_c_on_a_non_paper_arm_under_fast_math(other_ws, tmp_path):
+    """The other arm (3.6 m, 0.3 kg at the tip, 40 deg, 2 ms loop): its LQG reference exported and
+    built -O3 -ffast-math follows Python on a faulty stream, status words identical."""
+    import shutil
+    import subprocess
+
+    from flexarm.controllers.export import export_controller, to_c
+
+    if shutil.which("gcc") is None:
+        pytest.skip("needs a C compiler")
+    ctrl = other_ws.controller("lqr")
+    hold = other_ws.test_arm("torque").holding_torque
+    ex = export_controller(ctrl, "lqr", holding_torque=hold)
+    assert ex.dt == pytest.approx(2e-3) and ex.fault_parameters[sf.P_JUMP] == pytest.approx(
+        ctrl.fault_policy.max_rate * 2e-3)
+    (tmp_path / "c0.h").write_text(to_c(ex, "c0"))
+    (tmp_path / "main.c").write_text(C_MAIN % {"includes": '#include "c0.h"',
+                                               "cases": C_CASE % {"i": 0, "p": "c0", "P": "C0"}})
+    exe = tmp_path / "run"
+    subprocess.run(["gcc", "-std=c99", "-O3", "-ffast-math", "-Wall", "-Werror", "-o", str(exe),
+                    str(tmp_path / "main.c")], check=True, capture_output=True)
+    a = faulty_stream(ctrl, 6000, seed=11)
+    tau, words, bad, safe = _run_c(exe, 0, a)
+    ctrl.reset(a[0])
+    ref = np.array([ctrl.step_checked(r) for r in a])
+    assert bad == 0 and safe > 0
+    np.testing.assert_array_equal(words, ref[:, 1].astype(int))
+    np.testing.assert_allclose(tau - hold, ref[:, 0], rtol=1e-9, atol=1e-9)
