@@ -9,18 +9,28 @@ The public file format (see ``data/paper_arm.toml``)::
     [tip]          mass
     [damping]      modal_ratio
     [cylinder]     stiffness, damping
-    [actuator]     torque_limit, lag
+    [actuator]     torque_limit, max_torque, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
 
 Angles are degrees in the file and radians inside (``ArmSpec.elevation``).
+
+Every value is checked twice: its type and range (the schema), then its plausibility for a flexible
+arm (:data:`PLAUSIBLE`, ranges in SI), where a value off by a unit factor (mm for m, GPa for Pa, g for
+kg, g/cm^3 for kg/m^3, radians for degrees) is named with the likely slip.  A value that matters and
+that the file does not give is derived from the arm by a stated rule (:data:`DERIVED_RULES`) and
+recorded in ``ArmSpec.assumed``.  Input files are bounded (:data:`MAX_FILE_BYTES`,
+:data:`MAX_DEPTH`, :data:`MAX_STRING`); :func:`read_toml` reads any of flexarm's TOML inputs so.
 Variants are made with :func:`dataclasses.replace`, e.g.
 ``replace(arm, elevation=np.radians(45))`` or :meth:`ArmSpec.with_tip_mass`.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -42,6 +52,15 @@ __all__ = [
     "parse_arm",
     "default_arm",
     "default_arm_text",
+    "read_toml",
+    "parse_toml",
+    "holding_torque_estimate",
+    "first_frequency_estimate",
+    "MAX_FILE_BYTES",
+    "MAX_DEPTH",
+    "MAX_STRING",
+    "MAX_ELEMENTS",
+    "ACTUATOR_LIMIT_FRACTION",
 ]
 
 
@@ -248,6 +267,9 @@ class ArmSpec:
         [m/s^2].
     source : str
         Where the description came from (file path or ``"<built-in paper arm>"``).
+    assumed : tuple of (str, float, str)
+        The values the file did not give and that were derived or assumed:
+        ``(field, value in SI, how)``; empty for a file that gives them all.
     """
 
     elevation: float
@@ -261,6 +283,7 @@ class ArmSpec:
     impact: ImpactSpec = field(default_factory=ImpactSpec)
     gravity: float = 9.81
     source: str = "<built-in paper arm>"
+    assumed: tuple = ()
 
     @property
     def elevation_deg(self) -> float:
@@ -274,9 +297,19 @@ class ArmSpec:
 
     def with_tip_mass(self, tip_mass: float) -> "ArmSpec":
         """Same arm with another tip mass [kg]."""
+        _number("tip.mass", tip_mass)
         if not tip_mass >= 0.0:
             raise ConfigError("tip.mass", tip_mass, "a mass >= 0 kg")
         return replace(self, tip_mass=float(tip_mass))
+
+    def fingerprint(self) -> str:
+        """A hash of the arm's physical content (every field but ``source`` and ``assumed``) [hex, 16]."""
+        physical = {k: v for k, v in self.__dict__.items() if k not in ("source", "assumed")}
+        return hashlib.sha256(repr(sorted(physical.items())).encode()).hexdigest()[:16]
+
+    def is_paper_arm(self) -> bool:
+        """Whether this arm is physically the built-in paper arm (its :meth:`fingerprint`)."""
+        return self.fingerprint() == _paper_fingerprint()
 
 
 # ----------------------------------------------------------------------------- schema
@@ -286,9 +319,15 @@ Rule = tuple[bool, Any, Callable[[str, Any], Any]]
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(name, value, "a finite number")
-    return float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise ConfigError(name, value, "a finite number (this integer is beyond the float range)") from None
+    if not math.isfinite(v):
+        raise ConfigError(name, value, "a finite number")
+    return v
 
 
 def _positive(name: str, value: Any) -> float:
@@ -335,15 +374,20 @@ def _damping_ratio(name: str, value: Any) -> float:
     return v
 
 
+#: The most Hermite elements a beam may have: the test arm's cost grows with their cube (a 100 s
+#: ``compare`` at 60 elements takes a few times the 20-element default's time).
+MAX_ELEMENTS = 60
+
+
 def _elements(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= 400:
-        raise ConfigError(name, value, "a whole number of elements in [2, 400]")
+    if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= MAX_ELEMENTS:
+        raise ConfigError(name, value, f"a whole number of elements in [2, {MAX_ELEMENTS}]")
     return value
 
 
 def _seed(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ConfigError(name, value, "a whole number >= 0")
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
+        raise ConfigError(name, value, "a whole number in [0, 2^63)")
     return value
 
 
@@ -379,13 +423,14 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "second_moment": (False, None, _positive),
     },
     "tip": {"mass": (False, 0.0, _nonnegative)},
-    "damping": {"modal_ratio": (False, 0.0033, _damping_ratio)},
+    "damping": {"modal_ratio": (False, None, _damping_ratio)},
     "cylinder": {
-        "stiffness": (False, 5.0e4, _positive),
-        "damping": (False, 50.0, _nonnegative),
+        "stiffness": (False, None, _positive),
+        "damping": (False, None, _nonnegative),
     },
     "actuator": {
-        "torque_limit": (False, 40.0, _positive),
+        "torque_limit": (False, None, _positive),
+        "max_torque": (False, None, _positive),
         "lag": (False, 0.0, _between(0.0, 10.0)),
     },
     "sensors": {
@@ -403,6 +448,140 @@ SCHEMA: dict[str, dict[str, Rule]] = {
     },
 }
 REQUIRED_TABLES = ("arm", "root", "beam", "beam.section")
+
+# ----------------------------------------------------------------------------- plausibility
+
+#: Plausible ranges of a flexible arm, SI: ``{field: (low, high, unit, [(factor, slip), ...])}``.  A
+#: value outside is refused; when ``value * factor`` falls inside, the message names the slip.
+PLAUSIBLE: dict[str, tuple[float, float, str, list[tuple[float, str]]]] = {
+    "arm.gravity": (0.1, 30.0, "m/s^2", [(0.01, "cm/s^2"), (9.81, "g (multiples of 9.81 m/s^2)")]),
+    "root.length": (1e-3, 50.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "root.mass": (1e-3, 1e5, "kg", [(1e-3, "g")]),
+    "root.centroid": (1e-4, 50.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "root.inertia": (0.0, 1e6, "kg m^2", [(1e-6, "kg mm^2"), (1e-9, "g mm^2")]),
+    "beam.length": (0.05, 100.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.youngs_modulus": (1e8, 1.2e12, "Pa", [(1e9, "GPa"), (1e6, "MPa"), (6.894757e3, "psi")]),
+    "beam.density": (50.0, 25000.0, "kg/m^3", [(1e3, "g/cm^3 (or t/m^3)")]),
+    "beam.section.width": (1e-3, 3.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.section.height": (1e-3, 3.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.section.wall": (5e-5, 0.5, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.section.area": (1e-8, 1.0, "m^2", [(1e-6, "mm^2"), (1e-4, "cm^2")]),
+    "beam.section.second_moment": (1e-16, 1.0, "m^4", [(1e-12, "mm^4"), (1e-8, "cm^4")]),
+    "tip.mass": (0.0, 1e5, "kg", [(1e-3, "g")]),
+    "cylinder.stiffness": (1.0, 1e11, "N m/rad", [(math.pi / 180.0, "N m/deg")]),
+    "cylinder.damping": (0.0, 1e9, "N m s/rad", []),
+    "actuator.torque_limit": (1e-3, 1e8, "N m", [(1e-3, "N mm")]),
+    "actuator.max_torque": (1e-3, 1e8, "N m", [(1e-3, "N mm")]),
+    "impact.peak_force": (1e-3, 1e7, "N", [(1e-3, "mN"), (9.81, "kgf")]),
+}
+
+#: The heaviest tip mass as a multiple of the beam's mass (beyond: grams for kilograms, most likely).
+MAX_TIP_TO_BEAM = 50.0
+#: The heaviest root segment as a multiple of the beam's and the tip's mass.
+MAX_ROOT_TO_BEAM = 500.0
+#: The plausible first bending frequency of the arm's beam [Hz] (clamped, with the tip mass).
+FIRST_FREQUENCY_HZ = (1e-3, 300.0)
+#: The largest tip slope the beam's own weight and tip mass may give (linear theory) [rad].
+MAX_SAG_SLOPE = 1.2
+#: The rule of the default actuator limit: this fraction of the holding torque (the paper arm's
+#: assumed 40 N m is 0.62 of its rigid-arm estimate, 0.60 of its holding torque).
+ACTUATOR_LIMIT_FRACTION = 0.6
+#: The default locked cylinder: the rigid arm on the spring at this multiple of the beam's first
+#: frequency, with this damping ratio (the paper arm's assumed 5e4 N m/rad and 50 N m s/rad follow).
+CYLINDER_FREQUENCY_MULTIPLE = 10.0
+CYLINDER_DAMPING_RATIO = 0.025
+#: The default modal damping ratio: light structural damping (the paper arm's calibrated value).
+DEFAULT_MODAL_RATIO = 0.0033
+
+#: How each derived default is found (printed with the value).
+DERIVED_RULES = {
+    "actuator.torque_limit": f"{ACTUATOR_LIMIT_FRACTION:g} x the holding torque (rigid-arm estimate {{holding:.4g}} N m)",
+    "actuator.torque_limit/max": "actuator.max_torque - the holding torque (rigid-arm estimate {holding:.4g} N m)",
+    "cylinder.stiffness": f"the rigid arm's inertia about O ({{inertia:.4g}} kg m^2) x ({CYLINDER_FREQUENCY_MULTIPLE:g} x the "
+                          "beam's first frequency {omega:.4g} rad/s)^2",
+    "cylinder.damping": f"a damping ratio of {CYLINDER_DAMPING_RATIO:g} on the locked rigid mode",
+    "damping.modal_ratio": "light structural damping of a metal beam (the paper arm's calibrated value); "
+                           "measure it with flexarm identify",
+}
+
+
+def _plausible(name: str, value: float) -> None:
+    low, high, unit, slips = PLAUSIBLE[name]
+    if value is None or low <= value <= high:
+        return
+    expected = f"a plausible value in [{low:g}, {high:g}] {unit}"
+    for factor, slip in slips:
+        if low <= value * factor <= high and value != 0.0:
+            raise ConfigError(name, value, f"{expected}; is it in {slip}? ({value:g} {slip.split(' ')[0]} = "
+                                           f"{value * factor:.4g} {unit})")
+    raise ConfigError(name, value, expected)
+
+
+def _check_elevation_unit(value: float) -> None:
+    """An elevation that reads as radians of a round number of degrees (0.5236 for 30 deg) is a slip."""
+    as_deg = math.degrees(value)
+    if 0.0 < abs(value) < math.pi / 2 and abs(as_deg - 5.0 * round(as_deg / 5.0)) < 0.05 \
+            and abs(value * 4 - round(value * 4)) > 1e-9 and round(as_deg / 5.0) != 0:
+        raise ConfigError("arm.elevation_deg", value, f"an angle in degrees; is it in radians? ({value:g} rad = "
+                                                      f"{as_deg:.4g} deg)")
+    if 0.0 < abs(value) < 1e-6:
+        raise ConfigError("arm.elevation_deg", value, "0 or an angle of at least 1e-06 deg in [-90, 90]")
+
+
+def _rigid_inertia(root: "RootSpec", beam: "BeamSpec", tip_mass: float) -> float:
+    """The straight arm's moment of inertia about O [kg m^2]."""
+    a, b = root.length, root.length + beam.length
+    return (root.inertia + root.mass * root.centroid**2 + beam.rhoA * (b**3 - a**3) / 3.0
+            + tip_mass * b**2)
+
+
+def holding_torque_estimate(arm: "ArmSpec") -> float:
+    """The torque at O that holds the straight (rigid) arm at its elevation [N m].
+
+    The beam's sag changes it by a few per cent; the equivalent model's static state gives the
+    exact one (``fit.static.holding_torque``).
+    """
+    return _holding(arm.root, arm.beam, arm.tip_mass, arm.elevation, arm.gravity)
+
+
+def _holding(root, beam, tip_mass, elevation, gravity) -> float:
+    lever = (root.mass * root.centroid + beam.mass * (root.length + beam.length / 2.0)
+             + tip_mass * (root.length + beam.length))
+    return abs(gravity * math.cos(elevation) * lever)
+
+
+def first_frequency_estimate(arm: "ArmSpec") -> float:
+    """The beam's first clamped bending frequency with the tip mass, Rayleigh's estimate [rad/s]."""
+    return _omega1(arm.beam, arm.tip_mass)
+
+
+def _omega1(beam, tip_mass) -> float:
+    # 3 EI / L^3 on 0.2427 m_beam + m_tip: exact (3.516^2) without a tip mass, within 1 % with one
+    return math.sqrt(3.0 * beam.EI / beam.length**3 / (0.2427 * beam.mass + tip_mass))
+
+
+def _check_plausible_arm(root: "RootSpec", beam: "BeamSpec", tip_mass: float, elevation: float,
+                         gravity: float) -> None:
+    """The whole arm's plausibility: tip mass against beam mass, first frequency, sag."""
+    if tip_mass > MAX_TIP_TO_BEAM * beam.mass:
+        raise ConfigError("tip.mass", tip_mass, f"a tip mass of at most {MAX_TIP_TO_BEAM:g} x the beam's mass "
+                                                f"{beam.mass:.4g} kg; is it in g? ({tip_mass:g} g = {tip_mass / 1e3:g} kg)")
+    if root.mass > MAX_ROOT_TO_BEAM * (beam.mass + tip_mass):
+        raise ConfigError("root.mass", root.mass, f"a root mass of at most {MAX_ROOT_TO_BEAM:g} x the beam's and tip's "
+                                                  f"{beam.mass + tip_mass:.4g} kg; is it in g? ({root.mass:g} g = "
+                                                  f"{root.mass / 1e3:g} kg)")
+    f1 = _omega1(beam, tip_mass) / (2 * math.pi)
+    low, high = FIRST_FREQUENCY_HZ
+    if not low <= f1 <= high:
+        raise ConfigError("beam", f"first frequency {f1:.4g} Hz",
+                          f"a flexible arm's first bending mode in [{low:g}, {high:g}] Hz (check the units of "
+                          "beam.youngs_modulus, beam.density, beam.length and the section)")
+    slope = (beam.rhoA * gravity * beam.length**3 / 6.0 + tip_mass * gravity * beam.length**2 / 2.0) / beam.EI
+    slope *= abs(math.cos(elevation))
+    if slope > MAX_SAG_SLOPE:
+        raise ConfigError("beam", f"tip slope {slope:.3g} rad under its own weight",
+                          f"a beam that sags less than {MAX_SAG_SLOPE:g} rad at the tip (too soft or too heavy: check "
+                          "beam.youngs_modulus, the section, beam.density and tip.mass)")
 SECTION_KEYS = {"rect_tube": ("width", "height", "wall"), "custom": ("area", "second_moment")}
 
 
@@ -429,7 +608,8 @@ def _read_table(doc: dict, path: str) -> dict[str, Any]:
         if f"{path}.{key}" in subtables:
             continue
         if key not in rules:
-            raise ConfigError(f"{path}.{key}", table[key], f"one of the keys {', '.join(rules)} (unknown key)")
+            raise ConfigError(f"{path}.{key}", table[key], f"one of the keys {', '.join(rules)} (unknown key"
+                                                            f"{_key_hint(key, rules)})")
     out: dict[str, Any] = {}
     for key, (required, default, check) in rules.items():
         if key in table:
@@ -441,12 +621,28 @@ def _read_table(doc: dict, path: str) -> dict[str, Any]:
     return out
 
 
+def _key_hint(key: str, rules: dict) -> str:
+    import difflib
+
+    if key.endswith("_rad") or key + "_deg" in rules:
+        stem = key.removesuffix("_rad")
+        if stem + "_deg" in rules:
+            return f"; angles are in degrees in the arm file: {stem}_deg"
+    close = difflib.get_close_matches(key, list(rules), n=1)
+    return f"; did you mean {close[0]}?" if close else ""
+
+
 def _build(doc: dict, source: str) -> ArmSpec:
     known = {k.split(".")[0] for k in SCHEMA}
     for key in doc:
         if key not in known:
             raise ConfigError(f"[{key}]", doc[key], f"one of the tables {', '.join(sorted(known))} (unknown table)")
     t = {path: _read_table(doc, path) for path in SCHEMA}
+    for name in PLAUSIBLE:
+        table_path, key = name.rsplit(".", 1)
+        if table_path in t:
+            _plausible(name, t[table_path].get(key))
+    _check_elevation_unit(t["arm"]["elevation_deg"])
 
     sec = t["beam.section"]
     shape = sec["shape"]
@@ -476,12 +672,25 @@ def _build(doc: dict, source: str) -> ArmSpec:
     imp = t["impact"]
     cyl = t["cylinder"]
     act = t["actuator"]
+    root = RootSpec(r["length"], r["mass"], centroid, inertia)
+    beam = BeamSpec(b["length"], b["youngs_modulus"], b["density"], section, b["elements"])
+    elevation, gravity, tip_mass = math.radians(t["arm"]["elevation_deg"]), t["arm"]["gravity"], t["tip"]["mass"]
+    _check_plausible_arm(root, beam, tip_mass, elevation, gravity)
+    assumed, derived = [], _derived_defaults(root, beam, tip_mass, elevation, gravity, act, cyl)
+    for name, (value, how) in derived.items():
+        table_path, key = name.rsplit(".", 1)
+        if t[table_path][key] is None:
+            t[table_path][key] = value
+            assumed.append((name, value, how))
+    if t["damping"]["modal_ratio"] is None:
+        t["damping"]["modal_ratio"] = DEFAULT_MODAL_RATIO
+        assumed.append(("damping.modal_ratio", DEFAULT_MODAL_RATIO, DERIVED_RULES["damping.modal_ratio"]))
     return ArmSpec(
-        elevation=math.radians(t["arm"]["elevation_deg"]),
-        gravity=t["arm"]["gravity"],
-        root=RootSpec(r["length"], r["mass"], centroid, inertia),
-        beam=BeamSpec(b["length"], b["youngs_modulus"], b["density"], section, b["elements"]),
-        tip_mass=t["tip"]["mass"],
+        elevation=elevation,
+        gravity=gravity,
+        root=root,
+        beam=beam,
+        tip_mass=tip_mass,
         modal_damping=t["damping"]["modal_ratio"],
         cylinder=CylinderSpec(cyl["stiffness"], cyl["damping"]),
         actuator=ActuatorSpec(act["torque_limit"], act["lag"]),
@@ -495,7 +704,38 @@ def _build(doc: dict, source: str) -> ArmSpec:
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),
         source=source,
+        assumed=tuple(assumed),
     )
+
+
+def _derived_defaults(root, beam, tip_mass, elevation, gravity, act: dict, cyl: dict) -> dict:
+    """The values of the actuator and the locked cylinder the file may leave out, from the arm:
+    ``{field: (value, how)}``; a ``max_torque`` below the holding torque is an error here."""
+    holding = _holding(root, beam, tip_mass, elevation, gravity)
+    out = {}
+    if act["max_torque"] is not None:
+        if not act["max_torque"] > holding:
+            raise ConfigError("actuator.max_torque", act["max_torque"],
+                              f"a drive torque above the {holding:.4g} N m that holding the arm at its elevation needs")
+        if act["torque_limit"] is not None and holding + act["torque_limit"] > act["max_torque"] * (1 + 1e-9):
+            raise ConfigError("actuator.torque_limit", act["torque_limit"],
+                              f"at most actuator.max_torque - the holding torque = {act['max_torque'] - holding:.4g} N m")
+        out["actuator.torque_limit"] = (act["max_torque"] - holding,
+                                        DERIVED_RULES["actuator.torque_limit/max"].format(holding=holding))
+    elif holding > 0.0:
+        out["actuator.torque_limit"] = (ACTUATOR_LIMIT_FRACTION * holding,
+                                        DERIVED_RULES["actuator.torque_limit"].format(holding=holding))
+    else:  # a vertical arm needs no holding torque: the limit must be given
+        if act["torque_limit"] is None:
+            raise ConfigError("actuator.torque_limit", None, "a value (the arm needs no holding torque at this "
+                                                             "elevation to derive it from)")
+    inertia = _rigid_inertia(root, beam, tip_mass)
+    omega = _omega1(beam, tip_mass)
+    stiffness = cyl["stiffness"] if cyl["stiffness"] is not None else inertia * (CYLINDER_FREQUENCY_MULTIPLE * omega) ** 2
+    out["cylinder.stiffness"] = (stiffness, DERIVED_RULES["cylinder.stiffness"].format(inertia=inertia, omega=omega))
+    out["cylinder.damping"] = (2.0 * CYLINDER_DAMPING_RATIO * math.sqrt(stiffness * inertia),
+                               DERIVED_RULES["cylinder.damping"])
+    return out
 
 
 # ----------------------------------------------------------------------------- loading
@@ -506,19 +746,90 @@ def default_arm_text() -> str:
     return resources.files("flexarm").joinpath("data/paper_arm.toml").read_text(encoding="utf-8")
 
 
+#: The largest input file (arm, gains, sweep spec) flexarm reads [bytes].
+MAX_FILE_BYTES = 1_000_000
+#: The deepest nesting of tables and arrays an input file may have (the schemas need 3).
+MAX_DEPTH = 4
+#: The longest string value an input file may hold [characters].
+MAX_STRING = 256
+
+
+def parse_toml(text: str, field: str) -> dict:
+    """Parse ``text`` as one of flexarm's TOML inputs, bounded in size, nesting and string length.
+
+    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path).
+
+    Raises
+    ------
+    ConfigError
+        On a TOML syntax error, a file above :data:`MAX_FILE_BYTES`, nesting deeper than
+        :data:`MAX_DEPTH` or a string longer than :data:`MAX_STRING` (naming the key).
+    """
+    if len(text) > MAX_FILE_BYTES:
+        raise ConfigError(field, f"<{len(text)} characters>", f"a file of at most {MAX_FILE_BYTES} bytes")
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(field, "<file>", f"valid TOML ({exc})") from None
+    except RecursionError:
+        raise ConfigError(field, "<file>", f"TOML nested at most {MAX_DEPTH} deep") from None
+    _check_tree(doc, field, "", 0)
+    return doc
+
+
+def _check_tree(node: Any, field: str, where: str, depth: int) -> None:
+    if isinstance(node, (dict, list)):
+        if depth > MAX_DEPTH:
+            raise ConfigError(f"{field}:{where}", "<nested value>", f"TOML nested at most {MAX_DEPTH} deep")
+        items = node.items() if isinstance(node, dict) else ((f"[{i}]", v) for i, v in enumerate(node))
+        for key, value in items:
+            key = str(key)
+            if len(key) > MAX_STRING:
+                raise ConfigError(f"{field}:{where}", key, f"a key of at most {MAX_STRING} characters")
+            sub = f"{where}{key}" if key.startswith("[") else (f"{where}.{key}" if where else key)
+            _check_tree(value, field, sub, depth + 1)
+    elif isinstance(node, str) and len(node) > MAX_STRING:
+        raise ConfigError(f"{field}:{where}", f"<a string of {len(node)} characters>",
+                          f"a string of at most {MAX_STRING} characters")
+
+
+def read_toml(path: str | Path, field: str = "arm file") -> dict:
+    """Read and parse a TOML input file, bounded as :func:`parse_toml` says.
+
+    Only a regular file is read (not a folder, a device such as ``/dev/zero`` or a FIFO), and never
+    more than :data:`MAX_FILE_BYTES` of it.
+    """
+    p = Path(path)
+    try:
+        with open(p, "rb") as handle:
+            if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+                raise ConfigError(field, str(p), "a regular file (not a device, a pipe or a folder)")
+            data = handle.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise ConfigError(field, str(p), "an existing file") from None
+    except IsADirectoryError:
+        raise ConfigError(field, str(p), "a file, not a folder") from None
+    except OSError as exc:
+        raise ConfigError(field, str(p), f"a readable file ({exc.strerror or exc.__class__.__name__})") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(field, str(p), f"a file of at most {MAX_FILE_BYTES} bytes")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(field, str(p), "a UTF-8 text file") from None
+    return parse_toml(text, str(p) if field == "arm file" else field)
+
+
 def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
     """Validate the text of an arm file into an :class:`ArmSpec`.
 
     Raises
     ------
     ConfigError
-        On a TOML syntax error, an unknown or missing key, a wrong type or a value out of range.
+        On a TOML syntax error, an unknown or missing key, a wrong type, a value out of range or
+        implausible (naming the likely unit slip), or an input beyond the bounds of :func:`parse_toml`.
     """
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(source, "<file>", f"valid TOML ({exc})") from None
-    return _build(doc, source)
+    return _build(parse_toml(text, source), source)
 
 
 def load_arm(path: str | Path | None = None) -> ArmSpec:
@@ -535,16 +846,18 @@ def load_arm(path: str | Path | None = None) -> ArmSpec:
     """
     if path is None:
         return default_arm()
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError("arm file", str(p), "an existing file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError("arm file", str(p), f"a readable UTF-8 text file ({exc.__class__.__name__})") from None
-    return parse_arm(text, source=str(p))
+    return _build(read_toml(path, "arm file"), str(path))
 
 
 def default_arm() -> ArmSpec:
     """The built-in paper arm."""
     return parse_arm(default_arm_text(), source="<built-in paper arm>")
+
+
+_PAPER_FINGERPRINT: list[str] = []
+
+
+def _paper_fingerprint() -> str:
+    if not _PAPER_FINGERPRINT:
+        _PAPER_FINGERPRINT.append(default_arm().fingerprint())
+    return _PAPER_FINGERPRINT[0]

@@ -1,7 +1,8 @@
 """Exceptions raised by flexarm.
 
 Every error a user can cause names the field, the value and what was expected,
-in one line.  The CLI prints ``str(error)`` and exits with status 2.
+in one line (a long value is cut, :data:`MAX_SHOWN`).  The CLI prints ``str(error)`` and exits with
+status 2; the other statuses are in :data:`flexarm.cli.EXIT_CODES`.
 """
 
 from __future__ import annotations
@@ -41,7 +42,16 @@ def _show(value: object) -> str:
         pass
     if isinstance(value, float) and len(repr(value)) > 12:
         return f"{value:.6g}"
-    return repr(value)
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**15:
+        return f"{value:.6g}" if abs(value) < 2**1024 else f"<an integer of {len(str(abs(value)))} digits>"
+    shown = repr(value)
+    if len(shown) > MAX_SHOWN:
+        shown = f"{shown[:MAX_SHOWN // 2]}...{shown[-MAX_SHOWN // 4:]} ({len(shown)} characters)"
+    return shown
+
+
+#: The longest value an error message shows [characters]; a longer one is cut.
+MAX_SHOWN = 120
 
 
 class PhysicsError(FlexArmError, ValueError):

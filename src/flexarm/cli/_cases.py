@@ -14,6 +14,7 @@ import math
 from ..controllers.registry import SHORT_NAMES, case_names
 from ..controllers.specs import ControllerSpec, FlatADRCSpec, PIDSpec
 from ..errors import ConfigError
+from ._common import path_argument
 
 __all__ = ["CASE_CHOICES", "GAIN_OPTIONS", "add_gain_options", "add_gains_option", "add_run_options",
            "check_dt", "check_out_file", "check_run_options", "given_gains", "with_gains", "workspace_from_args"]
@@ -63,7 +64,7 @@ def with_gains(spec, gains: dict, case: str, option: str = "--controller"):
 
 
 def add_gains_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--gains", default=None, metavar="FILE",
+    p.add_argument("--gains", default=None, metavar="FILE", type=path_argument,
                    help="gains file of the tuned cases (flexarm tune --out); default: the packaged one")
 
 
@@ -80,6 +81,10 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help="write every K-th sample to the CSV time series (default 10)")
 
 
+#: The longest run the options accept [s] (the loop also caps the number of samples).
+MAX_DURATION = 1.0e5
+
+
 def check_dt(args) -> None:
     """``--dt``, by the specs' own rule for ``dt`` (the limit a gains table's ``dt`` has)."""
     if args.dt is not None:
@@ -88,8 +93,8 @@ def check_dt(args) -> None:
 
 def check_run_options(args) -> None:
     """The run options, checked before any work."""
-    if not (math.isfinite(args.duration) and args.duration > 0):
-        raise ConfigError("--duration", args.duration, "a duration > 0 s")
+    if not (math.isfinite(args.duration) and 0 < args.duration <= MAX_DURATION):
+        raise ConfigError("--duration", args.duration, f"a duration in (0, {MAX_DURATION:g}] s")
     check_dt(args)
     if args.peak_force is not None and not (math.isfinite(args.peak_force) and args.peak_force > 0):
         raise ConfigError("--peak-force", args.peak_force, "a finite force > 0 N")

@@ -17,12 +17,32 @@ import numpy as np
 from ..arm import ArmSpec, load_arm
 from ..errors import ConfigError
 
-__all__ = ["write_text_atomic", "progress", "end_progress", "check_out_target", "check_sample_period", "add_arm_argument", "add_json_flag", "add_out_option", "arm_from_args", "jsonable",
+__all__ = ["write_text_atomic", "report_assumed", "one_line", "path_argument", "MAX_MESSAGE", "progress", "end_progress", "check_out_target", "check_sample_period", "add_arm_argument", "add_json_flag", "add_out_option", "arm_from_args", "jsonable",
            "emit", "output_dir", "table"]
 
 
+#: The longest error line flexarm prints [characters]; a longer message is cut in the middle.
+MAX_MESSAGE = 400
+
+
+def one_line(message: str, limit: int = MAX_MESSAGE) -> str:
+    """``message`` on one line (newlines folded) of at most ``limit`` characters."""
+    text = " ".join(str(message).split())
+    if len(text) > limit:
+        keep = (limit - 5) // 2
+        text = f"{text[:keep]} ... {text[-keep:]}"
+    return text
+
+
+def path_argument(value: str) -> str:
+    """An argparse ``type`` for a path: not empty, no NUL byte."""
+    if value == "" or "\0" in value:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a path (expected a file or folder name)")
+    return value
+
+
 def add_arm_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("arm", nargs="?", default=None,
+    parser.add_argument("arm", nargs="?", default=None, type=path_argument,
                         help="arm description (TOML); the built-in paper arm without one")
 
 
@@ -31,11 +51,32 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 
 
 def add_out_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", metavar="DIR", default=None, help="folder to write figures and data to")
+    parser.add_argument("--out", metavar="DIR", default=None, type=path_argument, help="folder to write figures and data to")
 
 
 def arm_from_args(args: argparse.Namespace) -> ArmSpec:
-    return load_arm(args.arm)
+    """The arm of ``args.arm``; the values it assumed are printed (stderr) and kept for ``--json``."""
+    arm = load_arm(args.arm)
+    report_assumed(args, arm)
+    return arm
+
+
+_UNITS = {"actuator.torque_limit": "N m", "cylinder.stiffness": "N m/rad", "cylinder.damping": "N m s/rad",
+          "damping.modal_ratio": ""}
+
+
+def report_assumed(args: argparse.Namespace, arm: ArmSpec) -> None:
+    """Print the values ``arm`` assumed (not in its file) to stderr, once, and keep them in ``args``
+    for :func:`emit`, which puts them under ``assumed`` in the JSON."""
+    seen = getattr(args, "assumed_values", None)
+    if seen is None:
+        seen = args.assumed_values = []
+    for name, value, how in arm.assumed:
+        if any(a["field"] == name for a in seen):
+            continue
+        seen.append({"field": name, "value": value, "unit": _UNITS.get(name, ""), "source": how})
+        unit = f" {_UNITS[name]}" if _UNITS.get(name) else ""
+        print(f"flexarm: assumed {name} = {value:.4g}{unit} (not in {arm.source}: {how})", file=sys.stderr)
 
 
 def write_text_atomic(option: str, path: str | Path, text: str) -> Path:
@@ -121,6 +162,8 @@ def jsonable(value: Any) -> Any:
 def emit(args: argparse.Namespace, payload: dict, text: str) -> None:
     """Print ``payload`` as JSON with ``--json``, else the readable ``text``."""
     if getattr(args, "json", False):
+        if getattr(args, "assumed_values", None) is not None and "assumed" not in payload:
+            payload = {**payload, "assumed": args.assumed_values}
         json.dump(jsonable(payload), sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
     else:

@@ -14,7 +14,7 @@ import sys
 from ..controllers.registry import SHORT_NAMES, case_names
 from ..errors import ConfigError
 from ._cases import add_gains_option, check_out_file
-from ._common import add_arm_argument
+from ._common import add_arm_argument, path_argument
 
 CHOICES = list(case_names(controlled=True)) + [k for k, v in SHORT_NAMES.items() if v in case_names(controlled=True)]
 
@@ -27,7 +27,7 @@ def register(sub) -> None:
     p.add_argument("--format", choices=["json", "c"], default="json", help="JSON matrices (default) or a C99 header")
     add_gains_option(p)
     p.add_argument("--prefix", default="flexarm", help="C identifier prefix (default flexarm)")
-    p.add_argument("--out", metavar="FILE", default=None, help="file to write (default: standard output)")
+    p.add_argument("--out", metavar="FILE", default=None, type=path_argument, help="file to write (default: standard output)")
     p.set_defaults(run=run)
 
 

@@ -14,13 +14,13 @@ import sys
 
 from ..errors import ConfigError
 from ..identify.parameters import DEFAULT_FIT, PARAMETERS
-from ._common import add_json_flag, add_out_option, emit, jsonable, output_dir, table, write_text_atomic
+from ._common import add_json_flag, add_out_option, emit, jsonable, output_dir, path_argument, table, write_text_atomic
 
 
 def register(sub) -> None:
     p = sub.add_parser("identify", help="modes from a tilt-sensor log, and the arm file calibrated to them")
-    p.add_argument("log", metavar="LOG", help="CSV log: a time column [s] and the three tilt angles (rod 1, A2, tip)")
-    p.add_argument("arm", nargs="?", default=None,
+    p.add_argument("log", metavar="LOG", type=path_argument, help="CSV log: a time column [s] and the three tilt angles (rod 1, A2, tip)")
+    p.add_argument("arm", nargs="?", default=None, type=path_argument,
                    help="the starting arm file (TOML); the built-in paper arm without one")
     p.add_argument("--columns", default=None, metavar="T,A1,A2,A3",
                    help="names of the time and the three angle columns (default: flexarm's t,meas1,meas2,meas3)")
@@ -28,7 +28,7 @@ def register(sub) -> None:
                    help="unit of the angle columns (default: from the header's brackets)")
     p.add_argument("--fit", default=",".join(DEFAULT_FIT), metavar="P,..",
                    help=f"parameters to fit, from {', '.join(PARAMETERS)} (default: {','.join(DEFAULT_FIT)})")
-    p.add_argument("--write", default=None, metavar="FILE", help="write the calibrated arm file")
+    p.add_argument("--write", default=None, metavar="FILE", type=path_argument, help="write the calibrated arm file")
     add_json_flag(p)
     add_out_option(p)
     p.set_defaults(run=run)
@@ -67,7 +67,7 @@ def _text(report: dict, written: str | None) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..identify import arm_file_text, check_fit, identify, read_log
 
-    from ..arm import load_arm
+    from ._common import arm_from_args
 
     columns = None if args.columns is None else tuple(args.columns.split(","))
     fit = check_fit(n.strip() for n in args.fit.split(",") if n.strip())
@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
         target = Path(args.write)
         if target.is_dir() or not target.resolve().parent.is_dir():
             raise ConfigError("--write", str(target), "a file path in an existing folder")
-    arm = load_arm(args.arm)
+    arm = arm_from_args(args)
     log = read_log(args.log, columns, args.units)
     result = identify(log, arm, fit)
     report = result.as_dict()

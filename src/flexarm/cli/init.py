@@ -8,12 +8,12 @@ from pathlib import Path
 
 from ..arm import default_arm_text
 from ..errors import ConfigError
-from ._common import write_text_atomic
+from ._common import path_argument, write_text_atomic
 
 
 def register(sub) -> None:
     p = sub.add_parser("init", help="write the built-in paper arm file to PATH (or standard output)")
-    p.add_argument("path", nargs="?", default=None, help="file to write (refuses to overwrite without --force)")
+    p.add_argument("path", nargs="?", default=None, type=path_argument, help="file to write (refuses to overwrite without --force)")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.set_defaults(run=run)
 

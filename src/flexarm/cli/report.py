@@ -13,18 +13,18 @@ import sys
 from pathlib import Path
 
 from ..errors import ConfigError
-from ._common import add_arm_argument, arm_from_args, end_progress, progress, write_text_atomic
+from ._common import add_arm_argument, arm_from_args, end_progress, path_argument, progress, write_text_atomic
 
 
 def register(sub) -> None:
     p = sub.add_parser("report", help="one self-contained HTML design report (arm, model, designs, experiment, sweep)")
     add_arm_argument(p)
-    p.add_argument("--sweep", metavar="DIR", default=None, help="a flexarm sweep folder to summarise in the report")
+    p.add_argument("--sweep", metavar="DIR", default=None, type=path_argument, help="a flexarm sweep folder to summarise in the report")
     p.add_argument("--cases", default=None, metavar="A,B,...",
                    help="the experiment's cases to design and run (default: every case the gains file offers)")
     p.add_argument("--duration", type=float, default=30.0, metavar="S", help="simulated time per impact run [s]")
-    p.add_argument("--gains", default=None, metavar="FILE", help="gains file of the tuned cases (default: packaged)")
-    p.add_argument("--out", metavar="FILE", required=True, help="the HTML file to write")
+    p.add_argument("--gains", default=None, metavar="FILE", type=path_argument, help="gains file of the tuned cases (default: packaged)")
+    p.add_argument("--out", metavar="FILE", required=True, type=path_argument, help="the HTML file to write")
     p.set_defaults(run=run)
 
 

@@ -16,15 +16,15 @@ import math
 import sys
 from pathlib import Path
 
-from ._common import end_progress, emit, progress, table
+from ._common import end_progress, emit, path_argument, progress, table
 
 BAR = 24
 
 
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="Monte Carlo / fault sweep of the designs on Dask (Parquet rows, summary)")
-    p.add_argument("spec", metavar="SPEC.toml", help="the sweep's spec (arm, cases, [vary], [pass])")
-    p.add_argument("--out", metavar="DIR", default=None,
+    p.add_argument("spec", metavar="SPEC.toml", type=path_argument, help="the sweep's spec (arm, cases, [vary], [pass])")
+    p.add_argument("--out", metavar="DIR", default=None, type=path_argument,
                    help="the sweep's folder (default: SPEC's name with .sweep beside it); an existing one resumes")
     p.add_argument("--scheduler", default="local", metavar="local|ADDRESS",
                    help="local (default: a local Dask cluster) or a running scheduler's address, tcp://host:port")

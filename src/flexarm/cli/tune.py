@@ -25,7 +25,7 @@ import sys
 
 from ..controllers.registry import SEARCHES
 from ..errors import ConfigError
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, path_argument, table
 
 HEADER = (
     "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
@@ -84,7 +84,7 @@ def register(sub) -> None:
                    help="adrc: flat = the ESO on the fused flat output (chain order --orders; default); model = the "
                         "model-based ADRC, an ESO on the whole equivalent model fed the three angles (weights r, "
                         "q_rate, sigma_w and the extended state's sigma_d)")
-    p.add_argument("--gains-in", default=None, metavar="FILE",
+    p.add_argument("--gains-in", default=None, metavar="FILE", type=path_argument,
                    help="merge the result into this gains file's other cases (default: the packaged file)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     add_json_flag(p)

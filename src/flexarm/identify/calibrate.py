@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from ..arm import ArmSpec
 from .log import SensorLog
 from .modal import ModalIdentification, identify_modes
-from .updating import DEFAULT_FIT, UNITS, Calibration, model_modes, update_arm
+from .parameters import UNITS
+from .updating import DEFAULT_FIT, Calibration, model_modes, update_arm
 
 __all__ = ["IdentifyResult", "identify"]
 
