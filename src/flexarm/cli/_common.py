@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
+import fnmatch
 import json
 import math
+import os
+import re
 import shutil
+import stat
 import sys
 import tempfile
 from pathlib import Path
@@ -80,22 +85,81 @@ def report_assumed(args: argparse.Namespace, arm: ArmSpec) -> None:
 
 
 def write_text_atomic(option: str, path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file, so that no half-written file is left.
+    """Write ``text`` to ``path`` through a unique temporary file beside it, renamed over it.
 
-    ``option`` names the command-line field in the error when the path cannot be written.
+    A reader sees the old file or the new one, never a part; a file of the user's (``<file>.tmp``
+    or any other) is never touched, the temporary name being unique (``.<name>.flexarm-<pid>-*``)
+    and left-overs of a killed run (their pid dead) removed at the next write.  A symlink is
+    followed: the file it points to is written, the link stays.  The new file keeps the old one's
+    permissions.  ``option`` names the command-line field in the error when the path cannot be
+    written.  Returns the path (as given).
     """
-    path = Path(path)
-    if path.is_dir() or not path.resolve().parent.is_dir():
+    given = Path(path)
+    real = Path(os.path.realpath(given))
+    if str(path) == "" or real.is_dir() or not real.parent.is_dir():
         raise ConfigError(option, str(path), "a file path in an existing folder")
-    tmp = path.with_name(path.name + ".tmp")
+    _clean_stale(real.parent, real.name)
+    tmp = None
     try:
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
+        fd, name = tempfile.mkstemp(prefix=_staging_prefix(real.name), dir=real.parent)
+        tmp = Path(name)
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        try:
+            mode = stat.S_IMODE(real.stat().st_mode)
+        except FileNotFoundError:
+            mode = 0o666 & ~_umask()
+        os.chmod(tmp, mode)
+        os.replace(tmp, real)
     except OSError as exc:
-        with contextlib.suppress(OSError):
-            tmp.unlink(missing_ok=True)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
         raise ConfigError(option, str(path), f"a file that can be written ({exc.strerror})") from None
-    return path
+    return given
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+#: Temporary names beside an output: ``.<name>.flexarm-<pid>-<random>`` (folders and files).
+_STAGING = re.compile(r"\.(?P<name>.+)\.flexarm-(?P<pid>\d+)-\w+$")
+
+
+def _staging_prefix(name: str) -> str:
+    return f".{name}.flexarm-{os.getpid()}-"
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def _clean_stale(parent: Path, name: str) -> None:
+    """Remove the temporary files and folders of ``name`` that killed runs left in ``parent``."""
+    try:
+        entries = list(os.scandir(parent))
+    except OSError:
+        return
+    for entry in entries:
+        m = _STAGING.match(entry.name)
+        if m is None or m["name"] != name or _pid_alive(int(m["pid"])):
+            continue
+        with contextlib.suppress(OSError):
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path, ignore_errors=True)
+            else:
+                os.unlink(entry.path)
 
 
 _progress_open = False
@@ -172,37 +236,102 @@ def emit(args: argparse.Namespace, payload: dict, text: str) -> None:
 
 @contextlib.contextmanager
 def output_dir(path: str | Path, owns: tuple[str, ...] = ()) -> Iterator[Path]:
-    """Write into a temporary folder beside ``path``; move the files in only on success.
+    """Write into a temporary folder beside ``path``; swap it in whole, only on success.
 
-    Nothing half-written is left behind when the body raises.  ``owns`` are glob patterns of the
-    files this command writes (for example ``"case_*.png"``): on success, earlier files in ``path``
-    that match them but were not written this time are removed, so that a folder never mixes two
-    runs' results.  Other files in ``path`` are left alone.
+    A reader of ``path`` sees the old folder or the new one, never a mix: the body writes into
+    ``.<name>.flexarm-<pid>-<random>`` beside it, the files of ``path`` that this command does not
+    write are carried over (hard links, else copies), and the two folders are exchanged by one
+    ``renameat2(RENAME_EXCHANGE)`` (Linux); where that call is missing, by two renames, between which
+    (microseconds) ``path`` is briefly absent, never mixed.  The old content is then removed.
+    Nothing is changed when the body raises; temporary folders of runs killed before they finished
+    (their pid dead) are removed at the next run.  ``owns`` are glob patterns of the files this
+    command writes (for example ``"case_*.png"``): earlier files that match them but were not written
+    this time are not carried over, so a folder never mixes two runs' results.  Other files (the
+    user's) are kept.  A symlink ``path`` is followed: the folder it points to is replaced, the link
+    stays.
     """
     target = check_out_target(path)
-    parent = target.resolve().parent
+    real = Path(os.path.realpath(target))
+    parent = real.parent
+    _clean_stale(parent, real.name)
     try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+        tmp = Path(tempfile.mkdtemp(prefix=_staging_prefix(real.name), dir=parent))
+        os.chmod(tmp, 0o777 & ~_umask())
     except OSError as exc:
         raise ConfigError("--out", str(target), f"a folder that can be written ({exc.strerror})") from None
     try:
         yield tmp
         try:
-            target.mkdir(exist_ok=True)
-            fresh = {item.name for item in tmp.iterdir()}
-            for pattern in owns:
-                for stale in target.glob(pattern):
-                    if stale.is_file() and stale.name not in fresh:
-                        stale.unlink()
-            for item in tmp.iterdir():
-                dest = target / item.name
-                if dest.is_dir():
-                    shutil.rmtree(dest)
-                item.replace(dest)
+            if real.is_dir():
+                shutil.copymode(real, tmp)
+                _carry_over(real, tmp, owns)
+                _swap(tmp, real)
+            else:
+                os.rename(tmp, real)
         except OSError as exc:
             raise ConfigError("--out", str(target), f"a folder that can be written ({exc.strerror})") from None
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(tmp, ignore_errors=True)  # the old content after the swap, or the unfinished new one
+
+
+def _carry_over(old: Path, new: Path, owns: tuple[str, ...]) -> None:
+    """Link (or copy) into ``new`` the entries of ``old`` that ``new`` lacks and ``owns`` does not claim."""
+    fresh = set(os.listdir(new))
+    for entry in os.scandir(old):
+        if entry.name in fresh or any(fnmatch.fnmatchcase(entry.name, p) for p in owns):
+            continue
+        dest = os.path.join(new, entry.name)
+        if entry.is_symlink():
+            os.symlink(os.readlink(entry.path), dest)
+        elif entry.is_dir():
+            shutil.copytree(entry.path, dest, symlinks=True, copy_function=_link_or_copy)
+        else:
+            _link_or_copy(entry.path, dest)
+
+
+def _link_or_copy(src: str, dest: str) -> None:
+    try:
+        os.link(src, dest, follow_symlinks=False)
+    except OSError:
+        shutil.copy2(src, dest, follow_symlinks=False)
+
+
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def _renameat2():
+    """libc's ``renameat2`` (glibc >= 2.28), or None."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    fn.restype = ctypes.c_int
+    return fn
+
+
+def _swap(new: Path, target: Path) -> None:
+    """Exchange the folders ``new`` and ``target`` atomically (afterwards ``new`` holds the old content)."""
+    fn = _renameat2()
+    if fn is not None:
+        import ctypes
+
+        if fn(_AT_FDCWD, os.fsencode(new), _AT_FDCWD, os.fsencode(target), _RENAME_EXCHANGE) == 0:
+            return
+        err = ctypes.get_errno()
+        if err not in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
+            raise OSError(err, os.strerror(err), str(target))
+    # two renames: the target is absent (not mixed) between them
+    aside = Path(tempfile.mkdtemp(prefix=_staging_prefix(target.name), dir=target.parent))
+    os.rename(target, aside / "old")
+    os.rename(new, target)
+    os.rename(aside, new)  # so that the caller removes the old content
 
 
 def table(rows: list[list[Any]], header: list[str], floatfmt: str = "{:.4g}") -> str:
