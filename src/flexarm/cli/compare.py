@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from ..experiments import compare  # noqa: PLC0415 - the numerical stack, only to run
     from ._cases import workspace_from_args  # noqa: PLC0415
     from ._common import end_progress, jsonable, output_dir, progress  # noqa: PLC0415
-    from .simulate import METRIC_COLUMNS, case_row  # noqa: PLC0415
+    from .simulate import METRIC_COLUMNS, case_row, verdict_keys  # noqa: PLC0415
 
     ws = workspace_from_args(args)
     started = time.perf_counter()
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
     metrics = {}
     for name in cases:
-        metrics[name] = res.metrics[name].as_dict()
+        metrics[name] = {**res.metrics[name].as_dict(), **verdict_keys(res.verdicts[name])}
         metrics[name]["diverged_signal"] = results[name].diverged_signal
         metrics[name]["tip_offset_per_load_step_deg"] = res.offsets[name].root_deg
         metrics[name]["tip_offset_tip_load_deg"] = res.offsets[name].tip_deg
@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
 
         with output_dir(args.out, owns=("case_*.png", "timeseries_*.csv")) as tmp:
             for name, result in results.items():
-                plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root)")
+                plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root): {res.verdicts[name].outcome}")
                 result.to_csv(tmp / f"timeseries_{name}.csv", every=args.csv_every)
             plot_tip_overlay(results, tmp / "tip_overlay.png")
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
@@ -115,11 +115,9 @@ def run(args: argparse.Namespace) -> int:
         + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
            " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
     ]
-    unstable = [n for n in cases if not metrics[n]["stable"]]
-    if unstable:
-        text.append("NOT stable on the test arm: " + ", ".join(
-            f"{n} (diverged at {metrics[n]['diverged_time_s']:.2f} s: {metrics[n]['diverged_signal']} beyond 45 deg)"
-            if metrics[n]["diverged"] else n
-            for n in unstable))
+    failed = [n for n in cases if res.verdicts[n].outcome != "settled"]
+    if failed:
+        text.append("not settled on the test arm:\n" + "\n".join(
+            f"  {n}: {res.verdicts[n].outcome}: {res.verdicts[n].reason}" for n in failed))
     emit(args, payload, "\n".join(text))
     return 0

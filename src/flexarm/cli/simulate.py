@@ -4,6 +4,10 @@ One run of the impact experiment on the high-fidelity test arm: ``CASE`` is a ca
 controller registry (``free`` is the free decay with the motor locked; ``none``, ``pid``, ``adrc``
 are short for ``free``, ``pid_paper``, ``adrc_paper``); gain options replace fields of the case's
 design (for example ``--controller pid --kp 60``).
+
+The run's verdict (:mod:`flexarm.analysis.verdict`: ``settled``, ``not settled within the run``,
+``limit cycle``, ``diverged``) is the table's first column and ``metrics.verdict`` in the JSON; the
+command exits 3 for a diverged run or a limit cycle (after printing everything).
 """
 
 from __future__ import annotations
@@ -18,7 +22,10 @@ from ..errors import ConfigError
 from ._cases import CASE_CHOICES, add_gain_options, add_run_options, check_run_options, given_gains, with_gains
 from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
 
-METRIC_COLUMNS = [("stable", "stable"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3deg_s", "< 3 deg after [s]"),
+#: Exit status of a run that diverged or ended in a limit cycle.
+EXIT_FAILED_RUN = 3
+
+METRIC_COLUMNS = [("verdict", "verdict"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3deg_s", "< 3 deg after [s]"),
                   ("settle_1deg_s", "< 1 deg after [s]"), ("peak_command", "peak u [N m]"),
                   ("rms_command", "RMS u [N m]"), ("saturated_fraction", "at limit [-]"),
                   ("root_excursion_deg", "root excursion [deg]")]
@@ -41,7 +48,14 @@ def register(sub) -> None:
 
 
 def case_row(name: str, m: dict) -> list:
-    return [name] + [("yes" if m[k] else "NO") if k == "stable" else m[k] for k, _ in METRIC_COLUMNS]
+    return [name] + [m[k] for k, _ in METRIC_COLUMNS]
+
+
+def verdict_keys(verdict) -> dict:
+    """The verdict's keys of a run's metrics in the JSON (beside ``stable``, which keeps its meaning)."""
+    return {"verdict": verdict.outcome, "verdict_reason": verdict.reason,
+            "tail_saturated_fraction": verdict.tail_saturated_fraction,
+            "closed_loop_growth_rate": verdict.growth_rate}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -51,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
     gains = given_gains(args)
     from ..analysis.metrics import run_metrics  # noqa: PLC0415 - the numerical stack, only to run
     from ..controllers.registry import resolve_case  # noqa: PLC0415
-    from ..experiments import run_case  # noqa: PLC0415
+    from ..analysis.verdict import run_verdict  # noqa: PLC0415
+    from ..experiments import case_verdict, run_case  # noqa: PLC0415
     from ._cases import workspace_from_args  # noqa: PLC0415
     from ._common import jsonable, output_dir  # noqa: PLC0415
 
@@ -70,12 +85,18 @@ def run(args: argparse.Namespace) -> int:
 
         result, varied = varied_run(ws.arm, name, args.vary, args.duration, gains=args.gains)
         ws = Workspace(varied, ws.gains)
+        m = run_metrics(result)
+        verdict = run_verdict(result, None, m)  # designed on another arm: the run's own growth test
     else:
         result = run_case(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
-    metrics = run_metrics(result).as_dict()
+        m = run_metrics(result)
+        run_spec = spec if args.dt is None else spec.replace(dt=args.dt)
+        verdict = case_verdict(ws, ws.controller(run_spec, args.reference), result, metrics=m)
+    metrics = {**m.as_dict(), **verdict_keys(verdict)}
     payload = {
         "arm": ws.arm.source,
         "controller": name,
+        "verdict": verdict.outcome,
         "gains": gains or None,
         "spec": {"type": type(spec).__name__, **spec.to_table()},
         "root": result.root,
@@ -92,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
         from ..analysis.plots import plot_run  # noqa: PLC0415
 
         with output_dir(args.out) as tmp:
-            plot_run(result, tmp / "run.png", title=f"{name} ({result.root} root)")
+            plot_run(result, tmp / "run.png", title=f"{name} ({result.root} root): {verdict.outcome}")
             result.to_csv(tmp / "timeseries.csv", every=args.csv_every)
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm simulate: wrote run.png, timeseries.csv, metrics.json to {args.out}", file=sys.stderr)
@@ -105,7 +126,10 @@ def run(args: argparse.Namespace) -> int:
         "",
         table([case_row(name, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
     ]
-    if result.diverged:
-        text.append(f"\ndiverged at t = {result.diverged_time:.3f} s ({result.diverged_signal} beyond 45 deg)")
+    text.append(f"\nverdict: {verdict.outcome}: {verdict.reason}")
     emit(args, payload, "\n".join(text))
+    if verdict.failed:
+        print(f"flexarm simulate: the run ended in a {verdict.outcome}" if verdict.outcome == "limit cycle"
+              else "flexarm simulate: the run diverged", f"(exit {EXIT_FAILED_RUN})", file=sys.stderr)
+        return EXIT_FAILED_RUN
     return 0

@@ -13,6 +13,10 @@ margin (stable and settling with the tilt sensors delayed by ``--delay-margin`` 
 the winner to ``tuned_gains.toml`` in ``--out`` (default: prints only), as the table of a case of the
 controller registry (``--case``, default ``<controller>_tuned``), usable by ``flexarm compare
 --gains FILE``, ``flexarm simulate --gains FILE``, ``design`` and ``export``.
+
+A feasible point's run has the verdict ``settled`` (:mod:`flexarm.analysis.verdict`); the table
+shows each point's verdict.  When no candidate is feasible at every point the command prints the
+best one's table, writes nothing and exits 4.
 """
 
 from __future__ import annotations
@@ -26,6 +30,9 @@ import sys
 from ..controllers.registry import SEARCHES
 from ..errors import ConfigError
 from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+
+#: Exit status of a search with no candidate feasible at every point.
+EXIT_INFEASIBLE = 4
 
 HEADER = (
     "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
@@ -180,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
             return "-"
         return p.delay_settle_1deg_s if p.delay_ok else "FAILS"
 
-    rows = [[p.point.label, "yes" if p.stable else "NO", "yes" if p.gain_window_ok else "NO", p.settle_3deg_s,
+    rows = [[p.point.label, p.verdict, "yes" if p.gain_window_ok else "NO", p.settle_3deg_s,
              p.settle_1deg_s, delay_cell(p), p.peak_tip_deg, p.peak_command, p.saturated_fraction]
             for p in best.points]
     text = [
@@ -191,9 +198,12 @@ def run(args: argparse.Namespace) -> int:
         "",
         f"delay margin: {args.delay_margin * 1e3:g} ms at {args.delay_margin_at} point(s)"
         + ("" if args.delay_margin > 0 else " (disabled)"),
-        table(rows, ["point", "stable", "gain window", "< 3 deg [s]", "< 1 deg [s]",
+        table(rows, ["point", "verdict", "gain window", "< 3 deg [s]", "< 1 deg [s]",
                      f"< 1 deg, {args.delay_margin * 1e3:g} ms delay [s]", "peak tip [deg]",
                      "peak u [N m]", "at limit [-]"]),
     ]
     emit(args, payload, "\n".join(text))
+    if not best.feasible:
+        print(f"flexarm tune: no candidate is feasible at every point (exit {EXIT_INFEASIBLE})", file=sys.stderr)
+        return EXIT_INFEASIBLE
     return 0

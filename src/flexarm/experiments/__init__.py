@@ -6,8 +6,8 @@
   (every case, the load offsets and the lower bound).
 """
 
-from .impact import LOAD_STEP, TIP_LOAD, CompareResult, LoadOffsets, compare, impact_experiment, load_offsets, run_case
+from .impact import LOAD_STEP, TIP_LOAD, CompareResult, LoadOffsets, case_verdict, compare, impact_experiment, load_offsets, run_case
 from .workspace import REFERENCES, Workspace, experiment_impact
 
 __all__ = ["Workspace", "REFERENCES", "experiment_impact", "run_case", "compare", "impact_experiment",
-           "load_offsets", "CompareResult", "LoadOffsets", "LOAD_STEP", "TIP_LOAD"]
+           "load_offsets", "case_verdict", "CompareResult", "LoadOffsets", "LOAD_STEP", "TIP_LOAD"]

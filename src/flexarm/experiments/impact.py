@@ -15,7 +15,7 @@ settling time (:func:`flexarm.analysis.bounds.settling_lower_bound`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 from ..arm import ArmSpec
@@ -23,8 +23,8 @@ from ..controllers.specs import ControllerSpec
 from ..errors import ConfigError
 from .workspace import Workspace
 
-__all__ = ["run_case", "compare", "impact_experiment", "load_offsets", "CompareResult", "LoadOffsets", "LOAD_STEP",
-           "TIP_LOAD"]
+__all__ = ["run_case", "compare", "impact_experiment", "load_offsets", "case_verdict", "CompareResult", "LoadOffsets",
+           "LOAD_STEP", "TIP_LOAD"]
 
 #: The unmodelled root torque [N m] whose static effect on the tip :func:`compare` reports.
 LOAD_STEP = 10.0
@@ -128,6 +128,8 @@ class CompareResult:
         [N m].
     tip_load : float
         [kg].
+    verdicts : Mapping[str, Verdict]
+        How each run ended (:mod:`flexarm.analysis.verdict`, with the loop's linear analysis).
     """
 
     workspace: Workspace
@@ -139,10 +141,26 @@ class CompareResult:
     bound: object
     load_step: float = LOAD_STEP
     tip_load: float = TIP_LOAD
+    verdicts: Mapping = field(default_factory=dict)
 
     @property
     def cases(self) -> tuple[str, ...]:
         return tuple(self.results)
+
+
+def case_verdict(ws: Workspace, controller, result, *, sensors=None, actuator=None, metrics=None):
+    """The :class:`~flexarm.analysis.verdict.Verdict` of ``result``, a run of ``controller`` (None: no
+    control) on ``ws``'s test arm, with the poles of the unlimited loop (the plant discretised at the
+    run's period with the actuator lag, the sensors' delay; ``sensors``/``actuator``: the run's, default
+    the arm file's)."""
+    from ..analysis.verdict import loop_poles, run_verdict  # noqa: PLC0415
+    from ..plant import sensors_from_arm  # noqa: PLC0415
+
+    sensors = sensors_from_arm(ws.arm) if sensors is None else sensors
+    lag = (actuator or ws.arm.actuator).lag
+    plant = ws.discrete(result.root, result.dt, lag)
+    poles = loop_poles(plant, controller, sensors.delay_samples(result.dt), sensors.hold_samples(result.dt))
+    return run_verdict(result, poles, metrics)
 
 
 def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_mass: float = TIP_LOAD) -> LoadOffsets:
@@ -186,15 +204,18 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
     ws = _workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
     ws.design_model()  # a design model that cannot be fitted fails here, before any run
-    results, metrics, offs = {}, {}, {}
+    results, metrics, offs, verdicts = {}, {}, {}, {}
     for i, case in enumerate(names):
         if progress is not None:
             progress(case, i, len(names))
         results[case] = run_case(ws, case, duration, dt=dt, reference=reference, **kwargs)
         metrics[case] = run_metrics(results[case])
+        spec, _ = _spec(ws, case, dt)
+        controller = ws.controller(spec, reference)
+        verdicts[case] = case_verdict(ws, controller, results[case], sensors=kwargs.get("sensors"),
+                                      actuator=kwargs.get("actuator"), metrics=metrics[case])
         if offsets:
-            spec, _ = _spec(ws, case, dt)
-            offs[case] = load_offsets(ws, ws.controller(spec, reference), load_step, tip_load)
+            offs[case] = load_offsets(ws, controller, load_step, tip_load)
     lower = None
     if bound:
         from ..analysis.bounds import settling_lower_bound  # noqa: PLC0415
@@ -202,7 +223,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
         if progress is not None:
             progress("bound", len(names), len(names))
         lower = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.arm.actuator.torque_limit)
-    return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, load_step, tip_load)
+    return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, load_step, tip_load, verdicts)
 
 
 def impact_experiment(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, progress=None, **kwargs) -> dict:

@@ -13,7 +13,9 @@ At each point, on the torque-driven test arm with that point's impact (sized, as
 experiment, for the arm file's tip swing with the motor locked):
 
 - the impact run (compiled loop, ``duration`` s) gives ``settle_1deg_s`` and the other metrics;
-- *constraints*: the run is stable (:func:`~flexarm.analysis.metrics.run_metrics`), the
+- *constraints*: the run's verdict is ``settled`` (:mod:`flexarm.analysis.verdict`: below 1 deg
+  for good within the run, not diverged, no limit cycle, the unlimited loop's poles inside the unit
+  circle; its ``stable`` flag, :func:`~flexarm.analysis.metrics.run_metrics`, is reported too), the
   unlimited sampled loop on the test arm's linear model is stable for every actuator-gain
   multiplier of :data:`GAIN_CHECKS` (0.7 .. 1.5; the definition of
   :func:`flexarm.analysis.frequency.gain_window`, sampled) at the *nominal* point (the design
@@ -140,10 +142,13 @@ class PointResult:
     delay_ok: bool = True
     #: ``settle_1deg_s`` of the delayed-sensor run [s] (nan where it was not run).
     delay_settle_1deg_s: float = math.nan
+    #: The impact run's verdict (:data:`flexarm.analysis.verdict.OUTCOMES`; ``"not run"``).
+    verdict: str = "not run"
 
     @property
     def feasible(self) -> bool:
-        return self.stable and self.gain_window_ok and self.delay_ok and math.isfinite(self.settle_1deg_s)
+        return (self.stable and self.verdict == "settled" and self.gain_window_ok and self.delay_ok
+                and math.isfinite(self.settle_1deg_s))
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -302,6 +307,7 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
     ask the gain window / the delay margin (``ctx.options.delay_margin``) at all.
     """
     from ..analysis.metrics import run_metrics  # noqa: PLC0415
+    from ..experiments import case_verdict  # noqa: PLC0415
 
     opt = ctx.options
     n = len(ctx.points)
@@ -325,9 +331,11 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
             slots[i] = _failed(point)
             failed += 1
             continue
-        m = run_metrics(_simulate(ws, ctrl, opt.duration))
+        run = _simulate(ws, ctrl, opt.duration)
+        m = run_metrics(run)
+        verdict = case_verdict(ws, ctrl, run, metrics=m).outcome
         delay_ok, delay_settle = True, math.nan
-        ideal_ok = bool(m.stable) and gain_ok and math.isfinite(m.settle_1deg_s)
+        ideal_ok = bool(m.stable) and verdict == "settled" and gain_ok and math.isfinite(m.settle_1deg_s)
         if (check_delay and opt.delay_margin > 0.0 and (opt.delay_margin_at == "all" or i == ctx.nominal_index)
                 and (ideal_ok or not stop_early)):
             md = delay_check(ws, ctrl, opt.duration, opt.delay_margin)
@@ -335,7 +343,7 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
             limit = math.inf if opt.delay_max_settle is None else opt.delay_max_settle
             delay_ok = bool(md.stable) and math.isfinite(md.settle_1deg_s) and md.settle_1deg_s <= limit
         pr = PointResult(point, bool(m.stable), gain_ok, m.settle_1deg_s, m.settle_3deg_s, m.peak_tip_deg,
-                         m.peak_command, m.saturated_fraction, delay_ok, float(delay_settle))
+                         m.peak_command, m.saturated_fraction, delay_ok, float(delay_settle), verdict)
         slots[i] = pr
         failed += 0 if pr.feasible else 1
     results = tuple(slots)
