@@ -135,17 +135,25 @@ from flexarm.experiments import run_case  # noqa: E402
 from flexarm.tuning.search import default_grid, refined_keys  # noqa: E402
 
 
+def _scales(arm=None):
+    from flexarm.arm import default_arm
+    from flexarm.experiments import Workspace
+    from flexarm.tuning.search import GridScales
+
+    return GridScales.from_design(Workspace(arm or default_arm()).design_model())
+
+
 def test_default_grid_searches_the_order_and_keeps_the_paper_structure():
-    grid = default_grid("adrc", 1e-3)
+    grid = default_grid("adrc", 1e-3, scales=_scales())
     orders = {c.order for c in grid}
     assert orders == {2, 4}
     assert {c.dt for c in grid} == {1e-3, 2e-3, 5e-3}
-    assert {c.order for c in default_grid("adrc", 1e-3, orders=(6,))} == {6}
+    assert {c.order for c in default_grid("adrc", 1e-3, orders=(6,), scales=_scales())} == {6}
     four = next(c for c in grid if c.order == 4 and c.observer_flex_zeta is not None)
     assert refined_keys(four) == ("omega_o", "omega_c", "flex_zeta", "observer_flex_zeta")
     assert refined_keys(FlatADRCSpec(omega_o=1, omega_c=1, order=2)) == ("omega_o", "omega_c")
     with pytest.raises(ConfigError, match="orders"):
-        default_grid("adrc", 1e-3, orders=(3,))
+        default_grid("adrc", 1e-3, orders=(3,), scales=_scales())
 
 
 def test_candidate_carries_the_order_into_the_controller(ctx):
@@ -370,7 +378,7 @@ def _empty_gains_file():
 def test_lqg_grid_and_refined_keys():
     from flexarm.tuning.search import default_grid
 
-    grid = default_grid("lqg", 0.001)
+    grid = default_grid("lqg", 0.001, scales=_scales())
     assert {type(c) for c in grid} == {LQGSpec}
     assert {c.dt for c in grid} == {0.001, 0.002}
     assert all(set(c.to_table()) == {"r", "q_rate", "sigma_w", "dt"} for c in grid)
@@ -427,11 +435,11 @@ def test_tune_cli_lqg_writes_a_table_simulate_reads(tmp_path, capsys):
 def test_model_adrc_grid_refines_its_extended_state_and_refuses_none(paper_ws):
     from flexarm.controllers.registry import table_spec
 
-    grid = default_grid("adrc", 0.001, structure="model")
+    grid = default_grid("adrc", 0.001, structure="model", scales=_scales())
     assert {type(c) for c in grid} == {ModelADRCSpec} and all(c.sigma_d > 0 for c in grid)
     assert refined_keys(grid[0]) == ("r", "q_rate", "sigma_w", "sigma_d")
     with pytest.raises(ConfigError, match="structure"):
-        default_grid("adrc", 0.001, structure="chain")
+        default_grid("adrc", 0.001, structure="chain", scales=_scales())
     table = {"structure": "model", "r": 1e-5, "q_rate": 1e-5, "sigma_w": 0.5, "dt": 0.001}
     with pytest.raises(ConfigError, match=r"\[adrc_tuned\]\.sigma_d = None: expected a value"):  # not an ADRC
         table_spec("adrc_tuned", table, lambda k: "[adrc_tuned]" + (f".{k}" if k else ""))
@@ -454,7 +462,7 @@ def test_lqi_grid_and_a_design_model_inside_the_set(paper_arm, paper_ws):
     from flexarm.controllers.lqr import design_lqg, lqg_weights
     from flexarm.equivalent import fit_equivalent
 
-    grid = default_grid("lqi", 0.001)
+    grid = default_grid("lqi", 0.001, scales=_scales())
     assert {type(c) for c in grid} == {LQGSpec} and all(c.q_int > 0 for c in grid)
     assert refined_keys(grid[0]) == ("r", "q_rate", "sigma_w", "q_int")
     ctx1 = build_context(paper_arm, (OperatingPoint(30.0, 0.0),), duration=8.0)

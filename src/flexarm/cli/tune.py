@@ -56,10 +56,12 @@ def register(sub) -> None:
                    help="design on the nominal arm with this tip mass [kg] (one controller for every point; "
                         "default: the arm file's); written to the gains table as design_tip_mass")
     p.add_argument("--duration", type=float, default=20.0, metavar="S", help="simulated time per run [s] (default 20)")
-    p.add_argument("--elevations", type=float, nargs="+", default=[15.0, 30.0, 45.0], metavar="DEG",
-                   help="root elevations of the robustness set [deg] (default 15 30 45)")
-    p.add_argument("--tip-masses", type=float, nargs="+", default=[0.0, 0.25, 0.5], metavar="KG",
-                   help="tip masses of the robustness set [kg] (default 0 0.25 0.5)")
+    p.add_argument("--elevations", type=float, nargs="+", default=None, metavar="DEG",
+                   help="root elevations of the robustness set [deg] (default: the arm file's and 15 deg below and "
+                        "above it, within -75..75; 15 30 45 for the built-in arm)")
+    p.add_argument("--tip-masses", type=float, nargs="+", default=None, metavar="KG",
+                   help="tip masses of the robustness set [kg] (default: around the arm file's in steps of the larger "
+                        "of half of it and an eighth of the beam's mass, rounded; 0 0.25 0.5 for the built-in arm)")
     p.add_argument("--orders", type=int, nargs="+", default=[2, 4], choices=[2, 4, 6], metavar="N",
                    help="ADRC chain orders to search: 2 = the paper's structure (3rd-order ESO), 4 = the first "
                         "flexible mode in the model (5th-order ESO), 6 = the whole flat model (default 2 4)")
@@ -124,12 +126,24 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     from ..controllers.gains_file import gains_text, load_gains  # noqa: PLC0415 - the numerical stack, only to run
-    from ..tuning.points import robustness_set  # noqa: PLC0415
+    from ..tuning.points import robustness_set, set_around, set_rule_text  # noqa: PLC0415
     from ..tuning.search import damper_grid, tune  # noqa: PLC0415
     from ._common import arm_from_args, jsonable, output_dir  # noqa: PLC0415
 
     arm = arm_from_args(args)
-    points = robustness_set(args.elevations, args.tip_masses)
+    default_els, default_masses = set_around(arm)
+    elevations = default_els if args.elevations is None else tuple(args.elevations)
+    tip_masses = default_masses if args.tip_masses is None else tuple(args.tip_masses)
+    try:
+        points = robustness_set(elevations, tip_masses)
+    except ConfigError as exc:
+        raise ConfigError("--" + exc.field.replace("_deg", "").replace("_", "-"), exc.value, exc.expected) from None
+    if args.elevations is None and args.tip_masses is None:
+        set_line = set_rule_text(arm)
+    else:
+        set_line = (f"robustness set (given): elevations {' '.join(f'{e:g}' for e in elevations)} deg x tip masses "
+                    f"{' '.join(f'{m:g}' for m in tip_masses)} kg")
+    print(f"flexarm tune: {set_line}", file=sys.stderr, flush=True)  # before the search, --quiet or not
     gains_in = load_gains(args.gains_in, "--gains-in")
     grid = None
     if args.damper:
@@ -161,6 +175,7 @@ def run(args: argparse.Namespace) -> int:
         "gain_window_at": args.gain_window_at, "delay_margin_s": args.delay_margin,
         "delay_margin_at": args.delay_margin_at, "nominal_weight": args.nominal_weight,
         "delay_max_settle_s": args.delay_max_settle, "points": [p.as_dict() for p in best.points],
+        "robustness_set": {"elevations_deg": list(elevations), "tip_masses": list(tip_masses), "rule": set_line},
     }
     cmd = "flexarm tune " + " ".join(sys.argv[2:] if sys.argv[0].endswith("flexarm") else [f"--controller {args.controller}"])
     now = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
@@ -192,6 +207,7 @@ def run(args: argparse.Namespace) -> int:
             for p in best.points]
     text = [
         f"arm: {arm.source}   tuned: {args.controller} -> [{case}] (designed once on the nominal arm)",
+        set_line,
         "winner: " + ", ".join(f"{k} = {v:.5g}" if isinstance(v, float) else f"{k} = {v}" for k, v in params.items()),
         f"worst case below 1 deg after {best.worst_settle_1deg_s:.3f} s"
         + ("" if best.feasible else "  (NOT feasible at every point)"),

@@ -52,7 +52,7 @@ from ..controllers.registry import DesignContext, design
 from ..controllers.specs import ControllerSpec
 from ..errors import ConfigError
 from ..experiments import Workspace
-from .points import OperatingPoint, robustness_set
+from .points import OperatingPoint, default_set
 
 __all__ = ["ObjectiveOptions", "PointResult", "Evaluation", "Context", "build_context", "evaluate", "delay_check",
            "checked_delay", "GAIN_CHECKS", "INFEASIBLE", "DEFAULT_DELAY_MARGIN"]
@@ -223,7 +223,7 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
     arm : ArmSpec
         The nominal arm (the design point).
     points : sequence of OperatingPoint, optional
-        Default :func:`~flexarm.tuning.points.robustness_set`.
+        Default :func:`~flexarm.tuning.points.default_set` (around the arm's elevation and tip mass).
     options : ObjectiveOptions, optional
         Or its fields as keywords (``duration=12.0``, ``delay_margin=0.01``, ...).
     """
@@ -231,7 +231,7 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
         options = ObjectiveOptions(**kwargs)
     elif kwargs:
         options = dataclasses.replace(options, **kwargs)
-    points = robustness_set() if points is None else tuple(points)
+    points = default_set(arm) if points is None else tuple(points)
     nominal = Workspace(arm)
     nominal.design_model(options.design_fit)  # a design model that cannot be fitted fails here
     dist = [abs(p.elevation_deg - arm.elevation_deg) + 10.0 * abs(p.tip_mass - arm.tip_mass) for p in points]

@@ -35,7 +35,7 @@ from ..controllers.specs import ControllerSpec, FlatADRCSpec, LQGSpec, ModelADRC
 from ..errors import ConfigError
 from .objective import Evaluation, ObjectiveOptions, build_context, evaluate
 
-__all__ = ["SearchOptions", "SearchResult", "default_grid", "damper_grid", "tune", "refined_keys",
+__all__ = ["SearchOptions", "SearchResult", "GridScales", "default_grid", "damper_grid", "tune", "refined_keys",
            "DEFAULT_ADRC_ORDERS", "STRUCTURES"]
 
 log = logging.getLogger(__name__)
@@ -124,8 +124,47 @@ class SearchResult:
     wall_time_s: float
 
 
-#: The command weights ``r`` [1/(N m)^2] of the lqg and model-based ADRC grids.
-_LQG_RS = (1e-5, 3e-5, 1e-4, 3e-4)
+@dataclass(frozen=True)
+class GridScales:
+    """The design model's scales every default grid is built from (no number of one arm in them).
+
+    Attributes
+    ----------
+    gravity : float
+        ``|a0|`` [N m/rad]: the flat output's gravity term, the holding stiffness a loop on F must beat
+        (:class:`flexarm.flatness.FlatOutput`).
+    inertia : float
+        ``a2 = 1 / b0`` [N m s^2/rad]: the flat output's inertia (the inverse of the ADRC's input gain).
+    omega_g : float
+        ``sqrt(|a0| / a2)`` [rad/s]: the rate of the torque-driven arm's real unstable pole pair.
+    omega_1 : float
+        The design model's first oscillatory frequency [rad/s] (the first flexible mode).
+    """
+
+    gravity: float
+    inertia: float
+    omega_g: float
+    omega_1: float
+
+    def __post_init__(self):
+        for name in ("gravity", "inertia", "omega_g", "omega_1"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ConfigError(name, v, "a finite scale > 0 of the design model")
+
+    @classmethod
+    def from_design(cls, dm) -> "GridScales":
+        """The scales of a :class:`~flexarm.controllers.registry.DesignModel` (its linear model and flat output)."""
+        a = np.asarray(dm.flat.a, dtype=float)
+        lam = np.linalg.eigvals(np.linalg.solve(dm.linear.M, dm.linear.K)).real
+        osc = np.sort(lam[lam > 0])
+        if not len(osc):
+            raise ConfigError("design model", "no oscillatory mode", "a flexible arm (a positive eigenvalue of M^-1 K)")
+        omega_1 = float(np.sqrt(osc[0]))
+        inertia = abs(float(a[1]))
+        # an arm near the vertical has almost no gravity term: keep the scale at 1 % of the first mode
+        omega_g = max(math.sqrt(abs(float(a[0])) / inertia), 0.01 * omega_1)
+        return cls(inertia * omega_g**2, inertia, omega_g, omega_1)
 
 
 def _weights_grid(spec_type, dt: float, rs, extra_key=None, extra_values=(None,), q_rates=(1e-5, 1e-3),
@@ -140,18 +179,40 @@ def _weights_grid(spec_type, dt: float, rs, extra_key=None, extra_values=(None,)
     return out
 
 
-def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: str = "flat") -> list[ControllerSpec]:
+def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: str = "flat", *,
+                 scales: GridScales) -> list[ControllerSpec]:
     """The coarse grid of the search ``kind`` (a key of :data:`flexarm.controllers.registry.SEARCHES`).
 
-    ADRC order 2 (the paper's structure): ``omega_o`` x ``omega_c`` (8 x 7) at ``dt, 2 dt, 5 dt``.
-    Order 4 (the first flexible mode in the model): ``omega_o`` x ``omega_c`` x the law's and the
-    observer's flexible-mode damping ``flex_zeta`` x ``observer_flex_zeta`` (None = every observer
-    pole at ``-omega_o``) at the same periods.  Order 6: a small slice at ``dt``.
+    Every range is a multiple of the design model's :class:`GridScales` (``w_g = omega_g``,
+    ``w_1 = omega_1``, ``G = gravity``, ``I = inertia``):
+
+    - ADRC order 2 (the paper's structure): ``omega_o`` in ``0.75 w_g .. 1.5 w_1`` (8, geometric) x
+      ``omega_c`` in ``0.4 w_g .. 6 w_g`` (7) at ``dt, 2 dt, 5 dt``.  Order 4 (the first flexible mode
+      in the model): ``omega_o = w_1 x (0.15, 0.3, 0.6, 0.9, 1.2)`` x ``omega_c = w_g x (0.75, 1.15,
+      1.5, 2.3)`` x the law's and the observer's flexible-mode damping ``flex_zeta`` x
+      ``observer_flex_zeta`` (None = every observer pole at ``-omega_o``) at the same periods.
+      Order 6: a small slice at ``dt``.
+    - PID on F: ``kp = G x (1.2 .. 20)`` (5, geometric: above the gravity term), ``kd = 2 I w_g x
+      (0.15 .. 8)`` (5), ``ki = G w_g x (0, 0.3, 2)``, ``tf = (0.02, 0.1, 0.5) / w_g`` (at least 2 dt).
+    - LQG weights: ``r = (0.01, 0.03, 0.1, 0.3) / G^2``, ``q_rate = (1.7e-5, 1.7e-3) / w_g^2``,
+      ``sigma_w = G x (0.01 .. 1)`` (5); the model-based ADRC's ``sigma_d = G x (1e-4, 3e-4, 1e-3)``;
+      ``lqi``: ``r = (0.001, 0.003, 0.01) / G^2``, ``q_int = w_g^2 x (0.6, 3, 12)``.
+
+    (On the built-in paper arm, ``G = 32.1 N m/rad``, ``w_g = 1.30 rad/s``, ``w_1 = 13.4 rad/s``, the
+    ADRC and LQG grids are, to two digits, those its packaged gains were searched on; the PID grid
+    lies above the gravity term, where the earlier fixed 2 .. 60 N m/rad did not.)
     """
     if kind not in SEARCHES:
         raise ConfigError("controller", kind, f"one of {', '.join(SEARCHES)}")
+    if not isinstance(scales, GridScales):
+        raise ConfigError("scales", type(scales).__name__, "the design model's GridScales (GridScales.from_design)")
+    G, inertia, wg, w1 = scales.gravity, scales.inertia, scales.omega_g, scales.omega_1
+    rs = tuple(f / G**2 for f in (0.01, 0.03, 0.1, 0.3))
+    q_rates = tuple(f / wg**2 for f in (1.7e-5, 1.7e-3))
+    sigma_ws = tuple(G * f for f in (0.01, 0.03, 0.1, 0.3, 1.0))
     if kind == "adrc" and structure == "model":
-        return _weights_grid(ModelADRCSpec, dt, _LQG_RS, "sigma_d", (0.003, 0.01, 0.03))
+        return _weights_grid(ModelADRCSpec, dt, rs, "sigma_d", tuple(G * f for f in (1e-4, 3e-4, 1e-3)), q_rates,
+                             sigma_ws)
     if kind == "adrc":
         if structure != "flat":
             raise ConfigError("structure", structure, 'one of "flat", "model"')
@@ -162,26 +223,32 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
         out = []
         if 2 in orders:
             out += [FlatADRCSpec(omega_o=float(a), omega_c=float(b), dt=float(d), order=2)
-                    for d, a, b in itertools.product(dts, np.geomspace(1.0, 20.0, 8), np.geomspace(0.5, 8.0, 7))]
+                    for d, a, b in itertools.product(dts, np.geomspace(0.75 * wg, 1.5 * w1, 8),
+                                                     np.geomspace(0.4 * wg, 6.0 * wg, 7))]
         if 4 in orders:
             out += [FlatADRCSpec(omega_o=float(a), omega_c=float(b), dt=float(d), order=4, flex_zeta=zc,
                                  observer_flex_zeta=zo)
-                    for d, a, b, zc, zo in itertools.product(dts, (2.0, 4.0, 8.0, 12.0, 16.0), (1.0, 1.5, 2.0, 3.0),
+                    for d, a, b, zc, zo in itertools.product(dts, [w1 * f for f in (0.15, 0.3, 0.6, 0.9, 1.2)],
+                                                             [wg * f for f in (0.75, 1.15, 1.5, 2.3)],
                                                              (0.1, 0.2, 0.4, 0.7), (None, 0.2, 0.5))]
         if 6 in orders:
             out += [FlatADRCSpec(omega_o=float(a), omega_c=float(b), dt=float(dt), order=6, flex_zeta=zc,
                                  observer_flex_zeta=zo)
-                    for a, b, zc, zo in itertools.product((4.0, 12.0, 25.0), (1.0, 2.0), (0.1, 0.3), (None, 0.2))]
+                    for a, b, zc, zo in itertools.product([w1 * f for f in (0.3, 0.9, 1.9)], [wg * f for f in (0.75, 1.5)],
+                                                          (0.1, 0.3), (None, 0.2))]
         return out
     if kind == "lqg":
-        return _weights_grid(LQGSpec, dt, _LQG_RS)
+        return _weights_grid(LQGSpec, dt, rs, q_rates=q_rates, sigma_ws=sigma_ws)
     if kind == "lqi":  # the grey-box LQG with integral action on the flat output (weight q_int)
-        return _weights_grid(LQGSpec, dt, (1e-6, 3e-6, 1e-5), "q_int", (1.0, 5.0, 20.0), q_rates=(1e-5, 1e-4),
-                             sigma_ws=(0.3, 1.0))
-    kps = np.geomspace(2.0, 60.0, 5)
-    kds = np.geomspace(0.5, 20.0, 5)
+        return _weights_grid(LQGSpec, dt, tuple(f / G**2 for f in (0.001, 0.003, 0.01)), "q_int",
+                             tuple(wg**2 * f for f in (0.6, 3.0, 12.0)), q_rates=tuple(f / wg**2 for f in (1.7e-5, 1.7e-4)),
+                             sigma_ws=sigma_ws[:2])
+    kps = G * np.geomspace(1.2, 20.0, 5)
+    kds = 2.0 * inertia * wg * np.geomspace(0.15, 8.0, 5)
+    kis = tuple(G * wg * f for f in (0.0, 0.3, 2.0))
+    tfs = tuple(max(f / wg, 2.0 * dt) for f in (0.02, 0.1, 0.5))
     return [PIDSpec(kp=float(a), ki=float(c), kd=float(b), tf=float(f), dt=float(dt))
-            for a, b, c, f in itertools.product(kps, kds, (0.0, 0.5, 3.0), (0.01, 0.05, 0.2))]
+            for a, b, c, f in itertools.product(kps, kds, kis, tfs)]
 
 
 def damper_grid(base: FlatADRCSpec, gains=(10.0, 30.0, 100.0, 300.0), phases_deg=(-150, -90, -30, 30, 90, 180),
@@ -275,9 +342,10 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
     kind : str
         A search of :data:`flexarm.controllers.registry.SEARCHES` (``"adrc"``, ``"pid"``, ``"lqg"``, ``"lqi"``).
     points : sequence of OperatingPoint, optional
-        Robustness set (default :func:`~flexarm.tuning.points.robustness_set`).
+        Robustness set (default :func:`~flexarm.tuning.points.default_set`, around the arm's own).
     grid : list of ControllerSpec, optional
-        Default :func:`default_grid`.
+        Default :func:`default_grid` on the scales of the nominal arm's design model
+        (:class:`GridScales`: its gravity term, flat-output inertia and first flexible mode).
     progress : callable, optional
         ``progress(stage, done, total, best_cost)``.
     objective : ObjectiveOptions, optional
@@ -290,7 +358,13 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
     objective = ObjectiveOptions() if objective is None else objective
     search = SearchOptions() if search is None else search
     started = time.perf_counter()
-    grid = default_grid(kind, arm.sensors.dt, search.orders, search.structure) if grid is None else list(grid)
+    if grid is None:
+        from ..experiments import Workspace  # noqa: PLC0415
+
+        dm = Workspace(arm).design_model(objective.design_fit, search.design_tip_mass)
+        grid = default_grid(kind, arm.sensors.dt, search.orders, search.structure, scales=GridScales.from_design(dm))
+    else:
+        grid = list(grid)
     if search.design_tip_mass is not None:
         grid = [c.replace(design_tip_mass=float(search.design_tip_mass)) for c in grid]
     if not grid:
