@@ -181,7 +181,7 @@ def design(spec: ControllerSpec, context: DesignContext):
         raise ConfigError("spec", type(spec).__name__, "a controller spec (flexarm.controllers.specs)")
     controller = spec.design(context)
     if controller is not None and hasattr(controller, "set_fault_policy") and context.arm is not None:
-        from .sensor_faults import SensorFaultPolicy  # noqa: PLC0415 - numpy only when designing
+        from .sensor_faults import SensorFaultPolicy
 
         controller.set_fault_policy(SensorFaultPolicy.for_arm(context.arm))
     return controller

@@ -227,8 +227,8 @@ def controller_guard(controller, meas0):
     compiled loop (:mod:`flexarm.controllers.sensor_faults`), the controller reset from ``meas0``.
 
     A controller object without a policy of its own gets a transparent guard (never safe)."""
-    from ..controllers import sensor_faults as sf  # noqa: PLC0415
-    from ..controllers.base import start_map  # noqa: PLC0415
+    from ..controllers import sensor_faults as sf
+    from ..controllers.base import start_map
 
     if controller is None:
         return sf.transparent_parameters(), sf.new_guard(), np.zeros((1, 3))
@@ -253,7 +253,7 @@ def _status_word(controller) -> int:
 def fault_summary(status: np.ndarray, dt: float) -> dict:
     """What the sensor-fault guard did in a run: ``faulty_samples`` (a reading rejected or a sensor
     stuck), ``safe_samples``, ``safe_time`` [s], ``recoveries``."""
-    from ..controllers import sensor_faults as sf  # noqa: PLC0415
+    from ..controllers import sensor_faults as sf
 
     w = np.asarray(status, dtype=np.int64)
     faulty = (w & (sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3 | sf.STUCK)) != 0
