@@ -24,7 +24,7 @@ LAYERS = (
     {"controllers", "plant"},
     {"sim"},
     {"analysis"},
-    {"experiments"},
+    {"experiments", "plots"},
     {"identify", "sweep"},
     {"tuning"},
     {"report"},

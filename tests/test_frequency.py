@@ -7,7 +7,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from flexarm.analysis import bode_plot, loop_analysis, loop_response
+from flexarm.analysis import loop_analysis, loop_response
 from flexarm.cli import main
 from flexarm.controllers import PAPER_ADRC, PAPER_PID, closed_loop_poles, design_adrc, design_pid, sample_plant
 from flexarm.errors import ConfigError
@@ -122,13 +122,6 @@ def test_no_first_order_filtered_pid_stabilises_an_undamped_model(gains):
     assert np.max(np.real(loop.poles())) > -1e-6
 
 
-def test_bode_plot_writes_a_png(damped, tmp_path):
-    model, flat = damped
-    an = loop_analysis(model, design_adrc(flat, 4.0, 2.0, 0.01), points=500)
-    path = bode_plot(an, tmp_path / "bode.png", title="test")
-    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
 def test_loop_response_and_analysis_validate_input(damped):
     model, flat = damped
     ctrl = design_adrc(flat, 4.0, 2.0, 0.01)
@@ -143,7 +136,7 @@ def test_loop_response_and_analysis_validate_input(damped):
 
 def test_cli_design_json_and_figures(paper_ws, tmp_path, capsys):
     """Every case of the registry the packaged gains file provides is analysed (by default), each
-    case named with --controller gets its Bode PNG."""
+    case named with --controller gets its Bode and Nyquist PNGs."""
     assert main(["design", "--json"]) == 0
     every = json.loads(capsys.readouterr().out)
     cases = [c for c in paper_ws.cases() if c != "free"]
@@ -152,7 +145,8 @@ def test_cli_design_json_and_figures(paper_ws, tmp_path, capsys):
     out = tmp_path / "figs"
     assert main(["design", "--json", "--out", str(out), "--controller", "adrc_paper", "pid_paper", "pid_tuned"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert sorted(p.name for p in out.iterdir()) == sorted(f"bode_{c}.png" for c in data["closed_loop"])
+    assert sorted(p.name for p in out.iterdir()) == sorted(f"{kind}_{c}.png" for c in data["closed_loop"]
+                                                           for kind in ("bode", "nyquist"))
     assert data["closed_loop"]["adrc_paper"] == every["closed_loop"]["adrc_paper"]
     assert set(data["flat_output"]) >= {"c", "a", "normalisation"}
     assert sum(data["flat_output"]["c"]) == pytest.approx(1.0)

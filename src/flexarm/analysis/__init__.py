@@ -1,5 +1,5 @@
 """Analysis of designed controllers: frequency response, margins, stability windows."""
 
-from .frequency import LoopAnalysis, bode_plot, gain_window, loop_analysis, loop_response
+from .frequency import LoopAnalysis, NyquistResponse, gain_window, loop_analysis, loop_response, nyquist_response
 
-__all__ = ["LoopAnalysis", "bode_plot", "gain_window", "loop_analysis", "loop_response"]
+__all__ = ["LoopAnalysis", "NyquistResponse", "gain_window", "loop_analysis", "loop_response", "nyquist_response"]

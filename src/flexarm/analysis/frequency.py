@@ -16,8 +16,12 @@ seconds per loop, so the tests run it and the designs do not.  The *gain window*
 multipliers ``g`` (plant input scaled by ``g``) around ``g = 1`` over which the loop stays
 stable, found from the closed-loop poles directly (not from the margins).
 
-Computation and drawing are separate: :func:`loop_analysis` returns data, :func:`bode_plot`
-draws it.
+The Nyquist contour (:func:`nyquist_response`) is the unit circle, indented outside around the
+loop's poles on it (the controllers' integrators), so that those count as stable; its clockwise
+encirclements ``N`` of -1, the loop's poles outside the unit circle ``P`` and the closed-loop poles
+outside ``Z`` satisfy ``Z = N + P`` (python-control's convention).
+
+This module only computes; :mod:`flexarm.plots` draws (``bode_plot``, ``nyquist_plot``).
 """
 
 from __future__ import annotations
@@ -27,7 +31,6 @@ import logging
 import math
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
@@ -36,7 +39,8 @@ from ..controllers.design import SampledPlant, closed_loop_matrix, sample_plant
 from ..errors import ConfigError
 from ..linear import LinearModel
 
-__all__ = ["LoopAnalysis", "loop_analysis", "loop_response", "gain_window", "load_offset", "bode_plot"]
+__all__ = ["LoopAnalysis", "NyquistResponse", "loop_analysis", "loop_response", "nyquist_response", "gain_window",
+           "load_offset"]
 
 log = logging.getLogger(__name__)
 
@@ -153,7 +157,11 @@ class _Response:
 
     def __call__(self, omega) -> np.ndarray:
         w = np.atleast_1d(np.asarray(omega, dtype=float))
-        z = np.exp(1j * w * self.dt)
+        return self.at(np.exp(1j * w * self.dt))
+
+    def at(self, z) -> np.ndarray:
+        """``L(z)`` at any points ``z`` of the complex plane (not poles)."""
+        z = np.atleast_1d(np.asarray(z, dtype=complex))
         if self.plant_form is not None:
             G = _modal_response(self.plant_form, z)  # (N, 3)
         else:
@@ -375,38 +383,157 @@ def loop_analysis(model: LinearModel, controller, points: int = 20000, cross_che
         python_control=_python_control_margins(plant, controller, w, L) if cross_check else {})
 
 
-# ----------------------------------------------------------------------------- drawing
+# ----------------------------------------------------------------------------- Nyquist
 
 
-def bode_plot(analysis: LoopAnalysis, path: str | Path, title: str = "") -> Path:
-    """Write the Bode diagram of ``analysis.loop`` to a PNG at ``path`` (matplotlib, Agg)."""
-    import matplotlib
+@dataclass(frozen=True)
+class NyquistResponse:
+    """The loop on the Nyquist contour and its encirclements of -1.
 
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
+    The contour is the unit circle ``z = exp(j omega dt)`` traversed from ``omega = -pi/dt`` to
+    ``pi/dt``, with a half circle of radius ``indent_radius`` outside around each pole of the loop on
+    the unit circle.  Only the upper half (``omega >= 0``) is held; the lower half is its mirror
+    image (``L(conj z) = conj L(z)``).
 
-    path = Path(path)
-    fig = Figure(figsize=(8, 6), dpi=110)
-    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
-    f_hz = analysis.omega / (2 * math.pi)
-    ax_m.semilogx(f_hz, 20 * np.log10(np.abs(analysis.loop)), lw=1)
-    ax_m.axhline(0.0, color="k", lw=0.6)
-    ax_m.set_ylabel("|L| [dB]")
-    phase = np.degrees(np.unwrap(np.angle(analysis.loop)))
-    ax_p.semilogx(f_hz, phase, lw=1)
-    for k in range(-5, 3):
-        ax_p.axhline(-180.0 + 360.0 * k, color="k", lw=0.4, ls=":")
-    ax_p.set_ylabel("phase of L [deg]")
-    ax_p.set_xlabel("frequency [Hz]")
-    if math.isfinite(analysis.gain_crossover):
-        ax_m.axvline(analysis.gain_crossover / (2 * math.pi), color="C1", lw=0.8, ls="--")
-    if math.isfinite(analysis.phase_crossover):
-        ax_p.axvline(analysis.phase_crossover / (2 * math.pi), color="C2", lw=0.8, ls="--")
-    verdict = "stable" if analysis.stable else "UNSTABLE"
-    fig.suptitle(f"{title}  ({verdict}; PM {analysis.phase_margin_deg:.1f} deg, "
-                 f"GM {analysis.gain_margin_db:.1f} dB, slowest pole {analysis.max_real_pole:.3g} 1/s)")
-    for ax in (ax_m, ax_p):
-        ax.grid(True, which="both", lw=0.3)
-    fig.tight_layout()
-    fig.savefig(path)
-    return path
+    Attributes
+    ----------
+    dt : float
+        Sample period [s].
+    contour : numpy.ndarray
+        The upper half of the contour, in order (complex ``z``), from ``z = 1`` (or its indentation)
+        to ``z = -1``.
+    omega : numpy.ndarray
+        ``angle(contour) / dt`` [rad/s] (on an indentation, the angle of its point).
+    loop : numpy.ndarray
+        ``L`` on ``contour`` (complex).
+    encirclements : int
+        ``N``: clockwise encirclements of -1 by ``L`` over the whole contour.
+    open_loop_unstable : int
+        ``P``: poles of the loop (plant and controller) outside the unit circle.
+    closed_loop_unstable : int
+        ``Z``: closed-loop poles outside the unit circle (from the closed-loop matrix).
+    indented : tuple of complex
+        The loop's poles on the unit circle (upper half), each passed outside.
+    indent_radius : float
+        Radius of the indentations [-] (in the z plane; smaller than the distance to any other pole).
+    """
+
+    dt: float
+    contour: np.ndarray
+    omega: np.ndarray
+    loop: np.ndarray
+    encirclements: int
+    open_loop_unstable: int
+    closed_loop_unstable: int
+    indented: tuple = ()
+    indent_radius: float = 1e-4
+
+    @property
+    def consistent(self) -> bool:
+        """``Z = N + P``: the count agrees with the closed-loop poles."""
+        return self.closed_loop_unstable == self.encirclements + self.open_loop_unstable
+
+
+def _path_pieces(on_circle: list[float], eps: float, plant: SampledPlant, points: int):
+    """The upper half contour as pieces ``(kind, parameters)``: ``("circle", omega)`` or
+    ``("arc", (centre, phi))``, in order from z = 1 to z = -1."""
+    nyq = math.pi / plant.dt
+    base = _grid(plant, points)
+    pieces = []
+    start = 0.0
+    for theta in sorted(on_circle):  # angles of the poles on the circle, in [0, pi]
+        centre = complex(math.cos(theta), math.sin(theta))
+        gap = eps / plant.dt
+        if theta > 1e-12:
+            w = base[(base > start / plant.dt) & (base < theta / plant.dt - gap)]
+            pieces.append(("circle", np.concatenate([[start / plant.dt], w, [theta / plant.dt - gap]])))
+            lo = theta - math.pi / 2
+        else:
+            lo = 0.0
+        hi = theta + math.pi / 2 if theta < math.pi - 1e-12 else math.pi
+        pieces.append(("arc", (centre, np.linspace(lo, hi, 201))))
+        start = theta + eps
+    if start < math.pi:
+        w = base[(base > start / plant.dt) & (base < nyq)]
+        pieces.append(("circle", np.concatenate([[start / plant.dt], w, [nyq]])))
+    return pieces
+
+
+def _refined(fun, s: np.ndarray, max_step: float = 0.3, rounds: int = 30):
+    """``(s, 1 + L)`` with points inserted until the angle of ``1 + L`` moves by less than
+    ``max_step`` [rad] between neighbours (the count must not skip a turn)."""
+    s = np.asarray(s, dtype=float)
+    v = 1.0 + fun(s)
+    for _ in range(rounds):
+        step = np.abs(np.angle(v[1:] / v[:-1]))
+        bad = np.nonzero(step > max_step)[0]
+        if not bad.size:
+            break
+        mid = 0.5 * (s[bad] + s[bad + 1])
+        s = np.concatenate([s, mid])
+        v = np.concatenate([v, 1.0 + fun(mid)])
+        order = np.argsort(s)
+        s, v = s[order], v[order]
+    return s, v
+
+
+def nyquist_response(model: LinearModel, controller, points: int = 4000,
+                     indent_radius: float = 1e-4, on_circle_tol: float = 1e-6) -> NyquistResponse:
+    """The loop ``L = -K G`` (broken at the plant input) on the Nyquist contour, and ``N``, ``P``, ``Z``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        The plant; ``C_out`` rows 0..2 the tilt angles [rad].
+    controller
+        A flexarm controller (``dt``, ``discrete_matrices()``).
+    points : int
+        Logarithmic grid points of the unit circle's upper half before refinement [-] (>= 100).
+    indent_radius : float
+        Largest radius of the half circles around the poles on the unit circle [-], in (0, 0.01]; each
+        is made smaller than a tenth of its distance to any other pole of the loop or of the closed loop.
+    on_circle_tol : float
+        A pole with ``| |z| - 1 | <`` this is on the unit circle [-].
+    """
+    if points < 100:
+        raise ConfigError("points", points, "a frequency grid of >= 100 points")
+    if not 0.0 < indent_radius <= 0.01:
+        raise ConfigError("indent_radius", indent_radius, "a radius in (0, 0.01]")
+    plant = sample_plant(model, controller.dt)
+    resp = _Response(plant, controller)
+    m = controller.discrete_matrices()
+    open_poles = np.concatenate([np.linalg.eigvals(plant.Phi), np.linalg.eigvals(resp.Ak)])
+    radius = np.abs(open_poles)
+    P = int(np.sum(radius > 1.0 + on_circle_tol))
+    circle = open_poles[np.abs(radius - 1.0) <= on_circle_tol]
+    thetas = sorted({round(float(abs(np.angle(p))), 9) for p in circle})
+    closed = np.linalg.eigvals(closed_loop_matrix(plant, m))
+    Z = int(np.sum(np.abs(closed) > 1.0))
+    # an indentation must pass no other pole of the loop nor any closed-loop pole
+    eps = indent_radius
+    for theta in thetas:
+        centre = complex(math.cos(theta), math.sin(theta))
+        near = np.abs(np.concatenate([closed, open_poles]) - centre)
+        near = near[near > on_circle_tol]
+        if near.size:
+            eps = min(eps, 0.1 * float(np.min(near)))
+    contour, values = [], []
+    for kind, par in _path_pieces(thetas, eps, plant, points):
+        if kind == "circle":
+            s, v = _refined(resp, par)
+            contour.append(np.exp(1j * s * plant.dt))
+        else:
+            centre, phi = par
+            s, v = _refined(lambda f, c=centre: resp.at(c + eps * np.exp(1j * f)), phi)
+            contour.append(centre + eps * np.exp(1j * s))
+        values.append(v)
+    z = np.concatenate(contour)
+    w = np.concatenate(values)
+    # counter-clockwise turns of 1 + L over the upper half; the lower half (the mirror image run
+    # backwards) turns as much again; both ends of the half lie on the real axis
+    turns = 2.0 * float(np.sum(np.angle(w[1:] / w[:-1]))) / (2.0 * math.pi)
+    N = -int(round(turns))
+    return NyquistResponse(dt=plant.dt, contour=z, omega=np.angle(z) / plant.dt, loop=w - 1.0, encirclements=N,
+                           open_loop_unstable=P, closed_loop_unstable=Z,
+                           indented=tuple(complex(math.cos(t), math.sin(t)) for t in thetas),
+                           indent_radius=eps)

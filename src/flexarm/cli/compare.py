@@ -81,13 +81,14 @@ def run(args: argparse.Namespace) -> int:
                          "u_limit": results[name].u_limit} for name in cases},
     }
     if args.out:
-        from ..analysis.plots import plot_run, plot_tip_overlay  # noqa: PLC0415
+        from ..plots import run_plot, tip_overlay_plot  # noqa: PLC0415
+        from ._figures import save_png  # noqa: PLC0415
 
         with output_dir(args.out, owns=("case_*.png", "timeseries_*.csv")) as tmp:
             for name, result in results.items():
-                plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root)")
+                save_png(run_plot(result, arm=ws.arm, case=name, metrics=res.metrics[name]), tmp / f"case_{name}.png")
                 result.to_csv(tmp / f"timeseries_{name}.csv", every=args.csv_every)
-            plot_tip_overlay(results, tmp / "tip_overlay.png")
+            save_png(tip_overlay_plot(results, arm=ws.arm, metrics=res.metrics), tmp / "tip_overlay.png")
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm compare: wrote {len(results)} figures, tip_overlay.png, CSV and metrics.json to {args.out}",
               file=sys.stderr)

@@ -3,7 +3,7 @@
 The flat output of the equivalent model, and for every case of the controller registry (default:
 the paper's and those of the gains file; ``--controller`` picks some) the sampled loop's poles,
 margins and actuator-gain window on the torque-driven equivalent model (``--plant test``: on the
-test arm), and with ``--out`` its Bode PNG.  Gain options add the loops ``adrc`` / ``pid``: the paper's designs with those gains.
+test arm), and with ``--out`` its Bode and Nyquist PNGs (``bode_CASE.png``, ``nyquist_CASE.png``).  Gain options add the loops ``adrc`` / ``pid``: the paper's designs with those gains.
 ``--cross-check`` also runs python-control's margin searches (seconds per loop).
 """
 
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     gains = given_gains(args)
-    from ..analysis.frequency import bode_plot, loop_analysis  # noqa: PLC0415 - the numerical stack, only to run
+    from ..analysis.frequency import loop_analysis  # noqa: PLC0415 - the numerical stack, only to run
     from ..controllers.registry import resolve_case  # noqa: PLC0415
     from ._cases import workspace_from_args  # noqa: PLC0415
     from ._common import output_dir  # noqa: PLC0415
@@ -85,9 +85,16 @@ def run(args: argparse.Namespace) -> int:
     tuned = ws.controller(with_dt(ws.spec("pid_tuned")), ref) if "pid_tuned" in ws.cases() else None
 
     if args.out:
-        with output_dir(args.out, owns=("bode_*.png",)) as tmp:
+        from ..analysis.frequency import nyquist_response  # noqa: PLC0415
+        from ..plots import bode_plot, nyquist_plot  # noqa: PLC0415
+        from ._figures import save_png  # noqa: PLC0415
+
+        on = "the equivalent model" if args.plant == "design" else "the test arm"
+        with output_dir(args.out, owns=("bode_*.png", "nyquist_*.png")) as tmp:
             for name, an in analyses.items():
-                bode_plot(an, tmp / f"bode_{name}.png", title=name)
+                save_png(bode_plot(an, arm=ws.arm, case=f"{name} on {on}"), tmp / f"bode_{name}.png")
+                save_png(nyquist_plot(nyquist_response(model, controllers[name]), arm=ws.arm, case=f"{name} on {on}"),
+                         tmp / f"nyquist_{name}.png")
 
     payload = {
         "arm": ws.arm.source,

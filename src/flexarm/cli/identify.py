@@ -90,10 +90,11 @@ def run(args: argparse.Namespace) -> int:
         write_text_atomic("--write", args.write, arm_file_text(result.calibration.arm, header))
         report["written"] = args.write
     if args.out:
-        from ..identify.plots import write_stabilisation_figure
+        from ..identify.plots import stabilisation_plot
+        from ._figures import save_png
 
         with output_dir(args.out) as tmp:
-            write_stabilisation_figure(result.identification, tmp / "stabilisation.png")
+            save_png(stabilisation_plot(result.identification, arm=arm), tmp / "stabilisation.png", dpi=130)
             (tmp / "identify.json").write_text(json.dumps(jsonable(report), indent=2, allow_nan=False) + "\n")
         print(f"flexarm identify: wrote stabilisation.png, identify.json to {args.out}", file=sys.stderr)
     emit(args, report, _text(report, args.write))

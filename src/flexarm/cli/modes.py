@@ -1,4 +1,7 @@
-"""``flexarm modes [ARM] [--json] [-n N] [--method analytic|fem]``: modes, sag, sensor placement."""
+"""``flexarm modes [ARM] [--json] [-n N] [--method analytic|fem] [--out DIR]``: modes, sag, sensor placement.
+
+With ``--out``: ``modes.png``, the mode shapes and slopes with the hinge A1 and the sensor places.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +9,7 @@ import argparse
 import math
 
 from ..errors import ConfigError
-from ._common import add_arm_argument, add_json_flag, arm_from_args, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_args, check_out_target, emit, table
 
 
 def register(sub) -> None:
@@ -16,6 +19,7 @@ def register(sub) -> None:
     p.add_argument("-n", "--modes", type=int, default=3, metavar="N", help="number of modes (2..8, default 3)")
     p.add_argument("--method", choices=["analytic", "fem"], default="analytic",
                    help="analytic uniform cantilever (default) or Hermite finite elements")
+    add_out_option(p)
     p.set_defaults(run=run)
 
 
@@ -31,6 +35,8 @@ def _static(arm, sag, placement) -> dict:
 def run(args: argparse.Namespace) -> int:
     if not 2 <= args.modes <= 8:
         raise ConfigError("--modes", args.modes, "a number of modes in [2, 8]")
+    if args.out:
+        check_out_target(args.out)
     from ..beam import beam_modes, sensor_placement, static_sag  # noqa: PLC0415 - the numerical stack, only to run
 
     arm = arm_from_args(args)
@@ -69,5 +75,15 @@ def run(args: argparse.Namespace) -> int:
                 exact["root_moment"]]],
               ["theory", "sensor 2 [deg]", "tip [deg]", "tip deflection [m]", "root moment [N m]"]),
     ]
+    if args.out:
+        import sys  # noqa: PLC0415
+
+        from ..plots import mode_shapes_plot  # noqa: PLC0415
+        from ._common import output_dir  # noqa: PLC0415
+        from ._figures import save_png  # noqa: PLC0415
+
+        with output_dir(args.out) as tmp:
+            save_png(mode_shapes_plot(modes, place, arm=arm, count=args.modes), tmp / "modes.png")
+        print(f"flexarm modes: wrote modes.png to {args.out}", file=sys.stderr)
     emit(args, payload, "\n".join(text))
     return 0

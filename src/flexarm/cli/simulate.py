@@ -89,10 +89,11 @@ def run(args: argparse.Namespace) -> int:
         "wall_time_s": result.info["wall_time_s"],
     }
     if args.out:
-        from ..analysis.plots import plot_run  # noqa: PLC0415
+        from ..plots import run_plot  # noqa: PLC0415
+        from ._figures import save_png  # noqa: PLC0415
 
         with output_dir(args.out) as tmp:
-            plot_run(result, tmp / "run.png", title=f"{name} ({result.root} root)")
+            save_png(run_plot(result, arm=ws.arm, case=name), tmp / "run.png")
             result.to_csv(tmp / "timeseries.csv", every=args.csv_every)
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm simulate: wrote run.png, timeseries.csv, metrics.json to {args.out}", file=sys.stderr)

@@ -1,33 +1,45 @@
-"""The stabilisation diagram, for the engineer to check the automatic pole picking (matplotlib, Agg).
+"""The stabilisation diagram, for the engineer to check the automatic pole picking.
 
 Model order against frequency, each pole marked by how it compares with the previous order
 (:data:`flexarm.identify.poles.LABELS`), over the summed power spectral density of the three
 scaled channels (Welch, :func:`scipy.signal.welch`); the picked modes are vertical lines.
+Drawn as every flexarm figure is (:mod:`flexarm.plots`): on the caller's axes or a new figure,
+returned, never saved here.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 from scipy.signal import welch
 
-__all__ = ["stabilisation_plot", "write_stabilisation_figure"]
+from ..plots.common import arm_label, given_axes, new_figure, wrapped
+
+__all__ = ["stabilisation_plot"]
 
 _STYLE = {"new": ("x", "0.75", "new / unstable"), "frequency": (".", "C1", "stable frequency"),
           "frequency+damping": ("s", "C2", "frequency + damping"), "frequency+shape": ("^", "C4", "frequency + shape"),
           "stable": ("o", "C0", "stable (frequency, damping, shape)")}
 
 
-def stabilisation_plot(identification, ax=None):
-    """Draw the stabilisation diagram of a :class:`flexarm.identify.modal.ModalIdentification` on ``ax``."""
-    import matplotlib
+def stabilisation_plot(identification, ax=None, *, arm=None):
+    """The stabilisation diagram of a :class:`flexarm.identify.modal.ModalIdentification`.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Parameters
+    ----------
+    identification : flexarm.identify.modal.ModalIdentification
+    ax : matplotlib Axes, optional
+        Default: a new figure.
+    arm : ArmSpec or str, optional
+        The arm the log is compared with, named in the title.
 
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     if ax is None:
-        _, ax = plt.subplots(figsize=(9, 5.5))
+        ax = new_figure(9.0, 5.5).subplots()
+    else:
+        (ax,) = given_axes(ax, 1, "stabilisation_plot")
     diagram = identification.diagram
     real = diagram.realisation
     nyquist = 0.5 / real.dt
@@ -51,24 +63,11 @@ def stabilisation_plot(identification, ax=None):
     ax.set_xlim(0.0, nyquist)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("model order")
-    ax.set_title(f"stabilisation diagram: SSI-cov, {real.block_rows} block rows, {identification.kind} "
-                 f"({1.0 / real.dt:.4g} Hz)")
+    where = arm_label(arm)
+    ax.set_title(wrapped(f"{where + ': ' if where else ''}stabilisation diagram of {identification.log.source}: "
+                         f"SSI-cov, {real.block_rows} block rows, {identification.kind} ({1.0 / real.dt:.4g} Hz)", 90),
+                 fontsize=10)
     ax.legend(loc="lower right", fontsize=7)
     ax.set_zorder(twin.get_zorder() + 1)
     ax.patch.set_visible(False)
-    return ax
-
-
-def write_stabilisation_figure(identification, path: str | Path) -> Path:
-    """Write the stabilisation diagram to the PNG ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(9, 5.5))
-    stabilisation_plot(identification, ax)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return Path(path)
+    return ax.figure

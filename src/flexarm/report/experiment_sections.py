@@ -3,7 +3,7 @@ experiment's table and figures; a sweep's summary and figures.
 
 Designs are the experiment's (the workspace's controllers of the registry's cases: the paper's gains,
 the gains file's tables), analysed on the equivalent model as ``flexarm design`` does
-(:func:`flexarm.analysis.loop_analysis`, :func:`flexarm.analysis.bode_plot`); the impact runs are
+(:func:`flexarm.analysis.loop_analysis`, drawn by :func:`flexarm.plots.bode_plot`); the impact runs are
 ``flexarm.run_case`` on the test arm, as ``flexarm compare`` runs them.
 """
 
@@ -16,7 +16,7 @@ from pathlib import Path
 from ..arm import ArmSpec
 from ..errors import ConfigError
 from .document import Figure, Section, Table, Text
-from .model_sections import png_written
+from .model_sections import png
 
 __all__ = ["design_sections", "impact_section", "sweep_section", "report_cases"]
 
@@ -50,8 +50,9 @@ def report_cases(cases=None, gains=None) -> list[str]:
 
 def design_sections(arm: ArmSpec, fit, cases, gains=None) -> Section:
     """Every controlled case: its parameters, its loop on the equivalent model, its Bode plot."""
-    from ..analysis import bode_plot, loop_analysis  # noqa: PLC0415
+    from ..analysis import loop_analysis  # noqa: PLC0415
     from ..experiments import Workspace  # noqa: PLC0415
+    from ..plots import bode_plot  # noqa: PLC0415
 
     ws = Workspace(arm, gains)
     rows, blocks = [], []
@@ -66,7 +67,7 @@ def design_sections(arm: ArmSpec, fit, cases, gains=None) -> Section:
         params = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
                            for k, v in ws.spec(case).to_table().items())
         blocks.append(Text(f"{case}: {params or 'the controllers module defaults'}"))
-        blocks.append(Figure(png_written(lambda p, an=an, case=case: bode_plot(an, p, title=case)),
+        blocks.append(Figure(png(bode_plot(an, arm=arm, case=case)),
                              f"{case}: open loop at the plant input on the equivalent model"))
     table = Table(("case", "structure", "dt [s]", "stable", "slowest pole [1/s]", "PM [deg]", "GM [dB]",
                    "actuator-gain window"), tuple(rows),
@@ -79,8 +80,8 @@ def design_sections(arm: ArmSpec, fit, cases, gains=None) -> Section:
 def impact_section(arm: ArmSpec, cases, duration: float, gains=None) -> Section:
     """The impact experiment: every case's metrics on the test arm, and the tip angles overlaid."""
     from ..analysis.metrics import run_metrics  # noqa: PLC0415
-    from ..analysis.plots import plot_tip_overlay  # noqa: PLC0415
     from ..experiments import Workspace, run_case  # noqa: PLC0415
+    from ..plots import tip_overlay_plot  # noqa: PLC0415
 
     ws = Workspace(arm, gains)
     impact = ws.impact
@@ -95,8 +96,8 @@ def impact_section(arm: ArmSpec, cases, duration: float, gains=None) -> Section:
              f"from O' (impulse {impact.impulse:.4g} N s), {duration:g} s per case. free = motor locked; the "
              "others drive the arm by torque."),
         Table(("case", "root", *(h for _, h in _METRICS)), tuple(rows)),
-        Figure(png_written(lambda p: plot_tip_overlay(results, p, window=min(30.0, duration))),
-               "tip-angle deviation after the impact; below: the runs that settle quickly"),
+        Figure(png(tip_overlay_plot(results, arm=arm)),
+               "tip-angle deviation after the impact, zoomed to the controlled runs' settling; below: the full runs"),
     ))
 
 

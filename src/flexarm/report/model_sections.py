@@ -8,41 +8,21 @@ from __future__ import annotations
 
 import io
 import math
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
 from ..arm import ArmSpec
 from .document import Figure, Section, Table, Text
 
-__all__ = ["arm_section", "modes_section", "equivalent_section", "flat_section", "png", "png_written"]
-
-
-def _pyplot():
-    import matplotlib  # noqa: PLC0415
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
-
-    return plt
+__all__ = ["arm_section", "modes_section", "equivalent_section", "flat_section", "png"]
 
 
 def png(fig) -> bytes:
-    """A matplotlib figure as PNG bytes (the figure is closed)."""
-    plt = _pyplot()
+    """A matplotlib figure (of :mod:`flexarm.plots`) as PNG bytes, for embedding; no file is written."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
+    fig.clf()
     return buf.getvalue()
-
-
-def png_written(write) -> bytes:
-    """The bytes of the PNG that ``write(path)`` writes (for the library's plotting functions)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "figure.png"
-        write(path)
-        return path.read_bytes()
 
 
 def arm_section(arm: ArmSpec) -> Section:
@@ -85,19 +65,12 @@ def modes_section(arm: ArmSpec, count: int = 4) -> Section:
     sags = {theory: static_sag(arm, theory) for theory in ("linear", "elastica")}
     sag_rows = tuple((theory, math.degrees(float(s.angle_at(place.A2))), math.degrees(s.tip_angle), s.tip_deflection,
                       s.root_moment) for theory, s in sags.items())
-    plt = _pyplot()
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
-    x = np.linspace(0.0, modes.length, 200)
-    for n in range(1, min(3, modes.count) + 1):
-        phi = modes.shape(n, x)
-        ax1.plot(x, phi / np.max(np.abs(phi)), label=f"mode {n}: {modes.freq_hz[n - 1]:.3g} Hz")
-    for name, pos in (("A1", place.A1), ("A2", place.A2)):
-        ax1.axvline(pos, color="0.5", ls="--", lw=0.8)
-        ax1.text(pos, 1.02, name, ha="center", fontsize=8)
-    ax1.set_xlabel("arc length from O' [m]")
-    ax1.set_ylabel("deflection (normalised)")
-    ax1.legend(fontsize=8)
-    ax1.grid(True, alpha=0.3)
+    from ..plots import mode_shapes_plot  # noqa: PLC0415
+    from ..plots.common import new_figure  # noqa: PLC0415
+
+    fig = new_figure(10.0, 3.8)
+    ax1, ax2 = fig.subplots(1, 2)
+    mode_shapes_plot(modes, place, ax1, arm=arm)
     for theory, s in sags.items():
         ax2.plot(s.x, s.y, label=theory)
     ax2.set_aspect("equal", adjustable="datalim")
@@ -105,7 +78,6 @@ def modes_section(arm: ArmSpec, count: int = 4) -> Section:
     ax2.set_ylabel("y [m]")
     ax2.legend(fontsize=8)
     ax2.grid(True, alpha=0.3)
-    fig.tight_layout()
     return Section("modes", "Modes and static sag", (
         Text(f"Modes of the beam clamped at O' ({modes.solver}); hinge of the equivalent model A1 = {place.A1:.4f} m "
              f"(mode-2 slope zero), tilt sensor 2 at A2 = {place.A2:.4f} m (mode-2 curvature zero) from O'; "
@@ -113,7 +85,7 @@ def modes_section(arm: ArmSpec, count: int = 4) -> Section:
         Table(("mode", "omega [rad/s]", "f [Hz]", "R [-]"), rows),
         Table(("theory", "sensor 2 [deg]", "tip [deg]", "tip deflection [m]", "root moment [N m]"), sag_rows,
               f"static sag at {arm.elevation_deg:g} deg"),
-        Figure(png(fig), "left: the first mode shapes with the hinge A1 and sensor A2; right: the sagged beam"),
+        Figure(png(fig), "left: the first mode shapes with the hinge A1 and the sensors at A2 and the tip; right: the sagged beam"),
     ))
 
 
