@@ -207,6 +207,17 @@ def test_nyquist_plot_states_the_count_in_its_title(paper_ws, other_ws):
         assert (minus_one.get_xdata()[0], minus_one.get_ydata()[0]) == (-1.0, 0.0)
 
 
+def test_nyquist_marks_the_gain_window_where_the_curve_crosses_the_negative_real_axis(paper_ws):
+    """The actuator-gain window (found from the closed-loop poles) is where the curve, scaled by the
+    gain, passes -1: its edges are the crossings' labels."""
+    c = paper_ws.controller("adrc_paper")
+    lo, hi = loop_analysis(paper_ws.fit.linear, c, points=500).gain_window
+    assert 0.1 < lo < 1.0 < hi < 10.0
+    fig = nyquist_plot(nyquist_response(paper_ws.fit.linear, c))
+    texts = {t.get_text() for t in fig.axes[0].texts}
+    assert {f"x{lo:.3g}", f"x{hi:.3g}"} <= texts
+
+
 def test_nyquist_count_on_a_loop_known_by_hand():
     """An unstable plant q'' + 3 q' - a q = u (three equal outputs q) held by a proportional gain
     u = -k q: stable for k > a with one counter-clockwise encirclement (N = -1, P = 1), unstable for

@@ -459,7 +459,7 @@ def _path_pieces(on_circle: list[float], eps: float, plant: SampledPlant, points
     return pieces
 
 
-def _refined(fun, s: np.ndarray, max_step: float = 0.3, rounds: int = 30):
+def _refined(fun, s: np.ndarray, max_step: float = 0.15, rounds: int = 30):
     """``(s, 1 + L)`` with points inserted until the angle of ``1 + L`` moves by less than
     ``max_step`` [rad] between neighbours (the count must not skip a turn)."""
     s = np.asarray(s, dtype=float)

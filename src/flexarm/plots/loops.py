@@ -122,7 +122,8 @@ def nyquist_plot(response, ax=None, *, arm=None, case: str | None = None):
 
     Solid: the upper half of the contour (positive frequencies), dashed: its mirror image; arrows
     show the direction of increasing frequency.  The crossings of the negative real axis are marked
-    with the actuator-gain factor ``1 / |L|`` that would put them on -1.  The title states the count:
+    with the actuator-gain factor ``1 / |L|`` that would put them on -1 (labelled where it lies in
+    [0.01, 100]).  The title states the count:
     ``N`` clockwise encirclements of -1, ``P`` open-loop poles outside the unit circle, ``Z = N + P``
     closed-loop poles outside.
 
@@ -160,13 +161,19 @@ def nyquist_plot(response, ax=None, *, arm=None, case: str | None = None):
         ax.annotate(text, (rho * math.cos(math.radians(60)), rho * math.sin(math.radians(60))), fontsize=7, color="0.4")
     im = L.imag
     cross = np.nonzero((np.sign(im[:-1]) * np.sign(im[1:]) < 0) & (L.real[:-1] < 0))[0]
-    for j, i in enumerate(cross[:12]):
-        f = im[i] / (im[i] - im[i + 1])
-        x = L.real[i] + f * (L.real[i + 1] - L.real[i])
-        xc = compressed(np.array([x + 0j]))[0].real
-        ax.plot([xc], [0.0], "o", color="C2", ms=5, label="crosses the negative real axis" if j == 0 else None)
-        ax.annotate(f"x{1.0 / abs(x):.3g}", (xc, 0.0), textcoords="offset points", xytext=(0, 8 + 10 * (j % 2)),
-                    fontsize=7, ha="center", color="C2")
+    # the ends of the half contour (z = 1 and z = -1) lie on the real axis: crossings too
+    ends = [L.real[i] for i in (0, -1) if L.real[i] < 0 and abs(im[i]) <= 1e-9 * abs(L[i])]
+    points = [L.real[i] + im[i] / (im[i] - im[i + 1]) * (L.real[i + 1] - L.real[i]) for i in cross] + ends
+    labelled = []
+    for j, x in enumerate(points):
+        xc = float(compressed(np.array([x + 0j]))[0].real)
+        ax.plot([xc], [0.0], "o", color="C2", ms=5, label="crosses the negative real axis (x: the gain that "
+                                                          "puts it on -1)" if j == 0 else None)
+        # label the crossings that bound a plausible gain change, not two on top of each other
+        if 1e-2 <= 1.0 / abs(x) <= 1e2 and all(abs(xc - other) > 0.25 for other in labelled):
+            labelled.append(xc)
+            ax.annotate(f"x{1.0 / abs(x):.3g}", (xc, 0.0), textcoords="offset points",
+                        xytext=(0, 8 + 10 * (len(labelled) % 2)), fontsize=7, ha="center", color="C2")
     ax.plot([-1.0], [0.0], "+", color="C3", ms=16, mew=2.0, label="-1")
     ax.axhline(0.0, color="k", lw=0.4)
     ax.axvline(0.0, color="k", lw=0.4)
