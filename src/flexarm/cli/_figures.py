@@ -17,7 +17,7 @@ DPI = 110
 
 def use_file_backend() -> None:
     """Draw without a display: the Agg backend, unless ``MPLBACKEND`` names another."""
-    import matplotlib  # noqa: PLC0415 - only a command that draws loads matplotlib
+    import matplotlib
 
     if not os.environ.get("MPLBACKEND"):
         matplotlib.use("Agg")

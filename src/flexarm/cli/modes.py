@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--modes", args.modes, "a number of modes in [2, 8]")
     if args.out:
         check_out_target(args.out)
-    from ..beam import beam_modes, sensor_placement, static_sag  # noqa: PLC0415 - the numerical stack, only to run
+    from ..beam import beam_modes, sensor_placement, static_sag
 
     arm = arm_from_args(args)
     modes = beam_modes(arm, args.modes, args.method)
@@ -76,11 +76,11 @@ def run(args: argparse.Namespace) -> int:
               ["theory", "sensor 2 [deg]", "tip [deg]", "tip deflection [m]", "root moment [N m]"]),
     ]
     if args.out:
-        import sys  # noqa: PLC0415
+        import sys
 
-        from ..plots import mode_shapes_plot  # noqa: PLC0415
-        from ._common import output_dir  # noqa: PLC0415
-        from ._figures import save_png  # noqa: PLC0415
+        from ..plots import mode_shapes_plot
+        from ._common import output_dir
+        from ._figures import save_png
 
         with output_dir(args.out) as tmp:
             save_png(mode_shapes_plot(modes, place, arm=arm, count=args.modes), tmp / "modes.png")

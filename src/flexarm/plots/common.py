@@ -19,7 +19,7 @@ VERDICT_COLOURS = {"settled": "C2", "not settled within the run": "C1", "limit c
 def new_figure(width: float, height: float):
     """A new :class:`matplotlib.figure.Figure` of ``width`` x ``height`` [in] with constrained layout
     (no label clipped), not registered with pyplot."""
-    from matplotlib.figure import Figure  # noqa: PLC0415 - matplotlib only when drawing
+    from matplotlib.figure import Figure
 
     return Figure(figsize=(width, height), layout="constrained")
 
@@ -87,7 +87,7 @@ def outcome(result, metrics=None) -> Outcome:
     tip stays below 1 deg from a time in the first 90 % of the run on; else ``not settled within the
     run``)."""
     if metrics is None:
-        from ..analysis.metrics import run_metrics  # noqa: PLC0415
+        from ..analysis.metrics import run_metrics
 
         metrics = run_metrics(result)
     verdict = getattr(result, "verdict", None) or getattr(metrics, "verdict", None)

@@ -72,7 +72,7 @@ def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None
     matplotlib.figure.Figure
     """
     if metrics is None:
-        from ..analysis.metrics import run_metrics  # noqa: PLC0415
+        from ..analysis.metrics import run_metrics
 
         metrics = run_metrics(result)
     o = outcome(result, metrics)
@@ -157,7 +157,7 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
     -------
     matplotlib.figure.Figure
     """
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
 
     metrics = dict(metrics or {})
     for name, r in results.items():

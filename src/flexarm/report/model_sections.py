@@ -57,7 +57,7 @@ def arm_section(arm: ArmSpec) -> Section:
 
 def modes_section(arm: ArmSpec, count: int = 4) -> Section:
     """The clamped beam's modes, the sensor places, the static sag (linear and elastica)."""
-    from ..beam import beam_modes, sensor_placement, static_sag  # noqa: PLC0415
+    from ..beam import beam_modes, sensor_placement, static_sag
 
     modes = beam_modes(arm, count)
     place = sensor_placement(modes)
@@ -65,8 +65,8 @@ def modes_section(arm: ArmSpec, count: int = 4) -> Section:
     sags = {theory: static_sag(arm, theory) for theory in ("linear", "elastica")}
     sag_rows = tuple((theory, math.degrees(float(s.angle_at(place.A2))), math.degrees(s.tip_angle), s.tip_deflection,
                       s.root_moment) for theory, s in sags.items())
-    from ..plots import mode_shapes_plot  # noqa: PLC0415
-    from ..plots.common import new_figure  # noqa: PLC0415
+    from ..plots import mode_shapes_plot
+    from ..plots.common import new_figure
 
     fig = new_figure(10.0, 3.8)
     ax1, ax2 = fig.subplots(1, 2)
@@ -91,7 +91,7 @@ def modes_section(arm: ArmSpec, count: int = 4) -> Section:
 
 def equivalent_section(arm: ArmSpec):
     """``(section, fit)``: the three-rod model, its residuals, its frequencies beside the beam's."""
-    from ..equivalent import CONDITIONS, fit_equivalent  # noqa: PLC0415
+    from ..equivalent import CONDITIONS, fit_equivalent
 
     fit = fit_equivalent(arm)
     m, t = fit.model, fit.targets
