@@ -81,13 +81,15 @@ def run(args: argparse.Namespace) -> int:
                          "u_limit": results[name].u_limit} for name in cases},
     }
     if args.out:
-        from ..analysis.plots import plot_run, plot_tip_overlay
+        from ..plots import run_plot, tip_overlay_plot
+        from ._figures import save_png
 
         with output_dir(args.out, owns=("case_*.png", "timeseries_*.csv")) as tmp:
             for name, result in results.items():
-                plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root): {res.verdicts[name].outcome}")
+                save_png(run_plot(result, arm=ws.arm, case=name, metrics=res.metrics[name], verdict=res.verdicts[name]),
+                         tmp / f"case_{name}.png")
                 result.to_csv(tmp / f"timeseries_{name}.csv", every=args.csv_every)
-            plot_tip_overlay(results, tmp / "tip_overlay.png")
+            save_png(tip_overlay_plot(results, arm=ws.arm, metrics=res.metrics, verdicts=res.verdicts), tmp / "tip_overlay.png")
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm compare: wrote {len(results)} figures, tip_overlay.png, CSV and metrics.json to {args.out}",
               file=sys.stderr)
