@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 
 from flexarm.analysis import loop_analysis, nyquist_response
 from flexarm.analysis.metrics import run_metrics
+from flexarm.analysis.verdict import Verdict
 from flexarm.beam import beam_modes, sensor_placement
 from flexarm.cli import main
 from flexarm.controllers.design import sample_plant
@@ -104,13 +105,13 @@ def test_a_run_on_another_arm_names_that_arm(runs, other_arm):
     assert fig.axes[3].get_xlim()[1] == pytest.approx(action_window(result))
 
 
-def test_the_verdict_is_read_from_the_results_when_they_carry_one(runs):
+def test_the_verdict_given_is_the_one_drawn(runs):
     result = runs[("paper", "adrc_tuned")]
     m = run_metrics(result)
-    with_verdict = types.SimpleNamespace(**m.as_dict(), verdict="limit cycle")
-    o = outcome(result, with_verdict)
+    given = Verdict("limit cycle", "a stated reason", 0.5)
+    o = outcome(result, m, given)
     assert o.verdict == "limit cycle" and o.text().startswith("limit cycle (at the limit")
-    fig = run_plot(result, metrics=with_verdict, case="x")
+    fig = run_plot(result, metrics=m, verdict=given, case="x")
     assert "limit cycle" in _title(fig)
     assert outcome(result, m).verdict == "settled"
 
@@ -281,9 +282,10 @@ def test_the_commands_write_valid_pngs(tmp_path, capsys):
     assert main(["modes", "--out", str(out)]) == 0
     _valid_png(out / "modes.png")
     out = tmp_path / "sim"
-    assert main(["simulate", "--controller", "pid_paper", "--duration", "4", "--out", str(out)]) == 0
+    assert main(["simulate", "--controller", "pid_paper", "--duration", "4", "--out", str(out)]) == 3  # diverges: exit 3, outputs written
     _valid_png(out / "run.png")
     out = tmp_path / "cmp"
+    capsys.readouterr()
     assert main(["compare", "--duration", "4", "--no-bound", "--quiet", "--out", str(out), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for name in data["cases"]:

@@ -35,7 +35,7 @@ def test_simulate_writes_figure_csv_and_metrics(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv,message", [
-    (["simulate", "--duration", "-1"], r"--duration = -1\.0: expected a duration > 0"),
+    (["simulate", "--duration", "-1"], r"--duration = -1\.0: expected a duration in \(0, 100000\] s"),
     (["simulate", "--controller", "none", "--kp", "3"], r"--controller = 'none': expected a case whose design is a PID"),
     (["simulate", "--controller", "adrc", "--kp", "3"], r"--controller = 'adrc': expected a case whose design is a PID"),
     (["simulate", "--controller", "pid", "--order", "4"], r"--controller = 'pid': expected a case whose design is a "
