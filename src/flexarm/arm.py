@@ -12,6 +12,8 @@ The public file format (see ``data/paper_arm.toml``)::
     [actuator]     torque_limit, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
+    [drive]        type ("torque" | "electric_cylinder"), anchor, attach, stroke, the cylinder's data
+    [chassis]      stiffness, damping, inertia (absent: rigid)
 
 Angles are degrees in the file and radians inside (``ArmSpec.elevation``).
 Variants are made with :func:`dataclasses.replace`, e.g.
@@ -37,6 +39,9 @@ __all__ = [
     "ActuatorSpec",
     "SensorSpec",
     "ImpactSpec",
+    "DriveSpec",
+    "ChassisSpec",
+    "DRIVE_TYPES",
     "ArmSpec",
     "load_arm",
     "parse_arm",
@@ -226,6 +231,156 @@ class ImpactSpec:
     peak_force: float | None = None
 
 
+#: The drives of ``[drive] type``: today's ideal torque at O, or a lead-screw electric cylinder.
+DRIVE_TYPES = ("torque", "electric_cylinder")
+
+
+@dataclass(frozen=True)
+class DriveSpec:
+    """The luffing drive: an ideal torque at O (``type = "torque"``) or an electric cylinder.
+
+    The cylinder is a pin-to-pin strut from the chassis ``anchor`` to a point on rod 1 at
+    ``attach`` from O.  Its length and moment arm follow from the elevation of rod 1 relative to
+    the chassis (:meth:`length`, :meth:`moment_arm`; law of cosines).  The electric cylinder is a
+    DC motor driving a lead screw: at duty ``d`` in [-1, 1] it extends at
+    ``no_load_speed * (d - F / stall_force)`` against a load ``F`` (its torque-speed line), the
+    screw's friction is a Coulomb force ``(1/efficiency - 1) |F|`` (so that the load cannot drive
+    it back when ``efficiency < 0.5``: self-locking), the rotor and screw inertia reflect to the
+    nut as ``rotor_inertia (2 pi / lead)^2`` and the screw, mounts and chassis points are one
+    axial spring and damper.
+
+    Attributes
+    ----------
+    type : str
+        One of :data:`DRIVE_TYPES`.
+    anchor : tuple of float
+        Chassis pin ``(x, y)`` relative to O [m] (x toward the boom, y up).
+    attach : float or None
+        Distance of the rod pin from O along rod 1 [m] (None: at O', the root's length).
+    stroke : tuple of float
+        Pin-to-pin length limits ``(shortest, longest)`` [m].
+    no_load_speed : float
+        Extension speed at full duty without load [m/s].
+    stall_force : float
+        Thrust at full duty and zero speed, raising (screw losses included) [N].
+    efficiency : float
+        Forward efficiency of screw and gear [-]; below 0.5 the screw is self-locking.
+    lead : float
+        Nut travel per motor revolution (gear and spindle) [m].
+    rotor_inertia : float
+        Rotor, gear and screw inertia referred to the motor shaft [kg m^2].
+    axial_stiffness : float
+        Screw, mounts and chassis points in series [N/m].
+    axial_damping : float
+        [N s/m].
+    voltage : float
+        Supply voltage [V] (the current is reported against ``stall_current``).
+    stall_current : float
+        Motor current at full duty and zero speed [A].
+    rated_force : float or None
+        The catalogue's rated thrust [N] for the thermal duty (None: half the stall force).
+    duty_rating : float
+        The catalogue's thermal duty cycle at rated thrust [-].
+    """
+
+    type: str = "torque"
+    anchor: tuple[float, float] = (0.0, 0.0)
+    attach: float | None = None
+    stroke: tuple[float, float] = (0.0, 0.0)
+    no_load_speed: float = 0.05
+    stall_force: float = 3000.0
+    efficiency: float = 0.3
+    lead: float = 0.001
+    rotor_inertia: float = 1.0e-5
+    axial_stiffness: float = 5.0e6
+    axial_damping: float = 2000.0
+    voltage: float = 24.0
+    stall_current: float = 40.0
+    rated_force: float | None = None
+    duty_rating: float = 0.2
+
+    @property
+    def is_cylinder(self) -> bool:
+        """True for a cylinder (not the ideal torque)."""
+        return self.type != "torque"
+
+    @property
+    def self_locking(self) -> bool:
+        """True when the load cannot drive the screw back (``efficiency < 0.5``)."""
+        return self.efficiency < 0.5
+
+    @property
+    def friction_ratio(self) -> float:
+        """The screw's Coulomb friction per newton of axial load, ``1/efficiency - 1`` [-]."""
+        return 1.0 / self.efficiency - 1.0
+
+    @property
+    def motor_stall_force(self) -> float:
+        """The motor's stall force at the nut without screw friction, ``stall_force / efficiency`` [N]."""
+        return self.stall_force / self.efficiency
+
+    @property
+    def reflected_mass(self) -> float:
+        """Rotor, gear and screw inertia reflected to the nut, ``J (2 pi / lead)^2`` [kg]."""
+        return self.rotor_inertia * (2.0 * math.pi / self.lead) ** 2
+
+    @property
+    def rated(self) -> float:
+        """The rated thrust [N] of the thermal duty."""
+        return 0.5 * self.stall_force if self.rated_force is None else self.rated_force
+
+    def attach_distance(self, root_length: float) -> float:
+        """The rod pin's distance from O [m] (``attach``, default O' at ``root_length``)."""
+        return root_length if self.attach is None else self.attach
+
+    def length(self, angle: float, root_length: float) -> float:
+        """Pin-to-pin length [m] at rod-1 angle ``angle`` [rad] relative to the chassis:
+        ``L^2 = a^2 + |A|^2 - 2 a (x_A cos(angle) + y_A sin(angle))``."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        return math.sqrt(a * a + xa * xa + ya * ya - 2.0 * a * (xa * math.cos(angle) + ya * math.sin(angle)))
+
+    def moment_arm(self, angle: float, root_length: float) -> float:
+        """``dL/dangle`` [m]: the torque at O per newton of thrust (> 0 when extending raises rod 1)."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        return a * (xa * math.sin(angle) - ya * math.cos(angle)) / self.length(angle, root_length)
+
+    def moment_arm_slope(self, angle: float, root_length: float) -> float:
+        """``d^2L/dangle^2`` [m/rad]."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        r = self.moment_arm(angle, root_length)
+        return (a * (xa * math.cos(angle) + ya * math.sin(angle)) - r * r) / self.length(angle, root_length)
+
+
+@dataclass(frozen=True)
+class ChassisSpec:
+    """The chassis under O: a rotation about O with a spring, a damper and an inertia.
+
+    Attributes
+    ----------
+    stiffness : float
+        [N m/rad]; ``inf`` is a rigid chassis (the default).
+    damping : float
+        [N m s/rad].
+    inertia : float
+        About O [kg m^2].
+    """
+
+    stiffness: float = math.inf
+    damping: float = 0.0
+    inertia: float = 0.0
+
+    @property
+    def rigid(self) -> bool:
+        return not math.isfinite(self.stiffness)
+
+    def frequency(self) -> float:
+        """The chassis' own rocking frequency (arm removed) ``sqrt(k/J) / 2 pi`` [Hz]."""
+        return math.sqrt(self.stiffness / self.inertia) / (2.0 * math.pi) if not self.rigid else math.inf
+
+
 @dataclass(frozen=True)
 class ArmSpec:
     """A complete, validated arm in SI units.
@@ -244,6 +399,10 @@ class ArmSpec:
     actuator : ActuatorSpec
     sensors : SensorSpec
     impact : ImpactSpec
+    drive : DriveSpec
+        The luffing drive (default: the ideal torque at O).
+    chassis : ChassisSpec
+        The chassis under O (default: rigid).
     gravity : float
         [m/s^2].
     source : str
@@ -259,6 +418,8 @@ class ArmSpec:
     actuator: ActuatorSpec = field(default_factory=lambda: ActuatorSpec(40.0))
     sensors: SensorSpec = field(default_factory=SensorSpec)
     impact: ImpactSpec = field(default_factory=ImpactSpec)
+    drive: DriveSpec = field(default_factory=DriveSpec)
+    chassis: ChassisSpec = field(default_factory=ChassisSpec)
     gravity: float = 9.81
     source: str = "<built-in paper arm>"
 
@@ -406,6 +567,137 @@ REQUIRED_TABLES = ("arm", "root", "beam", "beam.section")
 SECTION_KEYS = {"rect_tube": ("width", "height", "wall"), "custom": ("area", "second_moment")}
 
 
+# ----------------------------------------------------------------------------- the drive and the chassis
+
+
+def _drive_type(name: str, value: Any) -> str:
+    if value not in DRIVE_TYPES:
+        raise ConfigError(name, value, "one of " + ", ".join(f'"{t}"' for t in DRIVE_TYPES))
+    return value
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ConfigError(name, value, "two numbers [a, b]")
+    return (_number(f"{name}[0]", value[0]), _number(f"{name}[1]", value[1]))
+
+
+def _efficiency(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if not 0.05 <= v <= 0.98:
+        raise ConfigError(name, value, "an efficiency in [0.05, 0.98]")
+    return v
+
+
+_DRIVE_DEFAULTS = DriveSpec()
+DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
+    "drive": {
+        "type": (False, "torque", _drive_type),
+        "anchor": (False, None, _pair),
+        "attach": (False, None, _positive),
+        "stroke": (False, None, _pair),
+        "no_load_speed": (False, _DRIVE_DEFAULTS.no_load_speed, _positive),
+        "stall_force": (False, _DRIVE_DEFAULTS.stall_force, _positive),
+        "efficiency": (False, _DRIVE_DEFAULTS.efficiency, _efficiency),
+        "lead": (False, _DRIVE_DEFAULTS.lead, _positive),
+        "rotor_inertia": (False, _DRIVE_DEFAULTS.rotor_inertia, _positive),
+        "axial_stiffness": (False, _DRIVE_DEFAULTS.axial_stiffness, _positive),
+        "axial_damping": (False, _DRIVE_DEFAULTS.axial_damping, _nonnegative),
+        "voltage": (False, _DRIVE_DEFAULTS.voltage, _positive),
+        "stall_current": (False, _DRIVE_DEFAULTS.stall_current, _positive),
+        "rated_force": (False, None, _positive),
+        "duty_rating": (False, _DRIVE_DEFAULTS.duty_rating, _fraction_open),
+    },
+    "chassis": {
+        "stiffness": (False, None, _positive),
+        "damping": (False, 0.0, _nonnegative),
+        "inertia": (False, None, _positive),
+    },
+}
+
+
+def rigid_holding_torque(arm: "ArmSpec") -> float:
+    """The torque at O [N m] that holds the arm straight at its elevation (gravity, no sag): the
+    estimate the drive's strength is checked against before any work."""
+    r, b = arm.root, arm.beam
+    lever = r.mass * r.centroid + b.mass * (r.length + b.length / 2.0) + arm.tip_mass * (r.length + b.length)
+    return arm.gravity * math.cos(arm.elevation) * lever
+
+
+def check_drive(arm: "ArmSpec") -> None:
+    """Check that ``arm.drive`` can hold ``arm`` at its elevation (one line naming the key).
+
+    A cylinder's anchor may not lie on the line of rod 1 (no moment arm), its stroke must reach
+    the static elevation, its stall force times the moment arm must exceed the torque that holds
+    the straight arm, its stroke must be ordered and positive.
+
+    Raises
+    ------
+    ConfigError
+    """
+    d = arm.drive
+    if not d.is_cylinder:
+        return
+    a = d.attach_distance(arm.root.length)
+    xa, ya = d.anchor
+    th = arm.elevation
+    off_line = xa * math.sin(th) - ya * math.cos(th)     # distance of the anchor from rod 1's line
+    if abs(off_line) < 1e-3:
+        raise ConfigError("drive.anchor", list(d.anchor),
+                          f"a chassis pin off the line of rod 1 at {math.degrees(th):g} deg (it is {abs(off_line):.2g} m "
+                          "from it: no moment arm)")
+    lo, hi = d.stroke
+    if not 0.0 < lo < hi:
+        raise ConfigError("drive.stroke", list(d.stroke), "two pin-to-pin lengths 0 < shortest < longest [m]")
+    length = d.length(th, arm.root.length)
+    if not lo <= length <= hi:
+        raise ConfigError("drive.stroke", list(d.stroke),
+                          f"a stroke that reaches the static elevation {math.degrees(th):g} deg (pin-to-pin "
+                          f"{length:.4g} m there, with anchor {list(d.anchor)} and attach {a:g} m)")
+    hold = rigid_holding_torque(arm)
+    reach = d.stall_force * abs(d.moment_arm(th, arm.root.length))
+    if reach <= abs(hold):
+        raise ConfigError("drive.stall_force", d.stall_force,
+                          f"a thrust that holds the arm: above {abs(hold) / abs(d.moment_arm(th, arm.root.length)):.4g} N "
+                          f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)")
+
+
+def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
+    """``arm`` with the file's ``[drive]`` and ``[chassis]`` (checked; a cylinder's locked spring
+    ``[cylinder]`` derived from its axial stiffness and moment arm)."""
+    dr = t["drive"]
+    if dr["type"] == "torque":
+        given = [k for k in dr if k != "type" and k in doc.get("drive", {})]
+        if given:
+            raise ConfigError(f"drive.{given[0]}", doc["drive"][given[0]], 'no such key for type = "torque"')
+        drive = DriveSpec()
+    else:
+        for key in ("anchor", "stroke"):
+            if dr[key] is None:
+                raise ConfigError(f"drive.{key}", None, f'a value (required for type = "{dr["type"]}")')
+        drive = DriveSpec(**dr)
+    ch = t["chassis"]
+    if "chassis" in doc:
+        for key in ("stiffness", "inertia"):
+            if ch[key] is None:
+                raise ConfigError(f"chassis.{key}", None, "a value (required in a [chassis] table)")
+        chassis = ChassisSpec(ch["stiffness"], ch["damping"], ch["inertia"])
+    else:
+        chassis = ChassisSpec()
+    arm = replace(arm, drive=drive, chassis=chassis)
+    check_drive(arm)
+    if drive.is_cylinder:
+        if "cylinder" in doc:
+            raise ConfigError("[cylinder]", doc["cylinder"],
+                              "no table with a cylinder drive (its locked spring comes from drive.axial_stiffness)")
+        r = drive.moment_arm(arm.elevation, arm.root.length)
+        arm = replace(arm, cylinder=CylinderSpec(drive.axial_stiffness * r * r, drive.axial_damping * r * r))
+    return arm
+
+
+SCHEMA.update(DRIVE_SCHEMA)
+
+
 def _table(doc: dict, path: str) -> dict:
     node: Any = doc
     for part in path.split("."):
@@ -476,7 +768,7 @@ def _build(doc: dict, source: str) -> ArmSpec:
     imp = t["impact"]
     cyl = t["cylinder"]
     act = t["actuator"]
-    return ArmSpec(
+    arm = ArmSpec(
         elevation=math.radians(t["arm"]["elevation_deg"]),
         gravity=t["arm"]["gravity"],
         root=RootSpec(r["length"], r["mass"], centroid, inertia),
@@ -496,6 +788,7 @@ def _build(doc: dict, source: str) -> ArmSpec:
                           imp["peak_force"]),
         source=source,
     )
+    return _drive_and_chassis(arm, doc, t)
 
 
 # ----------------------------------------------------------------------------- loading

@@ -95,9 +95,12 @@ class Workspace:
         tip = None if tip_mass is None or float(tip_mass) == self.arm.tip_mass else float(tip_mass)
 
         def build():
+            from ..plant.drive import drive_design_model  # noqa: PLC0415
+
             arm = self.arm if tip is None else self.arm.with_tip_mass(tip)
             eq = fit_equivalent(arm, fit)
-            return DesignModel(arm, eq, eq.linear, flat_output(eq.linear))
+            linear = drive_design_model(eq.linear, arm, eq.static.holding_torque)   # eq.linear for a torque
+            return DesignModel(arm, eq, linear, flat_output(linear))
 
         return self._once(("design model", fit, tip), build)
 
@@ -119,11 +122,28 @@ class Workspace:
         return self.arm.impact.position_fraction * self.arm.beam.length
 
     def test_arm(self, root: str = "torque"):
-        """The linearised test arm (``"torque"`` or ``"locked"``) with the impact's force position."""
-        from ..plant import build_linearised_arm  # noqa: PLC0415
+        """The linearised test arm (``"torque"`` or ``"locked"``) with the impact's force position.
 
-        return self._once(("test arm", root),
-                          lambda: build_linearised_arm(self.arm, root, force_position=self.impact_position))
+        With a cylinder drive or a rocking chassis (:func:`flexarm.plant.drive.drive_test_arm`),
+        ``"torque"`` is the arm driven by its drive (root ``"drive"`` for an electric cylinder) and
+        ``"locked"`` the arm with the drive held still."""
+        from ..plant import build_linearised_arm  # noqa: PLC0415
+        from ..plant.drive import drive_test_arm, needs_drive_plant  # noqa: PLC0415
+
+        def build():
+            if not needs_drive_plant(self.arm):
+                return build_linearised_arm(self.arm, root, force_position=self.impact_position)
+            base = self._once(("test arm", "base"), lambda: build_linearised_arm(
+                self.arm, "torque", force_position=self.impact_position))
+            return drive_test_arm(base, nut_locked=root == "locked")
+
+        return self._once(("test arm", root), build)
+
+    @property
+    def command_limit(self) -> float:
+        """The controllers' command limit: the actuator's torque limit [N m], or 1 (the duty) for
+        an electric cylinder."""
+        return 1.0 if self.arm.drive.is_cylinder else float(self.arm.actuator.torque_limit)
 
     @property
     def impact(self):
@@ -167,7 +187,7 @@ class Workspace:
 
     def context(self, reference="static") -> DesignContext:
         """The :class:`~flexarm.controllers.registry.DesignContext` of this arm aimed at ``reference``."""
-        return DesignContext(self.arm, self.theta_ref(reference), float(self.arm.actuator.torque_limit),
+        return DesignContext(self.arm, self.theta_ref(reference), self.command_limit,
                              self.design_model, lambda: self.test_arm("torque").linear)
 
     def cases(self) -> tuple[str, ...]:

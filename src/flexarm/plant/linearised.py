@@ -40,6 +40,8 @@ __all__ = ["LinearisedArm", "linearise", "damping_and_root", "ROOT_CONDITIONS", 
 log = logging.getLogger(__name__)
 
 ROOT_CONDITIONS = ("torque", "locked")
+#: The root of a test arm driven by an electric cylinder (its duty; :mod:`flexarm.plant.drive`).
+DRIVE_ROOT = "drive"
 #: Rows of ``LinearisedArm.linear.C_out``: deviations from the static state.  Row 0 is the root
 #: angle (rod 1 carries tilt sensor 1).
 OUTPUTS = ("theta1 [rad]", "theta_A2 [rad]", "theta_tip [rad]", "tip_deflection [m]")
@@ -82,6 +84,10 @@ class LinearisedArm:
     formulation : str
         The discretisation's name (a key of :data:`flexarm.plant.FORMULATIONS`): ``"hermite"``
         (``q = (th1, w_1, w'_1, ..., w_N, w'_N)``) or ``"angle"`` (``q = (th1, psi_1..psi_N)``).
+    drive : DriveLinearisation or None
+        With a cylinder drive or a rocking chassis (:func:`flexarm.plant.drive.drive_test_arm`):
+        where the drive's and the chassis' coordinates are and the drive's signal rows; root
+        ``"drive"`` is the electric cylinder driven by its duty.  None: today's arm.
     """
 
     arm: ArmSpec
@@ -98,6 +104,7 @@ class LinearisedArm:
     static_x: np.ndarray
     static_y: np.ndarray
     formulation: str
+    drive: object = None
 
     @property
     def n(self) -> int:

@@ -7,7 +7,9 @@ One sample ``k`` (``t_k = k dt``), in this order:
 3. sensors: the true angles ``static + s_k[0:3]`` delayed by ``delay`` samples, plus noise,
    quantised, held for ``hold`` samples;
 4. controller: ``y = meas - theta_ref``, ``u_raw = Cc xc + Dy y``, ``u = clip(u_raw, +-u_lim_ctrl)``,
-   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``;
+   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``, or with a
+   drive (``drive_on``) ``u_a = drive_step(u, ...)`` (:mod:`flexarm.plant.drive_step`, its log in
+   ``DLOG[k]``);
 5. log, then ``z_{k+1} = Ad z_k + Bm_u u_a + Bm_f f_k`` (block-tridiagonal modal ``Ad`` or dense);
    states below 1e-200 are flushed to zero (subnormal numbers are slow).
 """
@@ -17,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..plant.drive_step import drive_step
+
 __all__ = ["run_loop"]
 
 
@@ -24,7 +28,7 @@ __all__ = ["run_loop"]
 def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
              ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
              y_static, theta_ref, noise, quant, delay, hold, div_limit,
-             S, MEAS, URAW, UC, ZF):
+             S, MEAS, URAW, UC, ZF, drive_on, DPAR, DG, DLOG):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -86,7 +90,9 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
             for i in range(nc):
                 xc[i] = xcn[i]
         ua = u
-        if ua > u_lim_act:
+        if drive_on:
+            ua = drive_step(u, z, force[k] if k < n_steps else 0.0, S[k], DPAR, DG, DLOG[k])
+        elif ua > u_lim_act:
             ua = u_lim_act
         elif ua < -u_lim_act:
             ua = -u_lim_act

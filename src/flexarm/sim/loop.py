@@ -31,11 +31,15 @@ from ..arm import ActuatorSpec
 from ..errors import ConfigError, DivergenceError
 from ..linear import zoh
 from ..plant import LinearisedArm, checked_actuator
+from ..plant.drive import DRIVE_SIGNALS
+from ..plant.drive_step import LOG as DRIVE_LOG
+from ..plant.linearised import DRIVE_ROOT
 from ..plant.impact import HalfSineImpact
 from ..plant.sensors import SensorChain, Sensors, sensors_from_arm
 from .result import SIGNAL_UNITS, SimulationResult
 
-__all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS"]
+__all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS", "plant_signals",
+           "drive_parameters"]
 
 # Every signal is logged per sample (about 20 float64 arrays): 5e6 samples is about 1 GB.
 MAX_SAMPLES = 5_000_000
@@ -100,14 +104,25 @@ class DiscretePlant:
 
 
 def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0):
-    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state last when ``lag > 0``)."""
+    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state last when ``lag > 0``).
+
+    The signals are :func:`plant_signals` of the test arm (with a drive or a rocking chassis, the
+    drive's :data:`~flexarm.plant.drive.DRIVE_SIGNALS` after the torque)."""
     n = test_arm.n
     A, B, Cq = test_arm.state_space()
+    dl = test_arm.drive
+    names = plant_signals(test_arm)
     torque_row = np.zeros(2 * n)
-    Ds = np.zeros(len(PLANT_SIGNALS))
-    if test_arm.root == "locked":
+    feed = 1.0
+    if dl is not None:
+        torque_row, feed = np.array(dl.torque_row), dl.torque_feedthrough
+        if lag > 0.0 and test_arm.root == DRIVE_ROOT:
+            raise ConfigError("actuator.lag", lag, "0 s with a cylinder drive (its dynamics are the drive's)")
+    elif test_arm.root == "locked":
         cyl = test_arm.arm.cylinder
         torque_row[0], torque_row[n] = -cyl.stiffness, -cyl.damping
+    extra = np.zeros((0, 2 * n)) if dl is None else np.array(dl.rows)
+    Ds = np.zeros(len(names))
     if lag > 0.0:
         nx = 2 * n + 1
         Aa = np.zeros((nx, nx))
@@ -117,14 +132,41 @@ def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0):
         Ba = np.zeros((nx, 2))
         Ba[2 * n, 0] = 1.0 / lag
         Ba[:2 * n, 1] = B[:, 1]
-        Cs = np.zeros((len(PLANT_SIGNALS), nx))
+        Cs = np.zeros((len(names), nx))
         Cs[:_TORQUE, :2 * n] = Cq
         Cs[_TORQUE, :2 * n] = torque_row
-        Cs[_TORQUE, 2 * n] = 1.0
+        Cs[_TORQUE, 2 * n] = feed
+        Cs[_TORQUE + 1:, :2 * n] = extra
         return Aa, Ba, Cs, Ds
-    Cs = np.vstack([Cq, torque_row])
-    Ds[_TORQUE] = 1.0
+    Cs = np.vstack([Cq, torque_row, extra])
+    Ds[_TORQUE] = feed
     return A, B, Cs, Ds
+
+
+def plant_signals(test_arm: LinearisedArm) -> tuple[str, ...]:
+    """The rows of the loop's signal matrix for ``test_arm``: :data:`PLANT_SIGNALS`, and with a
+    drive or a rocking chassis :data:`flexarm.plant.drive.DRIVE_SIGNALS` after them."""
+    return PLANT_SIGNALS + (DRIVE_SIGNALS if test_arm.drive is not None else ())
+
+
+def drive_parameters(plant: "DiscretePlant") -> tuple[np.ndarray, np.ndarray] | None:
+    """The drive step's parameters and its row ``g`` (:mod:`flexarm.plant.drive_step`) for a plant
+    driven by an electric cylinder; None for the others."""
+    arm = plant.test_arm
+    if arm.root != DRIVE_ROOT:
+        return None
+    dl, drive = arm.drive, arm.arm.drive
+    names = plant_signals(arm)
+    i_v = names.index("nut_speed")
+    c_v = plant.Cs[i_v]
+    V = plant.V if plant.modal else np.eye(plant.nx)
+    g = c_v @ plant.Ad @ V
+    b, h = float(c_v @ plant.Bd[:, 0]), float(c_v @ plant.Bd[:, 1])
+    lo, hi = drive.stroke
+    par = np.array([dl.motor_stall_force, dl.static_force, drive.friction_ratio, lo - dl.static_length,
+                    hi - dl.static_length, b, h, names.index("drive_force"), names.index("nut_travel"), i_v, 0.0,
+                    drive.no_load_speed])
+    return par, np.ascontiguousarray(g)
 
 
 def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0) -> DiscretePlant:
@@ -329,14 +371,18 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             u_lim_ctrl = float(controller.u_limit)
         theta_ref = np.asarray(controller.theta_ref, dtype=float).reshape(3)
     u_lim_act = float(actuator.torque_limit)
+    drive = drive_parameters(plant)
+    if drive is not None:
+        u_lim_act = 1.0                  # the duty
+    DLOG = np.zeros((n_steps + 1, len(DRIVE_LOG) if drive is not None else 1))
 
     started = time.perf_counter()
     if method == "compiled":
         S, MEAS, URAW, UC, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle)
+                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle, drive, DLOG)
     else:
         S, MEAS, URAW, UC, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                    u_lim_act, sensors, divergence_angle)
+                                                    u_lim_act, sensors, divergence_angle, drive, DLOG)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -346,6 +392,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         MEAS[k_div:] = np.nan
         URAW[k_div:] = np.nan
         UC[k_div:] = np.nan
+        DLOG[k_div:] = np.nan
     signals = {
         "theta1": y_static[0] + S[:, 0], "theta_A2": y_static[1] + S[:, 1], "theta_tip": y_static[2] + S[:, 2],
         "dtheta1": S[:, 0], "dtheta_A2": S[:, 1], "dtheta_tip": S[:, 2],
@@ -354,6 +401,14 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         "u_raw": URAW, "u": UC, "torque": S[:, _TORQUE],
         "force": np.concatenate([f, [0.0]]),
     }
+    if test_arm.drive is not None:
+        for i, key in enumerate(DRIVE_SIGNALS):
+            signals[key] = S[:, _TORQUE + 1 + i]
+    if drive is not None:
+        signals["duty"] = DLOG[:, 0]
+        signals["screw_friction"] = DLOG[:, 1]
+        signals["current"] = DLOG[:, 2] * test_arm.arm.drive.stall_current
+        signals["nut_stuck"] = DLOG[:, 3]
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_signal = PLANT_SIGNALS[i_div] if diverged else None
     div_time = float(t[k_div]) if diverged else float("nan")
@@ -381,10 +436,10 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
 
 def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_ctrl, u_lim_act, sensors,
-                  divergence_angle):
+                  divergence_angle, drive, DLOG):
     from ._kernel import run_loop
 
-    ns = len(PLANT_SIGNALS)
+    ns = plant.Cs.shape[0]
     S = np.empty((n_steps + 1, ns))
     MEAS = np.empty((n_steps + 1, 3))
     URAW = np.empty(n_steps + 1)
@@ -407,7 +462,8 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
                       arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
-                      float(divergence_angle), S, MEAS, URAW, UC, ZF)
+                      float(divergence_angle), S, MEAS, URAW, UC, ZF, drive is not None,
+                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG)
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, (status, final)
 
@@ -420,8 +476,12 @@ def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
 
 
 def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_act, sensors,
-                   divergence_angle):
-    ns = len(PLANT_SIGNALS)
+                   divergence_angle, drive, DLOG):
+    ns = plant.Cs.shape[0]
+    if drive is not None:
+        from ..plant.drive_step import drive_step  # noqa: PLC0415
+
+        g_x = drive[1] @ plant.V_inv if plant.modal else drive[1]   # the row in the original coordinates
     S = np.full((n_steps + 1, ns), np.nan)
     MEAS = np.full((n_steps + 1, 3), np.nan)
     URAW = np.full(n_steps + 1, np.nan)
@@ -443,7 +503,10 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
             if k == 0:
                 controller.reset(meas, 0.0)
             u = float(controller.step(meas))
-        ua = min(max(u, -u_lim_act), u_lim_act)
+        if drive is not None:
+            ua = float(drive_step(u, x, f[k] if k < n_steps else 0.0, s, drive[0], g_x, DLOG[k]))
+        else:
+            ua = min(max(u, -u_lim_act), u_lim_act)
         URAW[k] = float(controller.signals.get("u_raw", u)) if controller is not None and hasattr(controller, "signals") else u
         UC[k] = u
         S[k] += Ds * ua

@@ -25,6 +25,16 @@ SIGNAL_UNITS = {
     "u": "N m",               # controller command after its limit (torque increment)
     "torque": "N m",          # torque increment acting at O (actuator output, or cylinder when locked)
     "force": "N",             # impact force (mean over each sample)
+    # with a cylinder drive or a rocking chassis (flexarm.plant.drive)
+    "drive_force": "N",       # deviation of the cylinder's axial force from its static thrust
+    "nut_travel": "m",        # deviation of the nut from its static place
+    "nut_speed": "m/s",
+    "chassis_angle": "rad",   # rotation of the chassis about O
+    "cylinder_speed": "m/s",  # rate of the pin-to-pin length
+    "duty": "-",              # the motor's PWM duty in [-1, 1]
+    "screw_friction": "N",    # the screw's friction (and end-stop) force on the nut
+    "current": "A",           # the motor current
+    "nut_stuck": "-",         # 1 when the screw sticks (self-locking) or the nut is at an end
 }
 
 
