@@ -47,6 +47,11 @@ __all__ = [
     "parse_arm",
     "default_arm",
     "default_arm_text",
+    "EXAMPLES",
+    "example_arm",
+    "example_arm_text",
+    "check_drive",
+    "rigid_holding_torque",
 ]
 
 
@@ -797,6 +802,25 @@ def _build(doc: dict, source: str) -> ArmSpec:
 def default_arm_text() -> str:
     """The text of the built-in arm file (the paper's arm, assumptions marked)."""
     return resources.files("flexarm").joinpath("data/paper_arm.toml").read_text(encoding="utf-8")
+
+
+#: The packaged example arm files (``flexarm init --example NAME``) and what each one is.
+EXAMPLES = {
+    "cylinder": "the paper arm luffed by an electric cylinder (LINAK LA36 class)",
+    "chassis": "the same on a chassis that rocks at 3 Hz",
+}
+
+
+def example_arm_text(name: str) -> str:
+    """The text of the packaged example arm file ``name`` (a key of :data:`EXAMPLES`)."""
+    if name not in EXAMPLES:
+        raise ConfigError("example", name, "one of " + ", ".join(EXAMPLES))
+    return resources.files("flexarm").joinpath(f"data/examples/{name}.toml").read_text(encoding="utf-8")
+
+
+def example_arm(name: str) -> ArmSpec:
+    """The packaged example arm ``name`` (:data:`EXAMPLES`)."""
+    return parse_arm(example_arm_text(name), source=f"<example {name}>")
 
 
 def parse_arm(text: str, source: str = "<string>") -> ArmSpec:

@@ -1,4 +1,4 @@
-"""``flexarm init [PATH]``: write the built-in arm file for the user to copy and edit."""
+"""``flexarm init [PATH] [--example NAME]``: write the built-in arm file (or a packaged example) for the user to copy and edit."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..arm import default_arm_text
+from ..arm import EXAMPLES, default_arm_text, example_arm_text
 from ..errors import ConfigError
 from ._common import write_text_atomic
 
@@ -15,11 +15,13 @@ def register(sub) -> None:
     p = sub.add_parser("init", help="write the built-in paper arm file to PATH (or standard output)")
     p.add_argument("path", nargs="?", default=None, help="file to write (refuses to overwrite without --force)")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.add_argument("--example", choices=EXAMPLES, default=None,
+                   help="a packaged example instead of the paper arm: " + ", ".join(EXAMPLES.values()))
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    text = default_arm_text()
+    text = default_arm_text() if args.example is None else example_arm_text(args.example)
     if args.path is None:
         sys.stdout.write(text)
         return 0

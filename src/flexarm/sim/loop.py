@@ -284,7 +284,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
              actuator: ActuatorSpec | None = None, sensors: Sensors | None = None,
              initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
              method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
-             impact_position_check: bool = True, discrete: DiscretePlant | None = None) -> SimulationResult:
+             impact_position_check: bool = True, discrete: DiscretePlant | None = None,
+             hold_drive: bool = False) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
@@ -317,6 +318,9 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         Controller name in the result.
     discrete : DiscretePlant, optional
         ``test_arm`` already discretised at ``dt`` with the actuator's lag (default: :func:`discretise` here).
+    hold_drive : bool
+        With an electric cylinder (root ``"drive"``): hold its nut still whatever the command and
+        the load (the motor locked, as a brake would).
 
     Returns
     -------
@@ -374,6 +378,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     drive = drive_parameters(plant)
     if drive is not None:
         u_lim_act = 1.0                  # the duty
+        drive[0][10] = 1.0 if hold_drive else 0.0
     DLOG = np.zeros((n_steps + 1, len(DRIVE_LOG) if drive is not None else 1))
 
     started = time.perf_counter()
