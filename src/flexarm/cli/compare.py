@@ -23,6 +23,29 @@ def _offset_cell(value: float):
     return "-" if math.isnan(value) else round(value, 3) + 0.0
 
 
+DRIVE_COLUMNS = [("peak_speed_mm_s", "peak speed [mm/s]"), ("peak_force_n", "peak force [N]"),
+                 ("peak_duty", "peak duty [-]"), ("limit_fraction", "at a limit [-]"),
+                 ("stuck_fraction", "screw stuck [-]"), ("thermal_duty", "thermal duty [-]"),
+                 ("reversals_per_s", "reversals [1/s]")]
+
+
+def _drive_object(ws) -> dict:
+    """The top-level ``drive`` of the JSON: the drive's type and limits."""
+    d = ws.arm.drive
+    chassis = ws.arm.chassis
+    out = {"type": d.type, "chassis": "rigid" if chassis.rigid else {
+        "stiffness": chassis.stiffness, "damping": chassis.damping, "inertia": chassis.inertia}}
+    if not d.is_cylinder:
+        out["torque_limit_nm"] = ws.arm.actuator.torque_limit
+        return out
+    out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force,
+                "duty_limit": 1.0, "stroke_m": list(d.stroke), "self_locking": d.self_locking,
+                "efficiency": d.efficiency, "rated_force_n": d.rated, "duty_rating": d.duty_rating,
+                "moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
+                "static_force_n": ws.test_arm("torque").drive.static_force})
+    return out
+
+
 def register(sub) -> None:
     p = sub.add_parser("compare", help="the paper's impact experiment: every case on the test arm, and the bound")
     add_arm_argument(p)
@@ -66,6 +89,15 @@ def run(args: argparse.Namespace) -> int:
         metrics[name]["diverged_signal"] = results[name].diverged_signal
         metrics[name]["tip_offset_per_load_step_deg"] = res.offsets[name].root_deg
         metrics[name]["tip_offset_tip_load_deg"] = res.offsets[name].tip_deg
+    from ..analysis.drive_metrics import drive_metrics  # noqa: PLC0415
+
+    drive = ws.arm.drive
+    drive_rows = {}
+    for name in cases:
+        dm = drive_metrics(results[name], ws.test_arm(res.workspace.spec(name).ROOT))
+        if dm is not None:
+            drive_rows[name] = dm.as_dict()
+            metrics[name].update(drive_rows[name])
     bound = None if res.bound is None else res.bound.summary()
     payload = {
         "arm": ws.arm.source,
@@ -75,6 +107,7 @@ def run(args: argparse.Namespace) -> int:
         "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
                    "impulse": impact.impulse},
         "bounds": {"settle_1deg_lower_bound": bound},
+        "drive": _drive_object(ws),
         "load_step_nm": res.load_step,
         "tip_load_kg": res.tip_load,
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
@@ -105,8 +138,12 @@ def run(args: argparse.Namespace) -> int:
          "lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
          f"{bound['lower_bound_s']:.3g} s"),
         "",
-        "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
-        f"limited to +-{limit:g} N m about the holding torque.",
+        (f"drive: {drive.type}, no-load speed {drive.no_load_speed * 1e3:g} mm/s, stall force {drive.stall_force:g} N, "
+         f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}; free = the drive held still (its "
+         "axial stiffness between rod 1 and the chassis); the lower bound is the frictionless drive's."
+         if drive.is_cylinder else
+         "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
+         f"limited to +-{limit:g} N m about the holding torque."),
         f"tip offset: the static tip-angle error an unknown load leaves: {res.load_step:g} N m at the root (0 = "
         "integral action or an extended state at the input),\n"
         f"or {res.tip_load:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees "
@@ -115,6 +152,9 @@ def run(args: argparse.Namespace) -> int:
         + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
            " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
     ]
+    if drive_rows:
+        text[3:3] = ["", table([[n] + [drive_rows[n][k] for k, _ in DRIVE_COLUMNS] for n in drive_rows],
+                               ["case"] + [h for _, h in DRIVE_COLUMNS])]
     unstable = [n for n in cases if not metrics[n]["stable"]]
     if unstable:
         text.append("NOT stable on the test arm: " + ", ".join(

@@ -151,9 +151,27 @@ def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_ma
 
     if controller is None:
         return LoadOffsets(math.nan, math.nan)
+    import numpy as np  # noqa: PLC0415
+
     load = ws.tip_load(tip_mass)
-    root = math.degrees(float(load_offset(ws.test_arm("torque").linear, controller)[2])) * load_step
-    tip = math.degrees(float(load_offset(load.test_arm.linear, controller, load.generalised_force)[2]))
+    test = ws.test_arm("torque")
+    if test.drive is None:
+        root = math.degrees(float(load_offset(test.linear, controller)[2])) * load_step
+        tip = math.degrees(float(load_offset(load.test_arm.linear, controller, load.generalised_force)[2]))
+        return LoadOffsets(root, tip)
+    # with a drive or a chassis: the root load is a torque on rod 1 (reacting on the chassis), the
+    # tip load acts on the same arm with its drive
+    from ..plant.drive import drive_test_arm  # noqa: PLC0415
+
+    torque = np.zeros(test.n)
+    torque[0] = 1.0
+    if test.drive.i_chassis is not None:
+        torque[test.drive.i_chassis] = -1.0
+    root = math.degrees(float(load_offset(test.linear, controller, torque)[2])) * load_step
+    tip_arm = drive_test_arm(load.test_arm)
+    gf = np.zeros(tip_arm.n)
+    gf[:load.test_arm.n] = load.generalised_force
+    tip = math.degrees(float(load_offset(tip_arm.linear, controller, gf)[2]))
     return LoadOffsets(root, tip)
 
 
@@ -201,7 +219,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
 
         if progress is not None:
             progress("bound", len(names), len(names))
-        lower = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.arm.actuator.torque_limit)
+        lower = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.command_limit)
     return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, load_step, tip_load)
 
 
