@@ -38,7 +38,7 @@ from ..errors import ConfigError
 from ..linear import LinearModel
 
 __all__ = ["DriveLinearisation", "drive_test_arm", "drive_design_model", "DRIVE_SIGNALS", "needs_drive_plant",
-           "static_thrust"]
+           "static_thrust", "torque_per_command"]
 
 #: The drive's signals the loop logs after the torque, rows of :attr:`DriveLinearisation.rows`:
 #: the deviation of the axial force [N], of the nut travel [m], the nut speed [m/s], the
@@ -49,6 +49,15 @@ DRIVE_SIGNALS = ("drive_force", "nut_travel", "nut_speed", "chassis_angle", "cyl
 def needs_drive_plant(arm: ArmSpec) -> bool:
     """True when the arm's test arm is not today's (a cylinder drive or a chassis that rocks)."""
     return arm.drive.is_cylinder or not arm.chassis.rigid
+
+
+def torque_per_command(arm: ArmSpec) -> float:
+    """The torque at O [N m] of one unit of the controllers' command: 1 for the torque source, the
+    stall torque ``stall_force |r|`` for an electric cylinder (its duty; ``r`` at the elevation)."""
+    d = arm.drive
+    if not d.is_cylinder:
+        return 1.0
+    return d.stall_force * abs(d.moment_arm(arm.elevation, arm.root.length))
 
 
 def static_thrust(arm: ArmSpec, holding_torque: float) -> float:

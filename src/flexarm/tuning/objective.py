@@ -205,7 +205,7 @@ class Context:
     def design(self, spec: ControllerSpec, i: int):
         """``spec`` designed once on the nominal arm, aimed at point ``i``'s readings at rest."""
         ctx = DesignContext(self.arm, np.array(self.workspaces[i].test_arm("torque").static_angles),
-                            float(self.arm.actuator.torque_limit), self.design_model,
+                            self.nominal.command_limit, self.design_model,
                             lambda: self.nominal.test_arm("torque").linear)
         return design(spec, ctx)
 

@@ -140,6 +140,26 @@ def _weights_grid(spec_type, dt: float, rs, extra_key=None, extra_values=(None,)
     return out
 
 
+#: Spec fields of the default grids in torque units and the power of the torque per command they carry.
+_TORQUE_FIELDS = {"r": -2, "sigma_w": 1, "sigma_d": 1, "kp": 1, "ki": 1, "kd": 1}
+
+
+def _in_command_units(grid: list, arm: ArmSpec) -> list:
+    """The default grid for ``arm``'s command.  The grids are written for a torque command [N m]
+    limited to the arm file's ``actuator.torque_limit``; an electric cylinder's command is the duty,
+    limited to 1, and its grid is the same one in fractions of the limit (weights on the command
+    times the limit squared, gains and noise levels divided by it)."""
+    if not arm.drive.is_cylinder:
+        return grid
+    g = float(arm.actuator.torque_limit)
+    out = []
+    for spec in grid:
+        changes = {k: getattr(spec, k) / g ** p for k, p in _TORQUE_FIELDS.items()
+                   if getattr(spec, k, None) is not None}
+        out.append(spec.replace(**changes) if changes else spec)
+    return out
+
+
 def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: str = "flat") -> list[ControllerSpec]:
     """The coarse grid of the search ``kind`` (a key of :data:`flexarm.controllers.registry.SEARCHES`).
 
@@ -290,7 +310,8 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
     objective = ObjectiveOptions() if objective is None else objective
     search = SearchOptions() if search is None else search
     started = time.perf_counter()
-    grid = default_grid(kind, arm.sensors.dt, search.orders, search.structure) if grid is None else list(grid)
+    grid = (_in_command_units(default_grid(kind, arm.sensors.dt, search.orders, search.structure), arm)
+            if grid is None else list(grid))
     if search.design_tip_mass is not None:
         grid = [c.replace(design_tip_mass=float(search.design_tip_mass)) for c in grid]
     if not grid:

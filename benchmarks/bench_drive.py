@@ -1,0 +1,101 @@
+"""The drive's speed against the settling time: the best design beside the lower bound, per no-load speed.
+
+On the packaged electric-cylinder example (``flexarm init --example cylinder``) with its no-load
+speed set to 10, 20, 40, 80 and 160 mm/s (the lead scaled with it, so the motor turns as fast and
+the reflected inertia falls with the square of the lead; stall force and everything else as in the
+file): the time below 1 deg after the paper's impact of
+
+- the grey-box LQG of the drive's gains file (``lqg_tuned``, tuned on the 50 mm/s example) and the
+  best of it re-weighted by a small grid of command weights at that speed (``best``);
+- ``lqr``, the LQG on the test arm's own model (full knowledge);
+- ``adrc2_tuned``, the paper's ADRC structure as tuned for the drive (when the gains file has it);
+- the lower bound of the drive's linear test arm with the duty limit (the speed-load line
+  included; :func:`flexarm.analysis.bounds.settling_lower_bound`), and the ratio best / bound;
+
+and for reference the ideal torque source of the built-in paper arm (``adrc_tuned`` and its bound
+at +-40 N m).  Then the chassis example with its chassis stiffness scaled to rock at about 2, 3
+and 4 Hz: the same designs, stable or not, and their times.
+
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_drive.py`` (a few minutes).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from flexarm.analysis.bounds import settling_lower_bound
+from flexarm.analysis.metrics import run_metrics
+from flexarm.arm import default_arm, example_arm
+from flexarm.experiments import Workspace
+from flexarm.experiments.impact import run_case
+
+SPEEDS_MM_S = (10.0, 20.0, 40.0, 80.0, 160.0)
+DURATION = 12.0
+
+
+def settle(ws, case):
+    m = run_metrics(run_case(ws, case, DURATION))
+    return m.settle_1deg_s if m.stable else math.inf
+
+
+def best_reweighted(ws):
+    """The drive's lqg_tuned with its command weight r scaled by 0.1 .. 10: the best time."""
+    base = ws.spec("lqg_tuned")
+    best = (math.inf, None)
+    for k in (0.1, 0.3, 1.0, 3.0, 10.0):
+        spec = base.replace(r=base.r * k)
+        m = run_metrics(run_case(ws, spec, DURATION))
+        t = m.settle_1deg_s if m.stable else math.inf
+        if t < best[0]:
+            best = (t, k)
+    return best
+
+
+def main():
+    started = time.perf_counter()
+    cyl = example_arm("cylinder")
+    print("electric cylinder (packaged example), time below 1 deg after the impact [s]")
+    print(f"{'no-load speed':>14} {'lqg_tuned':>10} {'best':>8} {'(r x)':>6} {'lqr':>7} {'adrc2':>7} "
+          f"{'bound':>7} {'best/bound':>10}")
+    for v in SPEEDS_MM_S:
+        v0 = v * 1e-3
+        drive = replace(cyl.drive, no_load_speed=v0, lead=cyl.drive.lead * v0 / cyl.drive.no_load_speed)
+        ws = Workspace(replace(cyl, drive=drive))
+        t_lqg = settle(ws, "lqg_tuned")
+        t_best, k = best_reweighted(ws)
+        t_lqr = settle(ws, "lqr")
+        t_adrc = settle(ws, "adrc2_tuned") if "adrc2_tuned" in ws.gains.specs else math.nan
+        b = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.command_limit).lower_bound_s
+        print(f"{v:>9.0f} mm/s {t_lqg:>10.3f} {t_best:>8.3f} {k if k else math.nan:>6.1f} {t_lqr:>7.3f} "
+              f"{t_adrc:>7.3f} {b:>7.3f} {t_best / b if b > 0 else math.inf:>10.2f}")
+    paper = Workspace(default_arm())
+    t_torque = settle(paper, "adrc_tuned")
+    b_torque = settling_lower_bound(paper.test_arm("torque"), paper.impact, paper.command_limit).lower_bound_s
+    print(f"{'torque source':>14} adrc_tuned {t_torque:.3f} s on the paper arm (+-40 N m), bound {b_torque:.3f} s, "
+          f"ratio {t_torque / b_torque:.2f}")
+
+    print("\nchassis example (electric cylinder on a rocking chassis), time below 1 deg [s]")
+    ch = example_arm("chassis")
+    print(f"{'chassis':>22} {'lqg_tuned':>10} {'lqr':>7} {'free':>7} {'stable (lqg, lqr)':>18}")
+    for label, scale in (("rigid", None), ("k x 0.44 (~2 Hz)", 0.44), ("k x 1 (~3 Hz)", 1.0),
+                         ("k x 1.78 (~4 Hz)", 1.78)):
+        arm = replace(ch, chassis=replace(ch.chassis, stiffness=math.inf)) if scale is None else replace(
+            ch, chassis=replace(ch.chassis, stiffness=ch.chassis.stiffness * scale,
+                                damping=ch.chassis.damping * math.sqrt(scale)))
+        ws = Workspace(arm)
+        ms = {c: run_metrics(run_case(ws, c, DURATION)) for c in ("lqg_tuned", "lqr", "free")}
+        if scale is not None:
+            lam = np.linalg.eigvals(np.linalg.solve(ws.test_arm("locked").linear.M, ws.test_arm("locked").linear.K))
+            f = np.sqrt(np.abs(lam.real)) / (2 * np.pi)
+            label += f" [{f[(f > 1.5) & (f < 6)].min():.2f} Hz]" if np.any((f > 1.5) & (f < 6)) else ""
+        print(f"{label:>22} {ms['lqg_tuned'].settle_1deg_s:>10.3f} {ms['lqr'].settle_1deg_s:>7.3f} "
+              f"{ms['free'].settle_1deg_s:>7.3f} {str((ms['lqg_tuned'].stable, ms['lqr'].stable)):>18}")
+    print(f"\n({time.perf_counter() - started:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
