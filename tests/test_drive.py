@@ -272,3 +272,26 @@ def test_a_non_paper_arm_with_the_cylinder():
     assert ws.test_arm("torque").drive.static_force > 0.0
     m = run_metrics(run_case(ws, "lqr", 8.0))
     assert m.stable and m.settle_1deg_s < 8.0
+
+
+@pytest.mark.slow
+def test_packaged_drive_design_meets_the_targets_at_the_nine_points():
+    """The drive's gains file (lqg_tuned, designed once on the nominal cylinder example): below
+    1 deg within 3 s on the nominal arm and within 4 s at 15/30/45 deg x 0/0.25/0.5 kg."""
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.experiments.impact import run_case
+
+    nominal = Workspace(example_arm("cylinder"))
+    assert "drive_gains" in nominal.gains.source
+    spec = nominal.spec("lqg_tuned")
+    times = {}
+    for elev in (15.0, 30.0, 45.0):
+        for tip in (0.0, 0.25, 0.5):
+            ws = Workspace(nominal.arm.with_elevation_deg(elev).with_tip_mass(tip), nominal.gains)
+            r = run_case(ws, spec, 8.0, design=nominal)
+            m = run_metrics(r)
+            assert m.stable
+            assert np.all(np.abs(r["duty"]) <= 1.0)
+            times[(elev, tip)] = m.settle_1deg_s
+    assert times[(30.0, 0.0)] <= 3.0
+    assert max(times.values()) <= 4.0

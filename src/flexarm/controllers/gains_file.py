@@ -32,7 +32,7 @@ from ..errors import ConfigError
 from .registry import CASES, resolve_case, table_spec
 from .specs import ControllerSpec
 
-__all__ = ["GainsFile", "default_gains_path", "load_gains", "parse_gains", "gains_text", "write_gains",
+__all__ = ["GainsFile", "default_gains_path", "drive_gains_path", "load_gains", "parse_gains", "gains_text", "write_gains",
            "PACKAGED"]
 
 #: The source name of the packaged gains file.
@@ -79,6 +79,12 @@ class GainsFile:
 def default_gains_path() -> Path:
     """The gains file packaged with flexarm."""
     return Path(str(resources.files("flexarm") / "data" / "tuned_gains.toml"))
+
+
+def drive_gains_path() -> Path:
+    """The gains file packaged for arms driven by an electric cylinder (tuned on the packaged
+    ``cylinder`` example arm)."""
+    return Path(str(resources.files("flexarm") / "data" / "drive_gains.toml"))
 
 
 def parse_gains(doc: dict, source: str = "<gains>") -> GainsFile:

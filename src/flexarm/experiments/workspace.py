@@ -60,7 +60,9 @@ class Workspace:
     ----------
     arm : ArmSpec
     gains : GainsFile, str, Path or None
-        The gains file of the tuned cases (None: the packaged one; a path is loaded here).
+        The gains file of the tuned cases (None: the packaged one, for an arm driven by an electric
+        cylinder the one packaged for it, :func:`flexarm.controllers.gains_file.drive_gains_path`;
+        a path is loaded here).
     peak_force : float, optional
         The impact's peak force [N] (default: the file's, else sized for its tip swing).
     """
@@ -73,6 +75,10 @@ class Workspace:
     def __post_init__(self):
         if not isinstance(self.arm, ArmSpec):
             raise ConfigError("arm", type(self.arm).__name__, "an ArmSpec (flexarm.load_arm)")
+        if self.gains is None and self.arm.drive.is_cylinder:   # the designs tuned for the drive's duty
+            from ..controllers.gains_file import drive_gains_path  # noqa: PLC0415
+
+            object.__setattr__(self, "gains", load_gains(drive_gains_path()))
         if not isinstance(self.gains, GainsFile):
             object.__setattr__(self, "gains", load_gains(self.gains))
         if self.peak_force is not None and not (math.isfinite(self.peak_force) and self.peak_force > 0):
