@@ -295,3 +295,15 @@ def test_packaged_drive_design_meets_the_targets_at_the_nine_points():
             times[(elev, tip)] = m.settle_1deg_s
     assert times[(30.0, 0.0)] <= 3.0
     assert max(times.values()) <= 4.0
+
+
+def test_drive_step_source_is_pinned_for_the_compiled_cache():
+    """numba's cache does not see a change of the drive step: _kernel pins its source (edit both)."""
+    import hashlib
+    import inspect
+
+    from flexarm.plant.drive_step import drive_step
+    from flexarm.sim import _kernel
+
+    got = hashlib.sha256(inspect.getsource(drive_step).encode()).hexdigest()
+    assert got == _kernel.DRIVE_SOURCE_SHA256, "drive_step changed: update DRIVE_SOURCE_SHA256 in sim/_kernel.py"

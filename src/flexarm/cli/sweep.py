@@ -16,15 +16,15 @@ import math
 import sys
 from pathlib import Path
 
-from ._common import end_progress, emit, progress, table
+from ._common import end_progress, emit, path_argument, progress, table
 
 BAR = 24
 
 
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="Monte Carlo / fault sweep of the designs on Dask (Parquet rows, summary)")
-    p.add_argument("spec", metavar="SPEC.toml", help="the sweep's spec (arm, cases, [vary], [pass])")
-    p.add_argument("--out", metavar="DIR", default=None,
+    p.add_argument("spec", metavar="SPEC.toml", type=path_argument, help="the sweep's spec (arm, cases, [vary], [pass])")
+    p.add_argument("--out", metavar="DIR", default=None, type=path_argument,
                    help="the sweep's folder (default: SPEC's name with .sweep beside it); an existing one resumes")
     p.add_argument("--scheduler", default="local", metavar="local|ADDRESS",
                    help="local (default: a local Dask cluster) or a running scheduler's address, tcp://host:port")
@@ -87,11 +87,11 @@ def _rho(x) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    import logging  # noqa: PLC0415
+    import logging
 
-    import distributed  # noqa: F401, PLC0415 - its import sets its loggers' levels; ours follow -v
+    import distributed  # noqa: F401 - its import sets its loggers' levels; ours follow -v
 
-    from ..sweep import load_spec, run_sweep  # noqa: PLC0415 - the numerical stack, only to run
+    from ..sweep import load_spec, run_sweep
 
     logging.getLogger("distributed").setLevel(logging.WARNING - 10 * getattr(args, "verbose", 0))
 

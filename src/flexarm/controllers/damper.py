@@ -130,15 +130,16 @@ class ModeDamper(DiscreteController):
         self.signals: dict[str, float] = {}
         self.reset(self.theta_ref)
 
-    def reset(self, angles, u: float = 0.0) -> None:
+    def _start(self, angles, u: float = 0.0) -> None:
         """Bumpless start: the ADRC's reset (first command ``u``), the filter at rest (``u_d = 0``)."""
-        self.adrc.reset(angles, u)
+        self.adrc._start(angles, u)
         self._xf = np.zeros(2)
         s = float(self.weights @ (self._angles(angles) - self.theta_ref))
         self.signals = {**self.adrc.signals, "s": s, "u_adrc": float(u), "u_damper": 0.0}
 
-    def step(self, angles) -> float:
-        """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
+    def _update(self, angles) -> float:
+        """One sample on trusted readings: absolute angles [rad] -> applied command ``u`` [N m]
+        (:meth:`step` guards the readings first)."""
         a = self.adrc
         y = self._angles(angles) - self.theta_ref
         F = float(a.c @ y)
@@ -191,7 +192,7 @@ def design_mode_damper(adrc: ADRC, arm, gain: float, phase: float = 0.0, zeta: f
         Override the frequency [rad/s] / the modal weights (3,).
     """
     if omega is None or weights is None:
-        from ..beam import hinged_modes  # noqa: PLC0415 - upstream stage
+        from ..beam import hinged_modes
 
         h = hinged_modes(arm, 2)
         omega = float(h.omega[1]) if omega is None else omega

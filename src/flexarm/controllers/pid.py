@@ -17,7 +17,7 @@ One sample of :meth:`PID.step` (order of operations):
 4. ``I += dt (-Ki F + kaw (u - u_raw))``; filter states advance with ``F`` held;
 5. return ``u``.
 
-Note (MATH.md Sec. 5, and proved here): on an *undamped* model whose ``u -> F`` transfer
+Note (docs/theory.md Sec. 8, and proved here): on an *undamped* model whose ``u -> F`` transfer
 function has only even powers of ``s`` (as the flat output's does), no PID with a first-order
 derivative filter is asymptotically stable: the closed-loop polynomial has
 ``p8 = tf a6, p7 = a6, p6 = tf a4, p5 = a4``, so the Hurwitz determinant
@@ -102,7 +102,7 @@ class PID(DiscreteController):
         self.signals: dict[str, float] = {}
         self.reset(theta_ref)
 
-    def reset(self, angles, u: float = 0.0) -> None:
+    def _start(self, angles, u: float = 0.0) -> None:
         """Bumpless start: filter states at the measured ``F`` (no derivative kick), ``I`` set so
         that the first command equals ``u`` [N m]."""
         F = self.F(angles)
@@ -110,8 +110,9 @@ class PID(DiscreteController):
         self._I = float(u) + self.kp * F
         self.signals = {"F": F, "I": self._I, "D": 0.0, "u_raw": float(u), "u": float(u)}
 
-    def step(self, angles) -> float:
-        """One sample: measured absolute angles [rad] -> applied command ``u`` [N m]."""
+    def _update(self, angles) -> float:
+        """One sample on trusted readings: absolute angles [rad] -> applied command ``u`` [N m]
+        (:meth:`step` guards the readings first)."""
         F = self.F(angles)
         w = F if self.filter_order == 1 else self._xf[-2]
         D = -self.kd * (w - self._xf[-1]) / self.tf

@@ -1,4 +1,4 @@
-"""The electric cylinder's nonlinear step, compiled (numba): called once per sample by the loop.
+"""The electric cylinder's nonlinear step: called once per sample by the loop (compiled with it, numba).
 
 Per sample ``k`` the loop gives the controller's command ``u``, the plant's kernel state ``z``,
 the impact force ``f`` and the signals ``S[k]`` (:data:`flexarm.plant.drive.DRIVE_SIGNALS` among
@@ -17,13 +17,11 @@ them); :func:`drive_step` returns the input of the linear drive plant
 ``u_plant = d + (w - F_s) / F_i0``.  Logged per sample: the duty, ``w`` [N], the motor current
 per unit of stall current ``d - v / v0`` and 1.0 when the nut sticks or stops.
 
-``par`` (:data:`PAR`): ``F_i0, F_s, kappa, s_lo, s_hi, b, h, i_force, i_travel, i_speed, locked, v0``.
+Plain Python (numba-compatible): :mod:`flexarm.sim._kernel` compiles it with the loop, the
+reference loop calls it as it is.  ``par`` (:data:`PAR`): ``F_i0, F_s, kappa, s_lo, s_hi, b, h, i_force, i_travel, i_speed, locked, v0``.
 """
 
 from __future__ import annotations
-
-import numpy as np
-from numba import njit
 
 __all__ = ["drive_step", "PAR", "LOG"]
 
@@ -31,7 +29,6 @@ PAR = ("F_i0", "F_s", "kappa", "s_lo", "s_hi", "b", "h", "i_force", "i_travel", 
 LOG = ("duty", "friction", "current_pu", "stuck")
 
 
-@njit(cache=True, fastmath=False, nogil=True)
 def drive_step(u, z, f, s_row, par, g, log_row):
     F_i0 = par[0]
     F_s = par[1]

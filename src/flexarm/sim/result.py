@@ -35,6 +35,7 @@ SIGNAL_UNITS = {
     "screw_friction": "N",    # the screw's friction (and end-stop) force on the nut
     "current": "A",           # the motor current
     "nut_stuck": "-",         # 1 when the screw sticks (self-locking) or the nut is at an end
+    "sensor_status": "-",     # the controller's sensor-fault status word (flexarm.controllers.sensor_faults)
 }
 
 

@@ -13,7 +13,9 @@ At each point, on the torque-driven test arm with that point's impact (sized, as
 experiment, for the arm file's tip swing with the motor locked):
 
 - the impact run (compiled loop, ``duration`` s) gives ``settle_1deg_s`` and the other metrics;
-- *constraints*: the run is stable (:func:`~flexarm.analysis.metrics.run_metrics`), the
+- *constraints*: the run's verdict is ``settled`` (:mod:`flexarm.analysis.verdict`: below 1 deg
+  for good within the run, not diverged, no limit cycle, the unlimited loop's poles inside the unit
+  circle; its ``stable`` flag, :func:`~flexarm.analysis.metrics.run_metrics`, is reported too), the
   unlimited sampled loop on the test arm's linear model is stable for every actuator-gain
   multiplier of :data:`GAIN_CHECKS` (0.7 .. 1.5; the definition of
   :func:`flexarm.analysis.frequency.gain_window`, sampled) at the *nominal* point (the design
@@ -50,7 +52,7 @@ from ..controllers.registry import DesignContext, design
 from ..controllers.specs import ControllerSpec
 from ..errors import ConfigError
 from ..experiments import Workspace
-from .points import OperatingPoint, robustness_set
+from .points import OperatingPoint, default_set
 
 __all__ = ["ObjectiveOptions", "PointResult", "Evaluation", "Context", "build_context", "evaluate", "delay_check",
            "checked_delay", "GAIN_CHECKS", "INFEASIBLE", "DEFAULT_DELAY_MARGIN"]
@@ -101,7 +103,7 @@ class ObjectiveOptions:
     delay_max_settle: float | None = None
 
     def __post_init__(self):
-        from ..equivalent import DEFAULT_METHOD, METHODS  # noqa: PLC0415
+        from ..equivalent import DEFAULT_METHOD, METHODS
 
         if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and self.duration > 0):
             raise ConfigError("duration", self.duration, "a duration > 0 s")
@@ -140,10 +142,13 @@ class PointResult:
     delay_ok: bool = True
     #: ``settle_1deg_s`` of the delayed-sensor run [s] (nan where it was not run).
     delay_settle_1deg_s: float = math.nan
+    #: The impact run's verdict (:data:`flexarm.analysis.verdict.OUTCOMES`; ``"not run"``).
+    verdict: str = "not run"
 
     @property
     def feasible(self) -> bool:
-        return self.stable and self.gain_window_ok and self.delay_ok and math.isfinite(self.settle_1deg_s)
+        return (self.stable and self.verdict == "settled" and self.gain_window_ok and self.delay_ok
+                and math.isfinite(self.settle_1deg_s))
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -218,7 +223,7 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
     arm : ArmSpec
         The nominal arm (the design point).
     points : sequence of OperatingPoint, optional
-        Default :func:`~flexarm.tuning.points.robustness_set`.
+        Default :func:`~flexarm.tuning.points.default_set` (around the arm's elevation and tip mass).
     options : ObjectiveOptions, optional
         Or its fields as keywords (``duration=12.0``, ``delay_margin=0.01``, ...).
     """
@@ -226,7 +231,7 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
         options = ObjectiveOptions(**kwargs)
     elif kwargs:
         options = dataclasses.replace(options, **kwargs)
-    points = robustness_set() if points is None else tuple(points)
+    points = default_set(arm) if points is None else tuple(points)
     nominal = Workspace(arm)
     nominal.design_model(options.design_fit)  # a design model that cannot be fitted fails here
     dist = [abs(p.elevation_deg - arm.elevation_deg) + 10.0 * abs(p.tip_mass - arm.tip_mass) for p in points]
@@ -238,14 +243,14 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
 
 def _simulate(ws: Workspace, controller, duration: float, sensors=None):
     """The impact run of ``controller`` on ``ws``'s torque-driven test arm."""
-    from ..sim import simulate  # noqa: PLC0415
+    from ..sim import simulate
 
     return simulate(ws.test_arm("torque"), controller, duration, impact=ws.impact, sensors=sensors,
                     discrete=ws.discrete("torque", controller.dt, ws.arm.actuator.lag))
 
 
 def _gain_ok(ws: Workspace, controller) -> bool:
-    from ..controllers import closed_loop_matrix  # noqa: PLC0415
+    from ..controllers import closed_loop_matrix
 
     plant = ws.sampled(controller.dt)
     m = controller.discrete_matrices()
@@ -285,8 +290,8 @@ def delay_check(ws: Workspace, controller, duration: float, delay_margin: float)
     RunMetrics
         Of the delayed run; the check passes when ``stable`` and ``settle_1deg_s`` is finite.
     """
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
-    from ..plant import sensors_from_arm  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
+    from ..plant import sensors_from_arm
 
     sensors = dataclasses.replace(sensors_from_arm(ws.arm), delay=checked_delay(delay_margin, controller.dt))
     return run_metrics(_simulate(ws, controller, duration, sensors))
@@ -301,7 +306,8 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
     without running them (the search only needs the cost).  ``check_gain`` / ``check_delay``:
     ask the gain window / the delay margin (``ctx.options.delay_margin``) at all.
     """
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
+    from ..experiments import case_verdict
 
     opt = ctx.options
     n = len(ctx.points)
@@ -325,9 +331,11 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
             slots[i] = _failed(point)
             failed += 1
             continue
-        m = run_metrics(_simulate(ws, ctrl, opt.duration))
+        run = _simulate(ws, ctrl, opt.duration)
+        m = run_metrics(run)
+        verdict = case_verdict(ws, ctrl, run, metrics=m).outcome
         delay_ok, delay_settle = True, math.nan
-        ideal_ok = bool(m.stable) and gain_ok and math.isfinite(m.settle_1deg_s)
+        ideal_ok = bool(m.stable) and verdict == "settled" and gain_ok and math.isfinite(m.settle_1deg_s)
         if (check_delay and opt.delay_margin > 0.0 and (opt.delay_margin_at == "all" or i == ctx.nominal_index)
                 and (ideal_ok or not stop_early)):
             md = delay_check(ws, ctrl, opt.duration, opt.delay_margin)
@@ -335,7 +343,7 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
             limit = math.inf if opt.delay_max_settle is None else opt.delay_max_settle
             delay_ok = bool(md.stable) and math.isfinite(md.settle_1deg_s) and md.settle_1deg_s <= limit
         pr = PointResult(point, bool(m.stable), gain_ok, m.settle_1deg_s, m.settle_3deg_s, m.peak_tip_deg,
-                         m.peak_command, m.saturated_fraction, delay_ok, float(delay_settle))
+                         m.peak_command, m.saturated_fraction, delay_ok, float(delay_settle), verdict)
         slots[i] = pr
         failed += 0 if pr.feasible else 1
     results = tuple(slots)
