@@ -875,7 +875,8 @@ def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
             raise ConfigError("[cylinder]", doc["cylinder"],
                               "no table with a cylinder drive (its locked spring comes from drive.axial_stiffness)")
         r = drive.moment_arm(arm.elevation, arm.root.length)
-        arm = replace(arm, cylinder=CylinderSpec(drive.axial_stiffness * r * r, drive.axial_damping * r * r))
+        arm = replace(arm, cylinder=CylinderSpec(drive.axial_stiffness * r * r, drive.axial_damping * r * r),
+                      assumed=tuple(a for a in arm.assumed if not a[0].startswith("cylinder.")))
     return arm
 
 

@@ -118,5 +118,6 @@ def workspace_from_args(args: argparse.Namespace):
     from ._common import arm_from_args
 
     arm = arm_from_args(args)
-    gains = load_gains(args.gains, "--gains")
+    # without --gains the workspace takes the packaged file (the drive's for a cylinder arm)
+    gains = None if args.gains is None else load_gains(args.gains, "--gains")
     return Workspace(arm, gains, getattr(args, "peak_force", None))

@@ -150,7 +150,8 @@ def run(args: argparse.Namespace) -> int:
         "the tip sag a few degrees).",
         f"tuned cases: the gains file {ws.gains.source}"
         + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
-           " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
+           " (tuned on the packaged cylinder example; flexarm tune re-tunes them for this arm)" if drive.is_cylinder
+           else " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
     ]
     if drive_rows:
         text[3:3] = ["", table([[n] + [drive_rows[n][k] for k, _ in DRIVE_COLUMNS] for n in drive_rows],
