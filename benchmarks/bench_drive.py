@@ -8,7 +8,8 @@ file): the time below 1 deg after the paper's impact of
 - the grey-box LQG of the drive's gains file (``lqg_tuned``, tuned on the 50 mm/s example) and the
   best of it re-weighted by a small grid of command weights at that speed (``best``);
 - ``lqr``, the LQG on the test arm's own model (full knowledge);
-- ``adrc2_tuned``, the paper's ADRC structure as tuned for the drive (when the gains file has it);
+- ``adrc_tuned``, the model-based ADRC of the drive's gains file, and ``adrc_paper``, the paper's
+  ADRC structure and gains (order 2 on the flat output) designed for the drive;
 - the lower bound of the drive's linear test arm with the duty limit (the speed-load line
   included; :func:`flexarm.analysis.bounds.settling_lower_bound`), and the ratio best / bound;
 
@@ -37,6 +38,15 @@ SPEEDS_MM_S = (10.0, 20.0, 40.0, 80.0, 160.0)
 DURATION = 12.0
 
 
+def rocking_hz(locked) -> float:
+    """The frequency [Hz] of the locked arm's mode in which the chassis moves most."""
+    from scipy.linalg import eig
+
+    lam, V = eig(locked.linear.K, locked.linear.M)
+    share = np.abs(V[locked.drive.i_chassis]) / np.linalg.norm(V, axis=0)
+    return float(np.sqrt(abs(lam[np.argmax(share)].real)) / (2 * np.pi))
+
+
 def settle(ws, case):
     m = run_metrics(run_case(ws, case, DURATION))
     return m.settle_1deg_s if m.stable else math.inf
@@ -59,8 +69,8 @@ def main():
     started = time.perf_counter()
     cyl = example_arm("cylinder")
     print("electric cylinder (packaged example), time below 1 deg after the impact [s]")
-    print(f"{'no-load speed':>14} {'lqg_tuned':>10} {'best':>8} {'(r x)':>6} {'lqr':>7} {'adrc2':>7} "
-          f"{'bound':>7} {'best/bound':>10}")
+    print(f"{'no-load speed':>14} {'lqg_tuned':>10} {'best':>8} {'(r x)':>6} {'lqr':>7} {'adrc_tuned':>10} "
+          f"{'adrc_paper':>10} {'bound':>7} {'best/bound':>10}")
     for v in SPEEDS_MM_S:
         v0 = v * 1e-3
         drive = replace(cyl.drive, no_load_speed=v0, lead=cyl.drive.lead * v0 / cyl.drive.no_load_speed)
@@ -68,10 +78,11 @@ def main():
         t_lqg = settle(ws, "lqg_tuned")
         t_best, k = best_reweighted(ws)
         t_lqr = settle(ws, "lqr")
-        t_adrc = settle(ws, "adrc2_tuned") if "adrc2_tuned" in ws.gains.specs else math.nan
+        t_adrc = settle(ws, "adrc_tuned")
+        t_paper = settle(ws, "adrc_paper")
         b = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.command_limit).lower_bound_s
         print(f"{v:>9.0f} mm/s {t_lqg:>10.3f} {t_best:>8.3f} {k if k else math.nan:>6.1f} {t_lqr:>7.3f} "
-              f"{t_adrc:>7.3f} {b:>7.3f} {t_best / b if b > 0 else math.inf:>10.2f}")
+              f"{t_adrc:>10.3f} {t_paper:>10.3f} {b:>7.3f} {t_best / b if b > 0 else math.inf:>10.2f}")
     paper = Workspace(default_arm())
     t_torque = settle(paper, "adrc_tuned")
     b_torque = settling_lower_bound(paper.test_arm("torque"), paper.impact, paper.command_limit).lower_bound_s
@@ -89,9 +100,7 @@ def main():
         ws = Workspace(arm)
         ms = {c: run_metrics(run_case(ws, c, DURATION)) for c in ("lqg_tuned", "lqr", "free")}
         if scale is not None:
-            lam = np.linalg.eigvals(np.linalg.solve(ws.test_arm("locked").linear.M, ws.test_arm("locked").linear.K))
-            f = np.sqrt(np.abs(lam.real)) / (2 * np.pi)
-            label += f" [{f[(f > 1.5) & (f < 6)].min():.2f} Hz]" if np.any((f > 1.5) & (f < 6)) else ""
+            label += f" [{rocking_hz(ws.test_arm('locked')):.2f} Hz]"
         print(f"{label:>22} {ms['lqg_tuned'].settle_1deg_s:>10.3f} {ms['lqr'].settle_1deg_s:>7.3f} "
               f"{ms['free'].settle_1deg_s:>7.3f} {str((ms['lqg_tuned'].stable, ms['lqr'].stable)):>18}")
     print(f"\n({time.perf_counter() - started:.0f} s)")
