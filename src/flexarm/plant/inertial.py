@@ -1,0 +1,128 @@
+"""What an accelerometer and a gyro at each sensor point of the test arm read: exact linear outputs.
+
+A MEMS inclinometer does not read its angle: it reads the *specific force* at its point,
+``s = a - g_vec`` (the point's acceleration minus gravity, ``g_vec = (0, -g)``; at rest
+``s = (0, g)``, "up"), resolved in its own frame, and, if it has a gyro, the angular rate of the
+section it is screwed to.  Its frame is the local beam tangent turned by a mounting misalignment
+``mu``: axis ``x`` along ``e(psi) = (cos psi, sin psi)``, axis ``y`` along
+``n(psi) = (-sin psi, cos psi)``, with ``psi = phi + mu`` and ``phi`` the section's absolute
+angle.  So
+
+    f_x = s . e(psi),   f_y = s . n(psi),   rate = phi',
+    tilt = atan2(f_x, f_y)                  (= psi exactly at rest: the static reading)
+
+(:func:`tilt_from_specific_force`).  The three sensor points are: sensor 1 on rod 1 at O' (the
+clamp of the beam, arc length 0; its section angle is the root angle ``th1``), sensor 2 at A2,
+sensor 3 at the tip (:attr:`~flexarm.plant.LinearisedArm.sensor_positions`).
+
+Linearised about the static state (zero velocity) with the test arm's own model
+``M dq'' + C dq' + K dq = B u + B_force f``, every term of first order is kept and nothing is
+differenced:
+
+    d a     = J dq''  (J = dr/dq at the static state: the velocity terms are of second order),
+    dq''    = M^-1 (-K dq - C dq' + B u + B_force f),
+    d f_x   = e . d a + g cos(psi0) dphi,     d f_y = n . d a - g sin(psi0) dphi,
+    d rate  = t . dq'                          (t the section's tilt row, ``dphi = t . dq``),
+
+the ``g`` terms being gravity seen from the turning frame.  These are linear outputs
+``y = C x + D [u, f]`` of the state ``x = [dq, dq']`` with a feedthrough of the input and the
+force (the acceleration responds at once to a torque).  To first order the accelerometer tilt is
+``dphi + d a_x / g`` (``a_x`` the horizontal acceleration), whatever the misalignment: the
+acceleration error of a static inclinometer; on the paper's arm the first mode's tip
+acceleration is ``omega1^2`` times its displacement, about 0.6 g at a 5 deg swing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .build import FORMULATIONS, beam_jacobian
+from .linearised import LinearisedArm
+
+__all__ = ["InertialOutputs", "inertial_outputs", "tilt_from_specific_force", "INERTIAL_OUTPUTS"]
+
+#: Row order of :attr:`InertialOutputs.C`: per sensor (1, 2, 3) the specific force along its
+#: ``x`` and ``y`` axes [m/s^2] and the angular rate [rad/s].
+INERTIAL_OUTPUTS = tuple(f"{name}{i}" for i in (1, 2, 3) for name in ("fx", "fy", "rate"))
+
+
+@dataclass(frozen=True, eq=False)
+class InertialOutputs:
+    """Specific force and angular rate at the three sensor points as linear outputs of the test arm.
+
+    Attributes
+    ----------
+    C : numpy.ndarray
+        ``(9, 2n)`` on ``x = [dq, dq']``; rows :data:`INERTIAL_OUTPUTS` (deviations from the static
+        state) [m/s^2, rad/s].
+    D : numpy.ndarray
+        ``(9, 2)`` feedthrough of ``[u, f]`` (torque increment [N m], impact force [N]).
+    static_force : numpy.ndarray
+        ``(3, 2)`` specific force ``(f_x, f_y)`` at rest [m/s^2]: ``g (sin psi0, cos psi0)``.
+    frame_angles : numpy.ndarray
+        ``(3,)`` static absolute angle ``psi0 = phi0 + mu`` of each sensor's ``x`` axis [rad].
+    positions : numpy.ndarray
+        ``(3, 2)`` static positions of the sensor points relative to O [m].
+    misalignment : numpy.ndarray
+        ``(3,)`` mounting misalignment ``mu`` [rad].
+    """
+
+    C: np.ndarray
+    D: np.ndarray
+    static_force: np.ndarray
+    frame_angles: np.ndarray
+    positions: np.ndarray
+    misalignment: np.ndarray
+
+
+def tilt_from_specific_force(fx, fy):
+    """The static inclinometer's angle ``atan2(f_x, f_y)`` [rad] from its frame's specific force."""
+    return np.arctan2(fx, fy)
+
+
+def inertial_outputs(test_arm: LinearisedArm, misalignment=0.0) -> InertialOutputs:
+    """The accelerometer and gyro outputs of the three sensors (module text).
+
+    Parameters
+    ----------
+    test_arm : LinearisedArm
+    misalignment : float or array_like
+        Mounting misalignment of each sensor's frame from the local tangent [rad] (one value for
+        all three, or three).
+
+    Returns
+    -------
+    InertialOutputs
+    """
+    lin = test_arm.linear
+    n = lin.n
+    mu = np.broadcast_to(np.asarray(misalignment, dtype=float), (3,)).copy()
+    s_points = [0.0, *test_arm.sensor_positions]
+    J = beam_jacobian(test_arm, s_points)                     # (3, 2, n) world frame
+    tilt_rows = lin.C_out[:3]                                 # dphi = t . dq per sensor
+    # dq'' = Aq x + Bq [u, f]
+    Minv = np.linalg.inv(lin.M)
+    Aq = np.hstack([-Minv @ lin.K, -Minv @ lin.C])            # (n, 2n)
+    Bq = np.column_stack([Minv @ lin.B, Minv @ test_arm.B_force])
+    g = test_arm.arm.gravity
+    psi0 = np.asarray(test_arm.static_angles, dtype=float) + mu
+    C = np.zeros((9, 2 * n))
+    D = np.zeros((9, 2))
+    for i in range(3):
+        e = np.array([np.cos(psi0[i]), np.sin(psi0[i])])
+        nrm = np.array([-np.sin(psi0[i]), np.cos(psi0[i])])
+        Ja = J[i]                                             # (2, n): d a = Ja dq''
+        tilt = np.concatenate([tilt_rows[i], np.zeros(n)])
+        C[3 * i] = e @ Ja @ Aq + g * np.cos(psi0[i]) * tilt
+        C[3 * i + 1] = nrm @ Ja @ Aq - g * np.sin(psi0[i]) * tilt
+        C[3 * i + 2, n:] = tilt_rows[i]
+        D[3 * i] = e @ Ja @ Bq
+        D[3 * i + 1] = nrm @ Ja @ Bq
+    static_force = g * np.column_stack([np.sin(psi0), np.cos(psi0)])
+    disc = FORMULATIONS[test_arm.formulation](test_arm.arm, test_arm.mesh)
+    positions = disc.position(np.asarray(test_arm.static_q), s_points)
+    for a in (C, D, static_force, psi0, positions, mu):
+        a.setflags(write=False)
+    return InertialOutputs(C, D, static_force, psi0, positions, mu)
