@@ -10,7 +10,8 @@ The public file format (see ``data/paper_arm.toml``)::
     [damping]      modal_ratio
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, lag
-    [sensors]      rate, noise_deg, quantisation_deg, delay, seed
+    [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
+                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
 
 Angles are degrees in the file and radians inside (``ArmSpec.elevation``).
@@ -189,6 +190,24 @@ class SensorSpec:
         Transport delay [s].
     seed : int
         Seed of the noise generator.
+    kind : str
+        What the sensors measure: ``"ideal"`` (the true angle), ``"static"`` (accelerometer-only
+        tilt) or ``"dynamic"`` (accelerometer and gyro fused on board); see
+        :mod:`flexarm.plant.sensors`.  The values below left None take the kind's preset.
+    output_rate : float or None
+        The sensors' own output rate [Hz] (None: ``rate``).
+    filter_hz : float or None
+        Internal low-pass cutoff of the accelerometer and gyro [Hz].
+    fusion_time : float or None
+        Complementary-filter crossover time constant [s] (``dynamic``).
+    accel_noise : float or None
+        Accelerometer noise density [(m/s^2)/sqrt(Hz)].
+    gyro_noise : float or None
+        Gyro noise density [(rad/s)/sqrt(Hz)].
+    gyro_bias : float or None
+        Standard deviation of each gyro's constant bias [rad/s].
+    misalignment : float
+        Mounting misalignment of the sensor frames [rad].
     """
 
     rate: float = 1000.0
@@ -196,6 +215,14 @@ class SensorSpec:
     quantisation: float = 0.0
     delay: float = 0.0
     seed: int = 0
+    kind: str = "ideal"
+    output_rate: float | None = None
+    filter_hz: float | None = None
+    fusion_time: float | None = None
+    accel_noise: float | None = None
+    gyro_noise: float | None = None
+    gyro_bias: float | None = None
+    misalignment: float = 0.0
 
     @property
     def dt(self) -> float:
@@ -347,6 +374,12 @@ def _seed(name: str, value: Any) -> int:
     return value
 
 
+def _sensor_kind(name: str, value: Any) -> str:
+    if value not in ("ideal", "static", "dynamic"):
+        raise ConfigError(name, value, 'one of "ideal", "static", "dynamic"')
+    return value
+
+
 def _shape(name: str, value: Any) -> str:
     if value not in ("rect_tube", "custom"):
         raise ConfigError(name, value, 'one of "rect_tube", "custom"')
@@ -394,6 +427,14 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "quantisation_deg": (False, 0.0, _between(0.0, 10.0)),
         "delay": (False, 0.0, _between(0.0, 1.0)),
         "seed": (False, 0, _seed),
+        "kind": (False, "ideal", _sensor_kind),
+        "output_rate": (False, None, _between(0.1, 1.0e5)),
+        "filter_hz": (False, None, _between(0.01, 1.0e4)),
+        "fusion_time": (False, None, _between(1e-3, 100.0)),
+        "accel_noise": (False, None, _between(0.0, 1.0)),
+        "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
+        "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
+        "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -491,6 +532,14 @@ def _build(doc: dict, source: str) -> ArmSpec:
             quantisation=math.radians(s["quantisation_deg"]),
             delay=s["delay"],
             seed=s["seed"],
+            kind=s["kind"],
+            output_rate=s["output_rate"],
+            filter_hz=s["filter_hz"],
+            fusion_time=s["fusion_time"],
+            accel_noise=s["accel_noise"],
+            gyro_noise=None if s["gyro_noise_deg"] is None else math.radians(s["gyro_noise_deg"]),
+            gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
+            misalignment=math.radians(s["misalignment_deg"]),
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),

@@ -4,7 +4,8 @@ One sample ``k`` (``t_k = k dt``), in this order:
 
 1. plant signals ``s_k = Cm z_k`` (the torque row's feedthrough is added in step 5);
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
-3. sensors: the true angles ``static + s_k[0:3]`` delayed by ``delay`` samples, plus noise,
+3. sensors: what they see, ``static + s_k[rows]`` (``rows`` 0..2, the true angles, or the rows
+   of the sensors' dynamics appended to the plant), delayed by ``delay`` samples, plus noise,
    quantised, held for ``hold`` samples;
 4. controller: ``y = meas - theta_ref``, ``u_raw = Cc xc + Dy y``, ``u = clip(u_raw, +-u_lim_ctrl)``,
    ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``;
@@ -24,7 +25,7 @@ __all__ = ["run_loop"]
 def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
              ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
              y_static, theta_ref, noise, quant, delay, hold, div_limit,
-             S, MEAS, URAW, UC, ZF):
+             S, MEAS, URAW, UC, ZF, rows):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -54,7 +55,7 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
             if kd < 0:
                 kd = 0
             for i in range(3):
-                v = y_static[i] + S[kd, i] + noise[k, i]
+                v = y_static[i] + S[kd, rows[i]] + noise[k, i]
                 if quant > 0.0:
                     v = np.round(v / quant) * quant
                 meas[i] = v

@@ -85,6 +85,9 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
     sensors = sensors_from_arm(arm)
+    if sensors.kind != "ideal":
+        raise ConfigError("sensors.kind", sensors.kind,
+                          '"ideal" on the Exudyn plant (its accelerometer and gyro readings are modelled on the test arm only)')
     chain = SensorChain(sensors, dt, n + 1)
     limit = float(arm.actuator.torque_limit)
     lag = float(arm.actuator.lag)

@@ -32,7 +32,7 @@ from ..errors import ConfigError, DivergenceError
 from ..linear import zoh
 from ..plant import LinearisedArm, checked_actuator
 from ..plant.impact import HalfSineImpact
-from ..plant.sensors import SensorChain, Sensors, sensors_from_arm
+from ..plant.sensors import SensorChain, SensorDynamics, Sensors, reading_noise, sensor_dynamics, sensors_from_arm
 from .result import SIGNAL_UNITS, SimulationResult
 
 __all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS"]
@@ -46,6 +46,9 @@ log = logging.getLogger(__name__)
 # the sensor angles; dtheta1 is also the root angle), then the torque at O
 PLANT_SIGNALS = ("dtheta1", "dtheta_A2", "dtheta_tip", "tip_deflection", "torque")
 _TORQUE = PLANT_SIGNALS.index("torque")
+#: Rows appended after :data:`PLANT_SIGNALS` when the sensors have dynamics (kind ``static`` or
+#: ``dynamic``): what the three sensors read, deviations from their static reading [rad].
+SENSED_SIGNALS = ("sensed1", "sensed2", "sensed3")
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,6 +72,10 @@ class DiscretePlant:
         Diagonal, super- and sub-diagonal of the block-diagonal modal ``Ad``.
     Bm, Cm : numpy.ndarray
         Input and signal matrices in the coordinates the kernel steps (modal or original).
+    sensors : SensorDynamics or None
+        The sensors' dynamics appended to the state (after the arm's and the lag's) and their
+        readings appended to the signals (:data:`SENSED_SIGNALS`); None: the sensors read the
+        true angles (rows 0..2).
     """
 
     test_arm: LinearisedArm
@@ -85,6 +92,19 @@ class DiscretePlant:
     dsub: np.ndarray
     Bm: np.ndarray
     Cm: np.ndarray
+    sensors: SensorDynamics | None = None
+
+    @property
+    def sensor_rows(self) -> np.ndarray:
+        """The signal rows the three sensors read (the true angles, or the sensed rows)."""
+        return np.arange(3) if self.sensors is None else len(PLANT_SIGNALS) + np.arange(3)
+
+    @property
+    def sensor_static(self) -> np.ndarray:
+        """The sensors' readings at rest [rad]."""
+        if self.sensors is None:
+            return np.asarray(self.test_arm.static_angles, dtype=float)
+        return np.asarray(self.sensors.static_reading, dtype=float)
 
     @property
     def modal(self) -> bool:
@@ -99,8 +119,31 @@ class DiscretePlant:
         return self.V_inv @ x if self.modal else np.array(x, dtype=float)
 
 
-def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0):
-    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state last when ``lag > 0``)."""
+def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0, sensors: SensorDynamics | None = None):
+    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state after the arm's when
+    ``lag > 0``; with ``sensors`` their states last and their readings as :data:`SENSED_SIGNALS`)."""
+    A, B, Cs, Ds = _arm_plant(test_arm, lag)
+    if sensors is None:
+        return A, B, Cs, Ds
+    # the inertial outputs y = C x_arm + D [u_a, f] drive the sensors: xs' = As xs + Bs y
+    n2 = 2 * test_arm.n
+    nx, ns = A.shape[0], sensors.ns
+    io = sensors.inertial
+    Cy = np.zeros((io.C.shape[0], nx))
+    Cy[:, :n2] = io.C
+    Dy = np.zeros((io.C.shape[0], 2))
+    Dy[:, 1] = io.D[:, 1]
+    if lag > 0.0:
+        Cy[:, n2] = io.D[:, 0]                 # u_a is the lag state
+    else:
+        Dy[:, 0] = io.D[:, 0]
+    Aa = np.block([[A, np.zeros((nx, ns))], [sensors.B @ Cy, sensors.A]])
+    Ba = np.vstack([B, sensors.B @ Dy])
+    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((3, nx)), sensors.C]])
+    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(3)])
+
+
+def _arm_plant(test_arm: LinearisedArm, lag: float):
     n = test_arm.n
     A, B, Cq = test_arm.state_space()
     torque_row = np.zeros(2 * n)
@@ -127,8 +170,8 @@ def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0):
     return A, B, Cs, Ds
 
 
-def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0) -> DiscretePlant:
-    """Exact zero-order-hold discretisation of the test arm.
+def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0, sensors: Sensors | None = None) -> DiscretePlant:
+    """Exact zero-order-hold discretisation of the test arm (with the sensors' dynamics, if any).
 
     Parameters
     ----------
@@ -137,10 +180,14 @@ def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0) -> Discrete
         Sample period [s].
     lag : float
         Actuator first-order time constant [s] (0: none).
+    sensors : Sensors, optional
+        Sensors whose kind has dynamics (``static``, ``dynamic``): appended to the plant
+        (:func:`flexarm.plant.sensors.sensor_dynamics`).  None or ``ideal``: none.
     """
     if not (np.isfinite(dt) and dt > 0.0):
         raise ConfigError("dt", dt, "a sample period > 0 s")
-    A, B, Cs, Ds = continuous_plant(test_arm, lag)
+    dynamics = None if sensors is None else sensor_dynamics(test_arm, sensors)
+    A, B, Cs, Ds = continuous_plant(test_arm, lag, dynamics)
     nx = A.shape[0]
     Ad, Bd = zoh(A, B, dt)
     V = V_inv = None
@@ -165,7 +212,7 @@ def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0) -> Discrete
         d0 = dsup = dsub = np.zeros(nx)
         Bm, Cm = Bd.copy(), Cs.copy()
     return DiscretePlant(test_arm, float(dt), float(lag), Ad, Bd, Cs, Ds, V, V_inv, d0, dsup, dsub,
-                         np.ascontiguousarray(Bm), np.ascontiguousarray(Cm))
+                         np.ascontiguousarray(Bm), np.ascontiguousarray(Cm), dynamics)
 
 
 # ----------------------------------------------------------------------------- controllers
@@ -306,11 +353,14 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if n_steps > MAX_SAMPLES:
         raise ConfigError("duration / dt", f"{duration:g} s / {dt:g} s",
                           f"at most {MAX_SAMPLES:.0e} samples in one run (shorten the run or lower the rate)")
-    if discrete is None:
-        plant = discretise(test_arm, dt, actuator.lag)
-    elif discrete.test_arm is not test_arm or abs(discrete.dt - dt) > 1e-12 * dt or discrete.lag != actuator.lag:
+    if discrete is not None and (discrete.test_arm is not test_arm or abs(discrete.dt - dt) > 1e-12 * dt
+                                 or discrete.lag != actuator.lag):
         raise ConfigError("discrete", f"dt {discrete.dt:g} s, lag {discrete.lag:g} s",
                           f"test_arm discretised at dt = {dt:g} s with the actuator lag {actuator.lag:g} s")
+    have = () if discrete is None or discrete.sensors is None else discrete.sensors.sensors.dynamics
+    if discrete is None or have != sensors.dynamics:
+        # the sensors' dynamics are part of the discrete plant: one without them (or with others) is rebuilt
+        plant = discretise(test_arm, dt, actuator.lag, sensors)
     else:
         plant = discrete
     f = _force_samples(impact, force, dt, n_steps)
@@ -322,6 +372,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             raise ConfigError("initial_state", init.shape, f"shape ({2 * n},)")
         x0[:2 * n] = init
     y_static = np.asarray(test_arm.static_angles, dtype=float)
+    noise = reading_noise(sensors, plant.sensors, dt, n_steps + 1)
     u_lim_ctrl = np.inf
     theta_ref = y_static.copy()
     if controller is not None:
@@ -332,11 +383,11 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
     started = time.perf_counter()
     if method == "compiled":
-        S, MEAS, URAW, UC, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle)
+        S, MEAS, URAW, UC, status = _run_compiled(plant, controller, x0, f, n_steps, theta_ref,
+                                                   u_lim_ctrl, u_lim_act, sensors, noise, divergence_angle)
     else:
-        S, MEAS, URAW, UC, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                    u_lim_act, sensors, divergence_angle)
+        S, MEAS, URAW, UC, status = _run_reference(plant, controller, x0, f, n_steps, theta_ref,
+                                                    u_lim_act, sensors, noise, divergence_angle)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -368,8 +419,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                                                "start": impact.start, "position": impact.position,
                                                "impulse": impact.impulse},
         "actuator": {"torque_limit": actuator.torque_limit, "lag": actuator.lag},
-        "sensors": {"rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
-                    "delay": sensors.delay, "seed": sensors.seed},
+        "sensors": {"kind": sensors.kind, "rate": sensors.rate, "noise": sensors.noise,
+                    "quantisation": sensors.quantisation, "delay": sensors.delay, "seed": sensors.seed},
         "theta_ref": theta_ref,
         "modal": plant.modal,
         "final_state": np.asarray(final_state, dtype=float),
@@ -380,53 +431,54 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                             diverged_time=div_time, diverged_signal=div_signal, method=method, info=info)
 
 
-def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_ctrl, u_lim_act, sensors,
+def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_lim_act, sensors, noise,
                   divergence_angle):
     from ._kernel import run_loop
 
-    ns = len(PLANT_SIGNALS)
+    ns = plant.Cm.shape[0]
     S = np.empty((n_steps + 1, ns))
     MEAS = np.empty((n_steps + 1, 3))
     URAW = np.empty(n_steps + 1)
     UC = np.empty(n_steps + 1)
     ZF = np.empty(plant.nx)
     if controller is not None:
-        meas0 = _initial_reading(plant, x0, y_static, sensors)
+        meas0 = _initial_reading(plant, x0, noise[0], sensors)
         controller.reset(meas0, 0.0)
         split = controller_split_form(controller)
         ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
     else:
         z1 = np.zeros(1)
         ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
-    noise = sensors.noise_samples(n_steps + 1)
     z0 = plant.to_kernel(x0)
     # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
     arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
     status = run_loop(bool(plant.modal), arr(plant.d0), arr(plant.dsup), arr(plant.dsub), arr(plant.Ad),
                       arr(plant.Bm[:, 0]), arr(plant.Bm[:, 1]), arr(plant.Cm), arr(plant.Ds), arr(z0), arr(f),
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
-                      arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
+                      arr(plant.sensor_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
-                      float(divergence_angle), S, MEAS, URAW, UC, ZF)
+                      float(divergence_angle), S, MEAS, URAW, UC, ZF,
+                      np.ascontiguousarray(plant.sensor_rows, dtype=np.int64))
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, (status, final)
 
 
-def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
+def _initial_reading(plant, x0, noise0, sensors) -> np.ndarray:
     """The sensor reading at ``k = 0`` (noise sample 0 included), for the controller's bumpless reset."""
-    v = y_static + (plant.Cs @ x0)[:3] + sensors.noise_samples(1)[0]
+    v = plant.sensor_static + (plant.Cs @ x0)[plant.sensor_rows] + noise0
     q = sensors.quantisation
     return np.round(v / q) * q if q > 0.0 else v
 
 
-def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_act, sensors,
+def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sensors, noise,
                    divergence_angle):
-    ns = len(PLANT_SIGNALS)
+    ns = plant.Cs.shape[0]
     S = np.full((n_steps + 1, ns), np.nan)
     MEAS = np.full((n_steps + 1, 3), np.nan)
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
-    chain = SensorChain(sensors, plant.dt, n_steps + 1)
+    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise)
+    rows, y_static = plant.sensor_rows, plant.sensor_static
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
     for k in range(n_steps + 1):
@@ -435,7 +487,7 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
         if np.any(bad):
             return S, MEAS, URAW, UC, ((1, k, int(np.argmax(bad))), x)
-        meas = chain.read(k, y_static + s[:3])
+        meas = chain.read(k, y_static + s[rows])
         MEAS[k] = meas
         if controller is None:
             u = 0.0

@@ -1,0 +1,119 @@
+"""The sensor kinds in the loop: static (accelerometer tilt) and dynamic (gyro-fused) inclinometers."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.linalg import eigh
+
+from flexarm.arm import default_arm, default_arm_text, parse_arm
+from flexarm.controllers.lqr import design_lqg
+from flexarm.errors import ConfigError
+from flexarm.plant import build_linearised_arm
+from flexarm.plant.build import FORMULATIONS
+from flexarm.plant.sensors import PRESETS, Sensors, gyro_biases, sensor_dynamics, sensors_from_arm
+from flexarm.sim import simulate
+
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def locked():
+    """Not the paper's arm: elevated, a tip mass, motor locked."""
+    return build_linearised_arm(default_arm().with_elevation_deg(20.0).with_tip_mass(2.0), "locked", elements=10)
+
+
+def _first_mode(ta, amplitude):
+    lam, Phi = eigh(ta.linear.K, ta.linear.M)
+    mode = Phi[:, 0] / (ta.linear.C_out[2] @ Phi[:, 0]) * amplitude      # tip tilt = amplitude
+    return np.concatenate([mode, np.zeros(ta.n)]), float(np.sqrt(lam[0])), mode
+
+
+def test_at_rest_every_kind_reads_the_angle_plus_its_misalignment(locked):
+    mu = math.radians(0.3)
+    for kind in ("static", "dynamic"):
+        r = simulate(locked, None, 0.2, dt=DT, sensors=Sensors(kind=kind, misalignment=mu))
+        np.testing.assert_allclose(r["meas1"], locked.static_angles[0] + mu, atol=1e-14)
+        np.testing.assert_allclose(r["meas3"], locked.static_angles[2] + mu, atol=1e-14)
+
+
+def test_static_inclinometer_reads_the_modal_acceleration(locked):
+    """In the first mode the tip's horizontal acceleration is -omega1^2 u_x: an accelerometer-only
+    tilt reads theta + d a_x / g = theta (1 - omega1^2 u_x / (g theta)) (closed form, u_x from the
+    exact positions), behind its low-pass."""
+    x0, w1, mode = _first_mode(locked, 1e-3)
+    disc = FORMULATIONS[locked.formulation](locked.arm, locked.mesh)
+    q0 = np.asarray(locked.static_q)
+    eps = 1e-3
+    ux = (disc.position(q0 + eps * mode, [locked.mesh.length])[0, 0]
+          - disc.position(q0 - eps * mode, [locked.mesh.length])[0, 0]) / (2 * eps)   # per unit tip tilt
+    gain = 1.0 - w1**2 * ux / (locked.arm.gravity * 1e-3)
+    assert abs(gain - 1.0) > 0.3                                   # the acceleration error is large
+    fc = 1000.0                                                     # a filter far above the mode
+    r = simulate(locked, None, 1.0, dt=1e-4, sensors=Sensors(kind="static", filter_hz=fc),
+                 initial_state=x0)
+    true = r["dtheta_tip"]
+    meas = r["meas3"] - locked.static_angles[2]
+    lag = 1.0 / (2 * np.pi * fc)                                    # the filter's delay at low frequency
+    k = int(round(lag / 1e-4))
+    sl = slice(2000, 9000)
+    fit = np.dot(meas[sl], true[sl.start - k:sl.stop - k]) / np.dot(true[sl.start - k:sl.stop - k],
+                                                                    true[sl.start - k:sl.stop - k])
+    assert fit == pytest.approx(gain, rel=3e-3)
+    ideal = simulate(locked, None, 1.0, dt=1e-4, initial_state=x0)
+    np.testing.assert_allclose(ideal["theta_tip"], r["theta_tip"], rtol=0, atol=1e-10)   # the plant is not touched
+
+
+def test_dynamic_inclinometer_gyro_bias_offset_and_vibration(locked):
+    """A gyro bias b offsets the complementary filter by b T; in vibration well above the
+    crossover the fused angle follows the gyro (the acceleration leaks by 1 / |1 + j w1 T|)."""
+    s = Sensors(kind="dynamic", fusion_time=2.0, gyro_bias=math.radians(0.2), seed=5)
+    r = simulate(locked, None, 0.5, dt=DT, sensors=s)
+    b = gyro_biases(s)
+    assert np.all(np.abs(b) > 0)
+    np.testing.assert_allclose(r["meas2"] - locked.static_angles[1], b[1] * 2.0, rtol=1e-9)
+    x0, w1, _ = _first_mode(locked, 1e-3)
+    T = 0.5        # the fused angle starts at the static reading: its transient exp(-t / T) is gone at t > 4 s
+    st = simulate(locked, None, 8.0, dt=DT, sensors=Sensors(kind="static", filter_hz=200.0), initial_state=x0)
+    dy = simulate(locked, None, 8.0, dt=DT, sensors=Sensors(kind="dynamic", filter_hz=200.0, fusion_time=T),
+                  initial_state=x0)
+    late = slice(4000, 8000)
+    err_static = np.std(st["meas3"][late] - st["theta_tip"][late])
+    err_dynamic = np.std(dy["meas3"][late] - dy["theta_tip"][late])
+    assert err_dynamic == pytest.approx(err_static / abs(1 + 1j * w1 * T), rel=0.05)
+
+
+@pytest.mark.parametrize("kind", ["static", "dynamic"])
+def test_compiled_equals_reference_and_is_deterministic(locked, kind):
+    ta = build_linearised_arm(default_arm().with_tip_mass(1.0), "torque", elements=8)
+    ctl = design_lqg(ta.linear, DT, u_limit=40.0, theta_ref=ta.static_angles, B_dist=ta.B_force)
+    sensors = replace(PRESETS[kind], seed=3, quantisation=0.0)      # no rounding flips between the two loops
+    from flexarm.plant import HalfSineImpact
+
+    imp = HalfSineImpact(peak_force=100.0, duration=0.02, start=0.05, position=ta.force_position)
+    a = simulate(ta, ctl, 1.0, impact=imp, sensors=sensors)
+    b = simulate(ta, ctl, 1.0, impact=imp, sensors=sensors)
+    ref = simulate(ta, ctl, 1.0, impact=imp, sensors=sensors, method="reference")
+    for key in ("meas1", "meas3", "u", "theta_tip"):
+        assert np.array_equal(a[key], b[key])
+        np.testing.assert_allclose(a[key], ref[key], rtol=1e-8, atol=1e-10)
+    assert np.max(np.abs(a["meas3"] - a["theta_tip"])) > math.radians(0.05)   # the sensor really differs
+    c = simulate(ta, ctl, 1.0, impact=imp, sensors=replace(sensors, seed=4))
+    assert not np.array_equal(a["meas1"], c["meas1"])
+
+
+def test_arm_file_kind_and_presets():
+    text = default_arm_text().replace('kind = "ideal"', 'kind = "dynamic"\nfusion_time = 3.0\ngyro_bias_deg = 0.2')
+    text = text.replace("length = 5.0", "length = 4.0", 1) if "length = 5.0" in text else text
+    arm = parse_arm(text)
+    s = sensors_from_arm(arm)
+    assert s.kind == "dynamic" and s.fusion_time == 3.0 and s.gyro_bias == pytest.approx(math.radians(0.2))
+    assert s.filter_hz == PRESETS["dynamic"].filter_hz                # unset: the kind's preset
+    assert s.delay == 0.0                                              # the file's own value
+    with pytest.raises(ConfigError, match=r'sensors\.kind = .*"ideal", "static", "dynamic"'):
+        parse_arm(default_arm_text().replace('kind = "ideal"', 'kind = "gyro"'))
+    with pytest.raises(ConfigError, match=r"sensors\.fusion_time"):
+        Sensors(kind="dynamic", fusion_time=0.0)
+    assert sensors_from_arm(default_arm()) == Sensors(rate=1000.0)
+    assert sensor_dynamics(build_linearised_arm(default_arm(), "torque", elements=6), Sensors()) is None
