@@ -37,7 +37,7 @@ Presets (:data:`PRESETS`, ``--sensors``) hold datasheet-like values with their s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
@@ -236,7 +236,7 @@ def sensor_dynamics(test_arm, sensors: Sensors) -> SensorDynamics | None:
     """
     if sensors.kind == "ideal":
         return None
-    from .inertial import inertial_outputs  # noqa: PLC0415 - only the non-ideal kinds need it
+    from .inertial import inertial_outputs
 
     io = inertial_outputs(test_arm, sensors.misalignment)
     wc = 2.0 * np.pi * sensors.filter_hz
@@ -285,7 +285,7 @@ def reading_noise(sensors: Sensors, dynamics: SensorDynamics | None, dt: float, 
     out = sensors.noise_samples(n_samples)
     if dynamics is None or (sensors.accel_noise == 0.0 and sensors.gyro_noise == 0.0 and sensors.gyro_bias == 0.0):
         return out
-    from ..linear import zoh  # noqa: PLC0415
+    from ..linear import zoh
 
     bias = np.zeros(9)
     if sensors.kind == "dynamic":
