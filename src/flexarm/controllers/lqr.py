@@ -45,7 +45,7 @@ from ..errors import ConfigError
 from ..linear import LinearModel, zoh
 from .base import DiscreteController, DiscreteMatrices, check_common
 
-__all__ = ["LQG", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights"]
+__all__ = ["LQG", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights", "MeasurementModel"]
 
 log = logging.getLogger(__name__)
 
@@ -117,8 +117,63 @@ def lqg_weights(params: dict) -> LQGWeights:
     return replace(w, **changes)
 
 
+@dataclass(frozen=True, eq=False)
+class MeasurementModel:
+    """The sensors as an observer may model them: linear dynamics driven by outputs of the plant model.
+
+    ``xs' = A xs + B (Cx x + Du u + Df f)`` with ``x = [q, q']`` of the design model, the readings'
+    deviations ``C xs`` [rad], taken ``delay`` loop samples late (latency, plus half the hold of a
+    slower output rate).  Built from a sensor description by the caller (the experiments'
+    workspace from :func:`flexarm.plant.sensors.sensor_dynamics`).
+
+    Attributes
+    ----------
+    A, B, C : numpy.ndarray
+        ``(ns, ns)``, ``(ns, p)``, ``(3, ns)``.
+    Cx, Du, Df : numpy.ndarray
+        ``(p, 2n)``, ``(p,)``, ``(p,)``: the plant outputs that drive the sensors (specific
+        forces [m/s^2] and rates [rad/s]) and their feedthrough of the command [N m] and of the
+        disturbance force [N].
+    delay : int
+        Samples between the sensors' reading and the controller's.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    Cx: np.ndarray
+    Du: np.ndarray
+    Df: np.ndarray
+    delay: int = 0
+
+
+def _with_sensors(Phi, G, Cq, T, sensors: MeasurementModel, dt: float, A, Bu, Bd):
+    """The discrete model ``[z; xs; delay line]`` with the sensors driven by the plant (reduced
+    coordinates ``x = T z``) and the measurement row of the delayed readings."""
+    nz, ns, d = A.shape[0], sensors.A.shape[0], int(sensors.delay)
+    Bs = sensors.B
+    Ac = np.block([[A, np.zeros((nz, ns))], [Bs @ sensors.Cx @ T, sensors.A]])
+    Bc = np.column_stack([np.concatenate([Bu, Bs @ sensors.Du]), np.concatenate([Bd, Bs @ sensors.Df])])
+    Pa, Ga = zoh(Ac, Bc, dt)
+    nxa = nz + ns
+    Cm = np.hstack([np.zeros((3, nz)), sensors.C])
+    if d == 0:
+        return Pa, Ga, Cm
+    N = nxa + 3 * d
+    Phi_d = np.zeros((N, N))
+    Phi_d[:nxa, :nxa] = Pa
+    Phi_d[nxa:nxa + 3, :nxa] = Cm                                  # w1+ = y now
+    for j in range(1, d):
+        Phi_d[nxa + 3 * j:nxa + 3 * j + 3, nxa + 3 * (j - 1):nxa + 3 * j] = np.eye(3)
+    G_d = np.vstack([Ga, np.zeros((3 * d, 2))])
+    C_d = np.zeros((3, N))
+    C_d[:, N - 3:] = np.eye(3)                                     # the reading d samples old
+    return Phi_d, G_d, C_d
+
+
 def _truncate(model: LinearModel, modes: int | None, B_dist):
-    """``(A, Bu, Bd, Cy, Cv)`` of the first-order model, optionally in the slowest ``modes`` modes."""
+    """``(A, Bu, Bd, Cy, Cv, T)`` of the first-order model, optionally in the slowest ``modes``
+    modes; ``x = [q, q'] = T z`` maps the model's state to the full one."""
     n = model.n
     Cy = np.asarray(model.C_out[:3], dtype=float)
     Bdist = np.zeros(n) if B_dist is None else np.asarray(B_dist, dtype=float).reshape(n)
@@ -128,7 +183,7 @@ def _truncate(model: LinearModel, modes: int | None, B_dist):
         Bd = np.concatenate([np.zeros(n), Minv @ Bdist])
         Cq = np.hstack([Cy, np.zeros_like(Cy)])
         Cv = np.hstack([np.zeros_like(Cy), Cy])
-        return A, Bs[:, 0], Bd, Cq, Cv
+        return A, Bs[:, 0], Bd, Cq, Cv, np.eye(2 * n)
     if modes < 1:
         raise ConfigError("modes", modes, "a number of modes >= 1, or None")
     lam, V = eig(model.K, model.M)
@@ -144,7 +199,8 @@ def _truncate(model: LinearModel, modes: int | None, B_dist):
     Bd = np.concatenate([np.zeros(m), V.T @ Bdist])
     Cq = np.hstack([Cy @ V, np.zeros((3, m))])
     Cv = np.hstack([np.zeros((3, m)), Cy @ V])
-    return A, Bu, Bd, Cq, Cv
+    T = np.block([[V, np.zeros_like(V)], [np.zeros_like(V), V]])
+    return A, Bu, Bd, Cq, Cv, T
 
 
 class LQG(DiscreteController):
@@ -226,7 +282,7 @@ class LQG(DiscreteController):
 
 
 def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG, u_limit: float | None = None,
-               theta_ref=None, B_dist=None, int_weights=None) -> LQG:
+               theta_ref=None, B_dist=None, int_weights=None, sensors: MeasurementModel | None = None) -> LQG:
     """An LQG controller on ``model`` from its three tilt angles.
 
     Parameters
@@ -249,6 +305,12 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         ``(3,)`` the measured angle combination whose integral ``weights.q_int`` penalises (e.g. the
         flat output's ``c``); required when ``q_int > 0``.  The LQR is then solved on
         ``[x; z]`` with ``z+ = z + dt w . Cy x``.
+    sensors : MeasurementModel, optional
+        What the sensors read, as linear dynamics of ``model`` (an accelerometer tilt behind its
+        filter, a complementary filter, the latency): the Kalman filter estimates the state from
+        the readings through them (its model is ``[x; xs; delay line]``), while the regulator
+        weighs the true angles (its gain is zero on the sensor states: they do not act on the arm).
+        None: the readings are the angles.
 
     Raises
     ------
@@ -275,10 +337,11 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         w_int = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(-1)
         if w_int is None or w_int.shape != (3,) or not np.all(np.isfinite(w_int)) or not np.any(w_int):
             raise ConfigError("int_weights", int_weights, "three finite angle weights, not all 0 (q_int > 0)")
-    A, Bu, Bd, Cq, Cv = _truncate(model, weights.modes, B_dist)
+    A, Bu, Bd, Cq, Cv, T = _truncate(model, weights.modes, B_dist)
     Phi, G = zoh(A, np.column_stack([Bu, Bd]), dt)
     Gam, Gam_d = G[:, 0], G[:, 1]
     nx = Phi.shape[0]
+    Cmeas = Cq
     Q = Cq.T @ np.diag(qa) @ Cq + Cv.T @ np.diag(qv) @ Cv + 1e-9 * np.eye(nx)
     R = np.array([[weights.r]])
     Kz = 0.0
@@ -293,20 +356,24 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
             P = solve_discrete_are(Phi_z, Gam_z[:, None], Q_z, R)
             K_z = np.linalg.solve(R + Gam_z[None, :] @ P @ Gam_z[:, None], Gam_z[None, :] @ P @ Phi_z)[0]
             K, Kz = K_z[:nx], float(K_z[nx])
+        if sensors is not None:       # the observer's model: the arm, the sensors, the latency
+            Phi, G, Cmeas = _with_sensors(Phi, G, Cq, T, sensors, dt, A, Bu, Bd)
+            Gam, Gam_d = G[:, 0], G[:, 1]
+            K = np.concatenate([K, np.zeros(Phi.shape[0] - nx)])
         W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d)
         if weights.sigma_d > 0:  # the extended state d at the input: estimated, then cancelled
-            Phi, Gam, Cq, K, W = _with_input_disturbance(Phi, Gam, Cq, K, W, weights.sigma_d**2 * dt)
+            Phi, Gam, Cmeas, K, W = _with_input_disturbance(Phi, Gam, Cmeas, K, W, weights.sigma_d**2 * dt)
         W = W + 1e-12 * np.eye(Phi.shape[0])
         V = weights.sigma_y**2 * np.eye(3)
-        S = solve_discrete_are(Phi.T, Cq.T, W, V)       # a-priori error covariance
-        L = S @ Cq.T @ np.linalg.inv(Cq @ S @ Cq.T + V)  # current-estimator gain
+        S = solve_discrete_are(Phi.T, Cmeas.T, W, V)       # a-priori error covariance
+        L = S @ Cmeas.T @ np.linalg.inv(Cmeas @ S @ Cmeas.T + V)  # current-estimator gain
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise ConfigError("weights", weights, f"weights with a stabilising Riccati solution ({exc})") from None
     rho_c = np.max(np.abs(np.linalg.eigvals(Phi[:nx, :nx] - np.outer(Gam[:nx], K[:nx]))))
-    rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cq @ Phi)))
+    rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cmeas @ Phi)))
     log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
              rho_o)
-    return LQG(Phi, Gam, Cq, K, L, dt, u_limit, ref, weights, Kz=Kz, int_weights=w_int)
+    return LQG(Phi, Gam, Cmeas, K, L, dt, u_limit, ref, weights, Kz=Kz, int_weights=w_int)
 
 
 def _with_input_disturbance(Phi, Gam, Cq, K, W, q_d):

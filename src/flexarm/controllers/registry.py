@@ -35,6 +35,12 @@ def _paper_adrc() -> FlatADRCSpec:
     return FlatADRCSpec(omega_o=PAPER_ADRC.omega_o, omega_c=PAPER_ADRC.omega_c)
 
 
+def _sensed_lqr() -> LQRSpec:
+    # the observer's measurement noise raised from the reference's 1e-3 rad: robust to the output
+    # rate's hold and the truncated modes with the static and dynamic presets (docs/sensors.md)
+    return LQRSpec(sigma_y=0.03)
+
+
 @dataclass(frozen=True)
 class Case:
     """One case of the impact experiment.
@@ -75,6 +81,8 @@ CASES: dict[str, Case] = {c.name: c for c in (
     Case("lqi_tuned", "the same LQG with integral action on F, tuned", tables=(LQGSpec,), search="lqi"),
     Case("lqr", "the reference: LQG on the test arm's own model (full knowledge)", builtin=LQRSpec,
          tables=(LQRSpec,)),
+    Case("lqr_sensed", "the reference for real inclinometers: the sensors' filters and latency in its "
+         "observer, a slower observer (sigma_y 0.03 rad)", builtin=_sensed_lqr, tables=(LQRSpec,)),
 )}
 
 #: Short names the command line also accepts.
@@ -165,6 +173,10 @@ class DesignContext:
         (``fit`` None: the default fit; ``tip_mass`` None: the arm's).
     test_model : callable, optional
         ``test_model() -> LinearModel``: the torque-driven test arm's model (the ``lqr`` reference).
+    sensor_model : callable, optional
+        ``sensor_model(dt) -> MeasurementModel or None``: the arm's sensors as linear dynamics of
+        ``test_model()`` at controller period ``dt`` (:class:`flexarm.controllers.lqr.MeasurementModel`;
+        None when they read the true angles).  The ``lqr`` reference, which knows everything, uses it.
     """
 
     arm: Any
@@ -172,6 +184,7 @@ class DesignContext:
     u_limit: float | None
     design_model: Callable[[str | None, float | None], DesignModel]
     test_model: Callable[[], Any] | None = None
+    sensor_model: Callable[[float], Any] | None = None
 
 
 def design(spec: ControllerSpec, context: DesignContext):

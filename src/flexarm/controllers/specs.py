@@ -361,7 +361,8 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
 
 @dataclass(frozen=True, kw_only=True)
 class LQRSpec(_LQGWeightFields, ControllerSpec):
-    """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge)."""
+    """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
+    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqr.MeasurementModel`)."""
 
 
     def design(self, context):
@@ -369,8 +370,10 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
 
         if context.test_model is None:
             raise ConfigError("lqr", "no test arm", "a design context with the test arm's model (test_model)")
-        return design_lqg(context.test_model(), self.sample_period(context), self.weights(), u_limit=context.u_limit,
-                          theta_ref=context.theta_ref)
+        dt = self.sample_period(context)
+        sensors = None if context.sensor_model is None else context.sensor_model(dt)
+        return design_lqg(context.test_model(), dt, self.weights(), u_limit=context.u_limit,
+                          theta_ref=context.theta_ref, sensors=sensors)
 
 
 #: Every spec type.

@@ -95,7 +95,7 @@ def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: flo
     period = spec.sample_period(ws) if controller is None else controller.dt
     lag = (kwargs.get("actuator") or ws.arm.actuator).lag  # the loop's plant is discretised with it
     return simulate(ws.test_arm(spec.ROOT), controller, duration, dt=period, impact=impact, method=method,
-                    name=label if name is None else name, discrete=ws.discrete(spec.ROOT, period, lag), **kwargs)
+                    name=label if name is None else name, discrete=ws.discrete(spec.ROOT, period, lag, kwargs.get("sensors")), **kwargs)
 
 
 @dataclass(frozen=True)

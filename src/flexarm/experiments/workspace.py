@@ -136,12 +136,15 @@ class Workspace:
 
         return self._once(("tip load", float(mass)), lambda: tip_load(self.arm, float(mass)))
 
-    def discrete(self, root: str, dt: float, lag: float = 0.0):
-        """The test arm discretised for the loop (:func:`flexarm.sim.discretise`)."""
+    def discrete(self, root: str, dt: float, lag: float = 0.0, sensors=None):
+        """The test arm discretised for the loop (:func:`flexarm.sim.discretise`), with the
+        dynamics of ``sensors`` (default: the arm file's; one plant per sensor dynamics)."""
+        from ..plant import sensors_from_arm
         from ..sim import discretise
 
-        return self._once(("discrete", root, float(dt), float(lag)),
-                          lambda: discretise(self.test_arm(root), float(dt), float(lag)))
+        sensors = sensors_from_arm(self.arm) if sensors is None else sensors
+        return self._once(("discrete", root, float(dt), float(lag), sensors.dynamics),
+                          lambda: discretise(self.test_arm(root), float(dt), float(lag), sensors))
 
     def sampled(self, dt: float, root: str = "torque"):
         """The test arm's linear model sampled for loop analysis (:func:`flexarm.controllers.sample_plant`)."""
@@ -168,7 +171,27 @@ class Workspace:
     def context(self, reference="static") -> DesignContext:
         """The :class:`~flexarm.controllers.registry.DesignContext` of this arm aimed at ``reference``."""
         return DesignContext(self.arm, self.theta_ref(reference), float(self.arm.actuator.torque_limit),
-                             self.design_model, lambda: self.test_arm("torque").linear)
+                             self.design_model, lambda: self.test_arm("torque").linear, self.measurement_model)
+
+    def measurement_model(self, dt: float):
+        """The arm file's sensors as linear dynamics of the torque-driven test arm's model, for a
+        controller of period ``dt`` [s] (:class:`~flexarm.controllers.lqr.MeasurementModel`; None
+        when they read the true angles)."""
+        from ..plant import sensors_from_arm
+        from ..plant.sensors import sensor_dynamics
+
+        def build():
+            sensors = sensors_from_arm(self.arm)
+            dyn = sensor_dynamics(self.test_arm("torque"), sensors)
+            if dyn is None:
+                return None
+            from ..controllers.lqr import MeasurementModel
+
+            io = dyn.inertial
+            delay = sensors.delay_samples(dt) + (sensors.hold_samples(dt) - 1) // 2
+            return MeasurementModel(dyn.A, dyn.B, dyn.C, io.C, io.D[:, 0], io.D[:, 1], delay)
+
+        return self._once(("measurement model", float(dt)), build)
 
     def cases(self) -> tuple[str, ...]:
         """The cases that can run here: those with a built-in spec, and those the gains file has."""

@@ -37,7 +37,7 @@ Presets (:data:`PRESETS`, ``--sensors``) hold datasheet-like values with their s
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -46,7 +46,7 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 
 __all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "preset",
-           "SensorDynamics", "sensor_dynamics", "reading_noise", "gyro_biases"]
+           "SensorDynamics", "sensor_dynamics", "reading_noise", "gyro_biases", "arm_with_sensors"]
 
 #: What a sensor measures (module text).
 SENSOR_KINDS = ("ideal", "static", "dynamic")
@@ -182,6 +182,18 @@ def preset(name: str) -> Sensors:
     if name not in PRESETS:
         raise ConfigError("--sensors", name, "one of " + ", ".join(PRESETS))
     return PRESETS[name]
+
+
+def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
+    """``arm`` with its ``[sensors]`` replaced by ``sensors`` (or the preset of that name); the loop
+    rate stays the arm's, ``sensors.rate`` becomes the sensors' output rate.  What ``--sensors``
+    does: the designs of a workspace on the result see the sensors too."""
+    s = preset(sensors) if isinstance(sensors, str) else sensors
+    spec = replace(arm.sensors, output_rate=s.rate, noise=s.noise, quantisation=s.quantisation, delay=s.delay,
+                   seed=s.seed, kind=s.kind, filter_hz=s.filter_hz, fusion_time=s.fusion_time,
+                   accel_noise=s.accel_noise, gyro_noise=s.gyro_noise, gyro_bias=s.gyro_bias,
+                   misalignment=s.misalignment)
+    return replace(arm, sensors=spec)
 
 
 def sensors_from_arm(arm: ArmSpec) -> Sensors:

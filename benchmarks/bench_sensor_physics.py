@@ -1,0 +1,70 @@
+"""What real inclinometers do to the packaged designs: every case against every sensor preset.
+
+The sensors read what MEMS inclinometers read (:mod:`flexarm.plant.sensors`): ``ideal`` (the true
+angles, the reference column), ``static`` (accelerometer-only tilt, SCL3300-class, 10 Hz filter,
+100 Hz output, 10 ms latency) and ``dynamic`` (gyro-fused, QG65D-class: 1 s complementary filter,
+100 Hz, 15 ms, gyro bias 0.1 deg/s, noise).  Every case of the registry runs the paper's impact
+on the paper arm, on a non-paper arm (30 deg, 2 kg at the tip, its own designs), and, with
+``--points``, on each of the tuner's nine operating points with the nominal designs (the worst is
+printed; ``pid_paper`` is left out: unstable even with ideal sensors).  The arm's ``[sensors]`` is the preset (:func:`flexarm.plant.sensors.arm_with_sensors`),
+so a design that models the sensors (``lqr``, ``lqr_sensed``) sees them; the others do not.  Each cell: time to stay below 1 deg [s] / peak command [N m], "unstable", or "inf"
+(stable, not settled within the run); the ratio is against the ideal sensors in the same run.
+
+Run: ``.venv/bin/python benchmarks/bench_sensor_physics.py [duration_s] [--points]``.
+"""
+
+import math
+import sys
+
+from flexarm.analysis.metrics import run_metrics
+from flexarm.arm import default_arm
+from flexarm.experiments import Workspace, run_case
+from flexarm.plant.sensors import arm_with_sensors
+from flexarm.tuning.points import robustness_set
+
+args = [a for a in sys.argv[1:] if not a.startswith("--")]
+duration = float(args[0]) if args else 20.0
+points = "--points" in sys.argv
+KINDS = ("ideal", "static", "dynamic")
+
+
+def cell(m) -> str:
+    if not m.stable:
+        return "unstable"
+    if math.isinf(m.settle_1deg_s):
+        return "inf"
+    return f"{m.settle_1deg_s:.2f}/{m.peak_command:.0f}"
+
+
+def settle(m) -> float:
+    return m.settle_1deg_s if m.stable else math.inf
+
+
+def table(title, runs):
+    """``runs(case, kind) -> RunMetrics``."""
+    ws_cases = [c for c in nominal.cases() if c not in ("free", "pid_paper")]
+    print(f"\n{title}: below 1 deg [s] / peak command [N m], {duration:g} s runs")
+    print(f"{'case':>12}  " + "  ".join(f"{k:>13}" for k in KINDS) + "   dynamic / ideal")
+    for c in ws_cases:
+        ms = {k: runs(c, k) for k in KINDS}
+        ratio = settle(ms["dynamic"]) / settle(ms["ideal"]) if math.isfinite(settle(ms["ideal"])) else math.nan
+        print(f"{c:>12}  " + "  ".join(f"{cell(ms[k]):>13}" for k in KINDS) + f"   {ratio:8.2f}")
+
+
+def workspaces(arm):
+    return {k: Workspace(arm_with_sensors(arm, k)) for k in KINDS}
+
+
+nominal = workspaces(default_arm())["ideal"]
+paper = workspaces(default_arm())
+table("paper arm", lambda c, k: run_metrics(run_case(paper[k], c, duration)))
+other = workspaces(default_arm().with_elevation_deg(30.0).with_tip_mass(2.0))
+table("non-paper arm (30 deg, 2 kg tip mass, its own designs)", lambda c, k: run_metrics(run_case(other[k], c, duration)))
+if points:
+    point_ws = {k: [Workspace(p.apply(paper[k].arm)) for p in robustness_set()] for k in KINDS}
+
+    def worst(c, k):
+        ms = [run_metrics(run_case(w, c, duration, design=paper[k])) for w in point_ws[k]]
+        return max(ms, key=lambda m: (not m.stable, settle(m)))
+
+    table("worst of the nine operating points (nominal designs)", worst)
