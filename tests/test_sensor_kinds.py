@@ -117,3 +117,38 @@ def test_arm_file_kind_and_presets():
         Sensors(kind="dynamic", fusion_time=0.0)
     assert sensors_from_arm(default_arm()) == Sensors(rate=1000.0)
     assert sensor_dynamics(build_linearised_arm(default_arm(), "torque", elements=6), Sensors()) is None
+
+
+def _closed_loop_growth(ws, sensors, controller) -> float:
+    """Largest growth rate [1/s] of the linear closed loop: the discrete plant with the sensors'
+    dynamics and the controller's split form (no hold: time-invariant)."""
+    from flexarm.sim.loop import controller_split_form, discretise
+
+    plant = discretise(ws.test_arm("torque"), controller.dt, 0.0, sensors)
+    sp = controller_split_form(controller)
+    Cy = plant.Cs[plant.sensor_rows]
+    Bu = plant.Bd[:, 0]
+    top = np.hstack([plant.Ad + np.outer(Bu, sp.Dy @ Cy), np.outer(Bu, sp.Cc)])
+    bot = np.hstack([sp.By @ Cy + np.outer(sp.Bu, sp.Dy @ Cy), sp.Ac + np.outer(sp.Bu, sp.Cc)])
+    return float(np.max(np.log(np.abs(np.linalg.eigvals(np.vstack([top, bot])))))) / controller.dt
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", [default_arm(), default_arm().with_elevation_deg(30.0).with_tip_mass(2.0)],
+                         ids=["paper", "30deg-2kg"])
+def test_an_observer_that_models_the_static_inclinometer_is_stable_where_one_that_does_not_is_not(arm):
+    """The LQG with the accelerometer tilt's physics, filter and latency in its observer model
+    (lqr_sensed) stabilises the arm with accelerometer-only inclinometers; the same weights without
+    that model (designed on the arm with ideal sensors) do not."""
+    from flexarm.experiments import Workspace
+    from flexarm.plant.sensors import arm_with_sensors
+
+    sensors = replace(PRESETS["static"], rate=None)
+    ws = Workspace(arm_with_sensors(arm, sensors))
+    blind_ws = Workspace(arm)
+    aware = ws.controller("lqr_sensed")
+    blind = blind_ws.controller("lqr_sensed")
+    assert aware.nx > blind.nx + 12                 # the sensors' states and the 10 ms delay line
+    assert _closed_loop_growth(ws, sensors, aware) < 0.0
+    assert _closed_loop_growth(ws, sensors, blind) > 1.0
+    assert blind_ws.measurement_model(1e-3) is None
