@@ -152,3 +152,22 @@ def test_an_observer_that_models_the_static_inclinometer_is_stable_where_one_tha
     assert _closed_loop_growth(ws, sensors, aware) < 0.0
     assert _closed_loop_growth(ws, sensors, blind) > 1.0
     assert blind_ws.measurement_model(1e-3) is None
+
+
+def test_cli_sensors_preset_and_sensor_error(capsys):
+    import json
+
+    from flexarm.cli import main
+    from flexarm.cli._common import SENSOR_PRESETS
+
+    assert SENSOR_PRESETS == tuple(PRESETS)
+    assert main(["simulate", "--sensors", "static", "--controller", "lqr_sensed", "--duration", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["sensors"]["kind"] == "static" and out["sensors"]["delay"] == PRESETS["static"].delay
+    err = out["metrics"]["sensor_error_deg"]
+    assert len(err["max"]) == len(err["rms"]) == 3
+    assert all(m >= r > 0.0 for m, r in zip(err["max"], err["rms"]))
+    assert main(["simulate", "--controller", "lqr_sensed", "--duration", "2", "--json"]) == 0
+    ideal = json.loads(capsys.readouterr().out)["metrics"]["sensor_error_deg"]
+    assert ideal["max"] == [0.0, 0.0, 0.0]
+    assert err["max"][2] > 1.0                     # the accelerometer tilt at the tip during the impact

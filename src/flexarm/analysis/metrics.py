@@ -24,7 +24,7 @@ import numpy as np
 
 from ..signals import settling_time
 
-__all__ = ["RunMetrics", "settling_time", "run_metrics"]
+__all__ = ["RunMetrics", "settling_time", "run_metrics", "sensor_error_deg"]
 
 
 @dataclass(frozen=True)
@@ -86,3 +86,16 @@ def run_metrics(result) -> RunMetrics:
         peak_torque=float(np.nanmax(np.abs(result["torque"]))) if np.any(ok) else math.nan,
         final_tip_offset_deg=float(np.mean(tail)) if np.all(np.isfinite(tail)) else math.nan,
     )
+
+
+def sensor_error_deg(result) -> dict:
+    """The sensors' error against the true tilt angles over a run: per sensor (rod 1, A2, tip) the
+    maximum and RMS of measured minus true [deg], ``{"max": [..3], "rms": [..3]}`` (up to a
+    divergence; NaN when no sample is finite)."""
+    out = {"max": [], "rms": []}
+    for meas, true in (("meas1", "theta1"), ("meas2", "theta_A2"), ("meas3", "theta_tip")):
+        err = np.degrees(np.asarray(result[meas]) - np.asarray(result[true]))
+        err = err[np.isfinite(err)]
+        out["max"].append(float(np.max(np.abs(err))) if len(err) else math.nan)
+        out["rms"].append(_rms(err) if len(err) else math.nan)
+    return out

@@ -34,8 +34,24 @@ def add_out_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="DIR", default=None, help="folder to write figures and data to")
 
 
+#: The sensor presets ``--sensors`` offers (:data:`flexarm.plant.sensors.PRESETS`; named here so
+#: that building the parser imports no numerical code).
+SENSOR_PRESETS = ("ideal", "static", "dynamic")
+
+
+def add_sensors_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--sensors", choices=SENSOR_PRESETS, default=None, metavar="PRESET",
+                        help="replace the arm file's [sensors] by a preset: ideal (true angles), static "
+                             "(accelerometer tilt), dynamic (gyro-fused inclinometer); docs/sensors.md")
+
+
 def arm_from_args(args: argparse.Namespace) -> ArmSpec:
-    return load_arm(args.arm)
+    arm = load_arm(args.arm)
+    if getattr(args, "sensors", None) is not None:
+        from ..plant.sensors import arm_with_sensors
+
+        arm = arm_with_sensors(arm, args.sensors)
+    return arm
 
 
 def write_text_atomic(option: str, path: str | Path, text: str) -> Path:

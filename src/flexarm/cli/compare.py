@@ -16,7 +16,7 @@ import sys
 import time
 
 from ._cases import add_run_options, check_run_options
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, add_sensors_option, check_out_target, emit, table
 
 
 def _offset_cell(value: float):
@@ -26,6 +26,7 @@ def _offset_cell(value: float):
 def register(sub) -> None:
     p = sub.add_parser("compare", help="the paper's impact experiment: every case on the test arm, and the bound")
     add_arm_argument(p)
+    add_sensors_option(p)
     add_run_options(p)
     p.add_argument("--no-bound", action="store_true",
                    help="skip the actuator limit's lower bound on the settling time (a linear program, a few s)")
@@ -39,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
     check_run_options(args)
     if args.out:
         check_out_target(args.out)
+    from ..analysis.metrics import sensor_error_deg
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
@@ -66,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         metrics[name]["diverged_signal"] = results[name].diverged_signal
         metrics[name]["tip_offset_per_load_step_deg"] = res.offsets[name].root_deg
         metrics[name]["tip_offset_tip_load_deg"] = res.offsets[name].tip_deg
+        metrics[name]["sensor_error_deg"] = sensor_error_deg(results[name])
     bound = None if res.bound is None else res.bound.summary()
     payload = {
         "arm": ws.arm.source,

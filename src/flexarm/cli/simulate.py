@@ -16,7 +16,7 @@ import sys
 from ..controllers.registry import case_names
 from ..errors import ConfigError
 from ._cases import CASE_CHOICES, add_gain_options, add_run_options, check_run_options, given_gains, with_gains
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, add_sensors_option, check_out_target, emit, table
 
 METRIC_COLUMNS = [("stable", "stable"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3deg_s", "< 3 deg after [s]"),
                   ("settle_1deg_s", "< 1 deg after [s]"), ("peak_command", "peak u [N m]"),
@@ -32,6 +32,7 @@ def register(sub) -> None:
                         "adrc_paper (default adrc)")
     add_gain_options(p, "gains (replace the case's; default: the case's own)")
     add_run_options(p)
+    add_sensors_option(p)
     p.add_argument("--vary", action="append", default=[], metavar="NAME=VALUE",
                    help="run on ARM with this dimension of flexarm sweep changed (repeatable), the controller "
                         "still designed on ARM: a sweep's row again")
@@ -49,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     gains = given_gains(args)
-    from ..analysis.metrics import run_metrics
+    from ..analysis.metrics import run_metrics, sensor_error_deg
     from ..controllers.registry import resolve_case
     from ..experiments import run_case
     from ._cases import workspace_from_args
@@ -73,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         result = run_case(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
     metrics = run_metrics(result).as_dict()
+    metrics["sensor_error_deg"] = sensor_error_deg(result)
     payload = {
         "arm": ws.arm.source,
         "controller": name,
@@ -83,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         "duration": result.duration,
         "reference": args.reference,
         "impact": result.info["impact"],
+        "sensors": result.info["sensors"],
         "holding_torque": result.holding_torque,
         "locked_frequencies_hz": [w / (2 * math.pi) for w in ws.test_arm("locked").frequencies()[:3]],
         "metrics": metrics,

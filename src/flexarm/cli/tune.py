@@ -25,7 +25,7 @@ import sys
 
 from ..controllers.registry import SEARCHES
 from ..errors import ConfigError
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, add_sensors_option, check_out_target, emit, table
 
 HEADER = (
     "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
@@ -39,6 +39,7 @@ HEADER = (
 def register(sub) -> None:
     p = sub.add_parser("tune", help="search ADRC/PID/LQG gains for the shortest worst-case settling time")
     add_arm_argument(p)
+    add_sensors_option(p)
     p.add_argument("--controller", choices=list(SEARCHES), default="adrc",
                    help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model; "
                         "lqi = the same with integral action on the flat output F (holds F under any load)")
