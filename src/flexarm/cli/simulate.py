@@ -20,7 +20,7 @@ import sys
 from ..controllers.registry import case_names
 from ..errors import ConfigError
 from ._cases import CASE_CHOICES, add_gain_options, add_run_options, check_run_options, given_gains, with_gains
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, add_sensors_option, check_out_target, emit, table
 
 #: Exit status of a run that diverged or ended in a limit cycle.
 EXIT_FAILED_RUN = 3
@@ -39,6 +39,7 @@ def register(sub) -> None:
                         "adrc_paper (default adrc)")
     add_gain_options(p, "gains (replace the case's; default: the case's own)")
     add_run_options(p)
+    add_sensors_option(p)
     p.add_argument("--vary", action="append", default=[], metavar="NAME=VALUE",
                    help="run on ARM with this dimension of flexarm sweep changed (repeatable), the controller "
                         "still designed on ARM: a sweep's row again")
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     gains = given_gains(args)
-    from ..analysis.metrics import run_metrics
+    from ..analysis.metrics import run_metrics, sensor_error_deg
     from ..controllers.registry import resolve_case
     from ..analysis.verdict import run_verdict
     from ..experiments import case_verdict, run_case
@@ -93,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         run_spec = spec if args.dt is None else spec.replace(dt=args.dt)
         verdict = case_verdict(ws, ws.controller(run_spec, args.reference), result, metrics=m)
     metrics = {**m.as_dict(), **verdict_keys(verdict)}
+    metrics["sensor_error_deg"] = sensor_error_deg(result)
     payload = {
         "arm": ws.arm.source,
         "controller": name,
@@ -104,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
         "duration": result.duration,
         "reference": args.reference,
         "impact": result.info["impact"],
+        "sensors": result.info["sensors"],
         "holding_torque": result.holding_torque,
         "locked_frequencies_hz": [w / (2 * math.pi) for w in ws.test_arm("locked").frequencies()[:3]],
         "metrics": metrics,
