@@ -75,7 +75,10 @@ def test_policy_numbers_for_the_paper_arm(paper_arm):
         sf.SensorFaultPolicy(max_rate=-1.0)
 
 
-def _guard(policy=sf.SensorFaultPolicy(max_rate=10.0), dt=1e-3, first=(0.5, 0.4, 0.3)):
+FAST_POLICY = sf.SensorFaultPolicy(max_rate=10.0)
+
+
+def _guard(policy=FAST_POLICY, dt=1e-3, first=(0.5, 0.4, 0.3)):
     p = policy.parameters(dt)
     g = sf.new_guard()
     out = np.empty(3)
@@ -118,7 +121,7 @@ def test_stuck_sensor_only_while_another_moves():
     n_stuck = pol.counts(1e-3)[1]
     rng = np.random.default_rng(0)
     words = []
-    for k in range(n_stuck + 5):
+    for _ in range(n_stuck + 5):
         a = np.array([0.5, 0.4, 0.3]) + 1e-4 * rng.standard_normal(3)
         a[0] = 0.5  # sensor 1 frozen, the others alive (noise)
         words.append(sf.guard_step(a, p, g, out))

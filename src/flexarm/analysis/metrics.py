@@ -27,7 +27,7 @@ import numpy as np
 
 from ..signals import settling_time
 
-__all__ = ["RunMetrics", "settling_time", "run_metrics"]
+__all__ = ["RunMetrics", "settling_time", "run_metrics", "sensor_error_deg"]
 
 
 @dataclass(frozen=True)
@@ -94,3 +94,16 @@ def run_metrics(result) -> RunMetrics:
         sensor_faults=int(faults.get("faulty_samples", 0)),
         safe_mode_s=float(faults.get("safe_time", 0.0)),
     )
+
+
+def sensor_error_deg(result) -> dict:
+    """The sensors' error against the true tilt angles over a run: per sensor (rod 1, A2, tip) the
+    maximum and RMS of measured minus true [deg], ``{"max": [..3], "rms": [..3]}`` (up to a
+    divergence; NaN when no sample is finite)."""
+    out = {"max": [], "rms": []}
+    for meas, true in (("meas1", "theta1"), ("meas2", "theta_A2"), ("meas3", "theta_tip")):
+        err = np.degrees(np.asarray(result[meas]) - np.asarray(result[true]))
+        err = err[np.isfinite(err)]
+        out["max"].append(float(np.max(np.abs(err))) if len(err) else math.nan)
+        out["rms"].append(_rms(err) if len(err) else math.nan)
+    return out

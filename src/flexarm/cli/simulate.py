@@ -4,6 +4,10 @@ One run of the impact experiment on the high-fidelity test arm: ``CASE`` is a ca
 controller registry (``free`` is the free decay with the motor locked; ``none``, ``pid``, ``adrc``
 are short for ``free``, ``pid_paper``, ``adrc_paper``); gain options replace fields of the case's
 design (for example ``--controller pid --kp 60``).
+
+The run's verdict (:mod:`flexarm.analysis.verdict`: ``settled``, ``not settled within the run``,
+``limit cycle``, ``diverged``) is the table's first column and ``metrics.verdict`` in the JSON; the
+command exits 3 for a diverged run or a limit cycle (after printing everything).
 """
 
 from __future__ import annotations
@@ -16,9 +20,12 @@ import sys
 from ..controllers.registry import case_names
 from ..errors import ConfigError
 from ._cases import CASE_CHOICES, add_gain_options, add_run_options, check_run_options, given_gains, with_gains
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, add_sensors_option, check_out_target, emit, table
 
-METRIC_COLUMNS = [("stable", "stable"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3deg_s", "< 3 deg after [s]"),
+#: Exit status of a run that diverged or ended in a limit cycle.
+EXIT_FAILED_RUN = 3
+
+METRIC_COLUMNS = [("verdict", "verdict"), ("peak_tip_deg", "peak tip [deg]"), ("settle_3deg_s", "< 3 deg after [s]"),
                   ("settle_1deg_s", "< 1 deg after [s]"), ("peak_command", "peak u [N m]"),
                   ("rms_command", "RMS u [N m]"), ("saturated_fraction", "at limit [-]"),
                   ("root_excursion_deg", "root excursion [deg]")]
@@ -32,6 +39,7 @@ def register(sub) -> None:
                         "adrc_paper (default adrc)")
     add_gain_options(p, "gains (replace the case's; default: the case's own)")
     add_run_options(p)
+    add_sensors_option(p)
     p.add_argument("--vary", action="append", default=[], metavar="NAME=VALUE",
                    help="run on ARM with this dimension of flexarm sweep changed (repeatable), the controller "
                         "still designed on ARM: a sweep's row again")
@@ -41,7 +49,14 @@ def register(sub) -> None:
 
 
 def case_row(name: str, m: dict) -> list:
-    return [name] + [("yes" if m[k] else "NO") if k == "stable" else m[k] for k, _ in METRIC_COLUMNS]
+    return [name] + [m[k] for k, _ in METRIC_COLUMNS]
+
+
+def verdict_keys(verdict) -> dict:
+    """The verdict's keys of a run's metrics in the JSON (beside ``stable``, which keeps its meaning)."""
+    return {"verdict": verdict.outcome, "verdict_reason": verdict.reason,
+            "tail_saturated_fraction": verdict.tail_saturated_fraction,
+            "closed_loop_growth_rate": verdict.growth_rate}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -49,9 +64,10 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     gains = given_gains(args)
-    from ..analysis.metrics import run_metrics
+    from ..analysis.metrics import run_metrics, sensor_error_deg
     from ..controllers.registry import resolve_case
-    from ..experiments import run_case
+    from ..analysis.verdict import run_verdict
+    from ..experiments import case_verdict, run_case
     from ._cases import workspace_from_args
     from ._common import jsonable, output_dir
 
@@ -70,12 +86,19 @@ def run(args: argparse.Namespace) -> int:
 
         result, varied = varied_run(ws.arm, name, args.vary, args.duration, gains=args.gains)
         ws = Workspace(varied, ws.gains)
+        m = run_metrics(result)
+        verdict = run_verdict(result, None, m)  # designed on another arm: the run's own growth test
     else:
         result = run_case(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
-    metrics = run_metrics(result).as_dict()
+        m = run_metrics(result)
+        run_spec = spec if args.dt is None else spec.replace(dt=args.dt)
+        verdict = case_verdict(ws, ws.controller(run_spec, args.reference), result, metrics=m)
+    metrics = {**m.as_dict(), **verdict_keys(verdict)}
+    metrics["sensor_error_deg"] = sensor_error_deg(result)
     payload = {
         "arm": ws.arm.source,
         "controller": name,
+        "verdict": verdict.outcome,
         "gains": gains or None,
         "spec": {"type": type(spec).__name__, **spec.to_table()},
         "root": result.root,
@@ -83,16 +106,18 @@ def run(args: argparse.Namespace) -> int:
         "duration": result.duration,
         "reference": args.reference,
         "impact": result.info["impact"],
+        "sensors": result.info["sensors"],
         "holding_torque": result.holding_torque,
         "locked_frequencies_hz": [w / (2 * math.pi) for w in ws.test_arm("locked").frequencies()[:3]],
         "metrics": metrics,
         "wall_time_s": result.info["wall_time_s"],
     }
     if args.out:
-        from ..analysis.plots import plot_run
+        from ..plots import run_plot
+        from ._figures import save_png
 
         with output_dir(args.out) as tmp:
-            plot_run(result, tmp / "run.png", title=f"{name} ({result.root} root)")
+            save_png(run_plot(result, arm=ws.arm, case=name, verdict=verdict), tmp / "run.png")
             result.to_csv(tmp / "timeseries.csv", every=args.csv_every)
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm simulate: wrote run.png, timeseries.csv, metrics.json to {args.out}", file=sys.stderr)
@@ -110,7 +135,10 @@ def run(args: argparse.Namespace) -> int:
         text.append(f"\nsensor faults injected: {faults.get('injected', 'none')}; the controller rejected readings "
                     f"in {faults['faulty_samples']} samples, held the safe command (u = 0) for "
                     f"{faults['safe_time']:.3g} s, recoveries: {faults['recoveries']}")
-    if result.diverged:
-        text.append(f"\ndiverged at t = {result.diverged_time:.3f} s ({result.diverged_signal} beyond 45 deg)")
+    text.append(f"\nverdict: {verdict.outcome}: {verdict.reason}")
     emit(args, payload, "\n".join(text))
+    if verdict.failed:
+        print(f"flexarm simulate: the run ended in a {verdict.outcome}" if verdict.outcome == "limit cycle"
+              else "flexarm simulate: the run diverged", f"(exit {EXIT_FAILED_RUN})", file=sys.stderr)
+        return EXIT_FAILED_RUN
     return 0

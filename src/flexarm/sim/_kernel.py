@@ -4,7 +4,8 @@ One sample ``k`` (``t_k = k dt``), in this order:
 
 1. plant signals ``s_k = Cm z_k`` (the torque row's feedthrough is added in step 5);
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
-3. sensors: the true angles ``static + s_k[0:3]`` delayed by ``delay`` samples, plus noise,
+3. sensors: what they see, ``static + s_k[rows]`` (``rows`` 0..2, the true angles, or the rows
+   of the sensors' dynamics appended to the plant), delayed by ``delay`` samples, plus noise,
    quantised, held for ``hold`` samples; then the injected faults of the plan ``fcode``
    (:func:`flexarm.plant.sensor_faults.inject`, this very function compiled);
 4. controller: the readings through the sensor-fault guard
@@ -12,7 +13,9 @@ One sample ``k`` (``t_k = k dt``), in this order:
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
    in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref``,
    ``u_raw = Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
-   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``;
+   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``, or with a
+   drive (``drive_on``) ``u_a = drive_step(u, ...)`` (:mod:`flexarm.plant.drive_step`, its log in
+   ``DLOG[k]``);
 5. log, then ``z_{k+1} = Ad z_k + Bm_u u_a + Bm_f f_k`` (block-tridiagonal modal ``Ad`` or dense);
    states below 1e-200 are flushed to zero (subnormal numbers are slow).
 """
@@ -22,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step
+from ..plant.drive_step import drive_step
 from ..plant.sensor_faults import inject
 
 __all__ = ["run_loop"]
@@ -30,7 +34,7 @@ __all__ = ["run_loop"]
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
               y_static, theta_ref, noise, quant, delay, hold, div_limit,
-              has_faults, fcode, fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF):
+              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, drive_on, DPAR, DG, DLOG, has_faults, fcode):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -63,7 +67,7 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
             if kd < 0:
                 kd = 0
             for i in range(3):
-                v = y_static[i] + S[kd, i] + noise[k, i]
+                v = y_static[i] + S[kd, rows[i]] + noise[k, i]
                 if quant > 0.0:
                     v = np.round(v / quant) * quant
                 meas[i] = v
@@ -111,7 +115,9 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
             for i in range(nc):
                 xc[i] = xcn[i]
         ua = u
-        if ua > u_lim_act:
+        if drive_on:
+            ua = _drive_step(u, z, force[k] if k < n_steps else 0.0, S[k], DPAR, DG, DLOG[k])
+        elif ua > u_lim_act:
             ua = u_lim_act
         elif ua < -u_lim_act:
             ua = -u_lim_act
@@ -166,11 +172,13 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # function"); the loop then compiles uncached (every new process pays the compile) and says so once.
 #
 # numba's cache does not see a change in a function the cached one calls: the kernel's cache key
-# is this file and _run_loop's bytecode, not those of the functions it calls from other modules
-# (controllers.sensor_faults.guard_step, plant.sensor_faults.inject).  GUARD_SOURCE_SHA256 pins their
-# source (tests/test_faults.py checks it), so a change there forces an edit here, which invalidates
-# the cache.
+# is this file and _run_loop's bytecode, not those of the functions it calls from other modules.
+# GUARD_SOURCE_SHA256 pins the source of controllers.sensor_faults.guard_step and
+# plant.sensor_faults.inject (tests/test_faults.py checks it), so a change there forces an edit
+# here, which invalidates the cache.
 GUARD_SOURCE_SHA256 = "e70f95b46d31db03a73d35f88f2f6da6e4223f3d90bb789fd3edbde555704198"
+# DRIVE_SOURCE_SHA256 does the same for plant.drive_step.drive_step (tests/test_drive.py checks it).
+DRIVE_SOURCE_SHA256 = "cc1cfe3fc7928aff207a8b8713d31b1674ec4aad3d005b703c08e972667f92d9"
 
 _compiled = {}
 
@@ -178,9 +186,10 @@ _compiled = {}
 def _build(cache: bool):
     from numba import njit
 
-    global _guard, _restart, _inject
+    global _guard, _restart, _drive_step, _inject
     _guard = njit(cache=cache, fastmath=False, nogil=True)(guard_step)
     _inject = njit(cache=cache, fastmath=False, nogil=True)(inject)
+    _drive_step = njit(cache=cache, fastmath=False, nogil=True)(drive_step)
     _restart = njit(cache=cache, fastmath=False, nogil=True)(_restart_py)
     return njit(cache=cache, fastmath=False, nogil=True)(_run_loop)
 

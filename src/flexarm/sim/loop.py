@@ -31,12 +31,16 @@ from ..arm import ActuatorSpec
 from ..errors import ConfigError, DivergenceError
 from ..linear import zoh
 from ..plant import LinearisedArm, checked_actuator
+from ..plant.drive import DRIVE_SIGNALS
+from ..plant.drive_step import LOG as DRIVE_LOG
+from ..plant.linearised import DRIVE_ROOT
 from ..plant.impact import HalfSineImpact
 from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
-from ..plant.sensors import SensorChain, Sensors, sensors_from_arm
+from ..plant.sensors import SensorChain, SensorDynamics, Sensors, reading_noise, sensor_dynamics, sensors_from_arm
 from .result import SIGNAL_UNITS, SimulationResult
 
-__all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS"]
+__all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS", "plant_signals",
+           "drive_parameters"]
 
 # Every signal is logged per sample (about 20 float64 arrays): 5e6 samples is about 1 GB.
 MAX_SAMPLES = 5_000_000
@@ -47,6 +51,9 @@ log = logging.getLogger(__name__)
 # the sensor angles; dtheta1 is also the root angle), then the torque at O
 PLANT_SIGNALS = ("dtheta1", "dtheta_A2", "dtheta_tip", "tip_deflection", "torque")
 _TORQUE = PLANT_SIGNALS.index("torque")
+#: Rows appended after :data:`PLANT_SIGNALS` when the sensors have dynamics (kind ``static`` or
+#: ``dynamic``): what the three sensors read, deviations from their static reading [rad].
+SENSED_SIGNALS = ("sensed1", "sensed2", "sensed3")
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +77,10 @@ class DiscretePlant:
         Diagonal, super- and sub-diagonal of the block-diagonal modal ``Ad``.
     Bm, Cm : numpy.ndarray
         Input and signal matrices in the coordinates the kernel steps (modal or original).
+    sensors : SensorDynamics or None
+        The sensors' dynamics appended to the state (after the arm's and the lag's) and their
+        readings appended to the signals (:data:`SENSED_SIGNALS`); None: the sensors read the
+        true angles (rows 0..2).
     """
 
     test_arm: LinearisedArm
@@ -86,6 +97,19 @@ class DiscretePlant:
     dsub: np.ndarray
     Bm: np.ndarray
     Cm: np.ndarray
+    sensors: SensorDynamics | None = None
+
+    @property
+    def sensor_rows(self) -> np.ndarray:
+        """The signal rows the three sensors read (the true angles, or the sensed rows)."""
+        return np.arange(3) if self.sensors is None else len(plant_signals(self.test_arm)) + np.arange(3)
+
+    @property
+    def sensor_static(self) -> np.ndarray:
+        """The sensors' readings at rest [rad]."""
+        if self.sensors is None:
+            return np.asarray(self.test_arm.static_angles, dtype=float)
+        return np.asarray(self.sensors.static_reading, dtype=float)
 
     @property
     def modal(self) -> bool:
@@ -100,15 +124,49 @@ class DiscretePlant:
         return self.V_inv @ x if self.modal else np.array(x, dtype=float)
 
 
-def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0):
-    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state last when ``lag > 0``)."""
+def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0, sensors: SensorDynamics | None = None):
+    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state after the arm's when
+    ``lag > 0``; with ``sensors`` their states last and their readings as :data:`SENSED_SIGNALS`).
+
+    The arm's signals are :func:`plant_signals` of the test arm (with a drive or a rocking chassis,
+    the drive's :data:`~flexarm.plant.drive.DRIVE_SIGNALS` after the torque)."""
+    A, B, Cs, Ds = _arm_plant(test_arm, lag)
+    if sensors is None:
+        return A, B, Cs, Ds
+    # the inertial outputs y = C x_arm + D [u_a, f] drive the sensors: xs' = As xs + Bs y
+    n2 = 2 * test_arm.n
+    nx, ns = A.shape[0], sensors.ns
+    io = sensors.inertial
+    Cy = np.zeros((io.C.shape[0], nx))
+    Cy[:, :n2] = io.C
+    Dy = np.zeros((io.C.shape[0], 2))
+    Dy[:, 1] = io.D[:, 1]
+    if lag > 0.0:
+        Cy[:, n2] = io.D[:, 0]                 # u_a is the lag state
+    else:
+        Dy[:, 0] = io.D[:, 0]
+    Aa = np.block([[A, np.zeros((nx, ns))], [sensors.B @ Cy, sensors.A]])
+    Ba = np.vstack([B, sensors.B @ Dy])
+    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((3, nx)), sensors.C]])
+    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(3)])
+
+
+def _arm_plant(test_arm: LinearisedArm, lag: float):
     n = test_arm.n
     A, B, Cq = test_arm.state_space()
+    dl = test_arm.drive
+    names = plant_signals(test_arm)
     torque_row = np.zeros(2 * n)
-    Ds = np.zeros(len(PLANT_SIGNALS))
-    if test_arm.root == "locked":
+    feed = 1.0
+    if dl is not None:
+        torque_row, feed = np.array(dl.torque_row), dl.torque_feedthrough
+        if lag > 0.0 and test_arm.root == DRIVE_ROOT:
+            raise ConfigError("actuator.lag", lag, "0 s with a cylinder drive (its dynamics are the drive's)")
+    elif test_arm.root == "locked":
         cyl = test_arm.arm.cylinder
         torque_row[0], torque_row[n] = -cyl.stiffness, -cyl.damping
+    extra = np.zeros((0, 2 * n)) if dl is None else np.array(dl.rows)
+    Ds = np.zeros(len(names))
     if lag > 0.0:
         nx = 2 * n + 1
         Aa = np.zeros((nx, nx))
@@ -118,18 +176,45 @@ def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0):
         Ba = np.zeros((nx, 2))
         Ba[2 * n, 0] = 1.0 / lag
         Ba[:2 * n, 1] = B[:, 1]
-        Cs = np.zeros((len(PLANT_SIGNALS), nx))
+        Cs = np.zeros((len(names), nx))
         Cs[:_TORQUE, :2 * n] = Cq
         Cs[_TORQUE, :2 * n] = torque_row
-        Cs[_TORQUE, 2 * n] = 1.0
+        Cs[_TORQUE, 2 * n] = feed
+        Cs[_TORQUE + 1:, :2 * n] = extra
         return Aa, Ba, Cs, Ds
-    Cs = np.vstack([Cq, torque_row])
-    Ds[_TORQUE] = 1.0
+    Cs = np.vstack([Cq, torque_row, extra])
+    Ds[_TORQUE] = feed
     return A, B, Cs, Ds
 
 
-def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0) -> DiscretePlant:
-    """Exact zero-order-hold discretisation of the test arm.
+def plant_signals(test_arm: LinearisedArm) -> tuple[str, ...]:
+    """The rows of the loop's signal matrix for ``test_arm``: :data:`PLANT_SIGNALS`, and with a
+    drive or a rocking chassis :data:`flexarm.plant.drive.DRIVE_SIGNALS` after them."""
+    return PLANT_SIGNALS + (DRIVE_SIGNALS if test_arm.drive is not None else ())
+
+
+def drive_parameters(plant: "DiscretePlant") -> tuple[np.ndarray, np.ndarray] | None:
+    """The drive step's parameters and its row ``g`` (:mod:`flexarm.plant.drive_step`) for a plant
+    driven by an electric cylinder; None for the others."""
+    arm = plant.test_arm
+    if arm.root != DRIVE_ROOT:
+        return None
+    dl, drive = arm.drive, arm.arm.drive
+    names = plant_signals(arm)
+    i_v = names.index("nut_speed")
+    c_v = plant.Cs[i_v]
+    V = plant.V if plant.modal else np.eye(plant.nx)
+    g = c_v @ plant.Ad @ V
+    b, h = float(c_v @ plant.Bd[:, 0]), float(c_v @ plant.Bd[:, 1])
+    lo, hi = drive.stroke
+    par = np.array([dl.motor_stall_force, dl.static_force, drive.friction_ratio, lo - dl.static_length,
+                    hi - dl.static_length, b, h, names.index("drive_force"), names.index("nut_travel"), i_v, 0.0,
+                    drive.no_load_speed])
+    return par, np.ascontiguousarray(g)
+
+
+def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0, sensors: Sensors | None = None) -> DiscretePlant:
+    """Exact zero-order-hold discretisation of the test arm (with the sensors' dynamics, if any).
 
     Parameters
     ----------
@@ -138,10 +223,14 @@ def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0) -> Discrete
         Sample period [s].
     lag : float
         Actuator first-order time constant [s] (0: none).
+    sensors : Sensors, optional
+        Sensors whose kind has dynamics (``static``, ``dynamic``): appended to the plant
+        (:func:`flexarm.plant.sensors.sensor_dynamics`).  None or ``ideal``: none.
     """
     if not (np.isfinite(dt) and dt > 0.0):
         raise ConfigError("dt", dt, "a sample period > 0 s")
-    A, B, Cs, Ds = continuous_plant(test_arm, lag)
+    dynamics = None if sensors is None else sensor_dynamics(test_arm, sensors)
+    A, B, Cs, Ds = continuous_plant(test_arm, lag, dynamics)
     nx = A.shape[0]
     Ad, Bd = zoh(A, B, dt)
     V = V_inv = None
@@ -166,7 +255,7 @@ def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0) -> Discrete
         d0 = dsup = dsub = np.zeros(nx)
         Bm, Cm = Bd.copy(), Cs.copy()
     return DiscretePlant(test_arm, float(dt), float(lag), Ad, Bd, Cs, Ds, V, V_inv, d0, dsup, dsub,
-                         np.ascontiguousarray(Bm), np.ascontiguousarray(Cm))
+                         np.ascontiguousarray(Bm), np.ascontiguousarray(Cm), dynamics)
 
 
 # ----------------------------------------------------------------------------- controllers
@@ -228,8 +317,8 @@ def controller_guard(controller, meas0):
     compiled loop (:mod:`flexarm.controllers.sensor_faults`), the controller reset from ``meas0``.
 
     A controller object without a policy of its own gets a transparent guard (never safe)."""
-    from ..controllers import sensor_faults as sf  # noqa: PLC0415
-    from ..controllers.base import start_map  # noqa: PLC0415
+    from ..controllers import sensor_faults as sf
+    from ..controllers.base import start_map
 
     if controller is None:
         return sf.transparent_parameters(), sf.new_guard(), np.zeros((1, 3))
@@ -259,7 +348,7 @@ def _status_word(controller) -> int:
 def fault_summary(status: np.ndarray, dt: float) -> dict:
     """What the sensor-fault guard did in a run: ``faulty_samples`` (a reading rejected or a sensor
     stuck), ``safe_samples``, ``safe_time`` [s], ``recoveries``."""
-    from ..controllers import sensor_faults as sf  # noqa: PLC0415
+    from ..controllers import sensor_faults as sf
 
     w = np.asarray(status, dtype=np.int64)
     faulty = (w & (sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3 | sf.STUCK)) != 0
@@ -293,7 +382,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
              initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
              method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
              impact_position_check: bool = True, discrete: DiscretePlant | None = None,
-             sensor_faults: SensorFaults | None = None) -> SimulationResult:
+             hold_drive: bool = False, sensor_faults: SensorFaults | None = None) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
@@ -330,6 +419,9 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         Controller name in the result.
     discrete : DiscretePlant, optional
         ``test_arm`` already discretised at ``dt`` with the actuator's lag (default: :func:`discretise` here).
+    hold_drive : bool
+        With an electric cylinder (root ``"drive"``): hold its nut still whatever the command and
+        the load (the motor locked, as a brake would).
 
     Returns
     -------
@@ -364,11 +456,14 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if n_steps > MAX_SAMPLES:
         raise ConfigError("duration / dt", f"{duration:g} s / {dt:g} s",
                           f"at most {MAX_SAMPLES:.0e} samples in one run (shorten the run or lower the rate)")
-    if discrete is None:
-        plant = discretise(test_arm, dt, actuator.lag)
-    elif discrete.test_arm is not test_arm or abs(discrete.dt - dt) > 1e-12 * dt or discrete.lag != actuator.lag:
+    if discrete is not None and (discrete.test_arm is not test_arm or abs(discrete.dt - dt) > 1e-12 * dt
+                                 or discrete.lag != actuator.lag):
         raise ConfigError("discrete", f"dt {discrete.dt:g} s, lag {discrete.lag:g} s",
                           f"test_arm discretised at dt = {dt:g} s with the actuator lag {actuator.lag:g} s")
+    have = () if discrete is None or discrete.sensors is None else discrete.sensors.sensors.dynamics
+    if discrete is None or have != sensors.dynamics:
+        # the sensors' dynamics are part of the discrete plant: one without them (or with others) is rebuilt
+        plant = discretise(test_arm, dt, actuator.lag, sensors)
     else:
         plant = discrete
     f = _force_samples(impact, force, dt, n_steps)
@@ -380,6 +475,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             raise ConfigError("initial_state", init.shape, f"shape ({2 * n},)")
         x0[:2 * n] = init
     y_static = np.asarray(test_arm.static_angles, dtype=float)
+    noise = reading_noise(sensors, plant.sensors, dt, n_steps + 1)
     u_lim_ctrl = np.inf
     theta_ref = y_static.copy()
     if controller is not None:
@@ -387,14 +483,21 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             u_lim_ctrl = float(controller.u_limit)
         theta_ref = np.asarray(controller.theta_ref, dtype=float).reshape(3)
     u_lim_act = float(actuator.torque_limit)
+    drive = drive_parameters(plant)
+    if drive is not None:
+        u_lim_act = 1.0                  # the duty
+        drive[0][10] = 1.0 if hold_drive else 0.0
+    DLOG = np.zeros((n_steps + 1, len(DRIVE_LOG) if drive is not None else 1))
 
     started = time.perf_counter()
     if method == "compiled":
-        S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle, faults)
+        S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl,
+                                                           u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
+                                                           faults)
     else:
-        S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                    u_lim_act, sensors, divergence_angle, faults)
+        S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, theta_ref,
+                                                            u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
+                                                            faults)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -404,6 +507,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         MEAS[k_div:] = np.nan
         URAW[k_div:] = np.nan
         UC[k_div:] = np.nan
+        DLOG[k_div:] = np.nan
     signals = {
         "theta1": y_static[0] + S[:, 0], "theta_A2": y_static[1] + S[:, 1], "theta_tip": y_static[2] + S[:, 2],
         "dtheta1": S[:, 0], "dtheta_A2": S[:, 1], "dtheta_tip": S[:, 2],
@@ -413,6 +517,14 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         "force": np.concatenate([f, [0.0]]),
         "sensor_status": STATUS,
     }
+    if test_arm.drive is not None:
+        for i, key in enumerate(DRIVE_SIGNALS):
+            signals[key] = S[:, _TORQUE + 1 + i]
+    if drive is not None:
+        signals["duty"] = DLOG[:, 0]
+        signals["screw_friction"] = DLOG[:, 1]
+        signals["current"] = DLOG[:, 2] * test_arm.arm.drive.stall_current
+        signals["nut_stuck"] = DLOG[:, 3]
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_signal = PLANT_SIGNALS[i_div] if diverged else None
     div_time = float(t[k_div]) if diverged else float("nan")
@@ -427,8 +539,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                                                "start": impact.start, "position": impact.position,
                                                "impulse": impact.impulse},
         "actuator": {"torque_limit": actuator.torque_limit, "lag": actuator.lag},
-        "sensors": {"rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
-                    "delay": sensors.delay, "seed": sensors.seed},
+        "sensors": {"kind": sensors.kind, "rate": sensors.rate, "noise": sensors.noise,
+                    "quantisation": sensors.quantisation, "delay": sensors.delay, "seed": sensors.seed},
         "theta_ref": theta_ref,
         "modal": plant.modal,
         "final_state": np.asarray(final_state, dtype=float),
@@ -441,11 +553,11 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                             diverged_time=div_time, diverged_signal=div_signal, method=method, info=info)
 
 
-def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_ctrl, u_lim_act, sensors,
-                  divergence_angle, faults):
+def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_lim_act, sensors, noise,
+                  divergence_angle, drive, DLOG, faults):
     from ._kernel import run_loop
 
-    ns = len(PLANT_SIGNALS)
+    ns = plant.Cm.shape[0]
     S = np.empty((n_steps + 1, ns))
     MEAS = np.empty((n_steps + 1, 3))
     URAW = np.empty(n_steps + 1)
@@ -454,7 +566,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
     ZF = np.empty(plant.nx)
     plan = faults.plan(n_steps + 1, plant.dt) if not faults.none else np.zeros((1, 3))
     if controller is not None:
-        meas0 = _initial_reading(plant, x0, y_static, sensors)
+        meas0 = _initial_reading(plant, x0, noise[0], sensors)
         inject(plan[0], meas0, np.full(3, np.nan))
         guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
@@ -463,39 +575,45 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
         z1 = np.zeros(1)
         ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
         guard = controller_guard(None, None)
-    noise = sensors.noise_samples(n_steps + 1)
     z0 = plant.to_kernel(x0)
     # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
     arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
     status = run_loop(bool(plant.modal), arr(plant.d0), arr(plant.dsup), arr(plant.dsub), arr(plant.Ad),
                       arr(plant.Bm[:, 0]), arr(plant.Bm[:, 1]), arr(plant.Cm), arr(plant.Ds), arr(z0), arr(f),
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
-                      arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
+                      arr(plant.sensor_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
-                      float(divergence_angle), not faults.none, arr(plan), *(arr(a) for a in guard),
-                      S, MEAS, URAW, UC, STATUS, ZF)
+                      float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
+                      np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), drive is not None,
+                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG,
+                      not faults.none, arr(plan))
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
 
-def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
+def _initial_reading(plant, x0, noise0, sensors) -> np.ndarray:
     """The sensor reading at ``k = 0`` (noise sample 0 included), for the controller's bumpless reset."""
-    v = y_static + (plant.Cs @ x0)[:3] + sensors.noise_samples(1)[0]
+    v = plant.sensor_static + (plant.Cs @ x0)[plant.sensor_rows] + noise0
     q = sensors.quantisation
     return np.round(v / q) * q if q > 0.0 else v
 
 
-def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_act, sensors,
-                   divergence_angle, faults):
-    ns = len(PLANT_SIGNALS)
+def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sensors, noise,
+                   divergence_angle, drive, DLOG, faults):
+    ns = plant.Cs.shape[0]
+    if drive is not None:
+        from ..plant.drive_step import drive_step
+
+        g_x = drive[1] @ plant.V_inv if plant.modal else drive[1]   # the row in the original coordinates
     S = np.full((n_steps + 1, ns), np.nan)
     MEAS = np.full((n_steps + 1, 3), np.nan)
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
-    chain = SensorChain(sensors, plant.dt, n_steps + 1)
+    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise)
     plan = None if faults.none else faults.plan(n_steps + 1, plant.dt)
     held = np.full(3, np.nan)
+    rows, y_static = plant.sensor_rows, plant.sensor_static
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
     for k in range(n_steps + 1):
@@ -504,7 +622,7 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
         if np.any(bad):
             return S, MEAS, URAW, UC, STATUS, ((1, k, int(np.argmax(bad))), x)
-        meas = chain.read(k, y_static + s[:3])
+        meas = chain.read(k, y_static + s[rows])
         if plan is not None:
             inject(plan[k], meas, held)
         MEAS[k] = meas
@@ -515,7 +633,10 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
                 controller.reset(meas, 0.0)
             u = float(controller.step(meas))
             STATUS[k] = _status_word(controller)
-        ua = min(max(u, -u_lim_act), u_lim_act)
+        if drive is not None:
+            ua = float(drive_step(u, x, f[k] if k < n_steps else 0.0, s, drive[0], g_x, DLOG[k]))
+        else:
+            ua = min(max(u, -u_lim_act), u_lim_act)
         URAW[k] = float(controller.signals.get("u_raw", u)) if controller is not None and hasattr(controller, "signals") else u
         UC[k] = u
         S[k] += Ds * ua
