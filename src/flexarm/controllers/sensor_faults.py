@@ -18,7 +18,10 @@ its state.  The policy, per sample ``k`` and sensor ``i``:
    :meth:`SensorFaultPolicy.for_arm` sets ``max_rate = 10 sqrt(3 g / L)`` [rad/s], ``L`` the arm's
    length (root + beam): ten times the angular rate a rigid rod of the arm's length reaches falling
    about O from the horizontal to the vertical (24.5 rad/s on the paper arm, whose fastest reading
-   in the impact experiment changes at 7.4 rad/s).  A faulty reading is *not fed* to the
+   in the impact experiment changes at 7.4 rad/s).  For sensors that do not read the true angle
+   (``[sensors] kind`` static or dynamic: their tilt comes from the specific force and swings with
+   the arm's acceleration), the jump test is off and the range is atan2's, +-180 deg.
+   A faulty reading is *not fed* to the
    controller: it sees the sensor's last valid reading instead (a hold), and the sample counts as
    faulty.
 2. **A stuck sensor.**  A sensor whose reading stays within ``stuck_band = noise / 4`` of itself
@@ -89,6 +92,10 @@ GUARD_SIZE = 23
 NEVER = 1.0e15
 
 
+#: ``max_rate`` [rad/s] for sensors that do not read the true angle: the jump test is off.
+NON_IDEAL_MAX_RATE = 1e6
+
+
 @dataclass(frozen=True)
 class SensorFaultPolicy:
     """The numbers of the sensor-fault policy (module text); times in s, angles in rad.
@@ -150,6 +157,11 @@ class SensorFaultPolicy:
         fields = {"max_rate": 10.0 * math.sqrt(3.0 * float(arm.gravity) / length),
                   "sensor_period": float(_sensor_period(arm.sensors)), "noise": float(arm.sensors.noise),
                   "quantisation": float(arm.sensors.quantisation)}
+        if getattr(arm.sensors, "kind", "ideal") != "ideal":
+            # an inclinometer that reads specific force (alone, or fused with a gyro) swings with the
+            # arm's acceleration, far beyond the rate of the true angle: only the reading's own range
+            # (atan2's, +-180 deg) and finiteness tell a fault; the jump test is off
+            fields.update(angle_limit=math.pi, max_rate=NON_IDEAL_MAX_RATE)
         fields.update(changes)
         return cls(**fields)
 
