@@ -21,7 +21,7 @@ LAYERS = (
     {"beam"},
     {"equivalent"},
     {"flatness"},
-    {"controllers", "plant"},
+    {"controllers", "plant", "planning"},
     {"sim"},
     {"analysis"},
     {"experiments"},

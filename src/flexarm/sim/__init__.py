@@ -2,5 +2,6 @@
 
 from .loop import DiscretePlant, discretise, simulate
 from .result import SimulationResult
+from .tracking import Tracking
 
-__all__ = ["DiscretePlant", "SimulationResult", "discretise", "simulate"]
+__all__ = ["DiscretePlant", "SimulationResult", "Tracking", "discretise", "simulate"]

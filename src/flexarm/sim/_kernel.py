@@ -6,8 +6,10 @@ One sample ``k`` (``t_k = k dt``), in this order:
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
 3. sensors: the true angles ``static + s_k[0:3]`` delayed by ``delay`` samples, plus noise,
    quantised, held for ``hold`` samples;
-4. controller: ``y = meas - theta_ref``, ``u_raw = Cc xc + Dy y``, ``u = clip(u_raw, +-u_lim_ctrl)``,
-   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``;
+4. controller: ``y = meas - theta_ref - ref_dev[k]``, ``u_raw = u_ff[k] + Cc xc + Dy y``,
+   ``u = clip(u_raw, +-u_lim_ctrl)``, ``xc <- Ac xc + By y + Bu (u - u_ff[k])``; then the actuator
+   ``u_a = clip(u, +-u_lim_act)`` (``ref_dev``, ``u_ff``: a planned move, :mod:`flexarm.sim.tracking`;
+   zeros for a constant target);
 5. log, then ``z_{k+1} = Ad z_k + Bm_u u_a + Bm_f f_k`` (block-tridiagonal modal ``Ad`` or dense);
    states below 1e-200 are flushed to zero (subnormal numbers are slow).
 """
@@ -23,7 +25,7 @@ __all__ = ["run_loop"]
 @njit(cache=True, fastmath=False, nogil=True)
 def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
              ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
-             y_static, theta_ref, noise, quant, delay, hold, div_limit,
+             y_static, theta_ref, ref_dev, u_ff, noise, quant, delay, hold, div_limit,
              S, MEAS, URAW, UC, ZF):
     nz = z0.shape[0]
     ns = Cm.shape[0]
@@ -61,11 +63,11 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
         for i in range(3):
             MEAS[k, i] = meas[i]
         # 4. controller and actuator
-        u_raw = 0.0
+        uff = u_ff[k]
+        u_raw = uff
         if ctrl_on:
             for i in range(3):
-                y[i] = meas[i] - theta_ref[i]
-            u_raw = 0.0
+                y[i] = meas[i] - theta_ref[i] - ref_dev[k, i]
             for j in range(nc):
                 u_raw += Cc[j] * xc[j]
             for i in range(3):
@@ -77,7 +79,7 @@ def run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_ste
             u = -u_lim_ctrl
         if ctrl_on:
             for i in range(nc):
-                acc = Bc[i] * u
+                acc = Bc[i] * (u - uff)
                 for j in range(nc):
                     acc += Ac[i, j] * xc[j]
                 for j in range(3):

@@ -34,6 +34,7 @@ from ..plant import LinearisedArm, checked_actuator
 from ..plant.impact import HalfSineImpact
 from ..plant.sensors import SensorChain, Sensors, sensors_from_arm
 from .result import SIGNAL_UNITS, SimulationResult
+from .tracking import Tracking
 
 __all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS"]
 
@@ -242,7 +243,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
              actuator: ActuatorSpec | None = None, sensors: Sensors | None = None,
              initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
              method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
-             impact_position_check: bool = True, discrete: DiscretePlant | None = None) -> SimulationResult:
+             impact_position_check: bool = True, discrete: DiscretePlant | None = None,
+             tracking: Tracking | None = None) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
@@ -275,6 +277,9 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         Controller name in the result.
     discrete : DiscretePlant, optional
         ``test_arm`` already discretised at ``dt`` with the actuator's lag (default: :func:`discretise` here).
+    tracking : Tracking, optional
+        A planned move: the target's deviation from ``controller.theta_ref`` and the feedforward per
+        sample (:mod:`flexarm.sim.tracking`); default: the constant target, no feedforward.
 
     Returns
     -------
@@ -329,14 +334,18 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             u_lim_ctrl = float(controller.u_limit)
         theta_ref = np.asarray(controller.theta_ref, dtype=float).reshape(3)
     u_lim_act = float(actuator.torque_limit)
+    if tracking is not None and not isinstance(tracking, Tracking):
+        raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
+    ref_dev, u_ff = (np.zeros((n_steps + 1, 3)), np.zeros(n_steps + 1)) if tracking is None \
+        else tracking.padded(n_steps + 1)
 
     started = time.perf_counter()
     if method == "compiled":
         S, MEAS, URAW, UC, status = _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle)
+                                                   u_lim_ctrl, u_lim_act, sensors, divergence_angle, ref_dev, u_ff)
     else:
         S, MEAS, URAW, UC, status = _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref,
-                                                    u_lim_act, sensors, divergence_angle)
+                                                    u_lim_act, sensors, divergence_angle, ref_dev, u_ff)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -381,7 +390,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
 
 def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_ctrl, u_lim_act, sensors,
-                  divergence_angle):
+                  divergence_angle, ref_dev, u_ff):
     from ._kernel import run_loop
 
     ns = len(PLANT_SIGNALS)
@@ -405,7 +414,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
     status = run_loop(bool(plant.modal), arr(plant.d0), arr(plant.dsup), arr(plant.dsub), arr(plant.Ad),
                       arr(plant.Bm[:, 0]), arr(plant.Bm[:, 1]), arr(plant.Cm), arr(plant.Ds), arr(z0), arr(f),
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
-                      arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
+                      arr(y_static), arr(theta_ref), arr(ref_dev), arr(u_ff), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), S, MEAS, URAW, UC, ZF)
     final = plant.V @ ZF if plant.modal else ZF
@@ -420,7 +429,7 @@ def _initial_reading(plant, x0, y_static, sensors) -> np.ndarray:
 
 
 def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_act, sensors,
-                   divergence_angle):
+                   divergence_angle, ref_dev, u_ff):
     ns = len(PLANT_SIGNALS)
     S = np.full((n_steps + 1, ns), np.nan)
     MEAS = np.full((n_steps + 1, 3), np.nan)
@@ -438,11 +447,11 @@ def _run_reference(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim
         meas = chain.read(k, y_static + s[:3])
         MEAS[k] = meas
         if controller is None:
-            u = 0.0
+            u = float(u_ff[k])
         else:
             if k == 0:
                 controller.reset(meas, 0.0)
-            u = float(controller.step(meas))
+            u = float(controller.step(meas - ref_dev[k])) + float(u_ff[k])
         ua = min(max(u, -u_lim_act), u_lim_act)
         URAW[k] = float(controller.signals.get("u_raw", u)) if controller is not None and hasattr(controller, "signals") else u
         UC[k] = u
