@@ -103,6 +103,7 @@ def test_quasi_static_plan_is_static_at_every_F(paper):
     tr = trapezoid_transition(np.linspace(0, 2, 11), 2.0)
     plan = plan_quasi_static(flat, 0.3, tr, "trapezoid")
     model = paper.design_model().linear
+    plan = plan_quasi_static(flat, 0.3, tr, "trapezoid", inertia=False)
     for q, u in zip(plan.angles, plan.u_ff):  # K q = B u: the model at rest under the feedforward
         assert np.allclose(model.K @ q, model.B * u, atol=1e-9 * max(1.0, abs(u)))
     assert np.allclose(flat.value(plan.angles), plan.F)

@@ -3,11 +3,14 @@
 - :mod:`.workspace`: :class:`Workspace` (design models, test arms, impact, discretised plants and
   designs of one arm, each built once);
 - :mod:`.impact`: :func:`run_case` (one case of the paper's impact experiment) and :func:`compare`
-  (every case, the load offsets and the lower bound).
+  (every case, the load offsets and the lower bound);
+- :mod:`.moves`: :func:`run_move` (a planned luffing move, tracked, and what it leaves).
 """
 
 from .impact import LOAD_STEP, TIP_LOAD, CompareResult, LoadOffsets, compare, impact_experiment, load_offsets, run_case
+from .moves import PROFILES, MoveMetrics, MoveResult, run_move
 from .workspace import REFERENCES, Workspace, experiment_impact
 
 __all__ = ["Workspace", "REFERENCES", "experiment_impact", "run_case", "compare", "impact_experiment",
-           "load_offsets", "CompareResult", "LoadOffsets", "LOAD_STEP", "TIP_LOAD"]
+           "load_offsets", "CompareResult", "LoadOffsets", "LOAD_STEP", "TIP_LOAD", "run_move", "MoveResult",
+           "MoveMetrics", "PROFILES"]

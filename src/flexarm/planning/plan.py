@@ -100,15 +100,25 @@ def plan_flat(flat: FlatOutput, delta: float, duration: float, t, smoothness: in
     return MovePlan(tr.t, D[0].copy(), angles, rates, u, float(duration), delta, "flat")
 
 
-def plan_quasi_static(flat: FlatOutput, delta: float, transition: Transition, profile: str) -> MovePlan:
-    """The move ``F = delta * transition`` with the model's static shape and holding torque as reference."""
+def plan_quasi_static(flat: FlatOutput, delta: float, transition: Transition, profile: str,
+                      inertia: bool = True) -> MovePlan:
+    """The move ``F = delta * transition`` with the model's static shape as the reference.
+
+    The feedforward is ``a0 F + a2 F''`` (``inertia``: the reduced model of the ADRC,
+    ``F'' = -(a0/a2) F + b0 u``, fed the planned acceleration; docs/theory.md, Sec. 6) or the static
+    holding torque ``a0 F`` alone.  ``transition`` needs its second derivative for ``inertia``.
+    """
     delta = _check_delta(delta)
     n = flat.n
     F = delta * transition.derivatives[0]
     dF = delta * transition.derivatives[1]
+    u = flat.a[0] * F
+    if inertia:
+        if transition.order < 2:
+            raise ConfigError("transition", transition.kind, "one with its acceleration (order >= 2)")
+        u = u + flat.a[1] * delta * transition.derivatives[2]
     shape = flat.angles(np.eye(n)[0])  # q of the static state with F = 1
-    return MovePlan(transition.t, F, np.outer(F, shape), np.outer(dF, shape), flat.a[0] * F,
-                    transition.duration, delta, profile)
+    return MovePlan(transition.t, F, np.outer(F, shape), np.outer(dF, shape), u, transition.duration, delta, profile)
 
 
 def shaped(shaper: Shaper, t, duration: float, ramp_fraction: float = 0.25) -> Transition:

@@ -1,0 +1,313 @@
+"""A luffing move on the test arm: planned, fed forward and tracked, and what it leaves behind.
+
+:func:`run_move` moves the arm from one elevation to another in a given time with one profile
+(:data:`PROFILES`) and one case of the controller registry holding it:
+
+- ``flat``: the flat output's rest-to-rest polynomial (:func:`flexarm.planning.plan_flat`) on the
+  design model, its reference state and its feedforward input;
+- ``trapezoid`` (``ramp``): the operator's constant speed with acceleration ramps of a quarter of
+  the move time, the design model's static shape as the reference and the static holding torque as
+  the feedforward (:func:`flexarm.planning.plan_quasi_static`);
+- ``zv``, ``zvd``, ``ei``: the same trapezoid shaped by the input shaper designed on the design
+  model's first mode with the root held, at the middle of the move, and shortened by the shaper's
+  length so that every profile ends at the same time.
+
+The move is planned for the flat output ``F``: its change is the one that, in the design model's
+static shape, moves rod 1 (whose angle is the elevation) from ``from_deg`` to ``to_deg``.  The
+plant is the linearised test arm at the start elevation (torque-driven root); the design
+models are the arm file's, at the start elevation (``schedule`` is not on this plant: the linear
+test arm does not change along the move; ``docs/moves.md`` says what the elevation changes in the
+model).  ``tip_mass`` hangs an unknown mass at the tip of the plant only: the plan, the shaper and
+the controller still know the nominal arm.
+
+Every profile's reference and feedforward are handed to the loop as a :class:`flexarm.sim.Tracking`
+(the controller works on the deviation from the plan).  The metrics (:class:`MoveMetrics`) read
+the tip angle about its final static value (the mean of the last second of the run).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..arm import ArmSpec
+from ..errors import ConfigError
+from ..signals import settling_time
+from .workspace import Workspace
+
+__all__ = ["PROFILES", "ALIASES", "MoveMetrics", "MoveResult", "run_move", "move_plan", "shortest_move_time"]
+
+PROFILES = ("flat", "trapezoid", "zv", "zvd", "ei")
+#: Other names the command line accepts.
+ALIASES = {"ramp": "trapezoid"}
+#: Acceleration (and braking) ramp of the trapezoid, as a fraction of its duration.
+RAMP_FRACTION = 0.25
+#: Of the command limit, what the flat feedforward may use at its peak (the rest is the feedback's).
+FEEDFORWARD_SHARE = 0.8
+
+
+@dataclass(frozen=True)
+class MoveMetrics:
+    """What a move leaves (angles [deg], times [s] from the start of the move, torques [N m]).
+
+    Attributes
+    ----------
+    residual_peak_deg, residual_rms_deg : float
+        Peak and RMS of the tip angle about its final static value after the move time.
+    within_1deg_s, within_half_deg_s, within_tenth_deg_s : float or None
+        From the start until the tip angle stays within 1 / 0.5 / 0.1 deg of its final value
+        (None: not by the end of the run).
+    tracking_error_deg : float
+        Peak of the tip angle minus the planned tip angle during the move.
+    peak_command : float
+        Peak ``|u|`` (feedforward and feedback) [N m].
+    peak_speed_deg_s : float
+        Peak root (rod 1) angular speed [deg/s].
+    limits_held : bool
+        No sample at the command limit, and the run did not diverge.
+    final_tip_deg : float
+        The tip angle's final static value [deg].
+    """
+
+    residual_peak_deg: float
+    residual_rms_deg: float
+    within_1deg_s: float | None
+    within_half_deg_s: float | None
+    within_tenth_deg_s: float | None
+    tracking_error_deg: float
+    peak_command: float
+    peak_speed_deg_s: float
+    limits_held: bool
+    final_tip_deg: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class MoveResult:
+    """One move (module text).
+
+    Attributes
+    ----------
+    profile : str
+    from_deg, to_deg : float
+        Start and target elevation [deg].
+    time_s : float
+        The move time [s].
+    plant : str
+        ``"linear"``.
+    controller : str
+        The case.
+    tip_mass : float
+        The unknown mass at the plant's tip [kg].
+    plan : flexarm.planning.MovePlan
+    shaper : flexarm.planning.Shaper or None
+    result : flexarm.sim.SimulationResult
+    target : numpy.ndarray
+        ``(m, 3)`` the planned tilt readings per sample [rad] (absolute).
+    metrics : MoveMetrics
+    """
+
+    profile: str
+    from_deg: float
+    to_deg: float
+    time_s: float
+    plant: str
+    controller: str
+    tip_mass: float
+    plan: object
+    shaper: object
+    result: object
+    target: np.ndarray
+    metrics: MoveMetrics
+
+    def as_dict(self) -> dict:
+        """The JSON of ``flexarm move --json``."""
+        return {"profile": self.profile, "from_deg": self.from_deg, "to_deg": self.to_deg, "time_s": self.time_s,
+                "plant": self.plant, "controller": self.controller, "tip_mass": self.tip_mass,
+                "shaper": None if self.shaper is None else {
+                    "name": self.shaper.name, "frequency_hz": self.shaper.omega / (2 * math.pi),
+                    "damping": self.shaper.zeta, "amplitudes": self.shaper.amplitudes.tolist(),
+                    "times_s": self.shaper.times.tolist()},
+                "metrics": self.metrics.as_dict()}
+
+
+def _profile(profile: str) -> str:
+    name = ALIASES.get(profile, profile)
+    if name not in PROFILES:
+        raise ConfigError("profile", profile, f"one of {', '.join(PROFILES + tuple(ALIASES))}")
+    return name
+
+
+def _elevations(from_deg: float, to_deg: float, time: float) -> None:
+    for field, v in (("from", from_deg), ("to", to_deg)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and -90.0 < v < 90.0):
+            raise ConfigError(field, v, "an elevation in (-90, 90) deg")
+    if from_deg == to_deg:
+        raise ConfigError("to", to_deg, f"an elevation other than the start, {from_deg:g} deg")
+    if not (isinstance(time, (int, float)) and math.isfinite(time) and time > 0.0):
+        raise ConfigError("time", time, "a move time > 0 s")
+
+
+def move_plan(design: Workspace, profile: str, delta: float, time: float, t, mid_elevation: float | None = None):
+    """The plan of ``profile`` on ``design``'s model (module text) and its shaper (or None).
+
+    ``mid_elevation`` [rad]: where the shaper's mode is taken (default: the design's own elevation).
+    """
+    from ..planning import design_mode, design_shaper, plan_flat, plan_quasi_static, shaped, trapezoid_transition  # noqa: PLC0415
+
+    profile = _profile(profile)
+    flat = design.flat
+    if profile == "flat":
+        return plan_flat(flat, delta, time, t), None
+    if profile == "trapezoid":
+        return plan_quasi_static(flat, delta, trapezoid_transition(t, time, RAMP_FRACTION), profile), None
+    at = design if mid_elevation is None else Workspace(design.arm.with_elevation_deg(math.degrees(mid_elevation)),
+                                                         design.gains)
+    omega, zeta = design_mode(at.design_model().linear, "clamped")
+    shaper = design_shaper(profile, omega, zeta)
+    return plan_quasi_static(flat, delta, shaped(shaper, t, time, RAMP_FRACTION), profile), shaper
+
+
+def _shortest_flat_time(design: Workspace, delta: float, u_limit: float, share: float = FEEDFORWARD_SHARE,
+                        dt: float = 1e-3) -> float:
+    """The shortest flat move of ``delta`` [rad] whose feedforward peaks at ``share * u_limit`` [s]
+    (bisection; ``inf`` when the static holding torque alone exceeds it)."""
+    from ..planning import plan_flat  # noqa: PLC0415
+
+    cap = share * u_limit
+    flat = design.flat
+    if abs(flat.a[0] * delta) >= cap:
+        return math.inf
+
+    def peak(T):
+        return float(np.max(np.abs(plan_flat(flat, delta, T, np.linspace(0.0, T, 2001)).u_ff)))
+
+    lo, hi = 1e-2, 1.0
+    while peak(hi) > cap:
+        lo, hi = hi, 2.0 * hi
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if peak(mid) > cap else (lo, mid)
+    return math.ceil(hi / dt) * dt
+
+
+def _setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: float, gains):
+    """The design and plant workspaces, the spec, the controller, the F change [rad] and the command limit."""
+    base = arm.arm if isinstance(arm, Workspace) else arm
+    if not isinstance(base, ArmSpec):
+        raise ConfigError("arm", type(arm).__name__, "an ArmSpec or a Workspace")
+    gains = (arm.gains if isinstance(arm, Workspace) else None) if gains is None else gains
+    nominal = base.with_elevation_deg(from_deg)
+    design = Workspace(nominal, gains)
+    plant = design if tip_mass == 0.0 else Workspace(nominal.with_tip_mass(nominal.tip_mass + tip_mass), design.gains)
+    spec = design.spec(controller)
+    if spec.ROOT != "torque":
+        raise ConfigError("controller", controller, "a case that drives the root (not the motor-locked 'free')")
+    ctrl = design.controller(spec, plant.theta_ref("static"))
+    if ctrl is None:
+        raise ConfigError("controller", controller, "a case with a controller")
+    # the elevation is rod 1's: F changes by what moves rod 1 by to - from in the model's static shape
+    delta = math.radians(to_deg - from_deg) / float(design.flat.angles(np.eye(design.flat.n)[0])[0])
+    u_limit = min(float(base.actuator.torque_limit), float(ctrl.u_limit or math.inf))
+    return base, design, plant, ctrl, delta, u_limit
+
+
+def shortest_move_time(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, controller: str = "adrc_tuned",
+                       gains=None) -> float:
+    """The shortest time [s] of a flat move ``from_deg -> to_deg`` [deg] whose feedforward stays
+    within :data:`FEEDFORWARD_SHARE` of the command limit (``inf``: none does)."""
+    _elevations(from_deg, to_deg, 1.0)
+    _, design, _, ctrl, delta, u_limit = _setup(arm, from_deg, to_deg, controller, 0.0, gains)
+    return _shortest_flat_time(design, delta, u_limit, dt=float(ctrl.dt))
+
+
+def _metrics(res, target: np.ndarray, time: float, u_limit: float) -> MoveMetrics:
+    t = res.t
+    tip = res.signals["theta_tip"]
+    last = t >= t[-1] - 1.0
+    final = float(np.mean(tip[last]))
+    dev = tip - final
+    after = t >= time - 1e-12
+    during = ~after
+    u = res.signals["u"]
+
+    def within(bound_deg):
+        s = settling_time(t, np.degrees(dev), bound_deg)
+        return None if not math.isfinite(s) else s
+
+    speed = np.gradient(res.signals["theta1"], t)
+    m = min(len(t), target.shape[0])
+    return MoveMetrics(
+        residual_peak_deg=float(np.degrees(np.max(np.abs(dev[after])))),
+        residual_rms_deg=float(np.degrees(np.sqrt(np.mean(dev[after] ** 2)))),
+        within_1deg_s=within(1.0), within_half_deg_s=within(0.5), within_tenth_deg_s=within(0.1),
+        tracking_error_deg=float(np.degrees(np.max(np.abs(tip[:m][during[:m]] - target[:m, 2][during[:m]])))),
+        peak_command=float(np.max(np.abs(u))),
+        peak_speed_deg_s=float(np.degrees(np.max(np.abs(speed)))),
+        limits_held=bool(not res.diverged and np.max(np.abs(u)) < u_limit * (1.0 - 1e-9)),
+        final_tip_deg=math.degrees(final))
+
+
+def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: float, profile: str = "flat",
+             controller: str = "adrc_tuned", *, tip_mass: float = 0.0, tail: float = 10.0, gains=None,
+             check_limits: bool = True) -> MoveResult:
+    """Move ``arm`` from ``from_deg`` to ``to_deg`` [deg] in ``time`` [s] (module text).
+
+    Parameters
+    ----------
+    arm : ArmSpec or Workspace
+        The nominal arm (a workspace's arm; its elevation is replaced by ``from_deg``).
+    profile : str
+        One of :data:`PROFILES` (or ``ramp``).
+    controller : str
+        A case of the registry with a torque-driven root (not ``free``).
+    tip_mass : float
+        Unknown mass hung at the plant's tip [kg] (the design does not know it).
+    tail : float
+        Simulated time after the move [s] (at least 2 s).
+    gains : GainsFile, str or Path, optional
+        The gains file (default: the workspace's or the packaged one).
+    check_limits : bool
+        Refuse a flat move whose feedforward alone would take more than :data:`FEEDFORWARD_SHARE` of
+        the command limit, giving the shortest time that fits.
+
+    Returns
+    -------
+    MoveResult
+    """
+    from ..sim import Tracking, simulate  # noqa: PLC0415
+
+    _elevations(from_deg, to_deg, time)
+    profile = _profile(profile)
+    if not (math.isfinite(tail) and tail >= 2.0):
+        raise ConfigError("tail", tail, "a time after the move >= 2 s")
+    if not (math.isfinite(tip_mass) and tip_mass >= 0.0):
+        raise ConfigError("tip_mass", tip_mass, "an unknown tip mass >= 0 kg")
+    base, design, plant, ctrl, delta, u_limit = _setup(arm, from_deg, to_deg, controller, tip_mass, gains)
+    dt = float(ctrl.dt)
+    if profile == "flat" and check_limits:
+        need = _shortest_flat_time(design, delta, u_limit, dt=dt)
+        if time < need:
+            raise ConfigError("time", time, f"at least {need:.3g} s for {from_deg:g} -> {to_deg:g} deg (the flat "
+                                            f"feedforward within {FEEDFORWARD_SHARE:.0%} of the {u_limit:g} N m limit)"
+                              if math.isfinite(need) else "a smaller move: the holding torque alone is beyond the limit")
+    n = int(round(time / dt)) + 1
+    if n < 11:
+        raise ConfigError("time", time, f"a move of at least 10 sample periods ({10 * dt:g} s)")
+    time = (n - 1) * dt  # the plan ends on a sample
+    t = np.arange(n) * dt
+    mid = math.radians(0.5 * (from_deg + to_deg))
+    plan, shaper = move_plan(design, profile, delta, time, t, mid_elevation=mid)
+    duration = (n - 1) * dt + tail
+    test_arm = plant.test_arm("torque")
+    lag = base.actuator.lag
+    res = simulate(test_arm, ctrl, duration, discrete=plant.discrete("torque", dt, lag),
+                   tracking=Tracking(plan.angles, plan.u_ff), name=controller)
+    target = np.asarray(plant.theta_ref("static"))[None, :] + plan.angles
+    metrics = _metrics(res, target, time, u_limit)
+    return MoveResult(profile, float(from_deg), float(to_deg), float(time), "linear", controller, float(tip_mass), plan,
+                      shaper, res, target, metrics)

@@ -1,0 +1,89 @@
+"""Luffing moves on the test arm: the flat plan arrives still, the operator's trapezoid does not,
+the limit check refuses what cannot be done, and the final state is the plant's own static state."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import flexarm
+from flexarm.errors import ConfigError
+from flexarm.experiments import Workspace, run_move
+from flexarm.experiments.moves import shortest_move_time
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return Workspace(flexarm.load_arm(None))
+
+
+@pytest.fixture(scope="module")
+def paper_moves(paper):
+    return {p: run_move(paper, 20.0, 45.0, 3.0, p) for p in ("flat", "trapezoid", "zvd", "ei")}
+
+
+def test_flat_move_arrives_still_and_the_trapezoid_does_not(paper_moves):
+    flat, trap = paper_moves["flat"].metrics, paper_moves["trapezoid"].metrics
+    assert flat.limits_held and trap.limits_held
+    assert flat.residual_peak_deg < 0.3 < trap.residual_peak_deg
+    assert flat.residual_peak_deg < trap.residual_peak_deg / 5
+    assert flat.within_half_deg_s is not None and flat.within_half_deg_s <= 3.3
+    assert flat.tracking_error_deg < 0.5
+    # the shapers end at the same time and leave less than the plain trapezoid with the same feedback
+    for name in ("zvd", "ei"):
+        m = paper_moves[name].metrics
+        assert m.residual_peak_deg < trap.residual_peak_deg
+        assert paper_moves[name].shaper.duration < 3.0
+
+
+def test_the_move_reaches_the_target_elevation(paper_moves):
+    for r in paper_moves.values():
+        t = r.result.t
+        root = r.result.signals["theta1"]
+        assert abs(math.degrees(root[-1]) - 45.0) < 0.05  # the root at 45 deg: F reached, the sag as planned
+        assert math.degrees(root[0]) == pytest.approx(20.0, abs=1e-9)
+        assert r.plan.angles[-1, 0] == pytest.approx(math.radians(25.0))
+        assert np.all(np.isfinite(r.result.signals["u"])) and t[-1] > r.time_s + 2
+
+
+def test_final_tip_is_the_plants_static_state():
+    """On a non-paper arm (0.3 kg at the tip, moving down): the tip ends where the linear test arm is at
+    rest under the final command (K q = B u, independent of the plan and the controller)."""
+    arm = flexarm.load_arm(None).with_tip_mass(0.3)
+    r = run_move(arm, 40.0, 20.0, 3.0, "flat", "lqg_tuned")
+    res = r.result
+    u_end = float(np.mean(res.signals["u"][-500:]))
+    lin = Workspace(arm.with_elevation_deg(40.0)).test_arm("torque").linear
+    q = np.linalg.solve(lin.K, lin.B * u_end)
+    tip_static = res.static_angles[2] + (lin.C_out @ q)[2]
+    assert r.metrics.final_tip_deg == pytest.approx(math.degrees(tip_static), abs=0.01)
+    assert r.metrics.residual_peak_deg < 0.5
+    assert r.metrics.limits_held
+
+
+def test_unknown_tip_mass_flat_against_shapers(paper):
+    """0.5 kg the planner does not know: the flat plan still leaves less than ZVD and EI (same feedback)."""
+    res = {p: run_move(paper, 20.0, 45.0, 3.0, p, "lqg_tuned", tip_mass=0.5).metrics for p in ("flat", "zvd", "ei")}
+    assert res["flat"].residual_peak_deg < min(res["zvd"].residual_peak_deg, res["ei"].residual_peak_deg)
+
+
+def test_too_short_a_move_is_refused_with_the_shortest_time(paper):
+    need = shortest_move_time(paper, 20.0, 45.0)
+    assert 0.5 < need < 3.0
+    with pytest.raises(ConfigError, match=r"at least 2\.\d+ s"):
+        run_move(paper, 20.0, 45.0, 0.5 * need, "flat")
+    ok = run_move(paper, 20.0, 45.0, need, "flat")
+    assert ok.metrics.limits_held
+    assert ok.metrics.peak_command < 40.0
+
+
+def test_bad_arguments(paper):
+    with pytest.raises(ConfigError, match="profile"):
+        run_move(paper, 20.0, 45.0, 3.0, "bang-bang")
+    with pytest.raises(ConfigError, match="to"):
+        run_move(paper, 20.0, 20.0, 3.0)
+    with pytest.raises(ConfigError, match="controller"):
+        run_move(paper, 20.0, 45.0, 3.0, controller="free")
+    assert run_move(paper, 20.0, 25.0, 2.0, "ramp").profile == "trapezoid"
