@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_run", "plot_tip_overlay"]
+__all__ = ["plot_run", "plot_tip_overlay", "plot_moves"]
 
 
 def _pyplot():
@@ -102,3 +102,46 @@ def plot_tip_overlay(results: dict, path: str | Path, window: float | None = 30.
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_moves(moves, path: str | Path, title: str | None = None) -> Path:
+    """Planned and actual root and tip angles, the command and the root speed of luffing moves.
+
+    Parameters
+    ----------
+    moves : sequence of flexarm.experiments.MoveResult
+        One column of plots each (the profiles side by side).
+    path : str or Path
+        PNG file to write.
+    """
+    plt = _pyplot()
+    moves = list(moves)
+    fig, axes = plt.subplots(3, len(moves), figsize=(4.2 * len(moves), 8.0), sharex=True, squeeze=False)
+    for j, mv in enumerate(moves):
+        r = mv.result
+        k = _every(r)
+        t = r.t[::k]
+        tp = mv.plan.t
+        ax = axes[0, j]
+        ax.plot(t, np.degrees(r.signals["theta1"][::k]), label="root")
+        ax.plot(t, np.degrees(r.signals["theta_tip"][::k]), label="tip")
+        ax.plot(tp, np.degrees(mv.target[:, 0]), "k--", lw=0.8, label="planned")
+        ax.plot(tp, np.degrees(mv.target[:, 2]), "k--", lw=0.8)
+        ax.axvline(mv.time_s, color="grey", lw=0.6)
+        ax.set_title(f"{mv.profile}: residual {mv.metrics.residual_peak_deg:.3g} deg")
+        ax.set_ylabel("angle [deg]")
+        ax.legend(fontsize=7)
+        axes[1, j].plot(t, r.signals["u"][::k], lw=0.8, label="command")
+        axes[1, j].plot(tp, mv.plan.u_ff, "k--", lw=0.8, label="feedforward")
+        axes[1, j].set_ylabel("u [N m]")
+        axes[1, j].legend(fontsize=7)
+        speed = np.gradient(r.signals["theta1"], r.t)
+        axes[2, j].plot(t, np.degrees(speed[::k]), lw=0.8)
+        axes[2, j].set_ylabel("root speed [deg/s]")
+        axes[2, j].set_xlabel("t [s]")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

@@ -17,7 +17,7 @@ from ._common import end_progress
 __all__ = ["main", "build_parser"]
 
 # Subcommand modules, in the order of the pipeline.
-COMMANDS = ["init", "modes", "equivalent", "design", "simulate", "compare", "tune", "export", "identify", "sweep", "report"]
+COMMANDS = ["init", "modes", "equivalent", "design", "simulate", "compare", "tune", "export", "identify", "sweep", "report", "move"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,131 @@
+"""``flexarm move [ARM] --from DEG --to DEG --time S|min [--profile NAME] [--controller CASE] [--json] [--out DIR]``.
+
+A luffing move on the test arm (:func:`flexarm.experiments.run_move`): the flat output's
+rest-to-rest plan with its feedforward (``flat``), the operator's trapezoid (``trapezoid``, also
+``ramp``) or the trapezoid shaped by a ZV, ZVD or EI shaper, tracked by a case of the registry.
+``--profile all`` runs every profile for the same move.  ``--time min`` plans the shortest flat
+move the command limit allows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from ..errors import ConfigError
+from ._cases import CASE_CHOICES, add_gains_option
+from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+
+#: :data:`flexarm.experiments.moves.PROFILES` and its aliases (kept here: no numerical import to parse).
+PROFILE_CHOICES = ["flat", "trapezoid", "zv", "zvd", "ei", "ramp", "all"]
+PLANTS = ["linear"]
+
+METRIC_COLUMNS = [("residual_peak_deg", "residual peak [deg]"), ("residual_rms_deg", "residual RMS [deg]"),
+                  ("within_1deg_s", "< 1 deg from [s]"), ("within_half_deg_s", "< 0.5 deg from [s]"),
+                  ("within_tenth_deg_s", "< 0.1 deg from [s]"), ("tracking_error_deg", "tracking [deg]"),
+                  ("peak_command", "peak u [N m]"), ("peak_speed_deg_s", "peak speed [deg/s]"),
+                  ("limits_held", "limits held")]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("move", help="a luffing move: flat-output plan against the trapezoid and input shapers")
+    add_arm_argument(p)
+    p.add_argument("--from", dest="from_deg", type=float, required=True, metavar="DEG", help="start elevation [deg]")
+    p.add_argument("--to", dest="to_deg", type=float, required=True, metavar="DEG", help="target elevation [deg]")
+    p.add_argument("--time", required=True, metavar="S",
+                   help="move time [s], or 'min': the shortest flat move within the command limit")
+    p.add_argument("--profile", choices=PROFILE_CHOICES, default="flat",
+                   help="flat (default), trapezoid (= ramp), zv, zvd, ei, or all of them")
+    p.add_argument("--controller", choices=CASE_CHOICES, default="adrc_tuned", metavar="CASE",
+                   help="the case holding the arm (default adrc_tuned; any case that drives the root)")
+    p.add_argument("--plant", choices=PLANTS, default="linear", help="the plant (linear: the linearised test arm)")
+    p.add_argument("--tip-mass", type=float, default=0.0, metavar="KG",
+                   help="an unknown mass at the plant's tip [kg] (the plan and the design do not know it)")
+    p.add_argument("--tail", type=float, default=10.0, metavar="S", help="simulated time after the move [s]")
+    add_gains_option(p)
+    add_json_flag(p)
+    add_out_option(p)
+    p.set_defaults(run=run)
+
+
+def _time(value: str):
+    if value == "min":
+        return "min"
+    try:
+        t = float(value)
+    except ValueError:
+        raise ConfigError("--time", value, "a move time [s] or 'min'") from None
+    if not (math.isfinite(t) and t > 0.0):
+        raise ConfigError("--time", value, "a move time > 0 s or 'min'")
+    return t
+
+
+def _cell(v):
+    if v is None:
+        return "never"
+    if isinstance(v, bool):
+        return "yes" if v else "NO"
+    return v
+
+
+def run(args: argparse.Namespace) -> int:
+    time = _time(args.time)
+    for option, v in (("--from", args.from_deg), ("--to", args.to_deg)):
+        if not (math.isfinite(v) and -90.0 < v < 90.0):
+            raise ConfigError(option, v, "an elevation in (-90, 90) deg")
+    if args.to_deg == args.from_deg:
+        raise ConfigError("--to", args.to_deg, f"an elevation other than --from {args.from_deg:g} deg")
+    if not (math.isfinite(args.tip_mass) and args.tip_mass >= 0.0):
+        raise ConfigError("--tip-mass", args.tip_mass, "a mass >= 0 kg")
+    if not (math.isfinite(args.tail) and args.tail >= 2.0):
+        raise ConfigError("--tail", args.tail, "a time after the move >= 2 s")
+    if args.out:
+        check_out_target(args.out)
+    from ..controllers.registry import resolve_case  # noqa: PLC0415
+    from ..experiments import run_move  # noqa: PLC0415
+    from ..experiments.moves import PROFILES, shortest_move_time  # noqa: PLC0415
+    from ._cases import workspace_from_args  # noqa: PLC0415
+    from ._common import jsonable, output_dir  # noqa: PLC0415
+
+    case = resolve_case(args.controller, "--controller").name
+    ws = workspace_from_args(args)
+    try:
+        shortest = shortest_move_time(ws, args.from_deg, args.to_deg, case)
+        if time == "min":
+            if not math.isfinite(shortest):
+                raise ConfigError("time", "min", "a smaller move: the holding torque alone is beyond the limit")
+            time = shortest
+        profiles = PROFILES if args.profile == "all" else (args.profile,)
+        moves = [run_move(ws, args.from_deg, args.to_deg, time, p, case, tip_mass=args.tip_mass, tail=args.tail)
+                 for p in profiles]
+    except ConfigError as exc:
+        if exc.field in ("time", "controller"):  # name the option
+            raise ConfigError(f"--{exc.field}", exc.value, exc.expected) from None
+        raise
+    payloads = [dict(m.as_dict(), arm=ws.arm.source, shortest_flat_time_s=shortest) for m in moves]
+    payload = payloads[0] if len(payloads) == 1 else {"arm": ws.arm.source, "moves": payloads}
+    if args.out:
+        from ..analysis.plots import plot_moves  # noqa: PLC0415
+
+        with output_dir(args.out, owns=("timeseries_*.csv",)) as tmp:
+            plot_moves(moves, tmp / "move.png",
+                       title=f"{args.from_deg:g} -> {args.to_deg:g} deg in {time:g} s, {case}")
+            for m in moves:
+                m.result.to_csv(tmp / f"timeseries_{m.profile}.csv", every=10)
+            (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
+        print(f"flexarm move: wrote move.png, timeseries_*.csv, metrics.json to {args.out}", file=sys.stderr)
+    rows = [[m.profile] + [_cell(m.metrics.as_dict()[k]) for k, _ in METRIC_COLUMNS] for m in moves]
+    first = moves[0]
+    text = [f"arm: {ws.arm.source}   move {args.from_deg:g} -> {args.to_deg:g} deg in {time:g} s on the "
+            f"{first.plant} test arm, held by {case}"
+            + (f", {args.tip_mass:g} kg unknown at the tip" if args.tip_mass else ""),
+            f"shortest flat move within the command limit: {shortest:.3g} s",
+            "", table(rows, ["profile"] + [h for _, h in METRIC_COLUMNS])]
+    for m in moves:
+        if m.shaper is not None:
+            text.append(f"{m.profile} shaper: {m.shaper.omega / (2 * math.pi):.3g} Hz, damping {m.shaper.zeta:.3g}, "
+                        f"{m.shaper.duration:.3g} s long")
+    emit(args, payload, "\n".join(text))
+    return 0
