@@ -180,3 +180,35 @@ def test_zero_tracking_changes_nothing_and_loops_agree(heavy):
     assert np.max(np.abs(a.signals["u"])) < ctrl.u_limit  # no limit reached: the two are the same law
     assert np.allclose(a.signals["dtheta_tip"], b.signals["dtheta_tip"], atol=1e-9)
     assert abs(a.signals["dtheta1"][-1] - math.radians(5.0)) < math.radians(1.0)
+
+
+def test_scheduled_plan_reduces_to_the_flat_plan_on_one_model(paper):
+    """With the same linear model at every grid point and its linear statics, the schedule is the flat plan."""
+    from flexarm.planning import ElevationSchedule, plan_scheduled
+
+    flat = paper.flat
+    shape = flat.angles(np.eye(3)[0])
+    e = np.array([0.4, 0.6, 0.8])
+    qs = (e[:, None] - e[0]) * (shape / shape[0])[None, :]
+    tau = flat.a[0] * (e - e[0]) / shape[0]
+    sched = ElevationSchedule(e, qs, tau, (flat, flat, flat))
+    t = np.linspace(0.0, 2.0, 201)
+    sp = plan_scheduled(sched, 0.4, 0.8, 2.0, t)
+    fp = plan_flat(flat, 0.4 / shape[0], 2.0, t)
+    assert np.allclose(sp.angles, fp.angles, atol=1e-9)
+    assert np.allclose(sp.rates, fp.rates, atol=1e-8)
+    assert np.allclose(sp.torque, fp.u_ff, atol=1e-8)
+
+
+@pytest.mark.slow
+def test_on_the_nonlinear_mechanism_the_statics_must_be_scheduled():
+    """Not the paper's arm (0.3 kg at the tip): a 25 deg move planned on one linearisation leaves a residual
+    the schedule over the elevation removes (the mechanism's own nonlinear equations, solve_ivp)."""
+    from flexarm.experiments.move_schedule import elevation_study
+
+    s = elevation_study(flexarm.load_arm(None).with_tip_mass(0.3), 20.0, 45.0, 3.0, grid=5, tail=1.5,
+                        variants=("start", "statics", "scheduled"))
+    assert set(s.residual_deg) == {"start", "statics", "scheduled"}
+    assert s.residual_deg["scheduled"] < 0.25 * s.residual_deg["start"]
+    assert s.residual_deg["statics"] < 0.25 * s.residual_deg["start"]
+    assert s.a_change[0] > 0.3 and abs(s.a_change[1]) < 0.1  # gravity's a0 changes, the inertia term hardly

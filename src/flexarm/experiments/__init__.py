@@ -4,13 +4,16 @@
   designs of one arm, each built once);
 - :mod:`.impact`: :func:`run_case` (one case of the paper's impact experiment) and :func:`compare`
   (every case, the load offsets and the lower bound);
-- :mod:`.moves`: :func:`run_move` (a planned luffing move, tracked, and what it leaves).
+- :mod:`.moves`: :func:`run_move` (a planned luffing move, tracked, and what it leaves);
+- :mod:`.move_schedule`: :func:`elevation_study` (one design or a schedule over the elevation, on
+  the nonlinear three-rod mechanism).
 """
 
 from .impact import LOAD_STEP, TIP_LOAD, CompareResult, LoadOffsets, compare, impact_experiment, load_offsets, run_case
+from .move_schedule import ScheduleStudy, elevation_study
 from .moves import PROFILES, MoveMetrics, MoveResult, run_move
 from .workspace import REFERENCES, Workspace, experiment_impact
 
 __all__ = ["Workspace", "REFERENCES", "experiment_impact", "run_case", "compare", "impact_experiment",
            "load_offsets", "CompareResult", "LoadOffsets", "LOAD_STEP", "TIP_LOAD", "run_move", "MoveResult",
-           "MoveMetrics", "PROFILES"]
+           "MoveMetrics", "PROFILES", "elevation_study", "ScheduleStudy"]

@@ -3,15 +3,17 @@
 - :mod:`.profiles`: the transitions ``0 -> 1`` (the polynomial of order ``r``, the trapezoid);
 - :mod:`.shapers`: ZV, ZVD and EI input shapers and their residual vibration;
 - :mod:`.plan`: a move of a design model's flat output: the reference coordinates, rates and the
-  feedforward input (:class:`MovePlan`).
+  feedforward input (:class:`MovePlan`);
+- :mod:`.schedule`: the same over the elevation, from the design models of several elevations.
 
 Imports the flat output and the linear model only (layer of ``controllers`` and ``plant``).
 """
 
 from .plan import MODES, MovePlan, design_mode, plan_flat, plan_quasi_static, shaped
+from .schedule import ElevationSchedule, ScheduledPlan, plan_scheduled
 from .profiles import Transition, polynomial_transition, trapezoid_transition
 from .shapers import SHAPERS, Shaper, design_shaper, residual_vibration
 
 __all__ = ["MovePlan", "plan_flat", "plan_quasi_static", "shaped", "design_mode", "MODES", "Transition",
            "polynomial_transition", "trapezoid_transition", "SHAPERS", "Shaper", "design_shaper",
-           "residual_vibration"]
+           "residual_vibration", "ElevationSchedule", "ScheduledPlan", "plan_scheduled"]
