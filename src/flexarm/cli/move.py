@@ -107,11 +107,11 @@ def run(args: argparse.Namespace) -> int:
     payloads = [dict(m.as_dict(), arm=ws.arm.source, shortest_flat_time_s=shortest) for m in moves]
     payload = payloads[0] if len(payloads) == 1 else {"arm": ws.arm.source, "moves": payloads}
     if args.out:
-        from ..analysis.plots import plot_moves  # noqa: PLC0415
+        from ..plots import moves_plot  # noqa: PLC0415
+        from ._figures import save_png  # noqa: PLC0415
 
         with output_dir(args.out, owns=("timeseries_*.csv",)) as tmp:
-            plot_moves(moves, tmp / "move.png",
-                       title=f"{args.from_deg:g} -> {args.to_deg:g} deg in {time:g} s, {case}")
+            save_png(moves_plot(moves, arm=ws.arm), tmp / "move.png")
             for m in moves:
                 m.result.to_csv(tmp / f"timeseries_{m.profile}.csv", every=10)
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
