@@ -87,3 +87,25 @@ def test_bad_arguments(paper):
     with pytest.raises(ConfigError, match="controller"):
         run_move(paper, 20.0, 45.0, 3.0, controller="free")
     assert run_move(paper, 20.0, 25.0, 2.0, "ramp").profile == "trapezoid"
+
+
+def test_the_cylinder_speed_bounds_the_move():
+    """The packaged electric-cylinder arm: the speed check, against the bound of the speed alone."""
+    from importlib import resources
+
+    from flexarm.experiments.moves import speed_bound_time
+
+    arm = flexarm.load_arm(resources.files("flexarm").joinpath("data/examples/cylinder.toml"))
+    bound = speed_bound_time(arm, 20.0, 45.0)
+    # independent: the moment arm at the middle of the move times 25 deg over the no-load speed
+    r_mid = arm.drive.moment_arm(math.radians(32.5), arm.root.length)
+    assert bound == pytest.approx(r_mid * math.radians(25.0) / arm.drive.no_load_speed, rel=0.02)
+    need = shortest_move_time(arm, 20.0, 45.0)
+    assert need > bound  # the flat polynomial's peak speed is ~3x its mean
+    r = run_move(arm, 20.0, 45.0, need, "flat")
+    assert r.metrics.peak_speed_mm_s <= 1e3 * arm.drive.no_load_speed and r.metrics.limits_held
+    fast = run_move(arm, 20.0, 45.0, need, "flat", check_limits=False)  # same: the check is on the plan
+    assert fast.metrics.peak_speed_mm_s == pytest.approx(r.metrics.peak_speed_mm_s)
+    with pytest.raises(ConfigError, match="no-load speed"):
+        run_move(arm, 20.0, 45.0, 0.9 * need, "flat")
+    assert run_move(flexarm.load_arm(None), 20.0, 25.0, 2.0).metrics.peak_speed_mm_s is None

@@ -26,6 +26,7 @@ METRIC_COLUMNS = [("residual_peak_deg", "residual peak [deg]"), ("residual_rms_d
                   ("within_1deg_s", "< 1 deg from [s]"), ("within_half_deg_s", "< 0.5 deg from [s]"),
                   ("within_tenth_deg_s", "< 0.1 deg from [s]"), ("tracking_error_deg", "tracking [deg]"),
                   ("peak_command", "peak u [N m]"), ("peak_speed_deg_s", "peak speed [deg/s]"),
+                  ("peak_speed_mm_s", "cylinder [mm/s]"),
                   ("limits_held", "limits held")]
 
 
@@ -85,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         check_out_target(args.out)
     from ..controllers.registry import resolve_case  # noqa: PLC0415
     from ..experiments import run_move  # noqa: PLC0415
-    from ..experiments.moves import PROFILES, shortest_move_time  # noqa: PLC0415
+    from ..experiments.moves import PROFILES, shortest_move_time, speed_bound_time  # noqa: PLC0415
     from ._cases import workspace_from_args  # noqa: PLC0415
     from ._common import jsonable, output_dir  # noqa: PLC0415
 
@@ -104,7 +105,9 @@ def run(args: argparse.Namespace) -> int:
         if exc.field in ("time", "controller"):  # name the option
             raise ConfigError(f"--{exc.field}", exc.value, exc.expected) from None
         raise
-    payloads = [dict(m.as_dict(), arm=ws.arm.source, shortest_flat_time_s=shortest) for m in moves]
+    speed_bound = speed_bound_time(ws, args.from_deg, args.to_deg)
+    payloads = [dict(m.as_dict(), arm=ws.arm.source, shortest_flat_time_s=shortest, speed_bound_time_s=speed_bound)
+                for m in moves]
     payload = payloads[0] if len(payloads) == 1 else {"arm": ws.arm.source, "moves": payloads}
     if args.out:
         from ..plots import moves_plot  # noqa: PLC0415
@@ -121,7 +124,8 @@ def run(args: argparse.Namespace) -> int:
     text = [f"arm: {ws.arm.source}   move {args.from_deg:g} -> {args.to_deg:g} deg in {time:g} s on the "
             f"{first.plant} test arm, held by {case}"
             + (f", {args.tip_mass:g} kg unknown at the tip" if args.tip_mass else ""),
-            f"shortest flat move within the command limit: {shortest:.3g} s",
+            f"shortest flat move within the command limit: {shortest:.3g} s"
+            + ("" if speed_bound is None else f" (any move at the cylinder's no-load speed: {speed_bound:.3g} s)"),
             "", table(rows, ["profile"] + [h for _, h in METRIC_COLUMNS])]
     for m in moves:
         if m.shaper is not None:

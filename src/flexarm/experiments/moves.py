@@ -12,6 +12,10 @@
   model's first mode with the root held, at the middle of the move, and shortened by the shaper's
   length so that every profile ends at the same time.
 
+On an arm with an electric cylinder the loop is still the torque-driven one (the cylinder's own
+dynamics and its duty command are not in it): the cylinder's no-load speed is checked on the root's
+motion (:func:`speed_bound_time` is the bound it sets alone).
+
 The move is planned for the flat output ``F``: its change is the one that, in the design model's
 static shape, moves rod 1 (whose angle is the elevation) from ``from_deg`` to ``to_deg``.  The
 plant is the linearised test arm at the start elevation (torque-driven root); the design
@@ -37,7 +41,8 @@ from ..errors import ConfigError
 from ..signals import settling_time
 from .workspace import Workspace
 
-__all__ = ["PROFILES", "ALIASES", "MoveMetrics", "MoveResult", "run_move", "move_plan", "shortest_move_time"]
+__all__ = ["PROFILES", "ALIASES", "MoveMetrics", "MoveResult", "run_move", "move_plan", "shortest_move_time",
+           "speed_bound_time"]
 
 PROFILES = ("flat", "trapezoid", "zv", "zvd", "ei")
 #: Other names the command line accepts.
@@ -46,6 +51,8 @@ ALIASES = {"ramp": "trapezoid"}
 RAMP_FRACTION = 0.25
 #: Of the command limit, what the flat feedforward may use at its peak (the rest is the feedback's).
 FEEDFORWARD_SHARE = 0.8
+#: Of the cylinder's no-load speed, what the flat plan's root motion may use at its peak.
+SPEED_SHARE = 0.95
 
 
 @dataclass(frozen=True)
@@ -65,8 +72,12 @@ class MoveMetrics:
         Peak ``|u|`` (feedforward and feedback) [N m].
     peak_speed_deg_s : float
         Peak root (rod 1) angular speed [deg/s].
+    peak_speed_mm_s : float or None
+        Peak extension speed of the arm file's electric cylinder for that root motion [mm/s] (None:
+        the drive is an ideal torque).
     limits_held : bool
-        No sample at the command limit, and the run did not diverge.
+        No sample at the command limit, the cylinder (if any) never faster than its no-load
+        speed, and the run did not diverge.
     final_tip_deg : float
         The tip angle's final static value [deg].
     """
@@ -79,6 +90,7 @@ class MoveMetrics:
     tracking_error_deg: float
     peak_command: float
     peak_speed_deg_s: float
+    peak_speed_mm_s: float | None
     limits_held: bool
     final_tip_deg: float
 
@@ -173,18 +185,28 @@ def move_plan(design: Workspace, profile: str, delta: float, time: float, t, mid
 
 
 def _shortest_flat_time(design: Workspace, delta: float, u_limit: float, share: float = FEEDFORWARD_SHARE,
-                        dt: float = 1e-3) -> float:
+                        dt: float = 1e-3, arm: ArmSpec | None = None) -> float:
     """The shortest flat move of ``delta`` [rad] whose feedforward peaks at ``share * u_limit`` [s]
-    (bisection; ``inf`` when the static holding torque alone exceeds it)."""
+    and whose root motion keeps the arm file's cylinder (if any) within :data:`SPEED_SHARE` of its
+    no-load speed
+    (bisection; ``inf`` when the static holding torque alone exceeds it).  ``arm``: the arm with its
+    drive at the start elevation (default the design's)."""
     from ..planning import plan_flat  # noqa: PLC0415
 
     cap = share * u_limit
     flat = design.flat
     if abs(flat.a[0] * delta) >= cap:
         return math.inf
+    arm = design.arm if arm is None else arm
+    v_max = SPEED_SHARE * arm.drive.no_load_speed if arm.drive.is_cylinder else math.inf
 
     def peak(T):
-        return float(np.max(np.abs(plan_flat(flat, delta, T, np.linspace(0.0, T, 2001)).u_ff)))
+        p = plan_flat(flat, delta, T, np.linspace(0.0, T, 2001))
+        over = float(np.max(np.abs(p.u_ff))) / cap
+        cyl = _cylinder_speed(arm, arm.elevation + p.angles[:, 0], p.rates[:, 0])
+        if cyl is not None:
+            over = max(over, float(np.max(np.abs(cyl))) / v_max)
+        return over * cap
 
     lo, hi = 1e-2, 1.0
     while peak(hi) > cap:
@@ -201,7 +223,15 @@ def _setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: float
     if not isinstance(base, ArmSpec):
         raise ConfigError("arm", type(arm).__name__, "an ArmSpec or a Workspace")
     gains = (arm.gains if isinstance(arm, Workspace) else None) if gains is None else gains
-    nominal = base.with_elevation_deg(from_deg)
+    if base.drive.is_cylinder:  # the loop is the torque-driven one; the cylinder's speed is checked on the motion
+        from dataclasses import replace  # noqa: PLC0415
+
+        from ..arm import DriveSpec  # noqa: PLC0415
+
+        nominal = replace(base, drive=DriveSpec()).with_elevation_deg(from_deg)
+        gains = None if isinstance(arm, Workspace) and gains is arm.gains else gains
+    else:
+        nominal = base.with_elevation_deg(from_deg)
     design = Workspace(nominal, gains)
     plant = design if tip_mass == 0.0 else Workspace(nominal.with_tip_mass(nominal.tip_mass + tip_mass), design.gains)
     spec = design.spec(controller)
@@ -216,16 +246,42 @@ def _setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: float
     return base, design, plant, ctrl, delta, u_limit
 
 
+def _drive_arm(base: ArmSpec, from_deg: float) -> ArmSpec:
+    return base.with_elevation_deg(from_deg)
+
+
 def shortest_move_time(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, controller: str = "adrc_tuned",
                        gains=None) -> float:
     """The shortest time [s] of a flat move ``from_deg -> to_deg`` [deg] whose feedforward stays
     within :data:`FEEDFORWARD_SHARE` of the command limit (``inf``: none does)."""
     _elevations(from_deg, to_deg, 1.0)
     _, design, _, ctrl, delta, u_limit = _setup(arm, from_deg, to_deg, controller, 0.0, gains)
-    return _shortest_flat_time(design, delta, u_limit, dt=float(ctrl.dt))
+    base = arm.arm if isinstance(arm, Workspace) else arm
+    return _shortest_flat_time(design, delta, u_limit, dt=float(ctrl.dt), arm=_drive_arm(base, from_deg))
 
 
-def _metrics(res, target: np.ndarray, time: float, u_limit: float) -> MoveMetrics:
+def _cylinder_speed(arm: ArmSpec, angle: np.ndarray, rate: np.ndarray) -> np.ndarray | None:
+    """The cylinder's extension speed ``dL/dt = r(angle) angle'`` [m/s] (None: no cylinder)."""
+    drive = arm.drive
+    if not drive.is_cylinder:
+        return None
+    r = np.array([drive.moment_arm(float(a), arm.root.length) for a in angle])
+    return r * rate
+
+
+def speed_bound_time(arm: ArmSpec | Workspace, from_deg: float, to_deg: float) -> float | None:
+    """The shortest time of any move ``from_deg -> to_deg`` [deg] with the cylinder at its no-load
+    speed all the way, ``int |r(theta)| / v dtheta`` [s] (None: the drive is an ideal torque)."""
+    arm = arm.arm if isinstance(arm, Workspace) else arm
+    drive = arm.drive
+    if not drive.is_cylinder:
+        return None
+    th = np.radians(np.linspace(from_deg, to_deg, 2001))
+    r = np.abs([drive.moment_arm(float(a), arm.root.length) for a in th])
+    return float(abs(np.trapezoid(r, th)) / drive.no_load_speed)
+
+
+def _metrics(res, target: np.ndarray, time: float, u_limit: float, arm: ArmSpec) -> MoveMetrics:
     t = res.t
     tip = res.signals["theta_tip"]
     last = t >= t[-1] - 1.0
@@ -240,6 +296,9 @@ def _metrics(res, target: np.ndarray, time: float, u_limit: float) -> MoveMetric
         return None if not math.isfinite(s) else s
 
     speed = np.gradient(res.signals["theta1"], t)
+    cyl = _cylinder_speed(arm, res.signals["theta1"], speed)
+    cyl_peak = None if cyl is None else float(np.max(np.abs(cyl)))
+    speed_ok = cyl is None or cyl_peak <= arm.drive.no_load_speed
     m = min(len(t), target.shape[0])
     return MoveMetrics(
         residual_peak_deg=float(np.degrees(np.max(np.abs(dev[after])))),
@@ -248,7 +307,8 @@ def _metrics(res, target: np.ndarray, time: float, u_limit: float) -> MoveMetric
         tracking_error_deg=float(np.degrees(np.max(np.abs(tip[:m][during[:m]] - target[:m, 2][during[:m]])))),
         peak_command=float(np.max(np.abs(u))),
         peak_speed_deg_s=float(np.degrees(np.max(np.abs(speed)))),
-        limits_held=bool(not res.diverged and np.max(np.abs(u)) < u_limit * (1.0 - 1e-9)),
+        peak_speed_mm_s=None if cyl_peak is None else 1e3 * cyl_peak,
+        limits_held=bool(not res.diverged and np.max(np.abs(u)) < u_limit * (1.0 - 1e-9) and speed_ok),
         final_tip_deg=math.degrees(final))
 
 
@@ -290,10 +350,12 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     base, design, plant, ctrl, delta, u_limit = _setup(arm, from_deg, to_deg, controller, tip_mass, gains)
     dt = float(ctrl.dt)
     if profile == "flat" and check_limits:
-        need = _shortest_flat_time(design, delta, u_limit, dt=dt)
+        need = _shortest_flat_time(design, delta, u_limit, dt=dt, arm=_drive_arm(base, from_deg))
         if time < need:
+            speed = " and the cylinder within its no-load speed" if base.drive.is_cylinder else ""
             raise ConfigError("time", time, f"at least {need:.3g} s for {from_deg:g} -> {to_deg:g} deg (the flat "
-                                            f"feedforward within {FEEDFORWARD_SHARE:.0%} of the {u_limit:g} N m limit)"
+                                            f"feedforward within {FEEDFORWARD_SHARE:.0%} of the {u_limit:g} N m "
+                                            f"limit{speed})"
                               if math.isfinite(need) else "a smaller move: the holding torque alone is beyond the limit")
     n = int(round(time / dt)) + 1
     if n < 11:
@@ -308,6 +370,6 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     res = simulate(test_arm, ctrl, duration, discrete=plant.discrete("torque", dt, lag),
                    tracking=Tracking(plan.angles, plan.u_ff), name=controller)
     target = np.asarray(plant.theta_ref("static"))[None, :] + plan.angles
-    metrics = _metrics(res, target, time, u_limit)
+    metrics = _metrics(res, target, time, u_limit, _drive_arm(base, from_deg))
     return MoveResult(profile, float(from_deg), float(to_deg), float(time), "linear", controller, float(tip_mass), plan,
                       shaper, res, target, metrics)
