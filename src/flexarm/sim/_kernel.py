@@ -10,11 +10,12 @@ One sample ``k`` (``t_k = k dt``), in this order:
 4. controller: the readings through the sensor-fault guard
    (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled): on
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
-   in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref``,
-   ``u_raw = Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
-   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``, or with a
+   in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref - ref_dev[k]``,
+   ``u_raw = u_ff[k] + Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
+   ``xc <- Ac xc + By y + Bu (u - u_ff[k])``; then the actuator ``u_a = clip(u, +-u_lim_act)``, or with a
    drive (``drive_on``) ``u_a = drive_step(u, ...)`` (:mod:`flexarm.plant.drive_step`, its log in
-   ``DLOG[k]``);
+   ``DLOG[k]``) (``ref_dev``, ``u_ff``: a planned move, :mod:`flexarm.sim.tracking`, zeros for a
+   constant target; without a controller ``u = u_ff[k]``);
 5. log, then ``z_{k+1} = Ad z_k + Bm_u u_a + Bm_f f_k`` (block-tridiagonal modal ``Ad`` or dense);
    states below 1e-200 are flushed to zero (subnormal numbers are slow).
 """
@@ -31,7 +32,7 @@ __all__ = ["run_loop"]
 
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
-              y_static, theta_ref, noise, quant, delay, hold, div_limit,
+              y_static, theta_ref, ref_dev, u_ff, noise, quant, delay, hold, div_limit,
               fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, drive_on, DPAR, DG, DLOG):
     nz = z0.shape[0]
     ns = Cm.shape[0]
@@ -43,6 +44,7 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
     y = np.zeros(3)
     meas = np.zeros(3)
     clean = np.zeros(3)
+    tgt = np.zeros(3)
     for k in range(n_steps + 1):
         # 1. plant signals
         for i in range(ns):
@@ -70,17 +72,22 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
         for i in range(3):
             MEAS[k, i] = meas[i]
         # 4. controller (behind the sensor-fault guard) and actuator
-        u_raw = 0.0
+        uff = u_ff[k]
+        for i in range(3):
+            tgt[i] = theta_ref[i] + ref_dev[k, i]
+        u_raw = uff
         u = 0.0
         word = 0
         run = False
+        if not ctrl_on:
+            u = uff
         if ctrl_on:
             word = _guard(meas, fp, g, clean)
             if word & RECOVERED:
-                _restart(xc, Ry, clean, theta_ref)
+                _restart(xc, Ry, clean, tgt)
             if not word & SAFE:
                 for i in range(3):
-                    y[i] = clean[i] - theta_ref[i]
+                    y[i] = clean[i] - tgt[i]
                 for j in range(nc):
                     u_raw += Cc[j] * xc[j]
                 for i in range(3):
@@ -89,7 +96,7 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
                     run = True
                 else:
                     word |= COMMAND_FAULT
-                    _restart(xc, Ry, clean, theta_ref)
+                    _restart(xc, Ry, clean, tgt)
                     u_raw = 0.0
         if run:
             u = u_raw
@@ -98,7 +105,7 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
             elif u < -u_lim_ctrl:
                 u = -u_lim_ctrl
             for i in range(nc):
-                acc = Bc[i] * u
+                acc = Bc[i] * (u - uff)
                 for j in range(nc):
                     acc += Ac[i, j] * xc[j]
                 for j in range(3):
