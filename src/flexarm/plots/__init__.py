@@ -12,12 +12,14 @@ costs nothing.  Angles are drawn in degrees, frequencies in rad/s (as flexarm pr
 - :func:`bode_plot`: the loop at the plant input, margins and crossovers marked.
 - :func:`nyquist_plot`: the loop on the Nyquist contour, the encirclements of -1 counted.
 - :func:`mode_shapes_plot`: the beam's mode shapes and slopes with the sensor places.
+- :func:`moves_plot`: luffing moves side by side (planned and actual angles, command, root speed).
 """
 
 from .common import arm_label, outcome
 from .loops import bode_plot, nyquist_plot
 from .modes import mode_shapes_plot
+from .moves import moves_plot
 from .runs import action_window, run_plot, tip_overlay_plot
 
 __all__ = ["arm_label", "outcome", "action_window", "run_plot", "tip_overlay_plot", "bode_plot", "nyquist_plot",
-           "mode_shapes_plot"]
+           "mode_shapes_plot", "moves_plot"]

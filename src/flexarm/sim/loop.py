@@ -38,6 +38,7 @@ from ..plant.impact import HalfSineImpact
 from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
 from ..plant.sensors import SensorChain, SensorDynamics, Sensors, reading_noise, sensor_dynamics, sensors_from_arm
 from .result import SIGNAL_UNITS, SimulationResult
+from .tracking import Tracking
 
 __all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS", "plant_signals",
            "drive_parameters"]
@@ -382,7 +383,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
              initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
              method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
              impact_position_check: bool = True, discrete: DiscretePlant | None = None,
-             hold_drive: bool = False, sensor_faults: SensorFaults | None = None) -> SimulationResult:
+             hold_drive: bool = False, tracking: Tracking | None = None,
+             sensor_faults: SensorFaults | None = None) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
@@ -422,6 +424,9 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     hold_drive : bool
         With an electric cylinder (root ``"drive"``): hold its nut still whatever the command and
         the load (the motor locked, as a brake would).
+    tracking : Tracking, optional
+        A planned move: the target's deviation from ``controller.theta_ref`` and the feedforward per
+        sample (:mod:`flexarm.sim.tracking`); default: the constant target, no feedforward.
 
     Returns
     -------
@@ -483,6 +488,10 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             u_lim_ctrl = float(controller.u_limit)
         theta_ref = np.asarray(controller.theta_ref, dtype=float).reshape(3)
     u_lim_act = float(actuator.torque_limit)
+    if tracking is not None and not isinstance(tracking, Tracking):
+        raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
+    ref_dev, u_ff = (np.zeros((n_steps + 1, 3)), np.zeros(n_steps + 1)) if tracking is None \
+        else tracking.padded(n_steps + 1)
     drive = drive_parameters(plant)
     if drive is not None:
         u_lim_act = 1.0                  # the duty
@@ -493,11 +502,11 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if method == "compiled":
         S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl,
                                                            u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                           faults)
+                                                           ref_dev, u_ff, faults)
     else:
         S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, theta_ref,
                                                             u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                            faults)
+                                                            ref_dev, u_ff, faults)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -554,7 +563,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
 
 def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_lim_act, sensors, noise,
-                  divergence_angle, drive, DLOG, faults):
+                  divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
     from ._kernel import run_loop
 
     ns = plant.Cm.shape[0]
@@ -581,7 +590,8 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
     status = run_loop(bool(plant.modal), arr(plant.d0), arr(plant.dsup), arr(plant.dsub), arr(plant.Ad),
                       arr(plant.Bm[:, 0]), arr(plant.Bm[:, 1]), arr(plant.Cm), arr(plant.Ds), arr(z0), arr(f),
                       int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
-                      arr(plant.sensor_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
+                      arr(plant.sensor_static), arr(theta_ref), arr(ref_dev), arr(u_ff), arr(noise),
+                      float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
                       np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), drive is not None,
@@ -599,7 +609,7 @@ def _initial_reading(plant, x0, noise0, sensors) -> np.ndarray:
 
 
 def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sensors, noise,
-                   divergence_angle, drive, DLOG, faults):
+                   divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
     ns = plant.Cs.shape[0]
     if drive is not None:
         from ..plant.drive_step import drive_step
@@ -627,11 +637,11 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
             inject(plan[k], meas, held)
         MEAS[k] = meas
         if controller is None:
-            u = 0.0
+            u = float(u_ff[k])
         else:
             if k == 0:
                 controller.reset(meas, 0.0)
-            u = float(controller.step(meas))
+            u = float(controller.step(meas - ref_dev[k])) + float(u_ff[k])
             STATUS[k] = _status_word(controller)
         if drive is not None:
             ua = float(drive_step(u, x, f[k] if k < n_steps else 0.0, s, drive[0], g_x, DLOG[k]))
