@@ -11,7 +11,9 @@ The public file format (see ``data/paper_arm.toml``)::
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, max_torque, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
-                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg
+                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg;
+                   injected faults: dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at,
+                   stuck_for, faults_from, faults_until
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
     [drive]        type ("torque" | "electric_cylinder"), anchor, attach, stroke, the cylinder's data
     [chassis]      stiffness, damping, inertia (absent: rigid)
@@ -237,6 +239,11 @@ class SensorSpec:
         Standard deviation of each gyro's constant bias [rad/s].
     misalignment : float
         Mounting misalignment of the sensor frames [rad].
+    dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from, faults_until
+        Sensor faults injected in simulations (:mod:`flexarm.plant.sensor_faults`): dropouts per
+        second per sensor [1/s] and their length [s], whole NaN frames per second [1/s], a stuck
+        sensor (1 rod 1, 2 A2, 3 tip; 0 none) from ``stuck_at`` [s] for ``stuck_for`` [s] (0: to
+        the end), the window of the random faults [s] (``faults_until = 0``: to the end).
     """
 
     rate: float = 1000.0
@@ -252,6 +259,14 @@ class SensorSpec:
     gyro_noise: float | None = None
     gyro_bias: float | None = None
     misalignment: float = 0.0
+    dropout_rate: float = 0.0
+    dropout_burst: float = 0.0
+    nan_frame_rate: float = 0.0
+    stuck_sensor: int = 0
+    stuck_at: float = 0.0
+    stuck_for: float = 0.0
+    faults_from: float = 0.0
+    faults_until: float = 0.0
 
     @property
     def dt(self) -> float:
@@ -646,6 +661,15 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
         "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
         "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
+        # injected sensor faults (flexarm.plant.sensor_faults)
+        "dropout_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "dropout_burst": (False, 0.0, _between(0.0, 10.0)),
+        "nan_frame_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "stuck_sensor": (False, 0, lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
+        "stuck_at": (False, 0.0, _between(0.0, 1.0e6)),
+        "stuck_for": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_from": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_until": (False, 0.0, _between(0.0, 1.0e6)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -1047,6 +1071,8 @@ def _build(doc: dict, source: str) -> ArmSpec:
             gyro_noise=None if s["gyro_noise_deg"] is None else math.radians(s["gyro_noise_deg"]),
             gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
             misalignment=math.radians(s["misalignment_deg"]),
+            **{k: s[k] for k in ("dropout_rate", "dropout_burst", "nan_frame_rate", "stuck_sensor", "stuck_at",
+                                 "stuck_for", "faults_from", "faults_until")},
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),

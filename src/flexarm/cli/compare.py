@@ -165,5 +165,11 @@ def run(args: argparse.Namespace) -> int:
     if failed:
         text.append("not settled on the test arm:\n" + "\n".join(
             f"  {n}: {res.verdicts[n].outcome}: {res.verdicts[n].reason}" for n in failed))
+    injected = {(results[n].info.get("sensor_faults") or {}).get("injected", "none") for n in cases} - {"none"}
+    if injected:
+        text.append("sensor faults injected: " + "; ".join(sorted(injected)) + "; per case, samples with a rejected "
+                    "reading / time at the safe command: " + ", ".join(
+                        f"{n} {metrics[n]['sensor_faults']} / {metrics[n]['safe_mode_s']:.3g} s" for n in cases
+                        if metrics[n].get("sensor_faults")))
     emit(args, payload, "\n".join(text))
     return 0

@@ -130,6 +130,11 @@ def run(args: argparse.Namespace) -> int:
         "",
         table([case_row(name, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
     ]
+    faults = result.info.get("sensor_faults") or {}
+    if faults.get("injected", "none") != "none" or faults.get("faulty_samples"):
+        text.append(f"\nsensor faults injected: {faults.get('injected', 'none')}; the controller rejected readings "
+                    f"in {faults['faulty_samples']} samples, held the safe command (u = 0) for "
+                    f"{faults['safe_time']:.3g} s, recoveries: {faults['recoveries']}")
     text.append(f"\nverdict: {verdict.outcome}: {verdict.reason}")
     emit(args, payload, "\n".join(text))
     if verdict.failed:

@@ -6,7 +6,8 @@ One sample ``k`` (``t_k = k dt``), in this order:
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
 3. sensors: what they see, ``static + s_k[rows]`` (``rows`` 0..2, the true angles, or the rows
    of the sensors' dynamics appended to the plant), delayed by ``delay`` samples, plus noise,
-   quantised, held for ``hold`` samples;
+   quantised, held for ``hold`` samples; then the injected faults of the plan ``fcode``
+   (:func:`flexarm.plant.sensor_faults.inject`, this very function compiled);
 4. controller: the readings through the sensor-fault guard
    (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled): on
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
@@ -26,6 +27,7 @@ import numpy as np
 
 from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step
 from ..plant.drive_step import drive_step
+from ..plant.sensor_faults import inject
 
 __all__ = ["run_loop"]
 
@@ -33,7 +35,7 @@ __all__ = ["run_loop"]
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
               y_static, theta_ref, ref_dev, u_ff, noise, quant, delay, hold, div_limit,
-              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, drive_on, DPAR, DG, DLOG):
+              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, drive_on, DPAR, DG, DLOG, has_faults, fcode):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -43,6 +45,8 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
     xcn = np.empty(nc)
     y = np.zeros(3)
     meas = np.zeros(3)
+    fm = np.zeros(3)
+    held = np.full(3, np.nan)
     clean = np.zeros(3)
     tgt = np.zeros(3)
     for k in range(n_steps + 1):
@@ -70,7 +74,11 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
                     v = np.round(v / quant) * quant
                 meas[i] = v
         for i in range(3):
-            MEAS[k, i] = meas[i]
+            fm[i] = meas[i]
+        if has_faults:
+            _inject(fcode[k], fm, held)
+        for i in range(3):
+            MEAS[k, i] = fm[i]
         # 4. controller (behind the sensor-fault guard) and actuator
         uff = u_ff[k]
         for i in range(3):
@@ -82,7 +90,7 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
         if not ctrl_on:
             u = uff
         if ctrl_on:
-            word = _guard(meas, fp, g, clean)
+            word = _guard(fm, fp, g, clean)
             if word & RECOVERED:
                 _restart(xc, Ry, clean, tgt)
             if not word & SAFE:
@@ -171,10 +179,11 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # function"); the loop then compiles uncached (every new process pays the compile) and says so once.
 #
 # numba's cache does not see a change in a function the cached one calls: the kernel's cache key
-# is this file and _run_loop's bytecode, not sensor_faults.guard_step's.  GUARD_SOURCE_SHA256 pins
-# the guard's source (tests/test_faults.py checks it), so a change there forces an edit here, which
-# invalidates the cache.
-GUARD_SOURCE_SHA256 = "dc7cb0ca599458a56f78c38589009e0ad5b364fe9c3172d6d871a2f5e0528980"
+# is this file and _run_loop's bytecode, not those of the functions it calls from other modules.
+# GUARD_SOURCE_SHA256 pins the source of controllers.sensor_faults.guard_step and
+# plant.sensor_faults.inject (tests/test_faults.py checks it), so a change there forces an edit
+# here, which invalidates the cache.
+GUARD_SOURCE_SHA256 = "e70f95b46d31db03a73d35f88f2f6da6e4223f3d90bb789fd3edbde555704198"
 # DRIVE_SOURCE_SHA256 does the same for plant.drive_step.drive_step (tests/test_drive.py checks it).
 DRIVE_SOURCE_SHA256 = "cc1cfe3fc7928aff207a8b8713d31b1674ec4aad3d005b703c08e972667f92d9"
 
@@ -184,8 +193,9 @@ _compiled = {}
 def _build(cache: bool):
     from numba import njit
 
-    global _guard, _restart, _drive_step
+    global _guard, _restart, _drive_step, _inject
     _guard = njit(cache=cache, fastmath=False, nogil=True)(guard_step)
+    _inject = njit(cache=cache, fastmath=False, nogil=True)(inject)
     _drive_step = njit(cache=cache, fastmath=False, nogil=True)(drive_step)
     _restart = njit(cache=cache, fastmath=False, nogil=True)(_restart_py)
     return njit(cache=cache, fastmath=False, nogil=True)(_run_loop)

@@ -35,6 +35,7 @@ from ..plant.drive import DRIVE_SIGNALS
 from ..plant.drive_step import LOG as DRIVE_LOG
 from ..plant.linearised import DRIVE_ROOT
 from ..plant.impact import HalfSineImpact
+from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
 from ..plant.sensors import SensorChain, SensorDynamics, Sensors, reading_noise, sensor_dynamics, sensors_from_arm
 from .result import SIGNAL_UNITS, SimulationResult
 from .tracking import Tracking
@@ -332,7 +333,12 @@ def controller_guard(controller, meas0):
         return p, g, np.zeros((controller_split_form(controller).x0.shape[0], 3))
     Ry, _ = start_map(controller)
     controller.reset(meas0, 0.0)
-    return np.asarray(params, dtype=float), np.array(controller._guard, dtype=float), Ry
+    # the guard in the loop's coordinates (a view that shifts the readings, such as the sweep's aimed
+    # controller, keeps its own guard on the shifted ones): the same reset on the loop's first reading
+    p = np.asarray(params, dtype=float)
+    g = sf.new_guard()
+    sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g, np.empty(3))
+    return p, g, Ry
 
 
 def _status_word(controller) -> int:
@@ -377,7 +383,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
              initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
              method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
              impact_position_check: bool = True, discrete: DiscretePlant | None = None,
-             hold_drive: bool = False, tracking: Tracking | None = None) -> SimulationResult:
+             hold_drive: bool = False, tracking: Tracking | None = None,
+             sensor_faults: SensorFaults | None = None) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
@@ -398,6 +405,10 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         Default: the arm file's (limit and lag).
     sensors : Sensors, optional
         Default: the arm file's.
+    sensor_faults : SensorFaults, optional
+        Faults injected into the readings (:mod:`flexarm.plant.sensor_faults`); default: the arm
+        file's ``[sensors]`` fault options.  ``info["sensor_faults"]`` reports what the controller's
+        guard did (faulty samples, time in safe mode).
     initial_state : numpy.ndarray, optional
         ``x(0) = [dq, dq']`` (``(2n,)``) deviation from the static state.
     divergence_angle : float
@@ -441,6 +452,9 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                           f"the test arm's force position {test_arm.force_position:g} m (build it with that point)")
     actuator = checked_actuator(test_arm.arm.actuator if actuator is None else actuator)
     sensors = sensors_from_arm(test_arm.arm) if sensors is None else sensors
+    faults = faults_from_arm(test_arm.arm) if sensor_faults is None else sensor_faults
+    if not isinstance(faults, SensorFaults):
+        raise ConfigError("sensor_faults", type(faults).__name__, "a SensorFaults (flexarm.plant.sensor_faults)")
     n_steps = int(round(duration / dt))
     if n_steps < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
@@ -488,11 +502,11 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if method == "compiled":
         S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl,
                                                            u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                           ref_dev, u_ff)
+                                                           ref_dev, u_ff, faults)
     else:
         S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, theta_ref,
                                                             u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                            ref_dev, u_ff)
+                                                            ref_dev, u_ff, faults)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -539,7 +553,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         "theta_ref": theta_ref,
         "modal": plant.modal,
         "final_state": np.asarray(final_state, dtype=float),
-        "sensor_faults": fault_summary(STATUS[:k_div] if diverged else STATUS, dt),
+        "sensor_faults": {"injected": faults.describe(),
+                          **fault_summary(STATUS[:k_div] if diverged else STATUS, dt)},
     }
     return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
                             controller=ctrl_name, root=test_arm.root, holding_torque=test_arm.holding_torque,
@@ -548,7 +563,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
 
 def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_lim_act, sensors, noise,
-                  divergence_angle, drive, DLOG, ref_dev, u_ff):
+                  divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
     from ._kernel import run_loop
 
     ns = plant.Cm.shape[0]
@@ -558,8 +573,10 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
     UC = np.empty(n_steps + 1)
     STATUS = np.zeros(n_steps + 1)
     ZF = np.empty(plant.nx)
+    plan = faults.plan(n_steps + 1, plant.dt) if not faults.none else np.zeros((1, 3))
     if controller is not None:
         meas0 = _initial_reading(plant, x0, noise[0], sensors)
+        inject(plan[0], meas0, np.full(3, np.nan))
         guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
         ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
@@ -578,7 +595,8 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
                       np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), drive is not None,
-                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG)
+                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG,
+                      not faults.none, arr(plan))
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
@@ -591,7 +609,7 @@ def _initial_reading(plant, x0, noise0, sensors) -> np.ndarray:
 
 
 def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sensors, noise,
-                   divergence_angle, drive, DLOG, ref_dev, u_ff):
+                   divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
     ns = plant.Cs.shape[0]
     if drive is not None:
         from ..plant.drive_step import drive_step
@@ -603,6 +621,8 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
     chain = SensorChain(sensors, plant.dt, n_steps + 1, noise)
+    plan = None if faults.none else faults.plan(n_steps + 1, plant.dt)
+    held = np.full(3, np.nan)
     rows, y_static = plant.sensor_rows, plant.sensor_static
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
@@ -613,6 +633,8 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
         if np.any(bad):
             return S, MEAS, URAW, UC, STATUS, ((1, k, int(np.argmax(bad))), x)
         meas = chain.read(k, y_static + s[rows])
+        if plan is not None:
+            inject(plan[k], meas, held)
         MEAS[k] = meas
         if controller is None:
             u = float(u_ff[k])
