@@ -751,13 +751,14 @@ MAX_FILE_BYTES = 1_000_000
 #: The deepest nesting of tables and arrays an input file may have (the schemas need 3).
 MAX_DEPTH = 4
 #: The longest string value an input file may hold [characters].
-MAX_STRING = 256
+MAX_STRING = 4096
 
 
-def parse_toml(text: str, field: str) -> dict:
+def parse_toml(text: str, field: str, shown: str = "<file>", what: str = "file") -> dict:
     """Parse ``text`` as one of flexarm's TOML inputs, bounded in size, nesting and string length.
 
-    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path).
+    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path), ``shown`` is
+    the value they show (the path).
 
     Raises
     ------
@@ -766,13 +767,13 @@ def parse_toml(text: str, field: str) -> dict:
         :data:`MAX_DEPTH` or a string longer than :data:`MAX_STRING` (naming the key).
     """
     if len(text) > MAX_FILE_BYTES:
-        raise ConfigError(field, f"<{len(text)} characters>", f"a file of at most {MAX_FILE_BYTES} bytes")
+        raise ConfigError(field, shown, f"a {what} of at most {MAX_FILE_BYTES} bytes")
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(field, "<file>", f"valid TOML ({exc})") from None
+        raise ConfigError(field, shown, f"a valid TOML {what} ({exc})") from None
     except RecursionError:
-        raise ConfigError(field, "<file>", f"TOML nested at most {MAX_DEPTH} deep") from None
+        raise ConfigError(field, shown, f"a {what} nested at most {MAX_DEPTH} deep") from None
     _check_tree(doc, field, "", 0)
     return doc
 
@@ -793,31 +794,32 @@ def _check_tree(node: Any, field: str, where: str, depth: int) -> None:
                           f"a string of at most {MAX_STRING} characters")
 
 
-def read_toml(path: str | Path, field: str = "arm file") -> dict:
+def read_toml(path: str | Path, field: str = "arm file", what: str = "file") -> dict:
     """Read and parse a TOML input file, bounded as :func:`parse_toml` says.
 
     Only a regular file is read (not a folder, a device such as ``/dev/zero`` or a FIFO), and never
-    more than :data:`MAX_FILE_BYTES` of it.
+    more than :data:`MAX_FILE_BYTES` of it.  ``field`` names it in the errors, ``what`` says what it
+    should be (``"gains file"``).
     """
     p = Path(path)
     try:
         with open(p, "rb") as handle:
             if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
-                raise ConfigError(field, str(p), "a regular file (not a device, a pipe or a folder)")
+                raise ConfigError(field, str(p), f"a {what} that is a regular file (not a device, a pipe or a folder)")
             data = handle.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
-        raise ConfigError(field, str(p), "an existing file") from None
+        raise ConfigError(field, str(p), f"an existing {what}") from None
     except IsADirectoryError:
-        raise ConfigError(field, str(p), "a file, not a folder") from None
+        raise ConfigError(field, str(p), f"a {what} (TOML), not a folder") from None
     except OSError as exc:
-        raise ConfigError(field, str(p), f"a readable file ({exc.strerror or exc.__class__.__name__})") from None
+        raise ConfigError(field, str(p), f"a readable {what} ({exc.strerror or exc.__class__.__name__})") from None
     if len(data) > MAX_FILE_BYTES:
-        raise ConfigError(field, str(p), f"a file of at most {MAX_FILE_BYTES} bytes")
+        raise ConfigError(field, str(p), f"a {what} of at most {MAX_FILE_BYTES} bytes")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
-        raise ConfigError(field, str(p), "a UTF-8 text file") from None
-    return parse_toml(text, str(p) if field == "arm file" else field)
+        raise ConfigError(field, str(p), f"a readable UTF-8 {what}") from None
+    return parse_toml(text, field, str(p), what)
 
 
 def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
@@ -829,7 +831,7 @@ def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
         On a TOML syntax error, an unknown or missing key, a wrong type, a value out of range or
         implausible (naming the likely unit slip), or an input beyond the bounds of :func:`parse_toml`.
     """
-    return _build(parse_toml(text, source), source)
+    return _build(parse_toml(text, source, "<file>", "arm file"), source)
 
 
 def load_arm(path: str | Path | None = None) -> ArmSpec:

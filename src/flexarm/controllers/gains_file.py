@@ -21,13 +21,13 @@ from __future__ import annotations
 
 import difflib
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from ..arm import read_toml
 from ..errors import ConfigError
 from .registry import CASES, resolve_case, table_spec
 from .specs import ControllerSpec
@@ -119,18 +119,7 @@ def load_gains(path: str | Path | None = None, field: str = "gains file") -> Gai
     source = PACKAGED if path is None else str(p)
     if path is None and not p.exists():
         return GainsFile(PACKAGED)
-    if p.is_dir():
-        raise ConfigError(field, str(p), "a gains file (TOML), not a folder")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(field, str(p), "an existing gains file (TOML)") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(field, str(p), f"a readable UTF-8 gains file ({exc.__class__.__name__})") from None
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(field, str(p), f"a valid TOML gains file ({exc})") from None
+    doc = read_toml(p, field, "gains file")  # a regular file, bounded in size, nesting and string length
     return parse_gains(doc, source)
 
 
