@@ -141,3 +141,14 @@ def test_init_through_a_symlink_writes_the_target(tmp_path, capsys):
     assert main(["init", "--force", str(link)]) == 0
     assert link.is_symlink() and "[beam]" in target.read_text()
     assert (tmp_path / "my_arm.toml.tmp").exists() is False
+
+
+def test_a_device_is_written_to_never_replaced(tmp_path):
+    write_text_atomic("--out", "/dev/null", "nothing")
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    reader = subprocess.Popen(["cat", str(fifo)], stdout=subprocess.PIPE)
+    write_text_atomic("--out", fifo, "through the pipe")
+    assert reader.communicate(timeout=10)[0] == b"through the pipe"
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)

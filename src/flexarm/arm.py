@@ -490,7 +490,8 @@ ACTUATOR_LIMIT_FRACTION = 0.6
 #: frequency, with this damping ratio (the paper arm's assumed 5e4 N m/rad and 50 N m s/rad follow).
 CYLINDER_FREQUENCY_MULTIPLE = 10.0
 CYLINDER_DAMPING_RATIO = 0.025
-#: The default modal damping ratio: light structural damping (the paper arm's calibrated value).
+#: The default modal damping ratio: light structural damping (the paper arm's calibrated value, an
+#: aluminium tube's free decay).
 DEFAULT_MODAL_RATIO = 0.0033
 
 #: How each derived default is found (printed with the value).
@@ -500,8 +501,8 @@ DERIVED_RULES = {
     "cylinder.stiffness": f"the rigid arm's inertia about O ({{inertia:.4g}} kg m^2) x ({CYLINDER_FREQUENCY_MULTIPLE:g} x the "
                           "beam's first frequency {omega:.4g} rad/s)^2",
     "cylinder.damping": f"a damping ratio of {CYLINDER_DAMPING_RATIO:g} on the locked rigid mode",
-    "damping.modal_ratio": "light structural damping of a metal beam (the paper arm's calibrated value); "
-                           "measure it with flexarm identify",
+    "damping.modal_ratio": "light structural damping, as calibrated on a bolted aluminium tube; "
+                           "measure yours with flexarm identify",
 }
 
 

@@ -90,14 +90,25 @@ def write_text_atomic(option: str, path: str | Path, text: str) -> Path:
     A reader sees the old file or the new one, never a part; a file of the user's (``<file>.tmp``
     or any other) is never touched, the temporary name being unique (``.<name>.flexarm-<pid>-*``)
     and left-overs of a killed run (their pid dead) removed at the next write.  A symlink is
-    followed: the file it points to is written, the link stays.  The new file keeps the old one's
-    permissions.  ``option`` names the command-line field in the error when the path cannot be
+    followed: the file it points to is written, the link stays.  A device or a pipe (``/dev/null``)
+    is written to, never replaced.  The new file keeps the old one's permissions.  ``option`` names the command-line field in the error when the path cannot be
     written.  Returns the path (as given).
     """
     given = Path(path)
     real = Path(os.path.realpath(given))
     if str(path) == "" or real.is_dir() or not real.parent.is_dir():
         raise ConfigError(option, str(path), "a file path in an existing folder")
+    try:
+        special = real.exists() and not real.is_file()
+    except OSError:
+        special = False
+    if special:  # /dev/null, /dev/stdout, a pipe: written to, never renamed over
+        try:
+            with open(real, "w", encoding="utf-8") as handle:
+                handle.write(text)
+        except OSError as exc:
+            raise ConfigError(option, str(path), f"a file that can be written ({exc.strerror})") from None
+        return given
     _clean_stale(real.parent, real.name)
     tmp = None
     try:

@@ -112,8 +112,8 @@ def run(args: argparse.Namespace) -> int:
         f"or {res.tip_load:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees "
         "the tip sag a few degrees).",
         f"tuned cases: the gains file {ws.gains.source}"
-        + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
-           " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
+        + ("" if ws.arm.is_paper_arm() or args.gains else
+           " (tuned for the built-in arm, not this one; flexarm tune re-tunes them for this arm)"),
     ]
     unstable = [n for n in cases if not metrics[n]["stable"]]
     if unstable:

@@ -118,7 +118,8 @@ def run(args: argparse.Namespace) -> int:
     text = [
         f"arm: {ws.arm.source}   loops on the {'equivalent model' if args.plant == 'design' else 'test arm'}, "
         f"torque-driven, u_limit = +-{lim:g} N m; gains file {ws.gains.source}",
-        f"flat output F = c^T dth, c = [{c}] (sum(c) = 1); p = c3 = {flat.p:.4f} (paper: 0.3562)",
+        f"flat output F = c^T dth, c = [{c}] (sum(c) = 1); p = c3 = {flat.p:.4f}"
+        + (" (paper: 0.3562)" if ws.arm.is_paper_arm() else ""),
         f"u = a0 F + a2 F'' + a4 F'''' + a6 F^(6): a = [{', '.join(f'{x:.5g}' for x in flat.a)}]",
         f"ADRC (order {adrc.order}): omega_o = {adrc.omega_o:g}, omega_c = {adrc.omega_c:g} rad/s, "
         f"b0 = 1/a{adrc.order} = {adrc.b0:.5g}, a0/a{adrc.order} = {adrc.model_term:.5g} 1/s^{adrc.order}",
@@ -130,7 +131,8 @@ def run(args: argparse.Namespace) -> int:
                      "gain window"]),
     ]
     if "pid_paper" in analyses and not analyses["pid_paper"].stable:
-        text.append(f"\nThe paper's PID is UNSTABLE on the torque-driven model: kp = {specs['pid_paper'].kp:g} does not "
+        who = "The paper's PID" if ws.arm.is_paper_arm() else "pid_paper"
+        text.append(f"\n{who} is UNSTABLE on the torque-driven model: kp = {specs['pid_paper'].kp:g} does not "
                     f"beat the gravity term -a0 = {-flat.a[0]:.4g} N m/rad.")
     if args.cross_check:
         text.append("\npython-control's margin search on the same frequency data (PM [deg], GM [dB]): " + "; ".join(

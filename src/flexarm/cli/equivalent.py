@@ -99,8 +99,8 @@ def run(args: argparse.Namespace) -> int:
         "clamped two-rod part (rod 1 held; unloaded, like the beam's modes) vs the beam:",
         table(freq_rows, ["mode", "omega eq [rad/s]", "omega beam [rad/s]", "rel. error",
                           "R eq", "R beam", "omega eq loaded [rad/s]"], floatfmt="{:.4g}"),
-        "  (R = tip angle / sensor-2 angle; the paper prints R1 = 1.47, its beam gives "
-        f"{t.ratios[0]:.2f}: a slip in the paper)",
+        "  (R = tip angle / sensor-2 angle" + ("; the paper prints R1 = 1.47, its beam gives "
+                                               f"{t.ratios[0]:.2f}: a slip in the paper)" if arm.is_paper_arm() else ")"),
         "",
         "hinged (torque-driven: rod 1 free on O, no spring at O; unloaded) vs the beam on a free hinge:",
         table(hinged_rows, ["mode", "omega eq [rad/s]", "omega beam [rad/s]", "rel. error",

@@ -52,16 +52,17 @@ def run(args: argparse.Namespace) -> int:
         "static_exact": exact,
     }
     rows = [[n + 1, modes.omega[n], modes.freq_hz[n], place.R[n]] for n in range(modes.count)]
+    paper = arm.is_paper_arm()  # the paper's numbers beside ours only for its arm
     text = [
         f"arm: {arm.source}   ({modes.solver} modes, beam {arm.beam.length:g} m, EI = {arm.beam.EI:.4g} N m^2, "
         f"rhoA = {arm.beam.rhoA:.4g} kg/m, tip mass {arm.tip_mass:g} kg)",
         "",
         table(rows, ["mode", "omega [rad/s]", "f [Hz]", "R = phi'(L)/phi'(A2)"], floatfmt="{:.5g}"),
         "",
-        f"hinge A1 (mode-2 slope = 0)       {place.A1:.4f} m from O'   (paper: 1.98 m)",
-        f"sensor 2 A2 (mode-2 curvature = 0) {place.A2:.4f} m from O'   (paper: 0.91 m)",
-        f"R1 = {place.R[0]:.3f}, R2 = {place.R[1]:.3f}   (paper: 1.47, -2.05; its R1 does not follow from "
-        "its beam, see README)",
+        f"hinge A1 (mode-2 slope = 0)       {place.A1:.4f} m from O'" + ("   (paper: 1.98 m)" if paper else ""),
+        f"sensor 2 A2 (mode-2 curvature = 0) {place.A2:.4f} m from O'" + ("   (paper: 0.91 m)" if paper else ""),
+        f"R1 = {place.R[0]:.3f}, R2 = {place.R[1]:.3f}" + ("   (paper: 1.47, -2.05; its R1 does not follow from "
+                                                           "its beam, see README)" if paper else ""),
         "",
         f"static sag at {arm.elevation_deg:g} deg:",
         table([["linear", lin["elevation_sensor2_deg"], lin["elevation_tip_deg"], lin["tip_deflection"], lin["root_moment"]],
