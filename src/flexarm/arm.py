@@ -374,8 +374,8 @@ def _damping_ratio(name: str, value: Any) -> float:
     return v
 
 
-#: The most Hermite elements a beam may have: the test arm's cost grows with their cube (a 100 s
-#: ``compare`` at 60 elements takes a few times the 20-element default's time).
+#: The most Hermite elements a beam may have: the test arm's cost grows steeply with them (measured,
+#: ``flexarm simulate --duration 100`` CPU on the paper arm: 1.8 s at 20 elements, 1.9 s at 60, 26 s at 120).
 MAX_ELEMENTS = 60
 
 
@@ -474,6 +474,11 @@ PLAUSIBLE: dict[str, tuple[float, float, str, list[tuple[float, str]]]] = {
     "actuator.max_torque": (1e-3, 1e8, "N m", [(1e-3, "N mm")]),
     "impact.peak_force": (1e-3, 1e7, "N", [(1e-3, "mN"), (9.81, "kgf")]),
 }
+
+#: Values that are 0 (none) or at least this much, SI: a denormal lag or noise is a slip, not a model.
+ZERO_OR_AT_LEAST = {"actuator.lag": 1e-5, "sensors.delay": 1e-6, "sensors.noise_deg": 1e-9,
+                    "sensors.quantisation_deg": 1e-9, "tip.mass": 1e-9, "root.inertia": 1e-12,
+                    "cylinder.damping": 1e-9}
 
 #: The heaviest tip mass as a multiple of the beam's mass (beyond: grams for kilograms, most likely).
 MAX_TIP_TO_BEAM = 50.0
@@ -643,6 +648,11 @@ def _build(doc: dict, source: str) -> ArmSpec:
         table_path, key = name.rsplit(".", 1)
         if table_path in t:
             _plausible(name, t[table_path].get(key))
+    for name, least in ZERO_OR_AT_LEAST.items():
+        table_path, key = name.rsplit(".", 1)
+        value = t[table_path].get(key)
+        if value is not None and 0.0 < value < least:
+            raise ConfigError(name, value, f"0 (none) or at least {least:g}")
     _check_elevation_unit(t["arm"]["elevation_deg"])
 
     sec = t["beam.section"]
