@@ -582,8 +582,8 @@ def _damping_ratio(name: str, value: Any) -> float:
     return v
 
 
-#: The most Hermite elements a beam may have: the test arm's cost grows with their cube (a 100 s
-#: ``compare`` at 60 elements takes a few times the 20-element default's time).
+#: The most Hermite elements a beam may have: the test arm's cost grows steeply with them (measured,
+#: ``flexarm simulate --duration 100`` CPU on the paper arm: 1.8 s at 20 elements, 1.9 s at 60, 26 s at 120).
 MAX_ELEMENTS = 60
 
 
@@ -706,6 +706,11 @@ PLAUSIBLE: dict[str, tuple[float, float, str, list[tuple[float, str]]]] = {
     "impact.peak_force": (1e-3, 1e7, "N", [(1e-3, "mN"), (9.81, "kgf")]),
 }
 
+#: Values that are 0 (none) or at least this much, SI: a denormal lag or noise is a slip, not a model.
+ZERO_OR_AT_LEAST = {"actuator.lag": 1e-5, "sensors.delay": 1e-6, "sensors.noise_deg": 1e-9,
+                    "sensors.quantisation_deg": 1e-9, "tip.mass": 1e-9, "root.inertia": 1e-12,
+                    "cylinder.damping": 1e-9}
+
 #: The heaviest tip mass as a multiple of the beam's mass (beyond: grams for kilograms, most likely).
 MAX_TIP_TO_BEAM = 50.0
 #: The heaviest root segment as a multiple of the beam's and the tip's mass.
@@ -721,7 +726,8 @@ ACTUATOR_LIMIT_FRACTION = 0.6
 #: frequency, with this damping ratio (the paper arm's assumed 5e4 N m/rad and 50 N m s/rad follow).
 CYLINDER_FREQUENCY_MULTIPLE = 10.0
 CYLINDER_DAMPING_RATIO = 0.025
-#: The default modal damping ratio: light structural damping (the paper arm's calibrated value).
+#: The default modal damping ratio: light structural damping (the paper arm's calibrated value, an
+#: aluminium tube's free decay).
 DEFAULT_MODAL_RATIO = 0.0033
 
 #: How each derived default is found (printed with the value).
@@ -731,8 +737,8 @@ DERIVED_RULES = {
     "cylinder.stiffness": f"the rigid arm's inertia about O ({{inertia:.4g}} kg m^2) x ({CYLINDER_FREQUENCY_MULTIPLE:g} x the "
                           "beam's first frequency {omega:.4g} rad/s)^2",
     "cylinder.damping": f"a damping ratio of {CYLINDER_DAMPING_RATIO:g} on the locked rigid mode",
-    "damping.modal_ratio": "light structural damping of a metal beam (the paper arm's calibrated value); "
-                           "measure it with flexarm identify",
+    "damping.modal_ratio": "light structural damping, as calibrated on a bolted aluminium tube; "
+                           "measure yours with flexarm identify",
 }
 
 
@@ -1005,6 +1011,11 @@ def _build(doc: dict, source: str) -> ArmSpec:
         table_path, key = name.rsplit(".", 1)
         if table_path in t:
             _plausible(name, t[table_path].get(key))
+    for name, least in ZERO_OR_AT_LEAST.items():
+        table_path, key = name.rsplit(".", 1)
+        value = t[table_path].get(key)
+        if value is not None and 0.0 < value < least:
+            raise ConfigError(name, value, f"0 (none) or at least {least:g}")
     _check_elevation_unit(t["arm"]["elevation_deg"])
 
     sec = t["beam.section"]
@@ -1144,13 +1155,14 @@ MAX_FILE_BYTES = 1_000_000
 #: The deepest nesting of tables and arrays an input file may have (the schemas need 3).
 MAX_DEPTH = 4
 #: The longest string value an input file may hold [characters].
-MAX_STRING = 256
+MAX_STRING = 4096
 
 
-def parse_toml(text: str, field: str) -> dict:
+def parse_toml(text: str, field: str, shown: str = "<file>", what: str = "file") -> dict:
     """Parse ``text`` as one of flexarm's TOML inputs, bounded in size, nesting and string length.
 
-    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path).
+    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path), ``shown`` is
+    the value they show (the path).
 
     Raises
     ------
@@ -1159,13 +1171,13 @@ def parse_toml(text: str, field: str) -> dict:
         :data:`MAX_DEPTH` or a string longer than :data:`MAX_STRING` (naming the key).
     """
     if len(text) > MAX_FILE_BYTES:
-        raise ConfigError(field, f"<{len(text)} characters>", f"a file of at most {MAX_FILE_BYTES} bytes")
+        raise ConfigError(field, shown, f"a {what} of at most {MAX_FILE_BYTES} bytes")
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(field, "<file>", f"valid TOML ({exc})") from None
+        raise ConfigError(field, shown, f"a valid TOML {what} ({exc})") from None
     except RecursionError:
-        raise ConfigError(field, "<file>", f"TOML nested at most {MAX_DEPTH} deep") from None
+        raise ConfigError(field, shown, f"a {what} nested at most {MAX_DEPTH} deep") from None
     _check_tree(doc, field, "", 0)
     return doc
 
@@ -1186,31 +1198,32 @@ def _check_tree(node: Any, field: str, where: str, depth: int) -> None:
                           f"a string of at most {MAX_STRING} characters")
 
 
-def read_toml(path: str | Path, field: str = "arm file") -> dict:
+def read_toml(path: str | Path, field: str = "arm file", what: str = "file") -> dict:
     """Read and parse a TOML input file, bounded as :func:`parse_toml` says.
 
     Only a regular file is read (not a folder, a device such as ``/dev/zero`` or a FIFO), and never
-    more than :data:`MAX_FILE_BYTES` of it.
+    more than :data:`MAX_FILE_BYTES` of it.  ``field`` names it in the errors, ``what`` says what it
+    should be (``"gains file"``).
     """
     p = Path(path)
     try:
         with open(p, "rb") as handle:
             if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
-                raise ConfigError(field, str(p), "a regular file (not a device, a pipe or a folder)")
+                raise ConfigError(field, str(p), f"a {what} that is a regular file (not a device, a pipe or a folder)")
             data = handle.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
-        raise ConfigError(field, str(p), "an existing file") from None
+        raise ConfigError(field, str(p), f"an existing {what}") from None
     except IsADirectoryError:
-        raise ConfigError(field, str(p), "a file, not a folder") from None
+        raise ConfigError(field, str(p), f"a {what} (TOML), not a folder") from None
     except OSError as exc:
-        raise ConfigError(field, str(p), f"a readable file ({exc.strerror or exc.__class__.__name__})") from None
+        raise ConfigError(field, str(p), f"a readable {what} ({exc.strerror or exc.__class__.__name__})") from None
     if len(data) > MAX_FILE_BYTES:
-        raise ConfigError(field, str(p), f"a file of at most {MAX_FILE_BYTES} bytes")
+        raise ConfigError(field, str(p), f"a {what} of at most {MAX_FILE_BYTES} bytes")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
-        raise ConfigError(field, str(p), "a UTF-8 text file") from None
-    return parse_toml(text, str(p) if field == "arm file" else field)
+        raise ConfigError(field, str(p), f"a readable UTF-8 {what}") from None
+    return parse_toml(text, field, str(p), what)
 
 
 def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
@@ -1222,7 +1235,7 @@ def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
         On a TOML syntax error, an unknown or missing key, a wrong type, a value out of range or
         implausible (naming the likely unit slip), or an input beyond the bounds of :func:`parse_toml`.
     """
-    return _build(parse_toml(text, source), source)
+    return _build(parse_toml(text, source, "<file>", "arm file"), source)
 
 
 def load_arm(path: str | Path | None = None) -> ArmSpec:

@@ -154,9 +154,9 @@ def run(args: argparse.Namespace) -> int:
         f"or {res.tip_load:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees "
         "the tip sag a few degrees).",
         f"tuned cases: the gains file {ws.gains.source}"
-        + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
+        + ("" if ws.arm.is_paper_arm() or args.gains else
            " (tuned on the packaged cylinder example; flexarm tune re-tunes them for this arm)" if drive.is_cylinder
-           else " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
+           else " (tuned for the built-in arm, not this one; flexarm tune re-tunes them for this arm)"),
     ]
     if drive_rows:
         text[3:3] = ["", table([[n] + [drive_rows[n][k] for k, _ in DRIVE_COLUMNS] for n in drive_rows],
