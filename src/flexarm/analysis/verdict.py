@@ -110,7 +110,7 @@ def loop_poles(plant, controller, delay_samples: int = 0, hold_samples: int = 1)
     numpy.ndarray or None
         The eigenvalues of the closed-loop state matrix (plant, delay line, controller).
     """
-    from ..controllers.design import closed_loop_matrix  # noqa: PLC0415
+    from ..controllers.design import closed_loop_matrix
 
     if hold_samples > 1:
         return None

@@ -85,7 +85,7 @@ def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: flo
     -------
     SimulationResult
     """
-    from ..sim import simulate  # noqa: PLC0415
+    from ..sim import simulate
 
     ws = _workspace(arm, gains)
     dws = ws if design is None else (design if isinstance(design, Workspace) else Workspace(design, ws.gains))
@@ -153,8 +153,8 @@ def case_verdict(ws: Workspace, controller, result, *, sensors=None, actuator=No
     control) on ``ws``'s test arm, with the poles of the unlimited loop (the plant discretised at the
     run's period with the actuator lag, the sensors' delay; ``sensors``/``actuator``: the run's, default
     the arm file's)."""
-    from ..analysis.verdict import loop_poles, run_verdict  # noqa: PLC0415
-    from ..plant import sensors_from_arm  # noqa: PLC0415
+    from ..analysis.verdict import loop_poles, run_verdict
+    from ..plant import sensors_from_arm
 
     sensors = sensors_from_arm(ws.arm) if sensors is None else sensors
     lag = (actuator or ws.arm.actuator).lag
@@ -165,7 +165,7 @@ def case_verdict(ws: Workspace, controller, result, *, sensors=None, actuator=No
 
 def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_mass: float = TIP_LOAD) -> LoadOffsets:
     """:class:`LoadOffsets` of ``controller`` on the workspace's torque-driven test arm."""
-    from ..analysis.frequency import load_offset  # noqa: PLC0415
+    from ..analysis.frequency import load_offset
 
     if controller is None:
         return LoadOffsets(math.nan, math.nan)
@@ -199,7 +199,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
         ``progress(stage, index, count)`` before each case (``stage`` its name) and before the bound
         (``stage = "bound"``).
     """
-    from ..analysis.metrics import run_metrics  # noqa: PLC0415
+    from ..analysis.metrics import run_metrics
 
     ws = _workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
@@ -218,7 +218,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
             offs[case] = load_offsets(ws, controller, load_step, tip_load)
     lower = None
     if bound:
-        from ..analysis.bounds import settling_lower_bound  # noqa: PLC0415
+        from ..analysis.bounds import settling_lower_bound
 
         if progress is not None:
             progress("bound", len(names), len(names))

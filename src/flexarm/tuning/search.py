@@ -359,7 +359,7 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
     search = SearchOptions() if search is None else search
     started = time.perf_counter()
     if grid is None:
-        from ..experiments import Workspace  # noqa: PLC0415
+        from ..experiments import Workspace
 
         dm = Workspace(arm).design_model(objective.design_fit, search.design_tip_mass)
         grid = default_grid(kind, arm.sensors.dt, search.orders, search.structure, scales=GridScales.from_design(dm))
