@@ -18,7 +18,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "flexarm"
 LAYERS = (
     {"errors"},
     {"arm", "linear", "gains", "signals"},
-    {"beam"},
+    {"beam", "arm_identity"},
     {"equivalent"},
     {"flatness"},
     {"controllers", "plant"},

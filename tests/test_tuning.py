@@ -421,8 +421,7 @@ def test_tune_cli_lqg_writes_a_table_simulate_reads(tmp_path, capsys):
     assert table["design_fit"] == payload["params"]["design_fit"] == "static-w1"
     assert set(table) >= {"r", "q_rate", "sigma_w", "dt"}
     assert written.results["lqg_tuned"]["settle_1deg_s"][0] == pytest.approx(payload["worst_settle_1deg_s"])
-    assert {k: v for k, v in written.specs.items() if k != "lqg_tuned"} == {
-        k: v for k, v in PACKAGED.specs.items() if k != "lqg_tuned"}  # the other cases merged unchanged
+    assert list(written.specs) == ["lqg_tuned"]  # only what it tuned (--keep-other-tables copies the others)
     assert main(["simulate", "--controller", "lqg_tuned", "--gains", str(out / "tuned_gains.toml"),
                  "--duration", "8", "--json"]) == 0
     sim = json.loads(capsys.readouterr().out)

@@ -23,6 +23,18 @@ def _offset_cell(value: float):
     return "-" if math.isnan(value) else round(value, 3) + 0.0
 
 
+def _provenance_note(ws, cases) -> str:
+    elsewhere = ws.gains.tuned_elsewhere(ws.arm, cases)
+    unknown = [c for c in cases if c in ws.gains.specs and ws.gains.provenance(c).matches(ws.arm) is None]
+    note = ""
+    if elsewhere:
+        note += (f"; {', '.join(elsewhere)} tuned for another arm (their rows say which; flexarm tune ARM --out DIR "
+                 "tunes for this one)")
+    if unknown:
+        note += f"; {', '.join(unknown)}: the arm tuned for is not recorded"
+    return note
+
+
 def register(sub) -> None:
     p = sub.add_parser("compare", help="the paper's impact experiment: every case on the test arm, and the bound")
     add_arm_argument(p)
@@ -42,9 +54,10 @@ def run(args: argparse.Namespace) -> int:
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
-    from .simulate import METRIC_COLUMNS, case_row, verdict_keys
+    from .simulate import METRIC_COLUMNS, case_row, tuned_for, tuned_label, verdict_keys, warn_tuned_elsewhere
 
     ws = workspace_from_args(args)
+    warn_tuned_elsewhere("compare", ws, ws.cases())
     started = time.perf_counter()
 
     def show(stage, i, n):
@@ -78,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         "load_step_nm": res.load_step,
         "tip_load_kg": res.tip_load,
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
-                         "u_limit": results[name].u_limit} for name in cases},
+                         "u_limit": results[name].u_limit, "tuned_for": tuned_for(ws, name)} for name in cases},
     }
     if args.out:
         from ..analysis.plots import plot_run, plot_tip_overlay
@@ -96,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         f"arm: {ws.arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
         f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
         "",
-        table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
+        table([case_row(tuned_label(ws, name), metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
                                                  _offset_cell(metrics[name]["tip_offset_tip_load_deg"])]
                for name in cases],
               ["case"] + [h for _, h in METRIC_COLUMNS]
@@ -111,9 +124,7 @@ def run(args: argparse.Namespace) -> int:
         "integral action or an extended state at the input),\n"
         f"or {res.tip_load:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees "
         "the tip sag a few degrees).",
-        f"tuned cases: the gains file {ws.gains.source}"
-        + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
-           " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
+        f"tuned cases: the gains file {ws.gains.source}" + _provenance_note(ws, cases),
     ]
     failed = [n for n in cases if res.verdicts[n].outcome != "settled"]
     if failed:

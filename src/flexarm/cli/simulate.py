@@ -51,6 +51,41 @@ def case_row(name: str, m: dict) -> list:
     return [name] + [m[k] for k, _ in METRIC_COLUMNS]
 
 
+def tuned_for(ws, case: str) -> dict | None:
+    """The provenance of ``case``'s gains-file table and whether it is this arm's (``this_arm``: True,
+    False, or None when not recorded); None when the case does not come from the gains file."""
+    if case not in ws.gains.specs:
+        return None
+    p = ws.gains.provenance(case)
+    return {**p.as_dict(), "this_arm": p.matches(ws.arm)}
+
+
+def tuned_label(ws, case: str) -> str:
+    """``case``, with "(tuned for <arm>)" when its table was tuned for another arm."""
+    t = tuned_for(ws, case)
+    return f"{case} (tuned for {t['arm']})" if t is not None and t["this_arm"] is False else case
+
+
+def warn_tuned_elsewhere(command: str, ws, cases) -> None:
+    """One stderr line per arm the used gains-file tables were tuned for, when that is not ``ws``'s arm."""
+    from ..arm_identity import arm_name
+
+    by_arm: dict = {}
+    for case, p in ws.gains.tuned_elsewhere(ws.arm, cases).items():
+        by_arm.setdefault(p.arm or "another arm", []).append(case)
+    for other, names in by_arm.items():
+        print(f"flexarm {command}: warning: {', '.join(names)} of the gains file {_gains_name(ws.gains)} "
+              f"{'was' if len(names) == 1 else 'were'} tuned for {other}, not for this arm ({arm_name(ws.arm)}); "
+              "flexarm tune ARM --out DIR tunes for it", file=sys.stderr)
+
+
+def _gains_name(gains) -> str:
+    from pathlib import PurePath
+
+    src = str(gains.source)
+    return src if src.startswith("<") else PurePath(src).name
+
+
 def verdict_keys(verdict) -> dict:
     """The verdict's keys of a run's metrics in the JSON (beside ``stable``, which keeps its meaning)."""
     return {"verdict": verdict.outcome, "verdict_reason": verdict.reason,
@@ -79,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
                 raise ConfigError(option, value, "no value with --vary (the sweep's runs take the case as it is)")
     ws = workspace_from_args(args)
     spec = with_gains(ws.spec(name), gains, args.controller)
+    warn_tuned_elsewhere("simulate", ws, (name,))
     if args.vary:
         from ..experiments import Workspace
         from ..sweep import varied_run
@@ -97,6 +133,7 @@ def run(args: argparse.Namespace) -> int:
         "arm": ws.arm.source,
         "controller": name,
         "verdict": verdict.outcome,
+        "tuned_for": tuned_for(ws, name),
         "gains": gains or None,
         "spec": {"type": type(spec).__name__, **spec.to_table()},
         "root": result.root,
@@ -124,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
         f"impact: {imp['peak_force']:.4g} N half sine, {imp['duration'] * 1e3:g} ms at {imp['position']:.3g} m "
         f"from O' (impulse {imp['impulse']:.4g} N s)",
         "",
-        table([case_row(name, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
+        table([case_row(tuned_label(ws, name), metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
     ]
     text.append(f"\nverdict: {verdict.outcome}: {verdict.reason}")
     emit(args, payload, "\n".join(text))

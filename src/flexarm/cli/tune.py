@@ -94,11 +94,47 @@ def register(sub) -> None:
                         "model-based ADRC, an ESO on the whole equivalent model fed the three angles (weights r, "
                         "q_rate, sigma_w and the extended state's sigma_d)")
     p.add_argument("--gains-in", default=None, metavar="FILE",
-                   help="merge the result into this gains file's other cases (default: the packaged file)")
+                   help="the gains file --damper takes its base table from and --keep-other-tables copies from "
+                        "(default: the packaged file)")
+    p.add_argument("--keep-other-tables", action="store_true",
+                   help="also copy the --gains-in file's other tables (with their provenance: the arm each was tuned "
+                        "for) into the written file (default: only the table tuned here)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     add_json_flag(p)
     add_out_option(p)
     p.set_defaults(run=run)
+
+
+def command_line(argv, controller: str) -> str:
+    """The ``flexarm tune ...`` command of ``argv`` without machine paths: ``--out DIR`` dropped, every
+    other path reduced to its file name (``--controller CONTROLLER`` alone when ``argv`` is not a
+    ``tune`` command line, e.g. a call of :func:`flexarm.cli.main` from Python)."""
+    from pathlib import PurePath
+
+    argv = list(argv)
+    if "tune" not in argv[1:]:
+        return f"flexarm tune --controller {controller}"
+    rest = argv[argv.index("tune", 1) + 1:]
+    out, skip = [], False
+    for i, a in enumerate(rest):
+        if skip:
+            skip = False
+            continue
+        if a == "--out":
+            skip = i + 1 < len(rest)
+            continue
+        if a.startswith("--out="):
+            continue
+        out.append(PurePath(a.replace("\\", "/")).name if ("/" in a or "\\" in a) else a)
+    return " ".join(["flexarm tune"] + out)
+
+
+def gains_label(gains) -> str:
+    """A gains file's name without folders."""
+    from pathlib import PurePath
+
+    src = str(gains.source)
+    return src if src.startswith("<") else PurePath(src.replace("\\", "/")).name
 
 
 def _options(args):
@@ -128,6 +164,7 @@ def run(args: argparse.Namespace) -> int:
     from ..controllers.gains_file import gains_text, load_gains
     from ..tuning.points import robustness_set, set_around, set_rule_text
     from ..tuning.search import damper_grid, tune
+    from ..arm_identity import arm_name, physical_hash
     from ._common import arm_from_args, jsonable, output_dir
 
     arm = arm_from_args(args)
@@ -177,22 +214,26 @@ def run(args: argparse.Namespace) -> int:
         "delay_max_settle_s": args.delay_max_settle, "points": [p.as_dict() for p in best.points],
         "robustness_set": {"elevations_deg": list(elevations), "tip_masses": list(tip_masses), "rule": set_line},
     }
-    cmd = "flexarm tune " + " ".join(sys.argv[2:] if sys.argv[0].endswith("flexarm") else [f"--controller {args.controller}"])
+    cmd = command_line(sys.argv, args.controller)
     now = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
+    payload["provenance"] = {"arm": arm_name(arm), "arm_hash": physical_hash(arm), "produced_by": cmd}
     if args.out and not best.feasible:
         print(f"flexarm tune: no candidate is feasible at every point; {args.out} not written", file=sys.stderr)
     elif args.out:
-        result = {"produced_by": cmd, "date": now, "worst_settle_1deg_s": best.worst_settle_1deg_s,
+        result = {"arm": arm_name(arm), "arm_hash": physical_hash(arm), "produced_by": cmd, "date": now,
+                  "worst_settle_1deg_s": best.worst_settle_1deg_s,
                   "feasible": best.feasible, "points": [p.label for p in points],
                   "settle_1deg_s": [p.settle_1deg_s for p in best.points], "delay_margin_s": args.delay_margin,
                   "delay_margin_at": args.delay_margin_at, "nominal_weight": args.nominal_weight,
                   "delay_max_settle_s": math.inf if args.delay_max_settle is None else args.delay_max_settle,
                   "delay_settle_1deg_s": [p.delay_settle_1deg_s for p in best.points]}
-        header = (f"flexarm tuned gains. [{case}] produced by: {cmd}\n"
-                  f"on {now}, arm {arm.source}, points {', '.join(p.label for p in points)}; designed once on the "
-                  f"nominal arm.\n" + HEADER)
+        header = (f"flexarm tuned gains. [{case}] tuned for the arm {arm_name(arm)} (arm hash {physical_hash(arm)}) by: "
+                  f"{cmd}\non {now}, points {', '.join(p.label for p in points)}; designed once on the nominal arm."
+                  + ("\nThe other tables are copied from " + gains_label(gains_in) + " with their result records (the arm "
+                     "each was tuned for)." if args.keep_other_tables else "") + "\n" + HEADER)
+        kept = gains_in if args.keep_other_tables else gains_in.only(())
         with output_dir(args.out) as tmp:
-            (tmp / "tuned_gains.toml").write_text(gains_text(gains_in.with_case(case, spec, result), header),
+            (tmp / "tuned_gains.toml").write_text(gains_text(kept.with_case(case, spec, result), header),
                                                   encoding="utf-8")
             (tmp / "tune.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm tune: wrote tuned_gains.toml and tune.json to {args.out}", file=sys.stderr)

@@ -10,17 +10,27 @@ Layout: a comment header (what produced it), then one table per case of the regi
     sigma_d = 0.0245
     ...
     [adrc_tuned.result]     # optional: what the search found (a record, not read by the designs)
+    arm = "pruning_boom.toml"           # the arm it was tuned for: its name ...
+    arm_hash = "f1c212fc7f2c4957"       # ... and flexarm.arm_identity.physical_hash of it
+    produced_by = "flexarm tune pruning_boom.toml --controller adrc"
     worst_settle_1deg_s = 3.87
 
 Every table is checked against its spec (:mod:`flexarm.controllers.specs`): types, ranges (the same
 rules as the command-line options), required keys; an unknown table or key is refused and the
 closest known name is given.
+
+**Provenance**: a table's result record names the arm it was tuned for (``arm``: the file's name,
+no folders; ``arm_hash``: :func:`flexarm.arm_identity.physical_hash`, 16 hex digits) and the command
+(``produced_by``, no machine paths).  :meth:`GainsFile.provenance` reads them,
+:meth:`GainsFile.tuned_elsewhere` lists the tables tuned for an arm other than a given one (the
+commands warn and label them "tuned for <arm>").  A table without them has an unknown provenance.
 """
 
 from __future__ import annotations
 
 import difflib
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -28,15 +38,45 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from ..arm_identity import HASH_DIGITS, physical_hash
 from ..errors import ConfigError
 from .registry import CASES, resolve_case, table_spec
 from .specs import ControllerSpec
 
-__all__ = ["GainsFile", "default_gains_path", "load_gains", "parse_gains", "gains_text", "write_gains",
+__all__ = ["GainsFile", "Provenance", "default_gains_path", "load_gains", "parse_gains", "gains_text", "write_gains",
            "PACKAGED"]
 
 #: The source name of the packaged gains file.
 PACKAGED = "<packaged gains>"
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """What a table records of where it comes from (None: not recorded).
+
+    Attributes
+    ----------
+    arm : str or None
+        The name of the arm it was tuned for (:func:`flexarm.arm_identity.arm_name`).
+    arm_hash : str or None
+        :func:`flexarm.arm_identity.physical_hash` of that arm.
+    produced_by : str or None
+        The command (or the procedure) that produced it.
+    """
+
+    arm: str | None = None
+    arm_hash: str | None = None
+    produced_by: str | None = None
+
+    def matches(self, arm) -> bool | None:
+        """Whether the table was tuned for ``arm`` (an ArmSpec); None when no hash is recorded."""
+        return None if self.arm_hash is None else self.arm_hash == physical_hash(arm)
+
+    def as_dict(self) -> dict:
+        return {"arm": self.arm, "arm_hash": self.arm_hash, "produced_by": self.produced_by}
+
+
+_HASH = re.compile(f"[0-9a-f]{{{HASH_DIGITS}}}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +115,28 @@ class GainsFile:
             results[case] = dict(result)
         return GainsFile(self.source, {**self.specs, case: spec}, results)
 
+    def only(self, cases) -> "GainsFile":
+        """A copy with only the tables of ``cases`` (and their records: their provenance travels)."""
+        keep = [c for c in self.specs if c in set(cases)]
+        return GainsFile(self.source, {c: self.specs[c] for c in keep},
+                         {c: self.results[c] for c in keep if c in self.results})
+
+    def provenance(self, case: str) -> Provenance:
+        """What ``case``'s table records of the arm it was tuned for and the command."""
+        r = self.results.get(case, {})
+        return Provenance(r.get("arm"), r.get("arm_hash"), r.get("produced_by"))
+
+    def tuned_elsewhere(self, arm, cases=None) -> dict[str, Provenance]:
+        """``{case: provenance}`` of the tables (of ``cases``, default all) recorded as tuned for an arm
+        whose physical content is not ``arm``'s."""
+        names = self.specs if cases is None else [c for c in cases if c in self.specs]
+        out = {}
+        for case in names:
+            p = self.provenance(case)
+            if p.matches(arm) is False:
+                out[case] = p
+        return out
+
 
 def default_gains_path() -> Path:
     """The gains file packaged with flexarm."""
@@ -100,6 +162,13 @@ def parse_gains(doc: dict, source: str = "<gains>") -> GainsFile:
         if result is not None:
             if not isinstance(result, dict):
                 raise ConfigError(where("result"), result, "a table (the search's record)")
+            h = result.get("arm_hash")
+            if h is not None and not (isinstance(h, str) and _HASH.fullmatch(h)):
+                raise ConfigError(where("result.arm_hash"), h,
+                                  f"{HASH_DIGITS} lower-case hex digits (flexarm.arm_identity.physical_hash)")
+            for key in ("arm", "produced_by"):
+                if result.get(key) is not None and not isinstance(result[key], str):
+                    raise ConfigError(where(f"result.{key}"), result[key], "a string")
             results[case] = result
     return GainsFile(source, specs, results)
 
