@@ -100,3 +100,23 @@ def test_compare_labels_rows_tuned_for_another_arm(capsys):
     assert main(["simulate", "--controller", "adrc_tuned", "--duration", "3"]) == 0
     cap = capsys.readouterr()
     assert "tuned for" not in cap.out and "warning" not in cap.err  # the paper arm's own tables
+
+
+@pytest.mark.slow
+def test_the_booms_own_tuned_adrc_settles_at_every_point_of_its_set():
+    """tests/data/pruning_boom_gains.toml is `flexarm tune tests/data/pruning_boom.toml --controller adrc
+    --out DIR` (defaults; data, not re-tuned here): re-evaluated over the boom's default set it settles
+    below 1 deg at every point, as its record says, and it is the boom's table."""
+    from flexarm.tuning.objective import build_context, evaluate
+
+    boom = load_arm(BOOM)
+    gains = load_gains("tests/data/pruning_boom_gains.toml")
+    record = gains.results["adrc_tuned"]
+    assert gains.provenance("adrc_tuned").matches(boom) and gains.tuned_elsewhere(boom) == {}
+    ctx = build_context(boom, duration=20.0)
+    assert [p.label for p in ctx.points] == list(record["points"])
+    ev = evaluate(ctx, gains.spec("adrc_tuned"), stop_early=False)
+    assert ev.feasible and all(p.verdict == "settled" for p in ev.points)
+    assert [p.settle_1deg_s for p in ev.points] == pytest.approx(record["settle_1deg_s"], abs=2e-3)
+    assert ev.worst_settle_1deg_s < 2.0
+    assert gains.tuned_elsewhere(default_arm()) == {"adrc_tuned": gains.provenance("adrc_tuned")}

@@ -145,10 +145,13 @@ def _options(args):
     if args.structure != "flat" and args.controller != "adrc":
         raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
     try:
-        objective = ObjectiveOptions(args.duration, args.gain_window_at, args.design_fit, args.delay_margin,
-                                     args.delay_margin_at, args.nominal_weight, args.delay_max_settle)
-        search = SearchOptions(args.workers, args.maxiter, args.starts, tuple(args.orders), args.structure,
-                               args.design_tip_mass)
+        objective = ObjectiveOptions(duration=args.duration, gain_window_at=args.gain_window_at,
+                                     design_fit=args.design_fit, delay_margin=args.delay_margin,
+                                     delay_margin_at=args.delay_margin_at, nominal_weight=args.nominal_weight,
+                                     delay_max_settle=args.delay_max_settle)
+        search = SearchOptions(workers=args.workers, maxiter=args.maxiter, starts=args.starts,
+                               orders=tuple(args.orders), structure=args.structure,
+                               design_tip_mass=args.design_tip_mass)
     except ConfigError as exc:
         raise ConfigError("--" + exc.field.replace("_", "-"), exc.value, exc.expected) from None
     return objective, search
@@ -217,9 +220,7 @@ def run(args: argparse.Namespace) -> int:
     cmd = command_line(sys.argv, args.controller)
     now = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
     payload["provenance"] = {"arm": arm_name(arm), "arm_hash": physical_hash(arm), "produced_by": cmd}
-    if args.out and not best.feasible:
-        print(f"flexarm tune: no candidate is feasible at every point; {args.out} not written", file=sys.stderr)
-    elif args.out:
+    if args.out and best.feasible:  # an infeasible search writes nothing (said below, with the exit status)
         result = {"arm": arm_name(arm), "arm_hash": physical_hash(arm), "produced_by": cmd, "date": now,
                   "worst_settle_1deg_s": best.worst_settle_1deg_s,
                   "feasible": best.feasible, "points": [p.label for p in points],
@@ -261,6 +262,7 @@ def run(args: argparse.Namespace) -> int:
     ]
     emit(args, payload, "\n".join(text))
     if not best.feasible:
-        print(f"flexarm tune: no candidate is feasible at every point (exit {EXIT_INFEASIBLE})", file=sys.stderr)
+        print("flexarm tune: no candidate is feasible at every point" + (f"; {args.out} not written" if args.out else "")
+              + f" (exit {EXIT_INFEASIBLE})", file=sys.stderr)
         return EXIT_INFEASIBLE
     return 0
