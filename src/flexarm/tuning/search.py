@@ -40,6 +40,8 @@ __all__ = ["SearchOptions", "SearchResult", "GridScales", "default_grid", "dampe
 
 log = logging.getLogger(__name__)
 
+#: This process's context, set by :func:`_init` (the pool's initializer: a worker process keeps state only in
+#: its modules), built once per process from one checked :class:`_Job`.
 _CTX = None
 
 #: Chain orders of the ADRC the default search covers (2 = the paper's structure).
@@ -48,9 +50,19 @@ DEFAULT_ADRC_ORDERS = (2, 4)
 STRUCTURES = {"flat": FlatADRCSpec, "model": ModelADRCSpec}
 
 
-def _init(arm, points, options):
+@dataclass(frozen=True, eq=False)
+class _Job:
+    """What every process of one search builds its context from (checked options, no tuple)."""
+
+    arm: ArmSpec
+    points: tuple | None
+    objective: ObjectiveOptions
+
+
+def _init(job: _Job):
+    """The process's context (the pool's initializer): one per process, built once from ``job``."""
     global _CTX
-    _CTX = build_context(arm, points, options)
+    _CTX = build_context(job.arm, job.points, job.objective)
 
 
 def _eval(spec: ControllerSpec) -> Evaluation:
@@ -371,7 +383,7 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
     best = math.inf
-    init_args = (arm, points, objective)
+    init_args = (_Job(arm, None if points is None else tuple(points), objective),)
     workers = search.workers
     if workers == 1:
         _init(*init_args)
