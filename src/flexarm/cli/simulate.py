@@ -147,10 +147,11 @@ def run(args: argparse.Namespace) -> int:
         "wall_time_s": result.info["wall_time_s"],
     }
     if args.out:
-        from ..analysis.plots import plot_run
+        from ..plots import run_plot
+        from ._figures import save_png
 
         with output_dir(args.out) as tmp:
-            plot_run(result, tmp / "run.png", title=f"{name} ({result.root} root): {verdict.outcome}")
+            save_png(run_plot(result, arm=ws.arm, case=name, verdict=verdict), tmp / "run.png")
             result.to_csv(tmp / "timeseries.csv", every=args.csv_every)
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm simulate: wrote run.png, timeseries.csv, metrics.json to {args.out}", file=sys.stderr)

@@ -29,7 +29,7 @@ import sys
 
 from ..controllers.registry import SEARCHES
 from ..errors import ConfigError
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, path_argument, table
 
 #: Exit status of a search with no candidate feasible at every point.
 EXIT_INFEASIBLE = 4
@@ -93,7 +93,7 @@ def register(sub) -> None:
                    help="adrc: flat = the ESO on the fused flat output (chain order --orders; default); model = the "
                         "model-based ADRC, an ESO on the whole equivalent model fed the three angles (weights r, "
                         "q_rate, sigma_w and the extended state's sigma_d)")
-    p.add_argument("--gains-in", default=None, metavar="FILE",
+    p.add_argument("--gains-in", default=None, metavar="FILE", type=path_argument,
                    help="the gains file --damper takes its base table from and --keep-other-tables copies from "
                         "(default: the packaged file)")
     p.add_argument("--keep-other-tables", action="store_true",
