@@ -29,6 +29,11 @@ def test_physical_hash_is_the_arms_physics_not_its_wording(tmp_path):
     p.write_text(other)
     same = load_arm(p)
     assert physical_hash(same) == physical_hash(boom) and arm_name(same) == "same_boom.toml"
+    # a section of defaults spelt out or left out: one arm
+    no_sensors = re.sub(r"\[sensors\][^\[]*", "", text)
+    assert "[sensors]" not in no_sensors
+    (tmp_path / "short.toml").write_text(no_sensors)
+    assert physical_hash(load_arm(tmp_path / "short.toml")) == physical_hash(boom)
     assert physical_hash(default_arm()) == physical_hash(load_arm(default_gains_path().parent / "paper_arm.toml"))
     changed = [boom.with_tip_mass(1.6), boom.with_elevation_deg(40.5),
                dataclasses.replace(boom, actuator=dataclasses.replace(boom.actuator, torque_limit=301.0)),

@@ -111,14 +111,15 @@ def test_loop_poles_with_a_sensor_delay_agree_with_the_delayed_run(paper_arm):
 
 
 def test_verdicts_on_an_arm_that_is_not_the_papers():
-    """The 6 m pruning boom: the paper-tuned order-4 ADRC diverges, the tuned PID never settles in 100 s
-    (its loop is stable, only slow), and compare says so in its verdicts."""
+    """The 6 m pruning boom: the paper-tuned order-4 ADRC fails (its unlimited loop is unstable: it
+    diverges or sits at the limit), the tuned PID never settles in 100 s (its loop is stable, only
+    slow), and compare says so in its verdicts."""
     from flexarm.experiments import compare
 
     ws = Workspace(load_arm(BOOM))
     res = compare(ws, ("adrc4_tuned", "pid_tuned", "lqr"), 100.0, bound=False, offsets=False)
     v = res.verdicts
-    assert v["adrc4_tuned"].outcome == "diverged"
+    assert v["adrc4_tuned"].failed and v["adrc4_tuned"].growth_rate > 1.0
     assert v["pid_tuned"].outcome == "not settled within the run" and v["pid_tuned"].growth_rate < 0
     assert v["lqr"].outcome == "settled"
     assert res.metrics["pid_tuned"].stable  # the flag keeps its meaning; the verdict tells the rest

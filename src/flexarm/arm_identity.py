@@ -10,7 +10,9 @@ comment, key order, ``30`` or ``30.0``, a default written out) hash the same; an
 (one digit of one value) changes it.
 
 The hash is the first 16 hex digits of the SHA-256 of the canonical JSON of those values (floats
-by their shortest round-trip text, keys sorted).  :func:`arm_name` is the file's name without its
+by their shortest round-trip text, keys sorted), leaving out every value equal to its field's
+default: an arm written with a default spelt out hashes as the arm without it, and a new field
+added to the arm description with a default that keeps the old physics changes no recorded hash.  :func:`arm_name` is the file's name without its
 folders (``<built-in paper arm>`` stays as it is), so that nothing machine-specific is recorded.
 """
 
@@ -34,10 +36,29 @@ HASH_DIGITS = 16
 _NOT_PHYSICAL = {("source",), ("beam", "elements")}
 
 
+def _default(f: dataclasses.Field):
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return dataclasses.MISSING
+
+
+def _is_default(value, f: dataclasses.Field) -> bool:
+    d = _default(f)
+    if d is dataclasses.MISSING:
+        return False
+    try:
+        return bool(value == d) and type(value) is type(d)
+    except (TypeError, ValueError):
+        return False
+
+
 def _canonical(value, path=()):
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: _canonical(getattr(value, f.name), path + (f.name,))
-                for f in dataclasses.fields(value) if path + (f.name,) not in _NOT_PHYSICAL}
+                for f in dataclasses.fields(value)
+                if path + (f.name,) not in _NOT_PHYSICAL and not _is_default(getattr(value, f.name), f)}
     if isinstance(value, bool) or value is None or isinstance(value, str):
         return value
     if isinstance(value, (int, float)):  # 1000 and 1000.0 are one value

@@ -27,7 +27,8 @@ The first rule that applies decides:
 
 :data:`FAILED` (``diverged``, ``limit cycle``) are the outcomes a command reports as a failure
 (``flexarm simulate`` exits 3 for them).  The linear analysis includes the actuator lag and a
-sensor delay of whole samples (as the loop runs them); it ignores noise and quantisation.
+sensor delay of whole samples (as the loop runs them); it ignores noise and quantisation; there is
+none for an electric-cylinder drive (a nonlinear step in the loop) or a sensor slower than the loop.
 """
 
 from __future__ import annotations
@@ -104,6 +105,8 @@ def loop_poles(plant, controller, delay_samples: int = 0, hold_samples: int = 1)
         Sensor delay in loop samples (the loop reads ``y[k] = C x[k - d]``).
     hold_samples : int
         Loop samples per sensor sample; above 1 the loop is periodic, not time-invariant: None.
+        An electric-cylinder drive (its force limits and self-locking nut are stepped nonlinearly in
+        the loop, :mod:`flexarm.plant.drive_step`): None too.
 
     Returns
     -------
@@ -111,8 +114,9 @@ def loop_poles(plant, controller, delay_samples: int = 0, hold_samples: int = 1)
         The eigenvalues of the closed-loop state matrix (plant, delay line, controller).
     """
     from ..controllers.design import closed_loop_matrix
+    from ..sim.loop import drive_parameters
 
-    if hold_samples > 1:
+    if hold_samples > 1 or drive_parameters(plant) is not None:
         return None
     Ad = np.asarray(plant.Ad, dtype=float)
     if controller is None:
@@ -180,7 +184,8 @@ def run_verdict(result, poles: np.ndarray | None = None, metrics: RunMetrics | N
         return Verdict("diverged", f"diverged at t = {result.diverged_time:.3f} s ({result.diverged_signal} beyond "
                                    "the divergence bound)", frac, growth)
     if frac >= LIMIT_FRACTION or (unstable and touches):
-        why = f"command at the +-{result.u_limit:g} N m limit {100 * frac:.0f} % of the last tenth of the run"
+        unit = "" if result.root == "drive" else " N m"  # an electric cylinder's command is its duty [-]
+        why = f"command at the +-{result.u_limit:g}{unit} limit {100 * frac:.0f} % of the last tenth of the run"
         if unstable:
             why += f"; the unlimited loop is unstable (growth {growth:.3g} 1/s)"
         return Verdict("limit cycle", why, frac, growth)

@@ -11,7 +11,7 @@ Layout: a comment header (what produced it), then one table per case of the regi
     ...
     [adrc_tuned.result]     # optional: what the search found (a record, not read by the designs)
     arm = "pruning_boom.toml"           # the arm it was tuned for: its name ...
-    arm_hash = "f1c212fc7f2c4957"       # ... and flexarm.arm_identity.physical_hash of it
+    arm_hash = "57c4c06986f47138"       # ... and flexarm.arm_identity.physical_hash of it
     produced_by = "flexarm tune pruning_boom.toml --controller adrc"
     worst_settle_1deg_s = 3.87
 
