@@ -115,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
     ws = workspace_from_args(args)
     spec = with_gains(ws.spec(name), gains, args.controller)
     warn_tuned_elsewhere("simulate", ws, (name,))
+    provenance, label = tuned_for(ws, name), tuned_label(ws, name)  # of the arm it is designed on (ARM)
     if args.vary:
         from ..experiments import Workspace
         from ..sweep import varied_run
@@ -133,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
         "arm": ws.arm.source,
         "controller": name,
         "verdict": verdict.outcome,
-        "tuned_for": tuned_for(ws, name),
+        "tuned_for": provenance,
         "gains": gains or None,
         "spec": {"type": type(spec).__name__, **spec.to_table()},
         "root": result.root,
@@ -162,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
         f"impact: {imp['peak_force']:.4g} N half sine, {imp['duration'] * 1e3:g} ms at {imp['position']:.3g} m "
         f"from O' (impulse {imp['impulse']:.4g} N s)",
         "",
-        table([case_row(tuned_label(ws, name), metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
+        table([case_row(label, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
     ]
     text.append(f"\nverdict: {verdict.outcome}: {verdict.reason}")
     emit(args, payload, "\n".join(text))
