@@ -498,14 +498,28 @@ def test_nominal_weight_is_the_larger_of_the_worst_and_the_weighted_nominal_time
 @pytest.mark.slow
 def test_packaged_lqi_tuned_meets_the_targets_and_holds_F_under_a_tip_load(paper_arm, paper_ws):
     """The grey-box LQG with integral action on F: its result table re-measured over the set (the
-    tuner's objective), issue 6's targets, and F held at rest under an unknown 0.5 kg at the tip."""
+    tuner's objective), the settling targets, F held at rest under an unknown 0.5 kg at the tip; and
+    the 10 ms delay margin its record claims, which the verdict does not grant."""
     from flexarm.analysis.frequency import load_offset
+
+    from flexarm.analysis.verdict import loop_poles
 
     spec, res = PACKAGED.spec("lqi_tuned"), PACKAGED.results["lqi_tuned"]
     ctx9 = build_context(paper_arm, duration=20.0, delay_margin=res["delay_margin_s"], design_fit=spec.design_fit,
                          nominal_weight=res["nominal_weight"])
     ev = evaluate(ctx9, spec, stop_early=False)
-    assert ev.feasible
+    # Its record says feasible with a 10 ms delay margin: the delayed run was below 1 deg only from
+    # 19.99 s of 20 s, and its delayed loop is in fact unstable (a pole grows at ~0.02 1/s), which
+    # the verdict's linear analysis sees. Every other constraint holds at every point.
+    i = ctx9.nominal_index
+    assert not ev.feasible and not ev.points[i].delay_ok
+    assert all(p.feasible for j, p in enumerate(ev.points) if j != i) and ev.points[i].verdict == "settled"
+    ctrl = paper_ws.controller("lqi_tuned")
+    z = loop_poles(paper_ws.discrete("torque", ctrl.dt), ctrl, int(round(0.010 / ctrl.dt)))
+    assert 0.0 < np.max(np.log(np.abs(z))) / ctrl.dt < 0.1
+    ev5 = evaluate(build_context(paper_arm, duration=20.0, delay_margin=0.005, design_fit=spec.design_fit,
+                                 nominal_weight=res["nominal_weight"]), spec, stop_early=False)
+    assert ev5.feasible  # a 5 ms delay it survives
     np.testing.assert_allclose([p.settle_1deg_s for p in ev.points], res["settle_1deg_s"], atol=1.5e-3)
     assert ev.points[ctx9.nominal_index].settle_1deg_s < 3.0 and ev.worst_settle_1deg_s < 4.0
     load = paper_ws.tip_load(0.5)

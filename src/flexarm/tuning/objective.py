@@ -24,8 +24,9 @@ experiment, for the arm file's tip swing with the motor locked):
 - *delay margin* (``delay_margin`` s, default :data:`DEFAULT_DELAY_MARGIN`, 0 disables): the same
   impact run with the tilt sensors delayed by ``delay_margin`` (the arm file's sensors with
   ``Sensors.delay`` replaced; rounded *up* to whole sample periods, so a 2 ms loop is checked at
-  6 ms, never at 4 ms) must be stable and settle below 1 deg within the run (with
-  ``delay_max_settle``: within that time), at the nominal point (``delay_margin_at="all"``: at
+  6 ms, never at 4 ms) must have the verdict ``settled`` (with the delay in the loop's poles: a
+  delayed loop that grows too slowly to show within the run fails) and settle below 1 deg within
+  the run (with ``delay_max_settle``: within that time), at the nominal point (``delay_margin_at="all"``: at
   every point).  A real simulation, not a linear margin: a
   deployed loop sees at least its sensors' transport delay and the sample it spends computing.
 
@@ -293,8 +294,15 @@ def delay_check(ws: Workspace, controller, duration: float, delay_margin: float)
     from ..analysis.metrics import run_metrics
     from ..plant import sensors_from_arm
 
+    return run_metrics(_delayed_run(ws, controller, duration, delay_margin)[0])
+
+
+def _delayed_run(ws: Workspace, controller, duration: float, delay_margin: float):
+    """The delayed-sensor run and its sensors (:func:`delay_check`)."""
+    from ..plant import sensors_from_arm
+
     sensors = dataclasses.replace(sensors_from_arm(ws.arm), delay=checked_delay(delay_margin, controller.dt))
-    return run_metrics(_simulate(ws, controller, duration, sensors))
+    return _simulate(ws, controller, duration, sensors), sensors
 
 
 def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_early: bool = True,
@@ -338,10 +346,13 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
         ideal_ok = bool(m.stable) and verdict == "settled" and gain_ok and math.isfinite(m.settle_1deg_s)
         if (check_delay and opt.delay_margin > 0.0 and (opt.delay_margin_at == "all" or i == ctx.nominal_index)
                 and (ideal_ok or not stop_early)):
-            md = delay_check(ws, ctrl, opt.duration, opt.delay_margin)
+            delayed, sensors = _delayed_run(ws, ctrl, opt.duration, opt.delay_margin)
+            md = run_metrics(delayed)
+            settled = case_verdict(ws, ctrl, delayed, sensors=sensors, metrics=md).settled  # poles with the delay
             delay_settle = md.settle_1deg_s if md.stable else math.inf
             limit = math.inf if opt.delay_max_settle is None else opt.delay_max_settle
-            delay_ok = bool(md.stable) and math.isfinite(md.settle_1deg_s) and md.settle_1deg_s <= limit
+            delay_ok = (bool(md.stable) and settled and math.isfinite(md.settle_1deg_s)
+                        and md.settle_1deg_s <= limit)
         pr = PointResult(point, bool(m.stable), gain_ok, m.settle_1deg_s, m.settle_3deg_s, m.peak_tip_deg,
                          m.peak_command, m.saturated_fraction, delay_ok, float(delay_settle), verdict)
         slots[i] = pr
