@@ -292,7 +292,6 @@ def delay_check(ws: Workspace, controller, duration: float, delay_margin: float)
         Of the delayed run; the check passes when ``stable`` and ``settle_1deg_s`` is finite.
     """
     from ..analysis.metrics import run_metrics
-    from ..plant import sensors_from_arm
 
     return run_metrics(_delayed_run(ws, controller, duration, delay_margin)[0])
 
