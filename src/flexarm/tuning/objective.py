@@ -289,7 +289,9 @@ def delay_check(ws: Workspace, controller, duration: float, delay_margin: float)
     Returns
     -------
     RunMetrics
-        Of the delayed run; the check passes when ``stable`` and ``settle_1deg_s`` is finite.
+        Of the delayed run; :func:`evaluate`'s check passes when it is ``stable``, ``settle_1deg_s`` is
+        finite and the run's verdict (:func:`flexarm.experiments.case_verdict`, the delay in the
+        loop's poles) is ``settled``.
     """
     from ..analysis.metrics import run_metrics
 
