@@ -7,6 +7,7 @@ import time
 
 import pytest
 
+from flexarm.arm_identity import is_paper_arm
 from flexarm.arm import (ACTUATOR_LIMIT_FRACTION, MAX_FILE_BYTES, default_arm, default_arm_text,
                          first_frequency_estimate, holding_torque_estimate, load_arm, parse_arm)
 from flexarm.cli import main
@@ -198,6 +199,6 @@ def test_fingerprint_is_the_physical_content(paper_arm, tmp_path):
     path = tmp_path / "copy.toml"
     path.write_text(default_arm_text())
     copy = load_arm(path)
-    assert copy.source != paper_arm.source and copy.is_paper_arm()
-    assert not paper_arm.with_tip_mass(0.1).is_paper_arm()
-    assert not default_arm().with_elevation_deg(31.0).is_paper_arm()
+    assert copy.source != paper_arm.source and is_paper_arm(copy)
+    assert not is_paper_arm(paper_arm.with_tip_mass(0.1))
+    assert not is_paper_arm(default_arm().with_elevation_deg(31.0))

@@ -32,7 +32,6 @@ Variants are made with :func:`dataclasses.replace`, e.g.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import os
 import stat
@@ -509,15 +508,6 @@ class ArmSpec:
         if not tip_mass >= 0.0:
             raise ConfigError("tip.mass", tip_mass, "a mass >= 0 kg")
         return replace(self, tip_mass=float(tip_mass))
-
-    def fingerprint(self) -> str:
-        """A hash of the arm's physical content (every field but ``source`` and ``assumed``) [hex, 16]."""
-        physical = {k: v for k, v in self.__dict__.items() if k not in ("source", "assumed")}
-        return hashlib.sha256(repr(sorted(physical.items())).encode()).hexdigest()[:16]
-
-    def is_paper_arm(self) -> bool:
-        """Whether this arm is physically the built-in paper arm (its :meth:`fingerprint`)."""
-        return self.fingerprint() == _paper_fingerprint()
 
 
 # ----------------------------------------------------------------------------- schema
@@ -1260,10 +1250,3 @@ def default_arm() -> ArmSpec:
     return parse_arm(default_arm_text(), source="<built-in paper arm>")
 
 
-_PAPER_FINGERPRINT: list[str] = []
-
-
-def _paper_fingerprint() -> str:
-    if not _PAPER_FINGERPRINT:
-        _PAPER_FINGERPRINT.append(default_arm().fingerprint())
-    return _PAPER_FINGERPRINT[0]

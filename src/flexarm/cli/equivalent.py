@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..arm_identity import is_paper_arm
 from ..errors import ConfigError
 from ._common import add_arm_argument, add_json_flag, arm_from_args, emit, table
 
@@ -100,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         table(freq_rows, ["mode", "omega eq [rad/s]", "omega beam [rad/s]", "rel. error",
                           "R eq", "R beam", "omega eq loaded [rad/s]"], floatfmt="{:.4g}"),
         "  (R = tip angle / sensor-2 angle" + ("; the paper prints R1 = 1.47, its beam gives "
-                                               f"{t.ratios[0]:.2f}: a slip in the paper)" if arm.is_paper_arm() else ")"),
+                                               f"{t.ratios[0]:.2f}: a slip in the paper)" if is_paper_arm(arm) else ")"),
         "",
         "hinged (torque-driven: rod 1 free on O, no spring at O; unloaded) vs the beam on a free hinge:",
         table(hinged_rows, ["mode", "omega eq [rad/s]", "omega beam [rad/s]", "rel. error",

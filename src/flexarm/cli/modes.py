@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..arm_identity import is_paper_arm
 from ..errors import ConfigError
 from ._common import add_arm_argument, add_json_flag, add_out_option, arm_from_args, check_out_target, emit, table
 
@@ -58,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
         "static_exact": exact,
     }
     rows = [[n + 1, modes.omega[n], modes.freq_hz[n], place.R[n]] for n in range(modes.count)]
-    paper = arm.is_paper_arm()  # the paper's numbers beside ours only for its arm
+    paper = is_paper_arm(arm)  # the paper's numbers beside ours only for its arm
     text = [
         f"arm: {arm.source}   ({modes.solver} modes, beam {arm.beam.length:g} m, EI = {arm.beam.EI:.4g} N m^2, "
         f"rhoA = {arm.beam.rhoA:.4g} kg/m, tip mass {arm.tip_mass:g} kg)",
