@@ -255,7 +255,7 @@ def test_mode_shapes_mark_the_sensor_places(which, paper_arm, other_arm):
     assert len(drawn) == 3
     assert [line.get_label() for line in drawn] == [f"mode {n}: {modes.omega[n - 1]:.4g} rad/s "
                                                     f"({modes.freq_hz[n - 1]:.3g} Hz)" for n in (1, 2, 3)]
-    for line, n in zip(drawn, (1, 2, 3)):
+    for line in drawn:
         assert line.get_ydata()[-1] == pytest.approx(1.0)  # phi_n(L) = 1
     vertical = sorted({line.get_xdata()[0] for line in shapes.lines if len(line.get_xdata()) == 2
                        and line.get_xdata()[0] == line.get_xdata()[1]})
@@ -284,6 +284,7 @@ def test_the_commands_write_valid_pngs(tmp_path, capsys):
     assert main(["simulate", "--controller", "pid_paper", "--duration", "4", "--out", str(out)]) == 0
     _valid_png(out / "run.png")
     out = tmp_path / "cmp"
+    capsys.readouterr()
     assert main(["compare", "--duration", "4", "--no-bound", "--quiet", "--out", str(out), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for name in data["cases"]:

@@ -54,7 +54,7 @@ def mode_shapes_plot(modes, placement, ax=None, *, arm=None, count: int = 3):
             s = modes.slope(n, np.array([placement.A2, placement.tip])) * length
             axes[1].plot([placement.A2, placement.tip], s, "o", color=colour, ms=5)
     for a in axes:
-        for name, pos, style in places:
+        for _, pos, style in places:
             a.axvline(pos, color="0.35", ls=style, lw=0.9)
         a.axhline(0.0, color="k", lw=0.5)
         a.grid(True, alpha=0.3)

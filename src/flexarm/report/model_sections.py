@@ -9,8 +9,6 @@ from __future__ import annotations
 import io
 import math
 
-import numpy as np
-
 from ..arm import ArmSpec
 from .document import Figure, Section, Table, Text
 
