@@ -81,26 +81,18 @@ class Outcome:
         return self.verdict
 
 
-def outcome(result, metrics=None) -> Outcome:
-    """The run's verdict: ``result.verdict`` or ``metrics.verdict`` where the results carry one, else
-    read off the metrics (``diverged``; ``not stable`` when the vibration grows; ``settled`` when the
-    tip stays below 1 deg from a time in the first 90 % of the run on; else ``not settled within the
-    run``)."""
-    if metrics is None:
-        from ..analysis.metrics import run_metrics
+def outcome(result, metrics=None, verdict=None) -> Outcome:
+    """What to draw of a run's end: its ``verdict`` (a :class:`flexarm.analysis.verdict.Verdict` or its
+    outcome string) or, without one, the verdict :func:`flexarm.analysis.verdict.run_verdict` gives
+    from the run alone (no linear analysis), and the metrics' settling times."""
+    from ..analysis.metrics import run_metrics
+    from ..analysis.verdict import run_verdict
 
+    if metrics is None:
         metrics = run_metrics(result)
-    verdict = getattr(result, "verdict", None) or getattr(metrics, "verdict", None)
-    if verdict is not None:
-        verdict = str(getattr(verdict, "value", verdict))
-    elif metrics.diverged:
-        verdict = "diverged"
-    elif not metrics.stable:
-        verdict = "not stable"
-    elif metrics.settle_1deg_s < float(result.t[0]) + 0.9 * float(result.t[-1] - result.t[0]):
-        verdict = "settled"
-    else:
-        verdict = "not settled within the run"
+    if verdict is None:
+        verdict = run_verdict(result, None, metrics)
+    verdict = str(getattr(verdict, "outcome", verdict))
     return Outcome(verdict, float(metrics.settle_3deg_s), float(metrics.settle_1deg_s),
                    float(metrics.diverged_time_s), float(metrics.saturated_fraction),
                    getattr(result, "diverged_signal", None))

@@ -20,9 +20,9 @@ MAX_POINTS = 20000
 _LABELS = (("dtheta1", "rod 1 (sensor 1)"), ("dtheta_A2", "A2 (sensor 2)"), ("dtheta_tip", "tip (sensor 3)"))
 
 
-def action_window(result, metrics=None) -> float:
+def action_window(result, metrics=None, verdict=None) -> float:
     """End [s] of the part of ``result`` worth looking at (see the module text); the run's end at most."""
-    o = outcome(result, metrics)
+    o = outcome(result, metrics, verdict)
     end = float(result.t[-1])
     impact = (result.info or {}).get("impact") or {}
     floor = float(impact.get("start", 0.0) or 0.0) + float(impact.get("duration", 0.0) or 0.0) + 1.0
@@ -50,7 +50,8 @@ def _mark_times(ax, o, label: bool) -> None:
             ax.axvline(t, color=colour, lw=1.0, ls="-.", label=f"below {bound} deg after {t:.3g} s" if label else None)
 
 
-def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None, window: float | None = None):
+def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None, verdict=None,
+             window: float | None = None):
     """One impact run: the three tilt angles' deviations and the command, zoomed to the action.
 
     Parameters
@@ -64,6 +65,8 @@ def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None
         The case's name for the title (default ``result.controller``).
     metrics : flexarm.analysis.metrics.RunMetrics, optional
         The run's metrics (computed when not given).
+    verdict : flexarm.analysis.verdict.Verdict, optional
+        How the run ended (default: :func:`flexarm.analysis.verdict.run_verdict` of the run alone).
     window : float, optional
         End of the zoomed window [s] (default :func:`action_window`).
 
@@ -75,8 +78,8 @@ def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None
         from ..analysis.metrics import run_metrics
 
         metrics = run_metrics(result)
-    o = outcome(result, metrics)
-    stop = action_window(result, metrics) if window is None else float(window)
+    o = outcome(result, metrics, verdict)
+    stop = action_window(result, metrics, o.verdict) if window is None else float(window)
     end = float(result.t[-1])
     overview = stop < 0.95 * end
     if ax is None:
@@ -137,7 +140,8 @@ def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None
     return fig
 
 
-def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None = None, window: float | None = None):
+def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None = None, verdicts: dict | None = None,
+                     window: float | None = None):
     """The tip angles of several runs on one axis, zoomed to the controlled runs' action, and the full
     runs below; each run's time below 1 deg marked, each run's verdict in its label.
 
@@ -149,6 +153,8 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
     arm : ArmSpec or str, optional
         The arm, named in the title.
     metrics : dict of str to RunMetrics, optional
+    verdicts : dict of str to Verdict, optional
+        How each run ended (default: each run's own :func:`flexarm.analysis.verdict.run_verdict`).
     window : float, optional
         End of the zoomed window [s] (default: the latest action window among the controlled runs
         that settle; else among all that settle; else the longest run).
@@ -162,7 +168,8 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
     metrics = dict(metrics or {})
     for name, r in results.items():
         metrics.setdefault(name, run_metrics(r))
-    outcomes = {name: outcome(r, metrics[name]) for name, r in results.items()}
+    verdicts = verdicts or {}
+    outcomes = {name: outcome(r, metrics[name], verdicts.get(name)) for name, r in results.items()}
     end = max(float(r.t[-1]) for r in results.values())
     if window is None:
         settled = [n for n, o in outcomes.items() if o.verdict == "settled"]
