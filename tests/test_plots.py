@@ -104,15 +104,19 @@ def test_a_run_on_another_arm_names_that_arm(runs, other_arm):
     assert fig.axes[3].get_xlim()[1] == pytest.approx(action_window(result))
 
 
-def test_the_verdict_is_read_from_the_results_when_they_carry_one(runs):
+def test_the_verdict_given_is_the_one_drawn(runs):
+    from flexarm.analysis.verdict import Verdict, run_verdict
+
     result = runs[("paper", "adrc_tuned")]
     m = run_metrics(result)
-    with_verdict = types.SimpleNamespace(**m.as_dict(), verdict="limit cycle")
-    o = outcome(result, with_verdict)
-    assert o.verdict == "limit cycle" and o.text().startswith("limit cycle (at the limit")
-    fig = run_plot(result, metrics=with_verdict, case="x")
+    cycle = Verdict("limit cycle", "the command at the limit 80 % of the tail", 0.8)
+    o = outcome(result, m, cycle)
+    assert o.verdict == "limit cycle" and o.text() == "limit cycle (at the limit 80 % of the last tenth)"
+    fig = run_plot(result, metrics=m, verdict=cycle, case="x")
     assert "limit cycle" in _title(fig)
-    assert outcome(result, m).verdict == "settled"
+    assert any("the command at the limit 80 % of the tail" in t.get_text() for t in fig.axes[2].texts)
+    assert fig.axes[3].get_xlim()[1] == pytest.approx(result.t[-1])  # not settled: the whole run
+    assert outcome(result, m).verdict == run_verdict(result, None, m).outcome == "settled"
 
 
 def test_run_plot_draws_on_the_callers_axes(runs):
@@ -281,7 +285,7 @@ def test_the_commands_write_valid_pngs(tmp_path, capsys):
     assert main(["modes", "--out", str(out)]) == 0
     _valid_png(out / "modes.png")
     out = tmp_path / "sim"
-    assert main(["simulate", "--controller", "pid_paper", "--duration", "4", "--out", str(out)]) == 0
+    assert main(["simulate", "--controller", "pid_paper", "--duration", "4", "--out", str(out)]) == 3  # diverged
     _valid_png(out / "run.png")
     out = tmp_path / "cmp"
     capsys.readouterr()

@@ -64,6 +64,8 @@ class Outcome:
     diverged_time_s: float
     saturated_fraction: float
     diverged_signal: str | None = None
+    reason: str = ""
+    tail_saturated_fraction: float = math.nan
 
     @property
     def colour(self) -> str:
@@ -77,6 +79,8 @@ class Outcome:
         if self.verdict == "settled" and math.isfinite(self.settle_1deg_s):
             return f"settled: below 1 deg after {self.settle_1deg_s:.3g} s"
         if self.verdict == "limit cycle":
+            if math.isfinite(self.tail_saturated_fraction):
+                return f"limit cycle (at the limit {100 * self.tail_saturated_fraction:.0f} % of the last tenth)"
             return f"limit cycle (at the limit {100 * self.saturated_fraction:.0f} % of the run)"
         return self.verdict
 
@@ -92,7 +96,9 @@ def outcome(result, metrics=None, verdict=None) -> Outcome:
         metrics = run_metrics(result)
     if verdict is None:
         verdict = run_verdict(result, None, metrics)
+    reason = str(getattr(verdict, "reason", ""))
+    tail = float(getattr(verdict, "tail_saturated_fraction", math.nan))
     verdict = str(getattr(verdict, "outcome", verdict))
     return Outcome(verdict, float(metrics.settle_3deg_s), float(metrics.settle_1deg_s),
                    float(metrics.diverged_time_s), float(metrics.saturated_fraction),
-                   getattr(result, "diverged_signal", None))
+                   getattr(result, "diverged_signal", None), reason, tail)

@@ -108,8 +108,9 @@ def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None
             tip.axhline(s * bound, color="0.45", lw=0.7, ls=style,
                         label=f"+-{bound:g} deg" if s == 1 else None)
     tip.legend(fontsize=8, loc="upper right")
-    tip.text(0.99, 0.04, o.text(), transform=tip.transAxes, va="bottom", ha="right", fontsize=10, color=o.colour,
-             fontweight="bold", bbox={"facecolor": "white", "edgecolor": o.colour, "alpha": 0.85})
+    tip.text(0.99, 0.04, o.text() + (f"\n{wrapped(o.reason, 70)}" if o.reason else ""), transform=tip.transAxes,
+             va="bottom", ha="right", fontsize=8.5, color=o.colour, fontweight="bold",
+             bbox={"facecolor": "white", "edgecolor": o.colour, "alpha": 0.85})
     locked = result.root == "locked"
     command = axes[3]
     command.plot(t, result["torque" if locked else "u"][k], lw=0.8, color="C3")
