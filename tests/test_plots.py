@@ -141,6 +141,13 @@ def test_tip_overlay_labels_every_run_with_its_verdict(runs, paper_arm):
     assert "paper arm" in _title(fig)
 
 
+def test_tip_overlay_on_another_arm(runs, other_arm):
+    result = runs[("other", "adrc_tuned")]
+    fig = tip_overlay_plot({"adrc_tuned": result}, arm=other_arm)
+    assert "test arm: 3.6 m, 0.3 kg" in _title(fig) and "paper" not in _title(fig)
+    assert _labels(fig.axes[0])[0].startswith(f"adrc_tuned: {outcome(result).verdict}")
+
+
 # ----------------------------------------------------------------------------- loops
 
 

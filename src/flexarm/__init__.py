@@ -8,8 +8,9 @@ The pipeline (data flows one way)::
                          │             └─> design_adrc / design_pid ─> controller  (flexarm.controllers)
                          ├─> build_linearised_arm ─> LinearisedArm                             (flexarm.plant)
                          └─> simulate ─> SimulationResult                          (flexarm.sim)
-                                   └─> run_metrics, loop_analysis, plots           (flexarm.analysis)
+                                   └─> run_metrics, loop_analysis, nyquist_response (flexarm.analysis)
     Workspace(arm) ─> run_case, compare ─> CompareResult                            (flexarm.experiments)
+    any of these ─> run_plot, bode_plot, nyquist_plot, mode_shapes_plot ─> Figure   (flexarm.plots)
 
 The names below are imported lazily, so ``import flexarm`` stays cheap (sympy and numba load
 only when the stage that needs them is used).
@@ -46,6 +47,10 @@ _EXPORTS = {
     "Workspace": "flexarm.experiments", "run_case": "flexarm.experiments", "compare": "flexarm.experiments",
     "impact_experiment": "flexarm.experiments",
     "run_metrics": "flexarm.analysis.metrics", "loop_analysis": "flexarm.analysis.frequency",
+    "nyquist_response": "flexarm.analysis.frequency",
+    # figures (matplotlib only when one is drawn)
+    "run_plot": "flexarm.plots", "tip_overlay_plot": "flexarm.plots", "bode_plot": "flexarm.plots",
+    "nyquist_plot": "flexarm.plots", "mode_shapes_plot": "flexarm.plots",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
