@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 
 from flexarm.analysis import loop_analysis, nyquist_response
 from flexarm.analysis.metrics import run_metrics
+from flexarm.analysis.verdict import Verdict, run_verdict
 from flexarm.beam import beam_modes, sensor_placement
 from flexarm.cli import main
 from flexarm.controllers.design import sample_plant
@@ -105,7 +106,6 @@ def test_a_run_on_another_arm_names_that_arm(runs, other_arm):
 
 
 def test_the_verdict_given_is_the_one_drawn(runs):
-    from flexarm.analysis.verdict import Verdict, run_verdict
 
     result = runs[("paper", "adrc_tuned")]
     m = run_metrics(result)

@@ -11,7 +11,9 @@ One sample ``k`` (``t_k = k dt``), in this order:
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
    in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref``,
    ``u_raw = Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
-   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``;
+   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``, or with a
+   drive (``drive_on``) ``u_a = drive_step(u, ...)`` (:mod:`flexarm.plant.drive_step`, its log in
+   ``DLOG[k]``);
 5. log, then ``z_{k+1} = Ad z_k + Bm_u u_a + Bm_f f_k`` (block-tridiagonal modal ``Ad`` or dense);
    states below 1e-200 are flushed to zero (subnormal numbers are slow).
 """
@@ -21,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step
+from ..plant.drive_step import drive_step
 
 __all__ = ["run_loop"]
 
@@ -28,7 +31,7 @@ __all__ = ["run_loop"]
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
               y_static, theta_ref, noise, quant, delay, hold, div_limit,
-              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF):
+              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, drive_on, DPAR, DG, DLOG):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -103,7 +106,9 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
             for i in range(nc):
                 xc[i] = xcn[i]
         ua = u
-        if ua > u_lim_act:
+        if drive_on:
+            ua = _drive_step(u, z, force[k] if k < n_steps else 0.0, S[k], DPAR, DG, DLOG[k])
+        elif ua > u_lim_act:
             ua = u_lim_act
         elif ua < -u_lim_act:
             ua = -u_lim_act
@@ -162,6 +167,8 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # the guard's source (tests/test_faults.py checks it), so a change there forces an edit here, which
 # invalidates the cache.
 GUARD_SOURCE_SHA256 = "dc7cb0ca599458a56f78c38589009e0ad5b364fe9c3172d6d871a2f5e0528980"
+# DRIVE_SOURCE_SHA256 does the same for plant.drive_step.drive_step (tests/test_drive.py checks it).
+DRIVE_SOURCE_SHA256 = "cc1cfe3fc7928aff207a8b8713d31b1674ec4aad3d005b703c08e972667f92d9"
 
 _compiled = {}
 
@@ -169,8 +176,9 @@ _compiled = {}
 def _build(cache: bool):
     from numba import njit
 
-    global _guard, _restart
+    global _guard, _restart, _drive_step
     _guard = njit(cache=cache, fastmath=False, nogil=True)(guard_step)
+    _drive_step = njit(cache=cache, fastmath=False, nogil=True)(drive_step)
     _restart = njit(cache=cache, fastmath=False, nogil=True)(_restart_py)
     return njit(cache=cache, fastmath=False, nogil=True)(_run_loop)
 
