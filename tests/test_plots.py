@@ -106,7 +106,6 @@ def test_a_run_on_another_arm_names_that_arm(runs, other_arm):
 
 
 def test_the_verdict_given_is_the_one_drawn(runs):
-
     result = runs[("paper", "adrc_tuned")]
     m = run_metrics(result)
     cycle = Verdict("limit cycle", "the command at the limit 80 % of the tail", 0.8)
@@ -117,6 +116,18 @@ def test_the_verdict_given_is_the_one_drawn(runs):
     assert any("the command at the limit 80 % of the tail" in t.get_text() for t in fig.axes[2].texts)
     assert fig.axes[3].get_xlim()[1] == pytest.approx(result.t[-1])  # not settled: the whole run
     assert outcome(result, m).verdict == run_verdict(result, None, m).outcome == "settled"
+
+
+def test_an_electric_cylinders_command_is_its_duty(runs):
+    import dataclasses
+
+    result = runs[("paper", "adrc_tuned")]
+    duty = np.clip(result["u"] / result.u_limit, -1.0, 1.0)
+    driven = dataclasses.replace(result, root="drive", signals={**result.signals, "duty": duty})
+    command = run_plot(driven).axes[3]
+    assert command.get_ylabel() == "motor duty\n[-]"
+    assert np.array_equal(command.lines[0].get_ydata(), duty[: len(command.lines[0].get_ydata())])
+    assert {abs(line.get_ydata()[0]) for line in command.lines[1:3]} == {1.0}
 
 
 def test_run_plot_draws_on_the_callers_axes(runs):

@@ -108,19 +108,23 @@ def run_plot(result, ax=None, *, arm=None, case: str | None = None, metrics=None
             tip.axhline(s * bound, color="0.45", lw=0.7, ls=style,
                         label=f"+-{bound:g} deg" if s == 1 else None)
     tip.legend(fontsize=8, loc="upper right")
-    tip.text(0.99, 0.04, o.text() + (f"\n{wrapped(o.reason, 70)}" if o.reason else ""), transform=tip.transAxes,
+    why = f"\n{wrapped(o.reason, 70)}" if o.reason and o.verdict != "settled" else ""
+    tip.text(0.99, 0.04, o.text() + why, transform=tip.transAxes,
              va="bottom", ha="right", fontsize=8.5, color=o.colour, fontweight="bold",
              bbox={"facecolor": "white", "edgecolor": o.colour, "alpha": 0.85})
     locked = result.root == "locked"
+    duty = "duty" in result.signals  # an electric cylinder: the command is the motor's duty
     command = axes[3]
-    command.plot(t, result["torque" if locked else "u"][k], lw=0.8, color="C3")
-    if np.isfinite(result.u_limit) and not locked:
+    command.plot(t, result["torque" if locked else ("duty" if duty else "u")][k], lw=0.8, color="C3")
+    limit = 1.0 if duty else result.u_limit
+    unit = "" if duty else " N m"
+    if np.isfinite(limit) and not locked:
         for s in (1, -1):
-            command.axhline(s * result.u_limit, color="0.3", lw=0.7, ls="--",
-                            label=f"limit +-{result.u_limit:g} N m (reached {100 * o.saturated_fraction:.0f} % "
+            command.axhline(s * limit, color="0.3", lw=0.7, ls="--",
+                            label=f"limit +-{limit:g}{unit} (reached {100 * o.saturated_fraction:.0f} % "
                                   "of the run)" if s == 1 else None)
         command.legend(fontsize=8, loc="upper right")
-    command.set_ylabel("cylinder torque\n[N m]" if locked else "command u\n[N m]")
+    command.set_ylabel("cylinder torque\n[N m]" if locked else ("motor duty\n[-]" if duty else "command u\n[N m]"))
     command.set_xlabel("time [s]")
     command.grid(True, alpha=0.3)
     _mark_times(command, o, label=False)
