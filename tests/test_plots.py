@@ -368,3 +368,18 @@ def test_only_the_cli_picks_a_matplotlib_backend():
     pattern = re.compile(r"^\s*(import matplotlib\.pyplot|from matplotlib import pyplot|matplotlib\.use\()", re.M)
     offenders = [str(p.relative_to(src)) for p in src.rglob("*.py") if pattern.search(p.read_text())]
     assert offenders == ["cli/_figures.py"]
+
+
+def test_the_stabilisation_diagram_marks_the_picked_modes(tmp_path, other_arm):
+    from flexarm.identify import identify, read_log, synthetic_log
+    from flexarm.identify.plots import stabilisation_plot
+
+    path = tmp_path / "decay.csv"
+    synthetic_log(other_arm, 30.0, 20.0, noise_deg=0.05, seed=3).to_csv(path)
+    result = identify(read_log(path), other_arm)
+    fig = stabilisation_plot(result.identification, arm=other_arm)
+    assert isinstance(fig, Figure)
+    ax = fig.axes[0]
+    picked = sorted(line.get_xdata()[0] for line in ax.lines if line.get_color() == "C3")
+    assert picked == pytest.approx(sorted(m.frequency for m in result.identification.modes))
+    assert "test arm: 3.6 m, 0.3 kg" in ax.get_title() and "decay.csv" in ax.get_title()
