@@ -72,6 +72,7 @@ def modes_section(arm: ArmSpec, count: int = 4) -> Section:
     for theory, s in sags.items():
         ax2.plot(s.x, s.y, label=theory)
     ax2.set_aspect("equal", adjustable="datalim")
+    ax2.set_title(f"static sag at {arm.elevation_deg:g} deg", fontsize=9)
     ax2.set_xlabel("x from O' [m]")
     ax2.set_ylabel("y [m]")
     ax2.legend(fontsize=8)
