@@ -148,7 +148,7 @@ class SensorFaultPolicy:
         override any field."""
         length = float(arm.root.length + arm.beam.length)
         fields = {"max_rate": 10.0 * math.sqrt(3.0 * float(arm.gravity) / length),
-                  "sensor_period": float(arm.sensors.dt), "noise": float(arm.sensors.noise),
+                  "sensor_period": float(_sensor_period(arm.sensors)), "noise": float(arm.sensors.noise),
                   "quantisation": float(arm.sensors.quantisation)}
         fields.update(changes)
         return cls(**fields)
@@ -326,3 +326,9 @@ def guard_step(reading, p, g, out):
         word |= SAFE
         g[G_SAFE_N] += 1.0
     return word
+
+
+def _sensor_period(sensors) -> float:
+    """The sensors' own output period [s]: ``1 / output_rate`` when they are slower than the loop."""
+    rate = getattr(sensors, "output_rate", None)
+    return 1.0 / rate if rate else sensors.dt

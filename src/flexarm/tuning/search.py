@@ -192,7 +192,7 @@ def _in_command_units(grid: list, arm: ArmSpec) -> list:
     the command times ``(s / torque_limit)^2``, gains and noise levels divided by it."""
     if not arm.drive.is_cylinder:
         return grid
-    from ..plant.drive import torque_per_command  # noqa: PLC0415
+    from ..plant.drive import torque_per_command
 
     g = float(arm.actuator.torque_limit) / torque_per_command(arm)
     out = []
