@@ -6,7 +6,8 @@ the reflected inertia falls with the square of the lead; stall force and everyth
 file): the time below 1 deg after the paper's impact of
 
 - the grey-box LQG of the drive's gains file (``lqg_tuned``, tuned on the 50 mm/s example) and the
-  best of it re-weighted by a small grid of command weights at that speed (``best``);
+  same structure re-tuned for that drive at the nominal point (``re-tuned``: ``flexarm tune``'s lqg
+  search on one point, the best design of the row);
 - ``lqr``, the LQG on the test arm's own model (full knowledge);
 - ``adrc_tuned``, the model-based ADRC of the drive's gains file, and ``adrc_paper``, the paper's
   ADRC structure and gains (order 2 on the flat output) designed for the drive;
@@ -52,37 +53,39 @@ def settle(ws, case):
     return m.settle_1deg_s if m.stable else math.inf
 
 
-def best_reweighted(ws):
-    """The drive's lqg_tuned with its command weight r scaled by 0.1 .. 10: the best time."""
-    base = ws.spec("lqg_tuned")
-    best = (math.inf, None)
-    for k in (0.1, 0.3, 1.0, 3.0, 10.0):
-        spec = base.replace(r=base.r * k)
-        m = run_metrics(run_case(ws, spec, DURATION))
-        t = m.settle_1deg_s if m.stable else math.inf
-        if t < best[0]:
-            best = (t, k)
-    return best
+def retuned(arm):
+    """The grey-box LQG tuned for this drive at the nominal point (flexarm tune's lqg search, one
+    point, 20 Nelder-Mead steps): its time below 1 deg [s] and its spec."""
+    from flexarm.tuning.objective import ObjectiveOptions
+    from flexarm.tuning.points import OperatingPoint
+    from flexarm.tuning.search import SearchOptions, tune
+
+    point = OperatingPoint(arm.elevation_deg, arm.tip_mass)
+    res = tune(arm, "lqg", points=(point,), objective=ObjectiveOptions(duration=DURATION),
+               search=SearchOptions(workers=1, maxiter=20))
+    return (res.best.worst_settle_1deg_s if res.best.feasible else math.inf), res.best.spec
 
 
 def main():
     started = time.perf_counter()
     cyl = example_arm("cylinder")
     print("electric cylinder (packaged example), time below 1 deg after the impact [s]")
-    print(f"{'no-load speed':>14} {'lqg_tuned':>10} {'best':>8} {'(r x)':>6} {'lqr':>7} {'adrc_tuned':>10} "
+    print(f"{'no-load speed':>14} {'lqg_tuned':>10} {'re-tuned':>8} {'lqr':>7} {'adrc_tuned':>10} "
           f"{'adrc_paper':>10} {'bound':>7} {'best/bound':>10}")
+    print("(best: the best of lqg_tuned, re-tuned and adrc_tuned; lqr knows the test arm and is not a design)")
     for v in SPEEDS_MM_S:
         v0 = v * 1e-3
         drive = replace(cyl.drive, no_load_speed=v0, lead=cyl.drive.lead * v0 / cyl.drive.no_load_speed)
         ws = Workspace(replace(cyl, drive=drive))
         t_lqg = settle(ws, "lqg_tuned")
-        t_best, k = best_reweighted(ws)
+        t_best, spec = retuned(ws.arm)
         t_lqr = settle(ws, "lqr")
         t_adrc = settle(ws, "adrc_tuned")
         t_paper = settle(ws, "adrc_paper")
+        best = min(t_best, t_lqg, t_adrc)
         b = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.command_limit).lower_bound_s
-        print(f"{v:>9.0f} mm/s {t_lqg:>10.3f} {t_best:>8.3f} {k if k else math.nan:>6.1f} {t_lqr:>7.3f} "
-              f"{t_adrc:>10.3f} {t_paper:>10.3f} {b:>7.3f} {t_best / b if b > 0 else math.inf:>10.2f}")
+        print(f"{v:>9.0f} mm/s {t_lqg:>10.3f} {t_best:>8.3f} {t_lqr:>7.3f} "
+              f"{t_adrc:>10.3f} {t_paper:>10.3f} {b:>7.3f} {best / b if b > 0 else math.inf:>10.2f}")
     paper = Workspace(default_arm())
     t_torque = settle(paper, "adrc_tuned")
     b_torque = settling_lower_bound(paper.test_arm("torque"), paper.impact, paper.command_limit).lower_bound_s
