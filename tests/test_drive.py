@@ -307,3 +307,66 @@ def test_drive_step_source_is_pinned_for_the_compiled_cache():
 
     got = hashlib.sha256(inspect.getsource(drive_step).encode()).hexdigest()
     assert got == _kernel.DRIVE_SOURCE_SHA256, "drive_step changed: update DRIVE_SOURCE_SHA256 in sim/_kernel.py"
+
+
+# ----------------------------------------------------------------------------- the hydraulic cylinder
+
+
+def test_oil_spring_against_the_chamber_pressures():
+    """The oil column's stiffness against the two chambers' pressures, p = p0 + beta ln(V0 / V),
+    after a small piston displacement."""
+    d = example_arm("hydraulic").drive
+    L = 0.7
+    A, beta, V0 = d.piston_area, d.bulk_modulus, d.dead_volume
+    va, vb = V0 + A * (L - d.stroke[0]), V0 + A * (d.stroke[1] - L)
+    dx = 1e-7
+    pa = beta * math.log(va / (va - A * dx))         # chamber A compressed by the piston's advance
+    pb = beta * math.log(vb / (vb + A * dx))         # chamber B expanded
+    k = A * (pa - pb) / dx
+    assert d.oil_stiffness(L) == pytest.approx(k, rel=1e-5)
+    # it stiffens toward the ends of the stroke
+    assert d.oil_stiffness(d.stroke[0] + 0.01) > d.oil_stiffness(L)
+    arm = example_arm("hydraulic")
+    r = d.moment_arm(arm.elevation, arm.root.length)
+    ks = 1.0 / (1.0 / d.oil_stiffness(d.length(arm.elevation, arm.root.length)) + 1.0 / d.axial_stiffness)
+    assert arm.cylinder.stiffness == pytest.approx(ks * r * r, rel=1e-12)
+
+
+def test_hydraulic_steady_speed_follows_the_valve_and_the_pressure():
+    ws = Workspace(example_arm("hydraulic"))
+    d = ws.arm.drive
+    for opening in (0.5, -0.7):
+        r, v, F = _steady(ws, opening, 1.0)
+        x = (abs(opening) - d.deadband) / (1.0 - d.deadband) * np.sign(opening)
+        drop = 1.0 - np.sign(opening) * F / d.force_limit
+        F_s = ws.test_arm("torque").drive.static_force
+        expected = d.speed * x * math.sqrt(drop) - (F - F_s) / d.nut_damping
+        assert v == pytest.approx(expected, rel=2e-3)
+        assert np.all(np.abs(r["opening"]) <= 1.0)
+    # inside the deadband the valve is closed: only the leakage moves the piston
+    r, v, F = _steady(ws, 0.8 * d.deadband, 1.0)
+    assert abs(v) < 1e-3 * d.speed
+
+
+def test_hydraulic_bad_pressure_is_one_line():
+    text = example_arm_text("hydraulic").replace("supply_pressure = 1.6e7", "supply_pressure = 1.0e5")
+    with pytest.raises(ConfigError, match="drive.supply_pressure") as err:
+        parse_arm(text)
+    assert "\n" not in str(err.value)
+    text = example_arm_text("hydraulic") + "\n"
+    with pytest.raises(ConfigError, match="drive.stall_force"):
+        parse_arm(text.replace("[drive]", "[drive]\nstall_force = 3000.0", 1))
+
+
+def test_hydraulic_designs_settle_and_hold_their_limits():
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.experiments.impact import run_case
+
+    ws = Workspace(example_arm("hydraulic"))
+    r = run_case(ws, "lqg_tuned", 6.0)
+    m = run_metrics(r)
+    assert m.stable and m.settle_1deg_s < 3.0
+    d = ws.arm.drive
+    assert np.all(np.abs(r["opening"]) <= 1.0)
+    assert np.max(np.abs(r["nut_speed"])) <= d.speed * math.sqrt(2.0)
+    assert np.max(np.abs(r["load_pressure"])) < d.supply_pressure

@@ -52,6 +52,7 @@ __all__ = [
     "DriveSpec",
     "ChassisSpec",
     "DRIVE_TYPES",
+    "DRIVE_KEYS",
     "ArmSpec",
     "load_arm",
     "parse_arm",
@@ -255,8 +256,17 @@ class ImpactSpec:
     peak_force: float | None = None
 
 
-#: The drives of ``[drive] type``: today's ideal torque at O, or a lead-screw electric cylinder.
-DRIVE_TYPES = ("torque", "electric_cylinder")
+#: The drives of ``[drive] type``: today's ideal torque at O, a lead-screw electric cylinder, or a
+#: hydraulic cylinder on a proportional valve.
+DRIVE_TYPES = ("torque", "electric_cylinder", "hydraulic_cylinder")
+#: The keys of each cylinder type besides the geometry (``anchor``, ``attach``, ``stroke``) and the
+#: mounts (``axial_stiffness``, ``axial_damping``).
+DRIVE_KEYS = {
+    "electric_cylinder": ("no_load_speed", "stall_force", "efficiency", "lead", "rotor_inertia", "voltage",
+                          "stall_current", "rated_force", "duty_rating"),
+    "hydraulic_cylinder": ("piston_area", "supply_pressure", "tank_pressure", "flow_gain", "valve_time_constant",
+                           "deadband", "bulk_modulus", "dead_volume", "leakage"),
+}
 
 
 @dataclass(frozen=True)
@@ -305,6 +315,28 @@ class DriveSpec:
         The catalogue's rated thrust [N] for the thermal duty (None: half the stall force).
     duty_rating : float
         The catalogue's thermal duty cycle at rated thrust [-].
+    piston_area : float
+        Hydraulic: the piston's effective area, the same both ways (a symmetric cylinder) [m^2].
+    supply_pressure, tank_pressure : float
+        Hydraulic: [Pa].
+    flow_gain : float
+        Hydraulic: the valve's flow at full opening without load [m^3/s].
+    valve_time_constant : float
+        Hydraulic: the valve's first-order lag [s] (the flow's, in the model).
+    deadband : float
+        Hydraulic: the valve's overlap, a fraction of the opening [-].
+    bulk_modulus : float
+        Hydraulic: the oil's effective bulk modulus (hoses included) [Pa].
+    dead_volume : float
+        Hydraulic: the oil of each chamber and its line at its end of the stroke [m^3].
+    leakage : float
+        Hydraulic: the valve's and the piston's flow-pressure coefficient [m^3/(s Pa)].
+
+    The hydraulic cylinder uses the same nut model (:meth:`nut_mass` ...): the nut is the oil's
+    displaced volume over the piston area, driven at ``flow_gain / piston_area`` per unit opening
+    with the leakage as its damping (``piston_area^2 / leakage``) and the valve's lag as its
+    inertia; the oil column (:meth:`oil_stiffness`) is a spring in series with the mounts; the
+    flow falls with the load pressure as ``sqrt(1 - sign(x) p_L / (p_s - p_t))`` (the loop's step).
     """
 
     type: str = "torque"
@@ -322,6 +354,15 @@ class DriveSpec:
     stall_current: float = 40.0
     rated_force: float | None = None
     duty_rating: float = 0.2
+    piston_area: float = 1.26e-3
+    supply_pressure: float = 1.6e7
+    tank_pressure: float = 0.0
+    flow_gain: float = 1.0e-4
+    valve_time_constant: float = 0.01
+    deadband: float = 0.02
+    bulk_modulus: float = 7.0e8
+    dead_volume: float = 1.0e-4
+    leakage: float = 2.0e-12
 
     @property
     def is_cylinder(self) -> bool:
@@ -347,6 +388,58 @@ class DriveSpec:
     def reflected_mass(self) -> float:
         """Rotor, gear and screw inertia reflected to the nut, ``J (2 pi / lead)^2`` [kg]."""
         return self.rotor_inertia * (2.0 * math.pi / self.lead) ** 2
+
+    @property
+    def hydraulic(self) -> bool:
+        return self.type == "hydraulic_cylinder"
+
+    # -- the nut model common to both cylinders (see the class text)
+
+    @property
+    def speed(self) -> float:
+        """The nut's speed at full command without load [m/s]."""
+        return self.flow_gain / self.piston_area if self.hydraulic else self.no_load_speed
+
+    @property
+    def nut_damping(self) -> float:
+        """The nut's damping: the motor line's ``F_i0 / v0``, or ``A^2 / leakage`` [N s/m]."""
+        return self.piston_area ** 2 / self.leakage if self.hydraulic else self.motor_stall_force / self.no_load_speed
+
+    @property
+    def command_force(self) -> float:
+        """The force on the nut per unit of command [N]: ``F_i0``, or ``nut_damping * speed``."""
+        return self.nut_damping * self.speed if self.hydraulic else self.motor_stall_force
+
+    @property
+    def nut_mass(self) -> float:
+        """The nut's inertia: the reflected rotor, or ``nut_damping * valve_time_constant`` [kg]."""
+        return self.nut_damping * self.valve_time_constant if self.hydraulic else self.reflected_mass
+
+    @property
+    def nut_friction(self) -> float:
+        """The Coulomb friction per newton of load [-] (0 for the hydraulic cylinder)."""
+        return 0.0 if self.hydraulic else self.friction_ratio
+
+    @property
+    def force_limit(self) -> float:
+        """The thrust at full command and zero speed [N]: the stall force, or ``(p_s - p_t) A``."""
+        if self.hydraulic:
+            return (self.supply_pressure - self.tank_pressure) * self.piston_area
+        return self.stall_force
+
+    def oil_stiffness(self, length: float) -> float:
+        """The oil column's stiffness at pin-to-pin ``length`` [N/m]:
+        ``beta A^2 (1/V_A + 1/V_B)``, ``V_A = V_0 + A (L - L_min)``, ``V_B = V_0 + A (L_max - L)``."""
+        A, lo, hi = self.piston_area, self.stroke[0], self.stroke[1]
+        va = self.dead_volume + A * (length - lo)
+        vb = self.dead_volume + A * (hi - length)
+        return self.bulk_modulus * A * A * (1.0 / va + 1.0 / vb)
+
+    def series_stiffness(self, length: float) -> float:
+        """The nut-to-pin stiffness [N/m]: the mounts, and for hydraulics the oil column in series."""
+        if not self.hydraulic:
+            return self.axial_stiffness
+        return 1.0 / (1.0 / self.oil_stiffness(length) + 1.0 / self.axial_stiffness)
 
     @property
     def rated(self) -> float:
@@ -791,6 +884,15 @@ DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
         "stall_current": (False, _DRIVE_DEFAULTS.stall_current, _positive),
         "rated_force": (False, None, _positive),
         "duty_rating": (False, _DRIVE_DEFAULTS.duty_rating, _fraction_open),
+        "piston_area": (False, _DRIVE_DEFAULTS.piston_area, _positive),
+        "supply_pressure": (False, _DRIVE_DEFAULTS.supply_pressure, _positive),
+        "tank_pressure": (False, _DRIVE_DEFAULTS.tank_pressure, _nonnegative),
+        "flow_gain": (False, _DRIVE_DEFAULTS.flow_gain, _positive),
+        "valve_time_constant": (False, _DRIVE_DEFAULTS.valve_time_constant, _between(1e-4, 1.0)),
+        "deadband": (False, _DRIVE_DEFAULTS.deadband, _between(0.0, 0.5)),
+        "bulk_modulus": (False, _DRIVE_DEFAULTS.bulk_modulus, _positive),
+        "dead_volume": (False, _DRIVE_DEFAULTS.dead_volume, _positive),
+        "leakage": (False, _DRIVE_DEFAULTS.leakage, _positive),
     },
     "chassis": {
         "stiffness": (False, None, _positive),
@@ -839,11 +941,17 @@ def check_drive(arm: "ArmSpec") -> None:
                           f"a stroke that reaches the static elevation {math.degrees(th):g} deg (pin-to-pin "
                           f"{length:.4g} m there, with anchor {list(d.anchor)} and attach {a:g} m)")
     hold = rigid_holding_torque(arm)
-    reach = d.stall_force * abs(d.moment_arm(th, arm.root.length))
+    reach = d.force_limit * abs(d.moment_arm(th, arm.root.length))
     if reach <= abs(hold):
-        raise ConfigError("drive.stall_force", d.stall_force,
-                          f"a thrust that holds the arm: above {abs(hold) / abs(d.moment_arm(th, arm.root.length)):.4g} N "
-                          f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)")
+        need = abs(hold) / abs(d.moment_arm(th, arm.root.length))
+        why = f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)"
+        if d.hydraulic:
+            raise ConfigError("drive.supply_pressure", d.supply_pressure,
+                              f"a pressure that holds the arm: above {need / d.piston_area + d.tank_pressure:.4g} Pa "
+                              f"on the {d.piston_area:g} m^2 piston {why}")
+        raise ConfigError("drive.stall_force", d.stall_force, f"a thrust that holds the arm: above {need:.4g} N {why}")
+    if d.hydraulic and not d.supply_pressure > d.tank_pressure:
+        raise ConfigError("drive.tank_pressure", d.tank_pressure, f"a pressure below the supply's {d.supply_pressure:g} Pa")
 
 
 def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
@@ -859,6 +967,10 @@ def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
         for key in ("anchor", "stroke"):
             if dr[key] is None:
                 raise ConfigError(f"drive.{key}", None, f'a value (required for type = "{dr["type"]}")')
+        other = [k for t, keys in DRIVE_KEYS.items() if t != dr["type"] for k in keys]
+        given = [k for k in other if k in doc.get("drive", {})]
+        if given:
+            raise ConfigError(f"drive.{given[0]}", doc["drive"][given[0]], f'no such key for type = "{dr["type"]}"')
         drive = DriveSpec(**dr)
     ch = t["chassis"]
     if "chassis" in doc:
@@ -875,7 +987,8 @@ def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
             raise ConfigError("[cylinder]", doc["cylinder"],
                               "no table with a cylinder drive (its locked spring comes from drive.axial_stiffness)")
         r = drive.moment_arm(arm.elevation, arm.root.length)
-        arm = replace(arm, cylinder=CylinderSpec(drive.axial_stiffness * r * r, drive.axial_damping * r * r),
+        k = drive.series_stiffness(drive.length(arm.elevation, arm.root.length))
+        arm = replace(arm, cylinder=CylinderSpec(k * r * r, drive.axial_damping * r * r),
                       assumed=tuple(a for a in arm.assumed if not a[0].startswith("cylinder.")))
     return arm
 
@@ -1048,7 +1161,8 @@ def default_arm_text() -> str:
 #: The packaged example arm files (``flexarm init --example NAME``) and what each one is.
 EXAMPLES = {
     "cylinder": "the paper arm luffed by an electric cylinder (LINAK LA36 class)",
-    "chassis": "the same on a chassis that rocks at 3 Hz",
+    "hydraulic": "the paper arm luffed by a hydraulic cylinder on a proportional valve",
+    "chassis": "the electric cylinder's arm on a chassis that rocks at 3 Hz",
 }
 
 

@@ -4,12 +4,14 @@ For a run on an arm with a cylinder drive (:mod:`flexarm.plant.drive`), from its
 
 - ``peak_speed_mm_s``: ``max |nut speed|`` (the cylinder's extension rate at the motor) [mm/s];
 - ``peak_force_n``: ``max |F_s + dF|``, the axial force including the static thrust [N];
-- ``peak_duty``: ``max |duty|`` [-] (0 with the motor locked);
+- ``peak_duty``: ``max |duty|`` (the valve's opening for a hydraulic cylinder) [-] (0 with the
+  drive held);
+- ``peak_pressure_pa``: hydraulic: ``max |F| / A``, the load pressure [Pa] (nan for the electric);
 - ``limit_fraction``: share of samples at the duty limit or at a stroke end [-];
 - ``stuck_fraction``: share of samples with the screw stuck (self-locking) [-];
 - ``thermal_duty``: ``mean(i^2) / i_rated^2``, the share of time at the rated thrust that heats the
   motor as much (``i_rated`` the current that holds the rated thrust) [-], beside the catalogue's
-  ``duty_rating``;
+  ``duty_rating`` (nan for the hydraulic cylinder);
 - ``reversals_per_s``: direction changes of the nut per second (wear), counted with a hysteresis
   of 1 % of the no-load speed [1/s];
 - ``root_excursion_deg`` is in :class:`~flexarm.analysis.metrics.RunMetrics`.
@@ -37,6 +39,7 @@ class DriveMetrics:
     thermal_duty: float
     duty_rating: float
     reversals_per_s: float
+    peak_pressure_pa: float = math.nan
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -67,21 +70,28 @@ def drive_metrics(result, test_arm) -> DriveMetrics | None:
         return None
     ok = np.isfinite(result["dtheta_tip"])
     F = test_arm.drive.static_force + result["drive_force"][ok]
-    v = result["nut_speed"][ok] if "duty" in result.signals else result["cylinder_speed"][ok] * 0.0
+    command = "opening" if drive.hydraulic else "duty"
+    driven = command in result.signals
+    v = result["nut_speed"][ok] if driven else np.zeros(int(np.sum(ok)))
     duration = float(result.t[ok][-1]) if np.any(ok) else math.nan
-    if "duty" in result.signals:
-        duty = result["duty"][ok]
+    thermal = math.nan
+    if driven:
+        duty = result[command][ok]
         lo, hi = drive.stroke
         length = test_arm.drive.static_length + result["nut_travel"][ok]
         at_end = (length >= hi) | (length <= lo)
         limit = float(np.mean((np.abs(duty) >= 1.0 - 1e-12) | at_end))
         stuck = float(np.mean(result["nut_stuck"][ok] > 0.5))
-        i_rated = drive.stall_current * drive.rated / drive.stall_force
-        thermal = float(np.mean(np.square(result["current"][ok]))) / i_rated ** 2
+        if not drive.hydraulic:
+            i_rated = drive.stall_current * drive.rated / drive.stall_force
+            thermal = float(np.mean(np.square(result["current"][ok]))) / i_rated ** 2
         peak_duty = float(np.max(np.abs(duty)))
-    else:                                            # the motor locked: the screw holds
-        limit, stuck, thermal, peak_duty = 0.0, 1.0, 0.0, 0.0
-    rev = reversals(v, 0.01 * drive.no_load_speed)
+    else:                                            # the drive held still
+        limit, stuck, peak_duty = 0.0, 1.0, 0.0
+        thermal = math.nan if drive.hydraulic else 0.0
+    rev = reversals(v, 0.01 * drive.speed)
+    pressure = float(np.max(np.abs(F))) / drive.piston_area if drive.hydraulic else math.nan
     return DriveMetrics(peak_speed_mm_s=float(np.max(np.abs(v))) * 1e3, peak_force_n=float(np.max(np.abs(F))),
                         peak_duty=peak_duty, limit_fraction=limit, stuck_fraction=stuck, thermal_duty=thermal,
-                        duty_rating=drive.duty_rating, reversals_per_s=rev / duration if duration > 0 else math.nan)
+                        duty_rating=math.nan if drive.hydraulic else drive.duty_rating,
+                        reversals_per_s=rev / duration if duration > 0 else math.nan, peak_pressure_pa=pressure)

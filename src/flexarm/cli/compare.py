@@ -26,7 +26,7 @@ def _offset_cell(value: float):
 DRIVE_COLUMNS = [("peak_speed_mm_s", "peak speed [mm/s]"), ("peak_force_n", "peak force [N]"),
                  ("peak_duty", "peak duty [-]"), ("limit_fraction", "at a limit [-]"),
                  ("stuck_fraction", "screw stuck [-]"), ("thermal_duty", "thermal duty [-]"),
-                 ("reversals_per_s", "reversals [1/s]")]
+                 ("reversals_per_s", "reversals [1/s]"), ("peak_pressure_pa", "peak pressure [Pa]")]
 
 
 def _drive_object(ws) -> dict:
@@ -38,10 +38,16 @@ def _drive_object(ws) -> dict:
     if not d.is_cylinder:
         out["torque_limit_nm"] = ws.arm.actuator.torque_limit
         return out
-    out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force,
-                "duty_limit": 1.0, "stroke_m": list(d.stroke), "self_locking": d.self_locking,
-                "efficiency": d.efficiency, "rated_force_n": d.rated, "duty_rating": d.duty_rating,
-                "moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
+    if d.hydraulic:
+        out.update({"no_load_speed_mm_s": d.speed * 1e3, "stall_force_n": d.force_limit, "opening_limit": 1.0,
+                    "stroke_m": list(d.stroke), "supply_pressure_pa": d.supply_pressure,
+                    "tank_pressure_pa": d.tank_pressure, "deadband": d.deadband,
+                    "oil_stiffness_n_m": d.oil_stiffness(d.length(ws.arm.elevation, ws.arm.root.length))})
+    else:
+        out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force, "duty_limit": 1.0,
+                    "stroke_m": list(d.stroke), "self_locking": d.self_locking, "efficiency": d.efficiency,
+                    "rated_force_n": d.rated, "duty_rating": d.duty_rating})
+    out.update({"moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
                 "static_force_n": ws.test_arm("torque").drive.static_force})
     return out
 
@@ -138,8 +144,9 @@ def run(args: argparse.Namespace) -> int:
          "lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
          f"{bound['lower_bound_s']:.3g} s"),
         "",
-        (f"drive: {drive.type}, no-load speed {drive.no_load_speed * 1e3:g} mm/s, stall force {drive.stall_force:g} N, "
-         f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}; free = the drive held still (its "
+        (f"drive: {drive.type}, no-load speed {drive.speed * 1e3:.3g} mm/s, stall force {drive.force_limit:.4g} N, "
+         + ("opening in [-1, 1]" if drive.hydraulic else
+            f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}") + "; free = the drive held still (its "
          "axial stiffness between rod 1 and the chassis); the lower bound is the frictionless drive's."
          if drive.is_cylinder else
          "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "

@@ -12,6 +12,9 @@ to the torque-driven test arm (:func:`drive_test_arm`):
   pin-to-pin length, ``dth = dth1 - phi`` the elevation of rod 1 relative to the chassis and
   ``r = dL/dth`` the moment arm.  The torque on rod 1 is ``r dF + F_s r' dth`` (``F_s`` the static
   thrust, ``r' = d^2L/dth^2``: the moment arm turns with the rod).
+- a hydraulic cylinder is the same nut (:class:`~flexarm.arm.DriveSpec`): the displaced oil volume
+  over the piston area, driven by the valve's flow, damped by the leakage, lagged by the valve; the
+  oil column is a spring in series with the mounts, evaluated at the static piston position.
 
 The input ``u`` of the resulting linear model is the duty, relative to the duty that would hold
 the arm without screw friction; the loop's drive step (:mod:`flexarm.plant.drive_step`) adds the
@@ -36,6 +39,7 @@ import numpy as np
 from ..arm import ArmSpec
 from ..errors import ConfigError
 from ..linear import LinearModel
+from .linearised import DRIVE_ROOT
 
 __all__ = ["DriveLinearisation", "drive_test_arm", "drive_design_model", "DRIVE_SIGNALS", "needs_drive_plant",
            "static_thrust", "torque_per_command"]
@@ -53,11 +57,11 @@ def needs_drive_plant(arm: ArmSpec) -> bool:
 
 def torque_per_command(arm: ArmSpec) -> float:
     """The torque at O [N m] of one unit of the controllers' command: 1 for the torque source, the
-    stall torque ``stall_force |r|`` for an electric cylinder (its duty; ``r`` at the elevation)."""
+    stall torque ``force_limit |r|`` for a cylinder (its duty or opening; ``r`` at the elevation)."""
     d = arm.drive
     if not d.is_cylinder:
         return 1.0
-    return d.stall_force * abs(d.moment_arm(arm.elevation, arm.root.length))
+    return d.force_limit * abs(d.moment_arm(arm.elevation, arm.root.length))
 
 
 def static_thrust(arm: ArmSpec, holding_torque: float) -> float:
@@ -160,8 +164,8 @@ def drive_test_arm(base, nut_locked: bool = False):
         r = drive.moment_arm(arm.elevation, arm.root.length)
         r2 = drive.moment_arm_slope(arm.elevation, arm.root.length)
         F_s = base.holding_torque / r
-        ka, ca = drive.axial_stiffness, drive.axial_damping
-        F_i0 = drive.motor_stall_force
+        ka, ca = drive.series_stiffness(L_s), drive.axial_damping
+        F_i0 = drive.command_force
         EE = np.outer(e, e)
         K += (ka * r * r - F_s * r2) * EE
         C += ca * r * r * EE
@@ -169,9 +173,9 @@ def drive_test_arm(base, nut_locked: bool = False):
         if has_nut:
             es = np.zeros(n)
             es[i_s] = 1.0
-            M[i_s, i_s] = drive.reflected_mass
+            M[i_s, i_s] = drive.nut_mass
             K[i_s, i_s] += ka
-            C[i_s, i_s] += ca + F_i0 / drive.no_load_speed
+            C[i_s, i_s] += ca + drive.nut_damping
             K += -ka * r * (np.outer(e, es) + np.outer(es, e))
             C += -ca * r * (np.outer(e, es) + np.outer(es, e))
             B[i_s] = F_i0
@@ -199,7 +203,7 @@ def drive_test_arm(base, nut_locked: bool = False):
             torque_row[:n] = -cyl.stiffness * e
             torque_row[n:] = -cyl.damping * e
     kind = "locked" if (drive.is_cylinder and nut_locked) else drive.type
-    root = "drive" if has_nut else ("locked" if nut_locked else "torque")
+    root = DRIVE_ROOT if has_nut else ("locked" if nut_locked else "torque")
     coords = tuple(lin.coordinates) + (("phi [rad]",) if has_phi else ()) + (("s [m]",) if has_nut else ())
     C_out = np.zeros((lin.C_out.shape[0], n))
     C_out[:, :n0] = lin.C_out
@@ -209,7 +213,7 @@ def drive_test_arm(base, nut_locked: bool = False):
     static_q[:n0] = base.static_q
     for a in (M, C, K, B, C_out, B_force, static_q, rows, torque_row):
         a.setflags(write=False)
-    unit = "u [duty]" if has_nut else "u [N m]"
+    unit = ("u [opening]" if drive.hydraulic else "u [duty]") if has_nut else "u [N m]"
     linear = LinearModel(M, C, K, B, C_out, coordinates=coords, outputs=lin.outputs, input=unit)
     dl = DriveLinearisation(kind, float(r), float(r2), float(F_s), float(L_s), i_phi, i_s, rows, torque_row,
                             feed, float(F_i0))
@@ -235,11 +239,12 @@ def drive_design_model(linear: LinearModel, arm: ArmSpec, holding_torque: float)
     r, r2 = drive.moment_arm(th, lr), drive.moment_arm_slope(th, lr)
     F_s = holding_torque / r
     M, C, K = (np.array(a, dtype=float) for a in (linear.M, linear.C, linear.K))
-    M[0, 0] += drive.reflected_mass * r * r
-    C[0, 0] += drive.stall_force / drive.no_load_speed * r * r
+    force = drive.command_force / (1.0 + drive.nut_friction)   # the thrust per unit command, raising
+    M[0, 0] += drive.nut_mass * r * r
+    C[0, 0] += force / drive.speed * r * r
     K[0, 0] += -F_s * r2
-    B = np.asarray(linear.B, dtype=float) * drive.stall_force * r
+    B = np.asarray(linear.B, dtype=float) * force * r
     if not math.isfinite(float(np.sum(B))):
         raise ConfigError("drive", drive.type, "a finite linearisation")
     return LinearModel(M, C, K, B, np.array(linear.C_out), coordinates=linear.coordinates, outputs=linear.outputs,
-                       input="u [duty]")
+                       input="u [opening]" if drive.hydraulic else "u [duty]")

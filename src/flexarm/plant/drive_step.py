@@ -17,15 +17,24 @@ them); :func:`drive_step` returns the input of the linear drive plant
 ``u_plant = d + (w - F_s) / F_i0``.  Logged per sample: the duty, ``w`` [N], the motor current
 per unit of stall current ``d - v / v0`` and 1.0 when the nut sticks or stops.
 
+A hydraulic cylinder (``hydraulic = 1``): the opening ``x = clip(u, -1, 1)`` through the valve's
+deadband (``|x| <= deadband`` is closed, the rest rescaled to [0, 1]), times the flow's pressure
+factor ``sqrt(max(0, 1 - sign(x) F / F_p))`` (``F_p = (p_s - p_t) A``: no flow into a chamber at
+the supply pressure); no friction, ``w = F_s`` (the valve holds the static pressure at null, its
+leakage is the nut's damping about it).  Logged: the opening, 0, the pressure factor, the stops.
+
 Plain Python (numba-compatible): :mod:`flexarm.sim._kernel` compiles it with the loop, the
 reference loop calls it as it is.  ``par`` (:data:`PAR`): ``F_i0, F_s, kappa, s_lo, s_hi, b, h, i_force, i_travel, i_speed, locked, v0``.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 __all__ = ["drive_step", "PAR", "LOG"]
 
-PAR = ("F_i0", "F_s", "kappa", "s_lo", "s_hi", "b", "h", "i_force", "i_travel", "i_speed", "locked", "v0")
+PAR = ("F_i0", "F_s", "kappa", "s_lo", "s_hi", "b", "h", "i_force", "i_travel", "i_speed", "locked", "v0",
+       "hydraulic", "F_p", "deadband")
 LOG = ("duty", "friction", "current_pu", "stuck")
 
 
@@ -42,6 +51,9 @@ def drive_step(u, z, f, s_row, par, g, log_row):
     i_speed = int(par[9])
     locked = par[10] > 0.5
     v0 = par[11]
+    hydraulic = par[12] > 0.5
+    F_p = par[13]
+    deadband = par[14]
     d = u
     if d > 1.0:
         d = 1.0
@@ -51,6 +63,13 @@ def drive_step(u, z, f, s_row, par, g, log_row):
         d = 0.0
     F = F_s + s_row[i_force]
     cap = kappa * abs(F)
+    factor = 1.0
+    if hydraulic:
+        x = abs(d)
+        x = 0.0 if x <= deadband else (x - deadband) / (1.0 - deadband)
+        drop = 1.0 - F / F_p if d >= 0.0 else 1.0 + F / F_p
+        factor = np.sqrt(drop) if drop > 0.0 else 0.0
+        d = (x if d >= 0.0 else -x) * factor
     a = h * f
     for j in range(z.shape[0]):
         a += g[j] * z[j]
@@ -58,6 +77,8 @@ def drive_step(u, z, f, s_row, par, g, log_row):
     w_stop = F_i0 * (-a / b - d) + F_s
     if locked:
         w = w_stop
+    elif hydraulic:
+        w = F_s
     elif w_stop > cap:
         w = cap
     elif w_stop < -cap:
@@ -72,8 +93,8 @@ def drive_step(u, z, f, s_row, par, g, log_row):
         up = -a / b
         w = F_i0 * (up - d) + F_s
         stuck = 1.0
-    log_row[0] = d
-    log_row[1] = w
-    log_row[2] = d - s_row[i_speed] / v0
+    log_row[0] = u if u < 1.0 and u > -1.0 else (1.0 if u >= 1.0 else -1.0)
+    log_row[1] = 0.0 if hydraulic else w
+    log_row[2] = factor if hydraulic else d - s_row[i_speed] / v0
     log_row[3] = stuck
     return up

@@ -168,7 +168,7 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # invalidates the cache.
 GUARD_SOURCE_SHA256 = "dc7cb0ca599458a56f78c38589009e0ad5b364fe9c3172d6d871a2f5e0528980"
 # DRIVE_SOURCE_SHA256 does the same for plant.drive_step.drive_step (tests/test_drive.py checks it).
-DRIVE_SOURCE_SHA256 = "cc1cfe3fc7928aff207a8b8713d31b1674ec4aad3d005b703c08e972667f92d9"
+DRIVE_SOURCE_SHA256 = "20494aac94aee3432a6bb62337e5af80dacfa60ed784f8cd4bc5fd212e8d32c7"
 
 _compiled = {}
 

@@ -163,9 +163,9 @@ def drive_parameters(plant: "DiscretePlant") -> tuple[np.ndarray, np.ndarray] | 
     g = c_v @ plant.Ad @ V
     b, h = float(c_v @ plant.Bd[:, 0]), float(c_v @ plant.Bd[:, 1])
     lo, hi = drive.stroke
-    par = np.array([dl.motor_stall_force, dl.static_force, drive.friction_ratio, lo - dl.static_length,
+    par = np.array([dl.motor_stall_force, dl.static_force, drive.nut_friction, lo - dl.static_length,
                     hi - dl.static_length, b, h, names.index("drive_force"), names.index("nut_travel"), i_v, 0.0,
-                    drive.no_load_speed])
+                    drive.speed, 1.0 if drive.hydraulic else 0.0, drive.force_limit, drive.deadband])
     return par, np.ascontiguousarray(g)
 
 
@@ -454,7 +454,13 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if test_arm.drive is not None:
         for i, key in enumerate(DRIVE_SIGNALS):
             signals[key] = S[:, _TORQUE + 1 + i]
-    if drive is not None:
+    if drive is not None and test_arm.arm.drive.hydraulic:
+        spec = test_arm.arm.drive
+        signals["opening"] = DLOG[:, 0]
+        signals["flow_factor"] = DLOG[:, 2]
+        signals["load_pressure"] = (test_arm.drive.static_force + signals["drive_force"]) / spec.piston_area
+        signals["nut_stuck"] = DLOG[:, 3]
+    elif drive is not None:
         signals["duty"] = DLOG[:, 0]
         signals["screw_friction"] = DLOG[:, 1]
         signals["current"] = DLOG[:, 2] * test_arm.arm.drive.stall_current
@@ -516,7 +522,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, y_static, theta_ref, u_lim_
                       arr(y_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF, drive is not None,
-                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG)
+                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(15), np.zeros(1))), DLOG)
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
