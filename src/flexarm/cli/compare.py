@@ -16,7 +16,7 @@ import sys
 import time
 
 from ._cases import add_run_options, check_run_options
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, add_sensors_option, check_out_target, emit, table
 
 
 def _offset_cell(value: float):
@@ -55,6 +55,7 @@ def _drive_object(ws) -> dict:
 def register(sub) -> None:
     p = sub.add_parser("compare", help="the paper's impact experiment: every case on the test arm, and the bound")
     add_arm_argument(p)
+    add_sensors_option(p)
     add_run_options(p)
     p.add_argument("--no-bound", action="store_true",
                    help="skip the actuator limit's lower bound on the settling time (a linear program, a few s)")
@@ -68,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     check_run_options(args)
     if args.out:
         check_out_target(args.out)
+    from ..analysis.metrics import sensor_error_deg
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
@@ -95,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
         metrics[name]["diverged_signal"] = results[name].diverged_signal
         metrics[name]["tip_offset_per_load_step_deg"] = res.offsets[name].root_deg
         metrics[name]["tip_offset_tip_load_deg"] = res.offsets[name].tip_deg
-    from ..analysis.drive_metrics import drive_metrics  # noqa: PLC0415
+        metrics[name]["sensor_error_deg"] = sensor_error_deg(results[name])
+    from ..analysis.drive_metrics import drive_metrics
 
     drive = ws.arm.drive
     drive_rows = {}
@@ -120,13 +123,15 @@ def run(args: argparse.Namespace) -> int:
                          "u_limit": results[name].u_limit} for name in cases},
     }
     if args.out:
-        from ..analysis.plots import plot_run, plot_tip_overlay
+        from ..plots import run_plot, tip_overlay_plot
+        from ._figures import save_png
 
         with output_dir(args.out, owns=("case_*.png", "timeseries_*.csv")) as tmp:
             for name, result in results.items():
-                plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root): {res.verdicts[name].outcome}")
+                save_png(run_plot(result, arm=ws.arm, case=name, metrics=res.metrics[name], verdict=res.verdicts[name]),
+                         tmp / f"case_{name}.png")
                 result.to_csv(tmp / f"timeseries_{name}.csv", every=args.csv_every)
-            plot_tip_overlay(results, tmp / "tip_overlay.png")
+            save_png(tip_overlay_plot(results, arm=ws.arm, metrics=res.metrics, verdicts=res.verdicts), tmp / "tip_overlay.png")
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm compare: wrote {len(results)} figures, tip_overlay.png, CSV and metrics.json to {args.out}",
               file=sys.stderr)

@@ -95,7 +95,7 @@ def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: flo
     period = spec.sample_period(ws) if controller is None else controller.dt
     lag = (kwargs.get("actuator") or ws.arm.actuator).lag  # the loop's plant is discretised with it
     return simulate(ws.test_arm(spec.ROOT), controller, duration, dt=period, impact=impact, method=method,
-                    name=label if name is None else name, discrete=ws.discrete(spec.ROOT, period, lag), **kwargs)
+                    name=label if name is None else name, discrete=ws.discrete(spec.ROOT, period, lag, kwargs.get("sensors")), **kwargs)
 
 
 @dataclass(frozen=True)
@@ -169,7 +169,7 @@ def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_ma
 
     if controller is None:
         return LoadOffsets(math.nan, math.nan)
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
     load = ws.tip_load(tip_mass)
     test = ws.test_arm("torque")
@@ -179,7 +179,7 @@ def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_ma
         return LoadOffsets(root, tip)
     # with a drive or a chassis: the root load is a torque on rod 1 (reacting on the chassis), the
     # tip load acts on the same arm with its drive
-    from ..plant.drive import drive_test_arm  # noqa: PLC0415
+    from ..plant.drive import drive_test_arm
 
     torque = np.zeros(test.n)
     torque[0] = 1.0
