@@ -11,7 +11,8 @@ The public file format (see ``data/paper_arm.toml``)::
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, max_torque, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
-                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg
+                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg,
+                   accel_gate
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
 
 Angles are degrees in the file and radians inside (``ArmSpec.elevation``).
@@ -227,6 +228,8 @@ class SensorSpec:
         Standard deviation of each gyro's constant bias [rad/s].
     misalignment : float
         Mounting misalignment of the sensor frames [rad].
+    accel_gate : float or None
+        Acceleration rejection of the fusion, a fraction of g (0: off).
     """
 
     rate: float = 1000.0
@@ -242,6 +245,7 @@ class SensorSpec:
     gyro_noise: float | None = None
     gyro_bias: float | None = None
     misalignment: float = 0.0
+    accel_gate: float | None = None
 
     @property
     def dt(self) -> float:
@@ -480,6 +484,7 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
         "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
         "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
+        "accel_gate": (False, None, _between(0.0, 10.0)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -749,6 +754,7 @@ def _build(doc: dict, source: str) -> ArmSpec:
             gyro_noise=None if s["gyro_noise_deg"] is None else math.radians(s["gyro_noise_deg"]),
             gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
             misalignment=math.radians(s["misalignment_deg"]),
+            accel_gate=s["accel_gate"],
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),

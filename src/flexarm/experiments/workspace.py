@@ -189,7 +189,8 @@ class Workspace:
 
             io = dyn.inertial
             delay = sensors.delay_samples(dt) + (sensors.hold_samples(dt) - 1) // 2
-            return MeasurementModel(dyn.A, dyn.B, dyn.C, io.C, io.D[:, 0], io.D[:, 1], delay)
+            A, B, C = dyn.linear_reading()
+            return MeasurementModel(A, B, C, io.C, io.D[:, 0], io.D[:, 1], delay)
 
         return self._once(("measurement model", float(dt)), build)
 

@@ -15,15 +15,15 @@
   ``T`` = accelerometer tilt noise density / gyro noise density; vendors pick ``T`` larger so that
   vibration does not leak in.)
 
-Both are linear time-invariant systems driven by the test arm's linear inertial outputs
-(:func:`sensor_dynamics`): the simulation appends their states to the plant's, discretised
-exactly with it, so the internal filter, the fusion and the acceleration error cost no change of
-the loop.  ``atan2`` is linearised about the static reading there, which is of the order the test
-arm itself is (its kinematics are first order: the centripetal terms, like the curvature of
-``atan2``, are second order; ``atan(a/g)`` and ``a/g`` differ by 10 % of the acceleration error at
-0.6 g).  The noise of the accelerometers and the gyros (white, given as densities) and the gyro
-biases pass through the same filters and are added to the reading (:func:`reading_noise`): by
-superposition this is exact for the linear chain.
+The internal low-pass is linear and driven by the test arm's linear inertial outputs
+(:func:`sensor_dynamics`): the simulation appends its states to the plant's, discretised exactly
+with it (the acceleration's feedthrough of the torque and the impact force included).  What each
+sensor computes from the filtered values is not linearised (:class:`OnBoard`, run by the compiled
+loop and the reference loop alike): ``atan2`` of the specific force, which matters, because during
+the paper's impact the accelerometers see several g, and the complementary filter on it.  The
+kinematics are the test arm's, first order (the centripetal terms are of second order).  The
+noise of the accelerometers and the gyros (white, given as densities) passes through the same
+low-pass, and the gyro biases add to the rates (:func:`inertial_noise`).
 
 **How it reaches the controller** (every kind): every sample ``k`` of the loop, sensor ``i``'s
 output is delayed by ``delay_samples`` samples (the bus latency), plus white Gaussian noise
@@ -46,7 +46,8 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 
 __all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "preset",
-           "SensorDynamics", "sensor_dynamics", "reading_noise", "gyro_biases", "arm_with_sensors"]
+           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "arm_with_sensors", "OnBoard",
+           "ONBOARD_MODES"]
 
 #: What a sensor measures (module text).
 SENSOR_KINDS = ("ideal", "static", "dynamic")
@@ -85,6 +86,10 @@ class Sensors:
     misalignment : float
         Mounting misalignment of each sensor's frame from the local beam tangent [rad]: a
         constant offset of the reading (``static``, ``dynamic``).
+    accel_gate : float
+        Acceleration rejection of the fusion (``dynamic``): while the specific force differs from
+        the gravity the fused angle expects by more than ``accel_gate g``, the accelerometer is
+        not used and the fused angle follows the gyro alone (0: off).
     """
 
     rate: float | None = None
@@ -99,13 +104,14 @@ class Sensors:
     gyro_noise: float = 0.0
     gyro_bias: float = 0.0
     misalignment: float = 0.0
+    accel_gate: float = 0.0
 
     def __post_init__(self):
         if self.rate is not None and not self.rate > 0.0:
             raise ConfigError("sensors.rate", self.rate, "a rate > 0 Hz or None")
         if self.kind not in SENSOR_KINDS:
             raise ConfigError("sensors.kind", self.kind, "one of " + ", ".join(f'"{k}"' for k in SENSOR_KINDS))
-        for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias"):
+        for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"sensors.{name}", v, "a finite number >= 0")
@@ -126,8 +132,7 @@ class Sensors:
         """What decides the sensors' linear dynamics (:func:`sensor_dynamics`); ``()`` for ``ideal``."""
         if self.kind == "ideal":
             return ()
-        return (self.kind, float(self.filter_hz), float(self.misalignment),
-                float(self.fusion_time) if self.kind == "dynamic" else None)
+        return (float(self.filter_hz), float(self.misalignment))
 
     def delay_samples(self, dt: float) -> int:
         """Delay in loop samples of ``dt`` [s]."""
@@ -173,6 +178,7 @@ PRESETS: MappingProxyType[str, Sensors] = MappingProxyType({
                        rate=100.0,                              # vendors: 100 Hz output
                        delay=0.015,                             # vendors: 10-50 ms; the issue's 10-20 ms
                        quantisation=0.01 * _DEG,                # vendors: 0.01 deg resolution
+                       accel_gate=0.1,                          # ASSUMED: "acceleration compensation"
                        seed=1),
 })
 
@@ -192,7 +198,7 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
     spec = replace(arm.sensors, output_rate=s.rate, noise=s.noise, quantisation=s.quantisation, delay=s.delay,
                    seed=s.seed, kind=s.kind, filter_hz=s.filter_hz, fusion_time=s.fusion_time,
                    accel_noise=s.accel_noise, gyro_noise=s.gyro_noise, gyro_bias=s.gyro_bias,
-                   misalignment=s.misalignment)
+                   misalignment=s.misalignment, accel_gate=s.accel_gate)
     return replace(arm, sensors=spec)
 
 
@@ -205,21 +211,22 @@ def sensors_from_arm(arm: ArmSpec) -> Sensors:
     physical = {k: getattr(base, k) if getattr(s, k) is None else getattr(s, k)
                 for k in ("filter_hz", "fusion_time", "accel_noise", "gyro_noise", "gyro_bias")}
     return Sensors(s.output_rate if s.output_rate is not None else s.rate, s.noise, s.quantisation, s.delay, s.seed,
-                   kind=s.kind, misalignment=s.misalignment, **physical)
+                   kind=s.kind, misalignment=s.misalignment,
+                   accel_gate=s.accel_gate if s.accel_gate is not None else base.accel_gate, **physical)
 
 
 @dataclass(frozen=True, eq=False)
 class SensorDynamics:
-    """The sensors' linear dynamics, driven by the inertial outputs of :mod:`flexarm.plant.inertial`.
+    """The sensors' internal low-pass, driven by the inertial outputs of :mod:`flexarm.plant.inertial`.
 
     ``xs' = A xs + B y_in`` with ``y_in`` the 9 rows of
-    :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`; the three readings' deviations from the
-    static state are ``C xs``, and a reading is ``static_reading + C xs``.
+    :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`; ``C xs`` are the 9 filtered deviations the
+    on-board computation reads (:class:`OnBoard`: ``atan2``, the fusion).
 
     Attributes
     ----------
     A, B, C : numpy.ndarray
-        ``(ns, ns)``, ``(ns, 9)``, ``(3, ns)``.
+        ``(9, 9)`` each.
     inertial : InertialOutputs
         The arm's outputs that drive it (``C``, ``D`` on the plant's ``[x, (u, f)]``).
     static_reading : numpy.ndarray
@@ -238,44 +245,112 @@ class SensorDynamics:
     def ns(self) -> int:
         return self.A.shape[0]
 
+    def linear_reading(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C)``: the whole chain linearised about rest, ``xs' = A xs + B y_in``, the three
+        readings' deviations ``C xs`` [rad]: the low-pass, ``atan2`` linearised at the static
+        specific force ``f0`` (``d theta_a = (f0y d fx - f0x d fy) / |f0|^2``) and, for
+        ``dynamic``, the complementary filter's three states.  What an observer may model."""
+        f0 = np.asarray(self.inertial.static_force)
+        grad = np.zeros((3, 9))
+        for i in range(3):
+            fx, fy = f0[i]
+            grad[i, 3 * i], grad[i, 3 * i + 1] = fy / (fx * fx + fy * fy), -fx / (fx * fx + fy * fy)
+        if self.sensors.kind == "static":
+            return self.A.copy(), self.B.copy(), grad
+        rate_rows = np.zeros((3, 9))
+        rate_rows[np.arange(3), 3 * np.arange(3) + 2] = 1.0
+        T = self.sensors.fusion_time
+        A = np.zeros((12, 12))
+        A[:9, :9] = self.A
+        A[9:, :9] = rate_rows + grad / T        # theta' = w + (theta_a - theta) / T
+        A[9:, 9:] = -np.eye(3) / T
+        B = np.zeros((12, 9))
+        B[:9] = self.B
+        C = np.zeros((3, 12))
+        C[:, 9:] = np.eye(3)
+        return A, B, C
+
+    def onboard_parameters(self, dt: float) -> np.ndarray:
+        """The numbers the on-board computation reads at loop period ``dt`` [s]:
+        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` with ``a = exp(-dt / T)``
+        (``T``, ``a`` 0 for ``static``) and ``band = accel_gate g`` [m/s^2] (0: no gating)."""
+        f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(-1)
+        T = float(self.sensors.fusion_time) if self.sensors.kind == "dynamic" else 0.0
+        g = float(np.hypot(*f0[:2]))
+        return np.concatenate([f0, [np.exp(-dt / T) if T > 0 else 0.0, T, self.sensors.accel_gate * g, g, dt]])
+
+
+#: ``OnBoard`` modes, as the compiled loop reads them.
+ONBOARD_MODES = {"ideal": 0, "static": 1, "dynamic": 2}
+
+
+class OnBoard:
+    """What each sensor computes on board every loop sample, from its filtered specific force and rate.
+
+    ``static``: ``theta_a = atan2(f0x + d fx + n_x, f0y + d fy + n_y)`` (exact, not linearised:
+    during an impact the accelerometers see several g, far from the linear range).  ``dynamic``:
+    the complementary filter ``theta' = w + (theta_a - theta) / T`` stepped exactly for inputs
+    held over the sample, ``theta <- a theta + (1 - a) (theta_a + T w)``, started in its steady
+    state; while the specific force is further than ``accel_gate g`` from the gravity the fused
+    angle expects, ``g (sin theta, cos theta)`` (an acceleration, or a wrong direction), the gyro
+    alone, ``theta <- theta + dt w``.  ``ideal``: the static angle plus the true deviation.  The compiled loop runs the same
+    steps (:mod:`flexarm.sim._kernel`).
+
+    Parameters
+    ----------
+    mode : int
+        :data:`ONBOARD_MODES`.
+    params : numpy.ndarray
+        :meth:`SensorDynamics.onboard_parameters` (unused for ``ideal``).
+    static : numpy.ndarray
+        ``(3,)`` static readings [rad] (``ideal``).
+    inertial_noise : numpy.ndarray
+        ``(n_samples, 9)`` added to the filtered ``fx, fy, rate`` [m/s^2, rad/s].
+    """
+
+    def __init__(self, mode: int, params, static, inertial_noise):
+        self.mode, self.p = int(mode), np.asarray(params, dtype=float)
+        self.static = np.asarray(static, dtype=float)
+        self.noise = np.asarray(inertial_noise, dtype=float)
+        self.fused = np.zeros(3)
+
+    def step(self, k: int, rows: np.ndarray) -> np.ndarray:
+        """The three values at sample ``k`` [rad] from the sensed rows (3 deviations for ``ideal``,
+        else the 9 filtered deviations)."""
+        if self.mode == 0:
+            return self.static + rows
+        f = rows + self.noise[k]
+        out = np.empty(3)
+        a, T, band, g, dt = self.p[6:11]
+        for i in range(3):
+            fx, fy = self.p[2 * i] + f[3 * i], self.p[2 * i + 1] + f[3 * i + 1]
+            ta = np.arctan2(fx, fy)
+            if self.mode == 1:
+                out[i] = ta
+            else:
+                w = f[3 * i + 2]
+                if k == 0:
+                    self.fused[i] = ta + T * w
+                elif band > 0.0 and np.hypot(fx - g * np.sin(self.fused[i]), fy - g * np.cos(self.fused[i])) > band:
+                    self.fused[i] = self.fused[i] + dt * w
+                else:
+                    self.fused[i] = a * self.fused[i] + (1.0 - a) * (ta + T * w)
+                out[i] = self.fused[i]
+        return out
+
 
 def sensor_dynamics(test_arm, sensors: Sensors) -> SensorDynamics | None:
-    """The linear dynamics of ``sensors`` on ``test_arm`` (None for ``kind = "ideal"``; module text).
-
-    States: the internal low-pass of the 9 inertial outputs (``fx, fy, rate`` per sensor), and for
-    ``"dynamic"`` the three fused angles.  The accelerometer tilt is ``atan2`` linearised at the
-    static specific force ``f0``: ``d theta_a = (f0y d fx - f0x d fy) / |f0|^2``.
-    """
+    """The internal low-pass of ``sensors`` on ``test_arm`` (None for ``kind = "ideal"``; module text)."""
     if sensors.kind == "ideal":
         return None
     from .inertial import inertial_outputs
 
     io = inertial_outputs(test_arm, sensors.misalignment)
     wc = 2.0 * np.pi * sensors.filter_hz
-    f0 = np.asarray(io.static_force)
-    grad = np.zeros((3, 9))                     # d theta_a / d (fx, fy, rate) per sensor
-    for i in range(3):
-        fx, fy = f0[i]
-        grad[i, 3 * i], grad[i, 3 * i + 1] = fy / (fx * fx + fy * fy), -fx / (fx * fx + fy * fy)
-    rate_rows = np.zeros((3, 9))
-    rate_rows[np.arange(3), 3 * np.arange(3) + 2] = 1.0
-    if sensors.kind == "static":
-        A = -wc * np.eye(9)
-        B = wc * np.eye(9)
-        C = grad
-    else:
-        T = sensors.fusion_time
-        A = np.zeros((12, 12))
-        A[:9, :9] = -wc * np.eye(9)
-        A[9:, :9] = rate_rows + grad / T        # theta' = w + (theta_a - theta) / T
-        A[9:, 9:] = -np.eye(3) / T
-        B = np.zeros((12, 9))
-        B[:9] = wc * np.eye(9)
-        C = np.zeros((3, 12))
-        C[:, 9:] = np.eye(3)
+    A, B, C = -wc * np.eye(9), wc * np.eye(9), np.eye(9)
     static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
-    for a in (A, B, C, static):
-        a.setflags(write=False)
+    for m in (A, B, C, static):
+        m.setflags(write=False)
     return SensorDynamics(A, B, C, io, static, sensors)
 
 
@@ -284,42 +359,28 @@ def gyro_biases(sensors: Sensors) -> np.ndarray:
     return np.random.default_rng([int(sensors.seed), 14]).normal(0.0, sensors.gyro_bias, 3)
 
 
-def reading_noise(sensors: Sensors, dynamics: SensorDynamics | None, dt: float, n_samples: int) -> np.ndarray:
-    """``(n_samples, 3)`` noise on the three readings [rad] at loop period ``dt`` [s].
-
-    The white output noise of :meth:`Sensors.noise_samples` plus, for the non-ideal kinds, the
-    response of the sensors' dynamics (ZOH-discretised at ``dt``) to white accelerometer and gyro
-    noise of the given densities (per-sample standard deviation ``density / sqrt(2 dt)``) and to
-    the gyros' constant biases (from their steady state: the sensors have been running), delayed
-    by the sensors' latency like the signal.  Reproducible from ``seed``; the white output noise
-    is the same draw as for the ideal kind.
-    """
-    out = sensors.noise_samples(n_samples)
-    if dynamics is None or (sensors.accel_noise == 0.0 and sensors.gyro_noise == 0.0 and sensors.gyro_bias == 0.0):
+def inertial_noise(sensors: Sensors, dt: float, n_samples: int) -> np.ndarray:
+    """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
+    ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
+    deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
+    (stepped exactly), plus each gyro's constant bias (``dynamic``).  Reproducible from ``seed``."""
+    out = np.zeros((n_samples, 9))
+    if sensors.kind == "ideal":
         return out
-    from ..linear import zoh
+    if sensors.accel_noise > 0.0 or sensors.gyro_noise > 0.0:
+        from scipy.signal import lfilter
 
-    bias = np.zeros(9)
+        rng = np.random.default_rng([int(sensors.seed), 13])
+        sd = 1.0 / np.sqrt(2.0 * dt)
+        w = np.zeros((n_samples, 9))
+        w[:, 0::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
+        w[:, 1::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
+        w[:, 2::3] = rng.normal(0.0, sensors.gyro_noise * sd, (n_samples, 3))
+        a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
+        out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
     if sensors.kind == "dynamic":
-        bias[2::3] = gyro_biases(sensors)
-    rng = np.random.default_rng([int(sensors.seed), 13])
-    w = np.zeros((n_samples, 9))
-    sd = 1.0 / np.sqrt(2.0 * dt)
-    w[:, 0::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
-    w[:, 1::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
-    w[:, 2::3] = rng.normal(0.0, sensors.gyro_noise * sd, (n_samples, 3))
-    Phi, Gam = zoh(dynamics.A, dynamics.B, dt)
-    xs = np.linalg.solve(np.eye(dynamics.ns) - Phi, Gam @ bias)       # the biases' steady state
-    resp = np.empty((n_samples, 3))
-    drive = w + bias
-    C = dynamics.C
-    for k in range(n_samples):
-        resp[k] = C @ xs
-        xs = Phi @ xs + Gam @ drive[k]
-    d = sensors.delay_samples(dt)
-    if d > 0:
-        resp = np.concatenate([np.repeat(resp[:1], d, axis=0), resp[:-d]])[:n_samples]
-    return out + resp
+        out[:, 2::3] += gyro_biases(sensors)
+    return out
 
 
 class SensorChain:
@@ -334,10 +395,15 @@ class SensorChain:
         Samples the run will take (for the noise draw).
     noise : numpy.ndarray, optional
         ``(n_samples, 3)`` noise on the readings [rad] (default: ``sensors.noise_samples``; the
-        loop passes :func:`reading_noise` for the non-ideal kinds).
+        loop passes the same draw as the compiled loop).
+    onboard : OnBoard, optional
+        The sensors' own computation: :meth:`read` is then given what they sense (the rows of
+        the plant's sensor signals) and steps it.
     """
 
-    def __init__(self, sensors: Sensors, dt: float, n_samples: int, noise: np.ndarray | None = None):
+    def __init__(self, sensors: Sensors, dt: float, n_samples: int, noise: np.ndarray | None = None,
+                 onboard: OnBoard | None = None):
+        self.onboard = onboard
         self.delay = sensors.delay_samples(dt)
         self.hold = sensors.hold_samples(dt)
         self.q = sensors.quantisation
@@ -348,7 +414,8 @@ class SensorChain:
     def read(self, k: int, true_angles: np.ndarray) -> np.ndarray:
         """Readings [rad] at sample ``k`` given what the sensors see at that sample [rad] (the true
         absolute angles for ``ideal``, the static reading plus the sensor dynamics' output else)."""
-        self.history.append(np.array(true_angles, dtype=float))
+        seen = np.array(true_angles, dtype=float)
+        self.history.append(self.onboard.step(k, seen) if self.onboard is not None else seen)
         if k % self.hold != 0:
             return self.last.copy()
         value = self.history[max(k - self.delay, 0)] + self.noise[k]

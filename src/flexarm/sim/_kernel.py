@@ -4,9 +4,11 @@ One sample ``k`` (``t_k = k dt``), in this order:
 
 1. plant signals ``s_k = Cm z_k`` (the torque row's feedthrough is added in step 5);
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
-3. sensors: what they see, ``static + s_k[rows]`` (``rows`` 0..2, the true angles, or the rows
-   of the sensors' dynamics appended to the plant), delayed by ``delay`` samples, plus noise,
-   quantised, held for ``hold`` samples;
+3. sensors: what each computes on board (:class:`flexarm.plant.sensors.OnBoard`, the same
+   steps): ``ideal`` the static angle plus ``s_k[rows]`` (rows 0..2, the true angles); else from
+   the filtered specific force and rate (the rows of the sensors' low-pass appended to the plant)
+   ``atan2``, and for ``dynamic`` the complementary filter; that value delayed by ``delay``
+   samples, plus noise, quantised, held for ``hold`` samples;
 4. controller: the readings through the sensor-fault guard
    (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled): on
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
@@ -29,7 +31,7 @@ __all__ = ["run_loop"]
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
               y_static, theta_ref, noise, quant, delay, hold, div_limit,
-              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows):
+              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, smode, sp, inoise, SH):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -54,13 +56,31 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
                 for j in range(nz):
                     ZF[j] = z[j]
                 return 1, k, i
-        # 3. sensors
+        # 3. sensors: what each computes on board (plant.sensors.OnBoard), then the bus
+        for i in range(3):
+            if smode == 0:
+                SH[k, i] = y_static[i] + S[k, rows[i]]
+            else:
+                fx = sp[2 * i] + S[k, rows[3 * i]] + inoise[k, 3 * i]
+                fy = sp[2 * i + 1] + S[k, rows[3 * i + 1]] + inoise[k, 3 * i + 1]
+                ta = np.arctan2(fx, fy)
+                if smode == 1:
+                    SH[k, i] = ta
+                else:
+                    w = S[k, rows[3 * i + 2]] + inoise[k, 3 * i + 2]
+                    if k == 0:
+                        SH[k, i] = ta + sp[7] * w
+                    elif sp[8] > 0.0 and np.hypot(fx - sp[9] * np.sin(SH[k - 1, i]),
+                                                  fy - sp[9] * np.cos(SH[k - 1, i])) > sp[8]:
+                        SH[k, i] = SH[k - 1, i] + sp[10] * w
+                    else:
+                        SH[k, i] = sp[6] * SH[k - 1, i] + (1.0 - sp[6]) * (ta + sp[7] * w)
         if k % hold == 0:
             kd = k - delay
             if kd < 0:
                 kd = 0
             for i in range(3):
-                v = y_static[i] + S[kd, rows[i]] + noise[k, i]
+                v = SH[kd, i] + noise[k, i]
                 if quant > 0.0:
                     v = np.round(v / quant) * quant
                 meas[i] = v

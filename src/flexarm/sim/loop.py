@@ -32,7 +32,8 @@ from ..errors import ConfigError, DivergenceError
 from ..linear import zoh
 from ..plant import LinearisedArm, checked_actuator
 from ..plant.impact import HalfSineImpact
-from ..plant.sensors import SensorChain, SensorDynamics, Sensors, reading_noise, sensor_dynamics, sensors_from_arm
+from ..plant.sensors import (ONBOARD_MODES, OnBoard, SensorChain, SensorDynamics, Sensors, inertial_noise,
+                             sensor_dynamics, sensors_from_arm)
 from .result import SIGNAL_UNITS, SimulationResult
 
 __all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS"]
@@ -47,8 +48,8 @@ log = logging.getLogger(__name__)
 PLANT_SIGNALS = ("dtheta1", "dtheta_A2", "dtheta_tip", "tip_deflection", "torque")
 _TORQUE = PLANT_SIGNALS.index("torque")
 #: Rows appended after :data:`PLANT_SIGNALS` when the sensors have dynamics (kind ``static`` or
-#: ``dynamic``): what the three sensors read, deviations from their static reading [rad].
-SENSED_SIGNALS = ("sensed1", "sensed2", "sensed3")
+#: ``dynamic``): per sensor its filtered specific force and rate, deviations from rest [m/s^2, rad/s].
+SENSED_SIGNALS = tuple(f"sensed_{name}{i}" for i in (1, 2, 3) for name in ("fx", "fy", "rate"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,7 +98,7 @@ class DiscretePlant:
     @property
     def sensor_rows(self) -> np.ndarray:
         """The signal rows the three sensors read (the true angles, or the sensed rows)."""
-        return np.arange(3) if self.sensors is None else len(PLANT_SIGNALS) + np.arange(3)
+        return np.arange(3) if self.sensors is None else len(PLANT_SIGNALS) + np.arange(len(SENSED_SIGNALS))
 
     @property
     def sensor_static(self) -> np.ndarray:
@@ -139,8 +140,9 @@ def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0, sensors: SensorD
         Dy[:, 0] = io.D[:, 0]
     Aa = np.block([[A, np.zeros((nx, ns))], [sensors.B @ Cy, sensors.A]])
     Ba = np.vstack([B, sensors.B @ Dy])
-    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((3, nx)), sensors.C]])
-    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(3)])
+    ny = sensors.C.shape[0]
+    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((ny, nx)), sensors.C]])
+    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(ny)])
 
 
 def _arm_plant(test_arm: LinearisedArm, lag: float):
@@ -416,7 +418,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             raise ConfigError("initial_state", init.shape, f"shape ({2 * n},)")
         x0[:2 * n] = init
     y_static = np.asarray(test_arm.static_angles, dtype=float)
-    noise = reading_noise(sensors, plant.sensors, dt, n_steps + 1)
+    noise = sensors.noise_samples(n_steps + 1)
     u_lim_ctrl = np.inf
     theta_ref = y_static.copy()
     if controller is not None:
@@ -489,7 +491,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
     STATUS = np.zeros(n_steps + 1)
     ZF = np.empty(plant.nx)
     if controller is not None:
-        meas0 = _initial_reading(plant, x0, noise[0], sensors)
+        meas0 = _initial_reading(plant, x0, noise[0], sensors, _onboard(plant, sensors, n_steps + 1))
         guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
         ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
@@ -497,6 +499,8 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
         z1 = np.zeros(1)
         ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
         guard = controller_guard(None, None)
+    onboard = _onboard(plant, sensors, n_steps + 1)
+    SH = np.zeros((n_steps + 1, 3))
     z0 = plant.to_kernel(x0)
     # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
     arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
@@ -506,14 +510,23 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
                       arr(plant.sensor_static), arr(theta_ref), arr(noise), float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
-                      np.ascontiguousarray(plant.sensor_rows, dtype=np.int64))
+                      np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), int(onboard.mode), arr(onboard.p),
+                      arr(onboard.noise), SH)
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
 
-def _initial_reading(plant, x0, noise0, sensors) -> np.ndarray:
+def _onboard(plant, sensors, n_samples) -> OnBoard:
+    """The sensors' on-board computation for a run of ``n_samples``."""
+    if plant.sensors is None:
+        return OnBoard(0, np.zeros(11), plant.sensor_static, np.zeros((n_samples, 9)))
+    return OnBoard(ONBOARD_MODES[sensors.kind], plant.sensors.onboard_parameters(plant.dt), plant.sensor_static,
+                   inertial_noise(sensors, plant.dt, n_samples))
+
+
+def _initial_reading(plant, x0, noise0, sensors, onboard) -> np.ndarray:
     """The sensor reading at ``k = 0`` (noise sample 0 included), for the controller's bumpless reset."""
-    v = plant.sensor_static + (plant.Cs @ x0)[plant.sensor_rows] + noise0
+    v = onboard.step(0, (plant.Cs @ x0)[plant.sensor_rows]) + noise0
     q = sensors.quantisation
     return np.round(v / q) * q if q > 0.0 else v
 
@@ -526,8 +539,8 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
-    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise)
-    rows, y_static = plant.sensor_rows, plant.sensor_static
+    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise, _onboard(plant, sensors, n_steps + 1))
+    rows = plant.sensor_rows
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
     for k in range(n_steps + 1):
@@ -536,7 +549,7 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
         bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
         if np.any(bad):
             return S, MEAS, URAW, UC, STATUS, ((1, k, int(np.argmax(bad))), x)
-        meas = chain.read(k, y_static + s[rows])
+        meas = chain.read(k, s[rows])
         MEAS[k] = meas
         if controller is None:
             u = 0.0
