@@ -20,7 +20,7 @@ from flexarm.analysis.metrics import run_metrics
 from flexarm.arm import default_arm
 from flexarm.experiments import Workspace, run_case
 from flexarm.plant.sensors import arm_with_sensors
-from flexarm.tuning.points import robustness_set
+from flexarm.tuning.points import default_set
 
 args = [a for a in sys.argv[1:] if not a.startswith("--")]
 duration = float(args[0]) if args else 20.0
@@ -61,7 +61,7 @@ table("paper arm", lambda c, k: run_metrics(run_case(paper[k], c, duration)))
 other = workspaces(default_arm().with_elevation_deg(30.0).with_tip_mass(2.0))
 table("non-paper arm (30 deg, 2 kg tip mass, its own designs)", lambda c, k: run_metrics(run_case(other[k], c, duration)))
 if points:
-    point_ws = {k: [Workspace(p.apply(paper[k].arm)) for p in robustness_set()] for k in KINDS}
+    point_ws = {k: [Workspace(p.apply(paper[k].arm)) for p in default_set(default_arm())] for k in KINDS}
 
     def worst(c, k):
         ms = [run_metrics(run_case(w, c, duration, design=paper[k])) for w in point_ws[k]]
