@@ -10,7 +10,8 @@ printed; ``pid_paper`` is left out: unstable even with ideal sensors).  The arm'
 so a design that models the sensors (``lqr``, ``lqr_sensed``) sees them; the others do not.  Each cell: time to stay below 1 deg [s] / peak command [N m], "unstable", or "inf"
 (stable, not settled within the run); the ratio is against the ideal sensors in the same run.
 
-Run: ``.venv/bin/python benchmarks/bench_sensor_physics.py [duration_s] [--points]``.
+Run: ``.venv/bin/python benchmarks/bench_sensor_physics.py [duration_s] [--points] [--sensitivity]``
+(``--sensitivity``: the dynamic preset's assumed values varied one at a time for four designs).
 """
 
 import math
@@ -57,9 +58,11 @@ def workspaces(arm):
 
 nominal = workspaces(default_arm())["ideal"]
 paper = workspaces(default_arm())
-table("paper arm", lambda c, k: run_metrics(run_case(paper[k], c, duration)))
-other = workspaces(default_arm().with_elevation_deg(30.0).with_tip_mass(2.0))
-table("non-paper arm (30 deg, 2 kg tip mass, its own designs)", lambda c, k: run_metrics(run_case(other[k], c, duration)))
+if "--sensitivity-only" not in sys.argv:
+    table("paper arm", lambda c, k: run_metrics(run_case(paper[k], c, duration)))
+    other = workspaces(default_arm().with_elevation_deg(30.0).with_tip_mass(2.0))
+    table("non-paper arm (30 deg, 2 kg tip mass, its own designs)",
+          lambda c, k: run_metrics(run_case(other[k], c, duration)))
 if points:
     point_ws = {k: [Workspace(p.apply(paper[k].arm)) for p in default_set(default_arm())] for k in KINDS}
 
@@ -68,3 +71,24 @@ if points:
         return max(ms, key=lambda m: (not m.stable, settle(m)))
 
     table("worst of the nine operating points (nominal designs)", worst)
+
+if "--sensitivity" in sys.argv or "--sensitivity-only" in sys.argv:
+    from dataclasses import replace
+
+    from flexarm.plant.sensors import PRESETS
+
+    base = PRESETS["dynamic"]
+    variants = {"preset (T 1 s, 15 ms, gate 0.1 g)": base}
+    variants.update({f"fusion time {T:g} s": replace(base, fusion_time=T) for T in (0.5, 2.0, 5.0)})
+    variants.update({f"latency {d * 1e3:g} ms": replace(base, delay=d) for d in (0.005, 0.030)})
+    variants.update({"no acceleration rejection": replace(base, accel_gate=0.0),
+                     "gate 0.3 g": replace(base, accel_gate=0.3),
+                     "gyro bias 0.5 deg/s": replace(base, gyro_bias=math.radians(0.5)),
+                     "output 1 kHz": replace(base, rate=None)})
+    sens_cases = ("adrc_tuned", "lqg_tuned", "lqr", "lqr_sensed")
+    print(f"\nthe dynamic preset's values, paper arm: below 1 deg [s] / peak command [N m], {duration:g} s runs")
+    width = max(len(k) for k in variants)
+    print(f"{'dynamic inclinometer':>{width}}  " + "  ".join(f"{c:>11}" for c in sens_cases))
+    for label, s in variants.items():
+        ws = Workspace(arm_with_sensors(default_arm(), s))
+        print(f"{label:>{width}}  " + "  ".join(f"{cell(run_metrics(run_case(ws, c, duration))):>11}" for c in sens_cases))
