@@ -179,6 +179,30 @@ def _weights_grid(spec_type, dt: float, rs, extra_key=None, extra_values=(None,)
     return out
 
 
+#: Spec fields of the default grids in torque units and the power of the torque per command they carry.
+_TORQUE_FIELDS = {"r": -2, "sigma_w": 1, "sigma_d": 1, "kp": 1, "ki": 1, "kd": 1}
+
+
+def _in_command_units(grid: list, arm: ArmSpec) -> list:
+    """The default grid for ``arm``'s command.  The grids scale with the design model, whose input
+    for an electric cylinder is the duty: they then ask for commands of the size a torque source
+    limited to ``actuator.torque_limit`` would give, a small fraction of the cylinder's stall torque
+    ``s`` (:func:`flexarm.plant.drive.torque_per_command`), too little to leave the self-locking
+    screw's stick band.  They are re-centred on the same fraction of the duty's limit: weights on
+    the command times ``(s / torque_limit)^2``, gains and noise levels divided by it."""
+    if not arm.drive.is_cylinder:
+        return grid
+    from ..plant.drive import torque_per_command
+
+    g = float(arm.actuator.torque_limit) / torque_per_command(arm)
+    out = []
+    for spec in grid:
+        changes = {k: getattr(spec, k) / g ** p for k, p in _TORQUE_FIELDS.items()
+                   if getattr(spec, k, None) is not None}
+        out.append(spec.replace(**changes) if changes else spec)
+    return out
+
+
 def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: str = "flat", *,
                  scales: GridScales) -> list[ControllerSpec]:
     """The coarse grid of the search ``kind`` (a key of :data:`flexarm.controllers.registry.SEARCHES`).
@@ -362,7 +386,8 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
         from ..experiments import Workspace
 
         dm = Workspace(arm).design_model(objective.design_fit, search.design_tip_mass)
-        grid = default_grid(kind, arm.sensors.dt, search.orders, search.structure, scales=GridScales.from_design(dm))
+        grid = _in_command_units(default_grid(kind, arm.sensors.dt, search.orders, search.structure,
+                                              scales=GridScales.from_design(dm)), arm)
     else:
         grid = list(grid)
     if search.design_tip_mass is not None:
