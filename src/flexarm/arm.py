@@ -11,9 +11,9 @@ The public file format (see ``data/paper_arm.toml``)::
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, max_torque, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
-                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg;
-                   injected faults: dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at,
-                   stuck_for, faults_from, faults_until
+                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg,
+                   accel_gate; injected faults: dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor,
+                   stuck_at, stuck_for, faults_from, faults_until
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
     [drive]        type ("torque" | "electric_cylinder"), anchor, attach, stroke, the cylinder's data
     [chassis]      stiffness, damping, inertia (absent: rigid)
@@ -239,6 +239,8 @@ class SensorSpec:
         Standard deviation of each gyro's constant bias [rad/s].
     misalignment : float
         Mounting misalignment of the sensor frames [rad].
+    accel_gate : float or None
+        Acceleration rejection of the fusion, a fraction of g (0: off).
     dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from, faults_until
         Sensor faults injected in simulations (:mod:`flexarm.plant.sensor_faults`): dropouts per
         second per sensor [1/s] and their length [s], whole NaN frames per second [1/s], a stuck
@@ -259,6 +261,7 @@ class SensorSpec:
     gyro_noise: float | None = None
     gyro_bias: float | None = None
     misalignment: float = 0.0
+    accel_gate: float | None = None
     dropout_rate: float = 0.0
     dropout_burst: float = 0.0
     nan_frame_rate: float = 0.0
@@ -753,6 +756,7 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "stuck_for": (False, 0.0, _between(0.0, 1.0e6)),
         "faults_from": (False, 0.0, _between(0.0, 1.0e6)),
         "faults_until": (False, 0.0, _between(0.0, 1.0e6)),
+        "accel_gate": (False, None, _between(0.0, 10.0)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -1185,6 +1189,7 @@ def _build(doc: dict, source: str) -> ArmSpec:
             gyro_noise=None if s["gyro_noise_deg"] is None else math.radians(s["gyro_noise_deg"]),
             gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
             misalignment=math.radians(s["misalignment_deg"]),
+            accel_gate=s["accel_gate"],
             **{k: s[k] for k in ("dropout_rate", "dropout_burst", "nan_frame_rate", "stuck_sensor", "stuck_at",
                                  "stuck_for", "faults_from", "faults_until")},
         ),
