@@ -69,3 +69,11 @@ def test_bad_moves_are_one_line(capsys, argv, message):
     assert len(err.strip().splitlines()) == 1
     import re
     assert re.search(message, err), err
+
+
+@pytest.mark.slow
+def test_move_on_exudyn_json(capsys):
+    assert main(["move", "--from", "20", "--to", "45", "--time", "3", "--plant", "exudyn", "--tail", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["plant"] == "exudyn" and out["scheduled"] is True
+    assert out["metrics"]["within_half_deg_s"] <= 3.3 and out["metrics"]["limits_held"] is True

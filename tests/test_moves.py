@@ -109,3 +109,34 @@ def test_the_cylinder_speed_bounds_the_move():
     with pytest.raises(ConfigError, match="no-load speed"):
         run_move(arm, 20.0, 45.0, 0.9 * need, "flat")
     assert run_move(flexarm.load_arm(None), 20.0, 25.0, 2.0).metrics.peak_speed_mm_s is None
+
+
+def test_the_schedule_on_the_linear_plant_is_a_choice_not_the_default(paper):
+    """The linear test arm does not change along the move: the start's linear plan fits it, the plan
+    along the exact statics does not (the default there is unscheduled)."""
+    lin = run_move(paper, 20.0, 45.0, 3.0, "flat", tail=3.0)
+    sch = run_move(paper, 20.0, 45.0, 3.0, "flat", tail=3.0, schedule=True)
+    assert not lin.scheduled and sch.scheduled
+    assert lin.metrics.residual_peak_deg < sch.metrics.residual_peak_deg
+    # the scheduled plan's static part is the mechanism's: the holding torque's change at the end
+    from flexarm.equivalent.statics import static_state
+
+    model = Workspace(paper.arm.with_elevation_deg(20.0)).fit.model
+    change = static_state(model, math.radians(45.0)).holding_torque - static_state(model, math.radians(20.0)).holding_torque
+    assert sch.plan.u_ff[-1] == pytest.approx(change, rel=1e-6)
+
+
+@pytest.mark.slow
+def test_on_exudyn_the_scheduled_flat_move_arrives_still():
+    """The geometrically exact arm travels the move (not the paper's arm: 0.3 kg at the tip): the plan along
+    the exact statics arrives within 0.5 deg by 0.3 s after the move's end, the start's linear plan does not."""
+    arm = flexarm.load_arm(None).with_tip_mass(0.3)
+    ws = Workspace(arm)
+    sch = run_move(ws, 20.0, 45.0, 3.0, "flat", plant="exudyn", tail=3.0)
+    lin = run_move(ws, 20.0, 45.0, 3.0, "flat", plant="exudyn", schedule=False, tail=3.0)
+    assert sch.plant == "exudyn" and sch.scheduled and not lin.scheduled
+    assert sch.metrics.limits_held
+    assert sch.metrics.within_half_deg_s is not None and sch.metrics.within_half_deg_s <= 3.3
+    assert sch.metrics.residual_peak_deg < 0.25 * lin.metrics.residual_peak_deg
+    # it really moved: rod 1 at 45 deg at the end
+    assert math.degrees(sch.result.signals["theta1"][-1]) == pytest.approx(45.0, abs=0.3)

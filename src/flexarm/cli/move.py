@@ -3,7 +3,8 @@
 A luffing move on the test arm (:func:`flexarm.experiments.run_move`): the flat output's
 rest-to-rest plan with its feedforward (``flat``), the operator's trapezoid (``trapezoid``, also
 ``ramp``) or the trapezoid shaped by a ZV, ZVD or EI shaper, tracked by a case of the registry.
-``--profile all`` runs every profile for the same move.  ``--time min`` plans the shortest flat
+``--profile all`` runs every profile for the same move; ``--plant exudyn`` runs on the geometrically
+exact arm (planned along the exact statics unless ``--schedule no``).  ``--time min`` plans the shortest flat
 move the command limit allows.
 """
 
@@ -20,7 +21,7 @@ from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_
 
 #: :data:`flexarm.experiments.moves.PROFILES` and its aliases (kept here: no numerical import to parse).
 PROFILE_CHOICES = ["flat", "trapezoid", "zv", "zvd", "ei", "ramp", "all"]
-PLANTS = ["linear"]
+PLANTS = ["linear", "exudyn"]
 
 METRIC_COLUMNS = [("residual_peak_deg", "residual peak [deg]"), ("residual_rms_deg", "residual RMS [deg]"),
                   ("within_1deg_s", "< 1 deg from [s]"), ("within_half_deg_s", "< 0.5 deg from [s]"),
@@ -41,7 +42,11 @@ def register(sub) -> None:
                    help="flat (default), trapezoid (= ramp), zv, zvd, ei, or all of them")
     p.add_argument("--controller", choices=CASE_CHOICES, default="adrc_tuned", metavar="CASE",
                    help="the case holding the arm (default adrc_tuned; any case that drives the root)")
-    p.add_argument("--plant", choices=PLANTS, default="linear", help="the plant (linear: the linearised test arm)")
+    p.add_argument("--plant", choices=PLANTS, default="linear",
+                   help="linear: the linearised test arm at the start elevation (default); exudyn: the geometrically "
+                        "exact arm, which travels the move")
+    p.add_argument("--schedule", choices=["auto", "yes", "no"], default="auto",
+                   help="plan along the exact statics over the move (auto: on exudyn only)")
     p.add_argument("--tip-mass", type=float, default=0.0, metavar="KG",
                    help="an unknown mass at the plant's tip [kg] (the plan and the design do not know it)")
     p.add_argument("--tail", type=float, default=10.0, metavar="S", help="simulated time after the move [s]")
@@ -99,8 +104,9 @@ def run(args: argparse.Namespace) -> int:
                 raise ConfigError("time", "min", "a smaller move: the holding torque alone is beyond the limit")
             time = shortest
         profiles = PROFILES if args.profile == "all" else (args.profile,)
-        moves = [run_move(ws, args.from_deg, args.to_deg, time, p, case, tip_mass=args.tip_mass, tail=args.tail)
-                 for p in profiles]
+        schedule = None if args.schedule == "auto" else args.schedule == "yes"
+        moves = [run_move(ws, args.from_deg, args.to_deg, time, p, case, tip_mass=args.tip_mass, tail=args.tail,
+                          plant=args.plant, schedule=schedule) for p in profiles]
     except ConfigError as exc:
         if exc.field in ("time", "controller"):  # name the option
             raise ConfigError(f"--{exc.field}", exc.value, exc.expected) from None
@@ -122,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     rows = [[m.profile] + [_cell(m.metrics.as_dict()[k]) for k, _ in METRIC_COLUMNS] for m in moves]
     first = moves[0]
     text = [f"arm: {ws.arm.source}   move {args.from_deg:g} -> {args.to_deg:g} deg in {time:g} s on the "
-            f"{first.plant} test arm, held by {case}"
+            f"{first.plant} plant{' (planned along the exact statics)' if first.scheduled else ''}, held by {case}"
             + (f", {args.tip_mass:g} kg unknown at the tip" if args.tip_mass else ""),
             f"shortest flat move within the command limit: {shortest:.3g} s"
             + ("" if speed_bound is None else f" (any move at the cylinder's no-load speed: {speed_bound:.3g} s)"),

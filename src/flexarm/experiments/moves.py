@@ -18,10 +18,11 @@ motion (:func:`speed_bound_time` is the bound it sets alone).
 
 The move is planned for the flat output ``F``: its change is the one that, in the design model's
 static shape, moves rod 1 (whose angle is the elevation) from ``from_deg`` to ``to_deg``.  The
-plant is the linearised test arm at the start elevation (torque-driven root); the design
-models are the arm file's, at the start elevation (``schedule`` is not on this plant: the linear
-test arm does not change along the move; ``docs/moves.md`` says what the elevation changes in the
-model).  ``tip_mass`` hangs an unknown mass at the tip of the plant only: the plan, the shaper and
+plant is the linearised test arm at the start elevation (torque-driven root), or the Exudyn arm,
+which really travels the move; the design models are the arm file's, at the start elevation.
+With ``schedule`` (the default on Exudyn) the plan's static part follows the design mechanism's
+exact statics along the move, and the flat plan's dynamics its linearisations over the move,
+interpolated (:func:`flexarm.planning.plan_scheduled`); ``docs/moves.md`` has what each needs.  ``tip_mass`` hangs an unknown mass at the tip of the plant only: the plan, the shaper and
 the controller still know the nominal arm.
 
 Every profile's reference and feedforward are handed to the loop as a :class:`flexarm.sim.Tracking`
@@ -51,6 +52,10 @@ ALIASES = {"ramp": "trapezoid"}
 RAMP_FRACTION = 0.25
 #: Of the command limit, what the flat feedforward may use at its peak (the rest is the feedback's).
 FEEDFORWARD_SHARE = 0.8
+#: Elevations of the schedule over a move (``schedule=True``).
+SCHEDULE_POINTS = 7
+#: The plants a move runs on.
+PLANTS = ("linear", "exudyn")
 #: Of the cylinder's no-load speed, what the flat plan's root motion may use at its peak.
 SPEED_SHARE = 0.95
 
@@ -110,7 +115,7 @@ class MoveResult:
     time_s : float
         The move time [s].
     plant : str
-        ``"linear"``.
+        ``"linear"`` or ``"exudyn"``.
     controller : str
         The case.
     tip_mass : float
@@ -121,6 +126,8 @@ class MoveResult:
     target : numpy.ndarray
         ``(m, 3)`` the planned tilt readings per sample [rad] (absolute).
     metrics : MoveMetrics
+    scheduled : bool
+        Planned along the exact statics over the move (``schedule=True``).
     """
 
     profile: str
@@ -135,11 +142,13 @@ class MoveResult:
     result: object
     target: np.ndarray
     metrics: MoveMetrics
+    scheduled: bool = False
 
     def as_dict(self) -> dict:
         """The JSON of ``flexarm move --json``."""
         return {"profile": self.profile, "from_deg": self.from_deg, "to_deg": self.to_deg, "time_s": self.time_s,
                 "plant": self.plant, "controller": self.controller, "tip_mass": self.tip_mass,
+                "scheduled": self.scheduled,
                 "shaper": None if self.shaper is None else {
                     "name": self.shaper.name, "frequency_hz": self.shaper.omega / (2 * math.pi),
                     "damping": self.shaper.zeta, "amplitudes": self.shaper.amplitudes.tolist(),
@@ -164,24 +173,66 @@ def _elevations(from_deg: float, to_deg: float, time: float) -> None:
         raise ConfigError("time", time, "a move time > 0 s")
 
 
-def move_plan(design: Workspace, profile: str, delta: float, time: float, t, mid_elevation: float | None = None):
+def elevation_schedule(design: Workspace, theta_a: float, theta_b: float, grid: int = SCHEDULE_POINTS):
+    """The design's equivalent mechanism at rest and linearised on ``grid`` rod-1 angles between
+    ``theta_a`` and ``theta_b`` [rad] (:class:`flexarm.planning.ElevationSchedule`)."""
+    from ..equivalent.linearize import linearize  # noqa: PLC0415
+    from ..equivalent.statics import static_state  # noqa: PLC0415
+    from ..flatness import flat_output  # noqa: PLC0415
+    from ..planning import ElevationSchedule  # noqa: PLC0415
+
+    model = design.fit.model
+    e = np.linspace(min(theta_a, theta_b), max(theta_a, theta_b), grid)
+    statics = [static_state(model, float(x)) for x in e]
+    flats = tuple(flat_output(linearize(model, st)) for st in statics)
+    return ElevationSchedule(e, np.array([st.angles for st in statics]), np.array([st.holding_torque for st in statics]),
+                             flats)
+
+
+def _scheduled(plan, flat, schedule, theta0: float, dtheta: float, transition, time: float):
+    """``plan`` with its static part along the schedule's exact statics (deviations from ``theta0``)."""
+    from ..planning import MovePlan, plan_scheduled, static_path  # noqa: PLC0415
+
+    q0, _, tau0 = static_path(schedule, np.array([theta0]))
+    if transition is None:  # the flat plan: statics and dynamics scheduled
+        sp = plan_scheduled(schedule, theta0, theta0 + dtheta, time, plan.t)
+        return MovePlan(plan.t, plan.F, sp.angles - q0, sp.rates, sp.torque - tau0[0], plan.duration, plan.delta,
+                        plan.profile)
+    x = transition.derivatives
+    qs, dqs, tau = static_path(schedule, theta0 + dtheta * x[0])
+    u = tau - tau0[0] + flat.a[1] * plan.delta * x[2]
+    return MovePlan(plan.t, plan.F, qs - q0, dqs * (dtheta * x[1])[:, None], u, plan.duration, plan.delta,
+                    plan.profile)
+
+
+def move_plan(design: Workspace, profile: str, delta: float, time: float, t, mid_elevation: float | None = None,
+              schedule=None, dtheta: float | None = None):
     """The plan of ``profile`` on ``design``'s model (module text) and its shaper (or None).
 
     ``mid_elevation`` [rad]: where the shaper's mode is taken (default: the design's own elevation).
+    ``schedule`` (:func:`elevation_schedule`, with the root's change ``dtheta`` [rad]): the static
+    part along the mechanism's exact statics, and for ``flat`` the dynamics scheduled too.
     """
     from ..planning import design_mode, design_shaper, plan_flat, plan_quasi_static, shaped, trapezoid_transition  # noqa: PLC0415
 
     profile = _profile(profile)
     flat = design.flat
+    shaper = None
     if profile == "flat":
-        return plan_flat(flat, delta, time, t), None
-    if profile == "trapezoid":
-        return plan_quasi_static(flat, delta, trapezoid_transition(t, time, RAMP_FRACTION), profile), None
-    at = design if mid_elevation is None else Workspace(design.arm.with_elevation_deg(math.degrees(mid_elevation)),
-                                                         design.gains)
-    omega, zeta = design_mode(at.design_model().linear, "clamped")
-    shaper = design_shaper(profile, omega, zeta)
-    return plan_quasi_static(flat, delta, shaped(shaper, t, time, RAMP_FRACTION), profile), shaper
+        plan, transition = plan_flat(flat, delta, time, t), None
+    else:
+        if profile == "trapezoid":
+            transition = trapezoid_transition(t, time, RAMP_FRACTION)
+        else:
+            at = design if mid_elevation is None else Workspace(
+                design.arm.with_elevation_deg(math.degrees(mid_elevation)), design.gains)
+            omega, zeta = design_mode(at.design_model().linear, "clamped")
+            shaper = design_shaper(profile, omega, zeta)
+            transition = shaped(shaper, t, time, RAMP_FRACTION)
+        plan = plan_quasi_static(flat, delta, transition, profile)
+    if schedule is not None:
+        plan = _scheduled(plan, flat, schedule, design.arm.elevation, dtheta, transition, time)
+    return plan, shaper
 
 
 def _shortest_flat_time(design: Workspace, delta: float, u_limit: float, share: float = FEEDFORWARD_SHARE,
@@ -314,7 +365,8 @@ def _metrics(res, target: np.ndarray, time: float, u_limit: float, arm: ArmSpec)
 
 def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: float, profile: str = "flat",
              controller: str = "adrc_tuned", *, tip_mass: float = 0.0, tail: float = 10.0, gains=None,
-             check_limits: bool = True) -> MoveResult:
+             check_limits: bool = True, plant: str = "linear", schedule: bool | None = None,
+             exudyn_options=None) -> MoveResult:
     """Move ``arm`` from ``from_deg`` to ``to_deg`` [deg] in ``time`` [s] (module text).
 
     Parameters
@@ -334,6 +386,15 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     check_limits : bool
         Refuse a flat move whose feedforward alone would take more than :data:`FEEDFORWARD_SHARE` of
         the command limit, giving the shortest time that fits.
+    plant : {"linear", "exudyn"}
+        The linearised test arm at the start elevation, or the geometrically exact Exudyn arm
+        (:func:`flexarm.sim.exudyn_loop.simulate_exudyn`; the arm really travels the move).
+    schedule : bool, optional
+        Plan along the design mechanism's exact statics over the move (and, for ``flat``, its
+        flat parameterisation interpolated over :data:`SCHEDULE_POINTS` elevations) instead of on
+        the start's linear model.  Default: on the Exudyn plant (where the arm travels the move),
+        not on the linear one (which does not change along it).
+    exudyn_options : flexarm.plant.exudyn.ExudynOptions, optional
 
     Returns
     -------
@@ -343,11 +404,14 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
 
     _elevations(from_deg, to_deg, time)
     profile = _profile(profile)
+    if plant not in PLANTS:
+        raise ConfigError("plant", plant, f"one of {', '.join(PLANTS)}")
+    schedule = (plant == "exudyn") if schedule is None else bool(schedule)
     if not (math.isfinite(tail) and tail >= 2.0):
         raise ConfigError("tail", tail, "a time after the move >= 2 s")
     if not (math.isfinite(tip_mass) and tip_mass >= 0.0):
         raise ConfigError("tip_mass", tip_mass, "an unknown tip mass >= 0 kg")
-    base, design, plant, ctrl, delta, u_limit = _setup(arm, from_deg, to_deg, controller, tip_mass, gains)
+    base, design, plant_ws, ctrl, delta, u_limit = _setup(arm, from_deg, to_deg, controller, tip_mass, gains)
     dt = float(ctrl.dt)
     if profile == "flat" and check_limits:
         need = _shortest_flat_time(design, delta, u_limit, dt=dt, arm=_drive_arm(base, from_deg))
@@ -363,13 +427,21 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     time = (n - 1) * dt  # the plan ends on a sample
     t = np.arange(n) * dt
     mid = math.radians(0.5 * (from_deg + to_deg))
-    plan, shaper = move_plan(design, profile, delta, time, t, mid_elevation=mid)
+    dtheta = math.radians(to_deg - from_deg)
+    sched = elevation_schedule(design, math.radians(from_deg), math.radians(to_deg)) if schedule else None
+    plan, shaper = move_plan(design, profile, delta, time, t, mid_elevation=mid, schedule=sched, dtheta=dtheta)
     duration = (n - 1) * dt + tail
-    test_arm = plant.test_arm("torque")
-    lag = base.actuator.lag
-    res = simulate(test_arm, ctrl, duration, discrete=plant.discrete("torque", dt, lag),
-                   tracking=Tracking(plan.angles, plan.u_ff), name=controller)
-    target = np.asarray(plant.theta_ref("static"))[None, :] + plan.angles
+    tracking = Tracking(plan.angles, plan.u_ff)
+    if plant == "linear":
+        lag = base.actuator.lag
+        res = simulate(plant_ws.test_arm("torque"), ctrl, duration, discrete=plant_ws.discrete("torque", dt, lag),
+                       tracking=tracking, name=controller)
+    else:
+        from ..sim.exudyn_loop import simulate_exudyn  # noqa: PLC0415
+
+        res = simulate_exudyn(plant_ws.arm, ctrl, duration, root="torque", options=exudyn_options, name=controller,
+                              tracking=tracking)
+    target = np.asarray(plant_ws.theta_ref("static"))[None, :] + plan.angles
     metrics = _metrics(res, target, time, u_limit, _drive_arm(base, from_deg))
-    return MoveResult(profile, float(from_deg), float(to_deg), float(time), "linear", controller, float(tip_mass), plan,
-                      shaper, res, target, metrics)
+    return MoveResult(profile, float(from_deg), float(to_deg), float(time), plant, controller, float(tip_mass), plan,
+                      shaper, res, target, metrics, bool(schedule))

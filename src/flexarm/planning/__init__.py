@@ -10,10 +10,10 @@ Imports the flat output and the linear model only (layer of ``controllers`` and 
 """
 
 from .plan import MODES, MovePlan, design_mode, plan_flat, plan_quasi_static, shaped
-from .schedule import ElevationSchedule, ScheduledPlan, plan_scheduled
+from .schedule import ElevationSchedule, ScheduledPlan, plan_scheduled, static_path
 from .profiles import Transition, polynomial_transition, trapezoid_transition
 from .shapers import SHAPERS, Shaper, design_shaper, residual_vibration
 
 __all__ = ["MovePlan", "plan_flat", "plan_quasi_static", "shaped", "design_mode", "MODES", "Transition",
            "polynomial_transition", "trapezoid_transition", "SHAPERS", "Shaper", "design_shaper",
-           "residual_vibration", "ElevationSchedule", "ScheduledPlan", "plan_scheduled"]
+           "residual_vibration", "ElevationSchedule", "ScheduledPlan", "plan_scheduled", "static_path"]

@@ -30,7 +30,7 @@ from ..errors import ConfigError
 from ..flatness import FlatOutput
 from .profiles import polynomial_transition
 
-__all__ = ["ElevationSchedule", "ScheduledPlan", "plan_scheduled"]
+__all__ = ["ElevationSchedule", "ScheduledPlan", "plan_scheduled", "static_path"]
 
 
 @dataclass(frozen=True)
@@ -81,6 +81,16 @@ def _lin(e_grid, values, e):
     return out.reshape((e.size,) + v.shape[1:])
 
 
+def static_path(schedule: ElevationSchedule, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The static angles ``(m, n)`` [rad], their slope ``dq_s/dtheta1`` [-] and the holding torque
+    ``(m,)`` [N m] at rod-1 angles ``theta`` [rad] (cubic interpolation of the schedule)."""
+    e = np.asarray(schedule.elevations, dtype=float)
+    qs_spline = CubicSpline(e, np.asarray(schedule.static_angles, dtype=float), axis=0)
+    tau_spline = CubicSpline(e, np.asarray(schedule.holding_torques, dtype=float))
+    th = np.asarray(theta, dtype=float)
+    return qs_spline(th), qs_spline(th, 1), tau_spline(th)
+
+
 def plan_scheduled(schedule: ElevationSchedule, theta_from: float, theta_to: float, duration: float, t,
                    frozen_dynamics: int | None = None) -> ScheduledPlan:
     """The move of rod 1 from ``theta_from`` to ``theta_to`` [rad] in ``duration`` [s] (module text)."""
@@ -95,9 +105,7 @@ def plan_scheduled(schedule: ElevationSchedule, theta_from: float, theta_to: flo
     tr = polynomial_transition(t, duration, r)
     D = (theta_to - theta_from) * tr.derivatives  # rod-1 angle's derivatives
     th = theta_from + D[0]
-    qs_spline = CubicSpline(e, np.asarray(schedule.static_angles, dtype=float), axis=0)
-    tau_spline = CubicSpline(e, np.asarray(schedule.holding_torques, dtype=float))
-    qs, dqs = qs_spline(th), qs_spline(th, 1)
+    qs, dqs, tau_s = static_path(schedule, th)
     if frozen_dynamics is None:
         a = _lin(e, [f.a for f in flats], th)
         Oinv = _lin(e, [np.linalg.inv(f.O) for f in flats], th)
@@ -113,5 +121,5 @@ def plan_scheduled(schedule: ElevationSchedule, theta_from: float, theta_to: flo
     odd = np.stack([np.zeros_like(th)] + [Fd[2 * k + 1] for k in range(1, n)], axis=1)
     angles = qs + np.einsum("mij,mj->mi", Oinv, even)
     rates = dqs * D[1][:, None] + np.einsum("mij,mj->mi", Oinv, odd)
-    torque = tau_spline(th) + sum(a[:, k] * Fd[2 * k] for k in range(1, n + 1))
+    torque = tau_s + sum(a[:, k] * Fd[2 * k] for k in range(1, n + 1))
     return ScheduledPlan(tr.t, angles, rates, torque, float(duration))

@@ -41,7 +41,8 @@ DIVERGENCE_ANGLE = math.radians(45.0)
 
 def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, impact: HalfSineImpact | None = None,
                     damping: DampingModel | None = None, root: str | None = None,
-                    options: ExudynOptions | None = None, name: str | None = None) -> SimulationResult:
+                    options: ExudynOptions | None = None, name: str | None = None,
+                    tracking=None) -> SimulationResult:
     """Run the sampled closed loop on the Exudyn arm from its static sag.
 
     Parameters
@@ -62,6 +63,9 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     options : ExudynOptions, optional
     name : str, optional
         Controller name in the result.
+    tracking : flexarm.sim.Tracking, optional
+        A planned move: ``step(reading - angles[k])`` plus ``u_ff[k]`` at sample ``k``
+        (:mod:`flexarm.sim.tracking`); default: the constant target.
 
     Returns
     -------
@@ -94,6 +98,14 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     u_cmd = np.full(n + 1, np.nan)
     f = impact.sample_means(dt, n) if impact is not None else np.zeros(n)
     loop = {"lag_state": 0.0, "diverged": None}
+    if tracking is not None:
+        from .tracking import Tracking  # noqa: PLC0415
+
+        if not isinstance(tracking, Tracking):
+            raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
+        ref_dev, u_ff = tracking.padded(n + 1)
+    else:
+        ref_dev, u_ff = np.zeros((n + 1, 3)), np.zeros(n + 1)
 
     def sample(k: int, angles: np.ndarray) -> float | None:
         dev = angles - y_static
@@ -104,11 +116,11 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         reading = chain.read(k, angles)
         meas[k] = reading
         if controller is None:
-            u = 0.0
+            u = float(u_ff[k])
         else:
             if k == 0:
                 controller.reset(reading, 0.0)
-            u = float(controller.step(reading))
+            u = float(controller.step(reading - ref_dev[k])) + float(u_ff[k])
         u_cmd[k] = u
         ua = min(max(u, -limit), limit)
         if lag <= 0.0:
