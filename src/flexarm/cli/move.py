@@ -89,11 +89,11 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--tail", args.tail, "a time after the move >= 2 s")
     if args.out:
         check_out_target(args.out)
-    from ..controllers.registry import resolve_case  # noqa: PLC0415
-    from ..experiments import run_move  # noqa: PLC0415
-    from ..experiments.moves import PROFILES, shortest_move_time, speed_bound_time  # noqa: PLC0415
-    from ._cases import workspace_from_args  # noqa: PLC0415
-    from ._common import jsonable, output_dir  # noqa: PLC0415
+    from ..controllers.registry import resolve_case
+    from ..experiments import run_move
+    from ..experiments.moves import PROFILES, shortest_move_time, speed_bound_time
+    from ._cases import workspace_from_args
+    from ._common import jsonable, output_dir
 
     case = resolve_case(args.controller, "--controller").name
     ws = workspace_from_args(args)
@@ -116,8 +116,8 @@ def run(args: argparse.Namespace) -> int:
                 for m in moves]
     payload = payloads[0] if len(payloads) == 1 else {"arm": ws.arm.source, "moves": payloads}
     if args.out:
-        from ..plots import moves_plot  # noqa: PLC0415
-        from ._figures import save_png  # noqa: PLC0415
+        from ..plots import moves_plot
+        from ._figures import save_png
 
         with output_dir(args.out, owns=("timeseries_*.csv",)) as tmp:
             save_png(moves_plot(moves, arm=ws.arm), tmp / "move.png")

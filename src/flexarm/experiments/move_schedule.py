@@ -65,14 +65,14 @@ def elevation_study(arm: ArmSpec, from_deg: float, to_deg: float, time: float, g
                     tail: float = 4.0, variants=VARIANTS) -> ScheduleStudy:
     """The study of the module text for the move ``from_deg -> to_deg`` [deg] in ``time`` [s]
     (``variants``: those of :data:`VARIANTS` to run)."""
-    from scipy.integrate import solve_ivp  # noqa: PLC0415
+    from scipy.integrate import solve_ivp
 
-    from ..equivalent import fit_equivalent  # noqa: PLC0415
-    from ..equivalent.linearize import linearize  # noqa: PLC0415
-    from ..equivalent.mechanism import state_derivative  # noqa: PLC0415
-    from ..equivalent.statics import static_state  # noqa: PLC0415
-    from ..flatness import flat_output  # noqa: PLC0415
-    from ..planning import ElevationSchedule, design_mode, plan_flat, plan_scheduled  # noqa: PLC0415
+    from ..equivalent import fit_equivalent
+    from ..equivalent.linearize import linearize
+    from ..equivalent.mechanism import state_derivative
+    from ..equivalent.statics import static_state
+    from ..flatness import flat_output
+    from ..planning import ElevationSchedule, design_mode, plan_flat, plan_scheduled
 
     unknown = [v for v in variants if v not in VARIANTS]
     if unknown:

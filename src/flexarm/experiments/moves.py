@@ -213,7 +213,7 @@ def move_plan(design: Workspace, profile: str, delta: float, time: float, t, mid
     ``schedule`` (:func:`elevation_schedule`, with the root's change ``dtheta`` [rad]): the static
     part along the mechanism's exact statics, and for ``flat`` the dynamics scheduled too.
     """
-    from ..planning import design_mode, design_shaper, plan_flat, plan_quasi_static, shaped, trapezoid_transition  # noqa: PLC0415
+    from ..planning import design_mode, design_shaper, plan_flat, plan_quasi_static, shaped, trapezoid_transition
 
     profile = _profile(profile)
     flat = design.flat
@@ -242,7 +242,7 @@ def _shortest_flat_time(design: Workspace, delta: float, u_limit: float, share: 
     no-load speed
     (bisection; ``inf`` when the static holding torque alone exceeds it).  ``arm``: the arm with its
     drive at the start elevation (default the design's)."""
-    from ..planning import plan_flat  # noqa: PLC0415
+    from ..planning import plan_flat
 
     cap = share * u_limit
     flat = design.flat
@@ -275,9 +275,9 @@ def _setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: float
         raise ConfigError("arm", type(arm).__name__, "an ArmSpec or a Workspace")
     gains = (arm.gains if isinstance(arm, Workspace) else None) if gains is None else gains
     if base.drive.is_cylinder:  # the loop is the torque-driven one; the cylinder's speed is checked on the motion
-        from dataclasses import replace  # noqa: PLC0415
+        from dataclasses import replace
 
-        from ..arm import DriveSpec  # noqa: PLC0415
+        from ..arm import DriveSpec
 
         nominal = replace(base, drive=DriveSpec()).with_elevation_deg(from_deg)
         gains = None if isinstance(arm, Workspace) and gains is arm.gains else gains
@@ -400,7 +400,7 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     -------
     MoveResult
     """
-    from ..sim import Tracking, simulate  # noqa: PLC0415
+    from ..sim import Tracking, simulate
 
     _elevations(from_deg, to_deg, time)
     profile = _profile(profile)
