@@ -5,7 +5,8 @@ import pytest
 
 from flexarm.errors import ConfigError
 from flexarm.plant import build_linearised_arm, calibrate_modal_damping
-from flexarm.plant.damping_models import DampingModel, calibrate_damping, damping_matrix, with_damping
+from flexarm.plant.damping import calibrate_damping
+from flexarm.plant.damping_models import DampingModel, damping_matrix, with_damping
 
 
 def _ratios(test_arm, count=3):

@@ -18,7 +18,8 @@ import pytest
 from flexarm.analysis.metrics import run_metrics
 from flexarm.errors import ConfigError
 from flexarm.plant import build_linearised_arm
-from flexarm.plant.damping_models import DampingModel, calibrate_damping, with_damping
+from flexarm.plant.damping import calibrate_damping
+from flexarm.plant.damping_models import DampingModel, with_damping
 from flexarm.sim import simulate
 from flexarm.experiments import Workspace
 
@@ -132,6 +133,19 @@ def test_packaged_fast_design_agrees_on_both_plants(paper_arm, case):
 
 
 @pytest.mark.slow
+def test_tuned_pid_agrees_on_both_plants(paper_arm):
+    """The tuned PID's tail is a closed-loop mode at 6.1 rad/s damped by 0.6 %: it moves with half a
+    sample of input delay (87 s below 1 deg before the Exudyn hold was made the zero-order hold's)."""
+    kv = calibrate_damping(paper_arm, "kelvin_voigt")
+    impact = Workspace(paper_arm).impact
+    ml = run_metrics(_linear_case(paper_arm, "pid_tuned", 100.0, impact, kv))
+    me = run_metrics(run_case_exudyn(paper_arm, "pid_tuned", 100.0, impact=impact, damping=kv))
+    assert ml.settle_1deg_s == pytest.approx(53.0, abs=0.5)
+    assert abs(me.settle_1deg_s - ml.settle_1deg_s) <= max(0.1 * ml.settle_1deg_s, 0.3)
+    assert me.peak_tip_deg == pytest.approx(ml.peak_tip_deg, rel=0.1)
+
+
+@pytest.mark.slow
 def test_adrc_paper_gap_is_geometric_nonlinearity(paper_arm):
     """The paper's slow ADRC swings the root by ~11 deg: the plants part by much more than the
     10 % tolerance at the full impact, and the gap shrinks with the impact (it scales with amplitude)."""
@@ -176,8 +190,8 @@ def test_result_has_the_linear_signals(paper_arm):
 def test_bad_input_is_one_line(paper_arm):
     with pytest.raises(ConfigError, match="root"):
         ArmSystem(paper_arm, "clamped", None, None, ExudynOptions())
-    with pytest.raises(ConfigError, match="kelvin_voigt"):
-        ArmSystem(paper_arm, "locked", DampingModel("modal", 0.0033), None, ExudynOptions())
+    with pytest.raises(ConfigError, match="damping"):
+        ArmSystem(paper_arm, "locked", "modal", None, ExudynOptions())
     with pytest.raises(ConfigError, match="force_position"):
         ArmSystem(paper_arm, "locked", None, 9.0, ExudynOptions())
     with pytest.raises(ConfigError, match="substeps"):

@@ -7,7 +7,7 @@ The public file format (see ``data/paper_arm.toml``)::
     [beam]         length, youngs_modulus, density, elements
     [beam.section] shape = "rect_tube" (width, height, wall) | "custom" (area, second_moment)
     [tip]          mass
-    [damping]      modal_ratio
+    [damping]      model = "modal" | "kelvin_voigt" | "rayleigh", modal_ratio, coefficient
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed
@@ -30,6 +30,7 @@ from typing import Any, Callable
 from .errors import ConfigError
 
 __all__ = [
+    "DAMPING_MODELS",
     "Section",
     "RootSpec",
     "BeamSpec",
@@ -46,6 +47,9 @@ __all__ = [
 
 
 # ----------------------------------------------------------------------------- parts
+
+#: The beam damping models of ``[damping] model`` (:mod:`flexarm.plant.damping_models`).
+DAMPING_MODELS = ("modal", "kelvin_voigt", "rayleigh")
 
 
 @dataclass(frozen=True)
@@ -239,7 +243,16 @@ class ArmSpec:
     tip_mass : float
         Point mass at the tip [kg].
     modal_damping : float
-        Damping ratio of every beam mode [-].
+        Damping ratio of every beam mode [-] (the ``"modal"`` damping model's coefficient).
+    damping_model : str
+        How the beam dissipates (:data:`DAMPING_MODELS`, :mod:`flexarm.plant.damping_models`):
+        ``"modal"`` (``modal_damping`` on every mode), ``"kelvin_voigt"`` (a bending moment
+        proportional to the curvature rate) or ``"rayleigh"`` (mass- and stiffness-proportional,
+        equal ratios on modes 1 and 2).
+    damping_coefficient : float or None
+        The coefficient of ``"kelvin_voigt"`` (``beta`` [s]) or ``"rayleigh"`` (the ratio of modes 1
+        and 2 [-]); None: calibrated to the paper's free decay (9 deg at the tip to below 1 deg in
+        90 s, motor locked).  Not used by ``"modal"``.
     cylinder : CylinderSpec
     actuator : ActuatorSpec
     sensors : SensorSpec
@@ -255,6 +268,8 @@ class ArmSpec:
     beam: BeamSpec
     tip_mass: float = 0.0
     modal_damping: float = 0.0033
+    damping_model: str = "modal"
+    damping_coefficient: float | None = None
     cylinder: CylinderSpec = field(default_factory=lambda: CylinderSpec(5.0e4, 50.0))
     actuator: ActuatorSpec = field(default_factory=lambda: ActuatorSpec(40.0))
     sensors: SensorSpec = field(default_factory=SensorSpec)
@@ -271,6 +286,17 @@ class ArmSpec:
         """Same arm at another root elevation [deg]."""
         _check_range("arm.elevation_deg", elevation_deg, -90.0, 90.0)
         return replace(self, elevation=math.radians(elevation_deg))
+
+    def with_damping_model(self, model: str, coefficient: float | None = None) -> "ArmSpec":
+        """Same arm with another beam damping model (``coefficient`` None: calibrated, see
+        :attr:`damping_coefficient`; ``"modal"`` takes its ratio from ``modal_damping``)."""
+        _one_of("damping.model", model, DAMPING_MODELS)
+        if coefficient is not None:
+            if model == "modal":
+                raise ConfigError("damping.coefficient", coefficient,
+                                  'no value with model = "modal" (its ratio is damping.modal_ratio)')
+            _nonnegative("damping.coefficient", coefficient)
+        return replace(self, damping_model=model, damping_coefficient=None if coefficient is None else float(coefficient))
 
     def with_tip_mass(self, tip_mass: float) -> "ArmSpec":
         """Same arm with another tip mass [kg]."""
@@ -347,6 +373,12 @@ def _seed(name: str, value: Any) -> int:
     return value
 
 
+def _one_of(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ConfigError(name, value, "one of " + ", ".join(f'"{c}"' for c in choices))
+    return value
+
+
 def _shape(name: str, value: Any) -> str:
     if value not in ("rect_tube", "custom"):
         raise ConfigError(name, value, 'one of "rect_tube", "custom"')
@@ -379,7 +411,11 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "second_moment": (False, None, _positive),
     },
     "tip": {"mass": (False, 0.0, _nonnegative)},
-    "damping": {"modal_ratio": (False, 0.0033, _damping_ratio)},
+    "damping": {
+        "model": (False, "modal", lambda name, value: _one_of(name, value, DAMPING_MODELS)),
+        "modal_ratio": (False, 0.0033, _damping_ratio),
+        "coefficient": (False, None, _nonnegative),
+    },
     "cylinder": {
         "stiffness": (False, 5.0e4, _positive),
         "damping": (False, 50.0, _nonnegative),
@@ -476,13 +512,19 @@ def _build(doc: dict, source: str) -> ArmSpec:
     imp = t["impact"]
     cyl = t["cylinder"]
     act = t["actuator"]
+    dmp = t["damping"]
+    if dmp["model"] == "modal" and dmp["coefficient"] is not None:
+        raise ConfigError("damping.coefficient", dmp["coefficient"],
+                          'no value with model = "modal" (its ratio is damping.modal_ratio)')
     return ArmSpec(
         elevation=math.radians(t["arm"]["elevation_deg"]),
         gravity=t["arm"]["gravity"],
         root=RootSpec(r["length"], r["mass"], centroid, inertia),
         beam=BeamSpec(b["length"], b["youngs_modulus"], b["density"], section, b["elements"]),
         tip_mass=t["tip"]["mass"],
-        modal_damping=t["damping"]["modal_ratio"],
+        modal_damping=dmp["modal_ratio"],
+        damping_model=dmp["model"],
+        damping_coefficient=dmp["coefficient"],
         cylinder=CylinderSpec(cyl["stiffness"], cyl["damping"]),
         actuator=ActuatorSpec(act["torque_limit"], act["lag"]),
         sensors=SensorSpec(

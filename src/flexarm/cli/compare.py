@@ -23,6 +23,27 @@ def _offset_cell(value: float):
     return "-" if math.isnan(value) else round(value, 3) + 0.0
 
 
+def _settle_cell(margin, diverged: bool) -> str:
+    if diverged:
+        return "diverges"
+    t = margin.settle_time
+    return "never" if math.isinf(t) else f"{t:.2f} ({margin.last_peak_ratio:.3f})"
+
+
+def cross_table(cross: dict, cases) -> str:
+    """Both plants' below-1-deg times (with the last excursion's peak over the band), peaks and the gap."""
+    rows = []
+    for name in cases:
+        g = cross[name]
+        rows.append([name, _settle_cell(g.linear, g.linear_diverged), _settle_cell(g.exudyn, g.exudyn_diverged),
+                     "-" if math.isnan(g.gap_s) else f"{g.gap_s:+.2f}", round(g.linear_peak_tip_deg, 2) + 0.0,
+                     round(g.exudyn_peak_tip_deg, 2) + 0.0,
+                     "-" if math.isnan(g.exudyn.after_ratio) else f"{g.exudyn.after_ratio:.3f}"])
+    return ("linear vs Exudyn, tip below 1 deg after [s] (last excursion's peak / 1 deg), same damping:\n"
+            + table(rows, ["case", "linear", "Exudyn", "gap [s]", "peak tip lin [deg]", "peak tip Exudyn [deg]",
+                           "Exudyn largest peak after / 1 deg"]))
+
+
 def register(sub) -> None:
     p = sub.add_parser("compare", help="the paper's impact experiment: every case on the test arm, and the bound")
     add_arm_argument(p)
@@ -30,6 +51,13 @@ def register(sub) -> None:
     p.add_argument("--no-bound", action="store_true",
                    help="skip the actuator limit's lower bound on the settling time (a linear program, a few s)")
     p.add_argument("--quiet", action="store_true", help="no progress display on standard error")
+    p.add_argument("--plant", choices=["linear", "exudyn"], default="linear",
+                   help="the plant of the table: the linearised test arm (default) or the geometrically exact Exudyn "
+                        "arm (pip install exudyn; implies --cross-plant)")
+    p.add_argument("--cross-plant", action="store_true",
+                   help="run every case on both plants and add their below-1-deg times and margins side by side")
+    p.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="processes for the Exudyn runs (default 2)")
     add_json_flag(p)
     add_out_option(p)
     p.set_defaults(run=run)
@@ -37,8 +65,16 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_run_options(args)
+    if args.workers < 1:
+        from ..errors import ConfigError
+
+        raise ConfigError("--workers", args.workers, "a whole number of processes >= 1")
     if args.out:
         check_out_target(args.out)
+    if args.plant == "exudyn" or args.cross_plant:
+        from ..plant.exudyn import require_exudyn  # Exudyn only when asked
+
+        require_exudyn()
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
@@ -56,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
             progress(f"[{i + 1}/{n}] {stage:<12} ({time.perf_counter() - started:5.1f} s)")
 
     res = compare(ws, None, args.duration, dt=args.dt, reference=args.reference, bound=not args.no_bound,
-                  progress=show)
+                  progress=show, plant=args.plant, cross_plant=args.cross_plant, workers=args.workers)
     cases, impact, results = res.cases, ws.impact, res.results
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
@@ -70,6 +106,8 @@ def run(args: argparse.Namespace) -> int:
     payload = {
         "arm": ws.arm.source,
         "gains": ws.gains.source,
+        "plant": res.plant,
+        "damping": ws.damping.describe(),
         "duration": args.duration,
         "reference": args.reference,
         "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
@@ -80,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
                          "u_limit": results[name].u_limit} for name in cases},
     }
+    if res.cross:
+        payload["cross_plant"] = {name: res.cross[name].as_dict() for name in cases}
     if args.out:
         from ..analysis.plots import plot_run, plot_tip_overlay
 
@@ -95,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
     text = [
         f"arm: {ws.arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
         f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
+        f"plant: {res.plant}   damping: {ws.damping.describe()}",
         "",
         table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
                                                  _offset_cell(metrics[name]["tip_offset_tip_load_deg"])]
@@ -115,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
         + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
            " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
     ]
+    if res.cross:
+        text += ["", cross_table(res.cross, cases)]
     unstable = [n for n in cases if not metrics[n]["stable"]]
     if unstable:
         text.append("NOT stable on the test arm: " + ", ".join(

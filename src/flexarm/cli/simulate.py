@@ -32,6 +32,9 @@ def register(sub) -> None:
                         "adrc_paper (default adrc)")
     add_gain_options(p, "gains (replace the case's; default: the case's own)")
     add_run_options(p)
+    p.add_argument("--plant", choices=["linear", "exudyn"], default="linear",
+                   help="the plant: the linearised test arm (default) or the geometrically exact Exudyn arm "
+                        "(pip install exudyn; the arm file's [damping] model on both)")
     p.add_argument("--vary", action="append", default=[], metavar="NAME=VALUE",
                    help="run on ARM with this dimension of flexarm sweep changed (repeatable), the controller "
                         "still designed on ARM: a sweep's row again")
@@ -56,6 +59,12 @@ def run(args: argparse.Namespace) -> int:
     from ._common import jsonable, output_dir
 
     name = resolve_case(args.controller, "--controller").name
+    if args.plant == "exudyn":
+        from ..plant.exudyn import require_exudyn  # Exudyn only when asked
+
+        if args.vary:
+            raise ConfigError("--vary", args.vary[0], "no value with --plant exudyn (the sweep's runs are linear)")
+        require_exudyn()
     if args.vary:  # designed on ARM, run on ARM with the sweep's dimensions changed (flexarm.sweep.rerun)
         fixed = {"--dt": args.dt, "--peak-force": args.peak_force, "gain options": gains or None,
                  "--reference": None if args.reference == "static" else args.reference}
@@ -70,12 +79,18 @@ def run(args: argparse.Namespace) -> int:
 
         result, varied = varied_run(ws.arm, name, args.vary, args.duration, gains=args.gains)
         ws = Workspace(varied, ws.gains)
+    elif args.plant == "exudyn":
+        from ..experiments.exudyn import run_case_exudyn
+
+        result = run_case_exudyn(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
     else:
         result = run_case(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
     metrics = run_metrics(result).as_dict()
     payload = {
         "arm": ws.arm.source,
         "controller": name,
+        "plant": result.info.get("plant", "linear"),
+        "damping": ws.damping.describe() if args.plant == "linear" else result.info["damping"],
         "gains": gains or None,
         "spec": {"type": type(spec).__name__, **spec.to_table()},
         "root": result.root,
@@ -98,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"flexarm simulate: wrote run.png, timeseries.csv, metrics.json to {args.out}", file=sys.stderr)
     imp = result.info["impact"]
     text = [
-        f"arm: {ws.arm.source}   controller: {name} ({result.root} root), dt = {result.dt:g} s, "
+        f"arm: {ws.arm.source}   controller: {name} ({result.root} root) on the {payload['plant']} plant, "
+        f"damping {payload['damping']}, dt = {result.dt:g} s, "
         f"{result.duration:g} s simulated in {result.info['wall_time_s']:.3g} s",
         f"impact: {imp['peak_force']:.4g} N half sine, {imp['duration'] * 1e3:g} ms at {imp['position']:.3g} m "
         f"from O' (impulse {imp['impulse']:.4g} N s)",

@@ -15,7 +15,7 @@ settling time (:func:`flexarm.analysis.bounds.settling_lower_bound`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 from ..arm import ArmSpec
@@ -128,6 +128,14 @@ class CompareResult:
         [N m].
     tip_load : float
         [kg].
+    plant : str
+        The plant of ``results`` and ``metrics`` (``"linear"`` or ``"exudyn"``); the load offsets
+        and the bound are the linear test arm's analyses either way.
+    other : Mapping[str, SimulationResult]
+        The same cases on the other plant (empty unless both were run).
+    cross : Mapping[str, PlantGap]
+        Per case, both plants' below-1-deg times with their margins
+        (:func:`flexarm.experiments.exudyn.cross_plant`; empty unless both were run).
     """
 
     workspace: Workspace
@@ -139,6 +147,9 @@ class CompareResult:
     bound: object
     load_step: float = LOAD_STEP
     tip_load: float = TIP_LOAD
+    plant: str = "linear"
+    other: Mapping = field(default_factory=dict)
+    cross: Mapping = field(default_factory=dict)
 
     @property
     def cases(self) -> tuple[str, ...]:
@@ -159,7 +170,8 @@ def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_ma
 
 def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt: float | None = None,
             reference="static", bound: bool = True, offsets: bool = True, load_step: float = LOAD_STEP,
-            tip_load: float = TIP_LOAD, gains=None, progress: Callable | None = None, **kwargs) -> CompareResult:
+            tip_load: float = TIP_LOAD, gains=None, progress: Callable | None = None, plant: str = "linear",
+            cross_plant: bool = False, workers: int = 1, exudyn_options=None, **kwargs) -> CompareResult:
     """Run the experiment's cases with one impact, their load offsets and the lower bound.
 
     Parameters
@@ -180,17 +192,36 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
     progress : callable, optional
         ``progress(stage, index, count)`` before each case (``stage`` its name) and before the bound
         (``stage = "bound"``).
+    plant : str
+        ``"linear"`` (the test arm) or ``"exudyn"`` (:func:`flexarm.experiments.exudyn.impact_experiment_exudyn`,
+        with the arm file's damping on both).
+    cross_plant : bool
+        Run the cases on both plants and fill :attr:`CompareResult.cross` (implied by ``"exudyn"``).
+    workers : int
+        Processes for the Exudyn runs.
+    exudyn_options : ExudynOptions, optional
     """
     from ..analysis.metrics import run_metrics
+    from .exudyn import PLANTS, impact_experiment_exudyn
+    from .exudyn import cross_plant as plant_gaps
 
+    if plant not in PLANTS:
+        raise ConfigError("plant", plant, f"one of {', '.join(PLANTS)}")
     ws = _workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
     ws.design_model()  # a design model that cannot be fitted fails here, before any run
-    results, metrics, offs = {}, {}, {}
+    both = cross_plant or plant == "exudyn"
+    linear, exudyn = {}, {}
     for i, case in enumerate(names):
-        if progress is not None:
+        if progress is not None and plant == "linear":
             progress(case, i, len(names))
-        results[case] = run_case(ws, case, duration, dt=dt, reference=reference, **kwargs)
+        linear[case] = run_case(ws, case, duration, dt=dt, reference=reference, **kwargs)
+    if both:
+        exudyn = impact_experiment_exudyn(ws, names, duration, workers=workers, progress=progress, dt=dt,
+                                          reference=reference, options=exudyn_options)
+    results, other = (linear, exudyn) if plant == "linear" else (exudyn, linear)
+    metrics, offs = {}, {}
+    for case in names:
         metrics[case] = run_metrics(results[case])
         if offsets:
             spec, _ = _spec(ws, case, dt)
@@ -202,7 +233,8 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
         if progress is not None:
             progress("bound", len(names), len(names))
         lower = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.arm.actuator.torque_limit)
-    return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, load_step, tip_load)
+    return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, load_step, tip_load, plant,
+                         other if both else {}, plant_gaps(linear, exudyn) if both else {})
 
 
 def impact_experiment(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, progress=None, **kwargs) -> dict:

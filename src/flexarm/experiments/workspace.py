@@ -127,8 +127,24 @@ class Workspace:
 
     @property
     def impact(self):
-        """The experiment's impact (:func:`experiment_impact`)."""
-        return self._once("impact", lambda: experiment_impact(self.arm, self.test_arm("locked"), self.peak_force))
+        """The experiment's impact (:func:`experiment_impact`), sized on the motor-locked test arm with
+        the ``"modal"`` damping whatever the file's ``[damping] model`` (so that the damping models
+        differ in their damping only, :func:`flexarm.plant.build.free_decay_impact`)."""
+        def build():
+            from ..plant.build import modal_arm
+
+            locked = (self.test_arm("locked") if self.arm.damping_model == "modal" else
+                      type(self)(modal_arm(self.arm), self.gains).test_arm("locked"))
+            return experiment_impact(self.arm, locked, self.peak_force)
+
+        return self._once("impact", build)
+
+    @property
+    def damping(self):
+        """The beam damping of the arm file, on both plants (:func:`flexarm.plant.build.arm_damping`)."""
+        from ..plant.build import arm_damping
+
+        return self._once("damping", lambda: arm_damping(self.arm))
 
     def tip_load(self, mass: float):
         """The static tip load of an unknown ``mass`` [kg] (:func:`flexarm.plant.tip_load`)."""

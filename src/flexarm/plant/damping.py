@@ -21,10 +21,12 @@ import numpy as np
 from ..arm import ArmSpec
 from ..errors import ConfigError, FitError
 from ..signals import settling_time
-from .build import build_linearised_arm
-from .impact import impact_from_arm, impact_response, size_impact
+from .build import build_linearised_arm, calibrated_damping, free_decay_impact, modal_arm
+from .damping_models import DampingModel, with_damping
+from .impact import HalfSineImpact, impact_from_arm, impact_response, size_impact
 
-__all__ = ["DampingCalibration", "free_decay_settling_time", "calibrate_modal_damping"]
+__all__ = ["DampingCalibration", "free_decay_settling_time", "calibrate_modal_damping", "calibrate_damping",
+           "experiment_free_decay_impact", "free_decay"]
 
 log = logging.getLogger(__name__)
 
@@ -70,6 +72,7 @@ def free_decay_settling_time(arm: ArmSpec, modal_ratio: float | None = None, bou
     settle_time, peak_force, tip_swing : float
         [s], [N], [rad]; ``settle_time`` is inf when the tip is still beyond ``bound`` at ``horizon``.
     """
+    arm = modal_arm(arm)
     if modal_ratio is not None:
         arm = replace(arm, modal_damping=float(modal_ratio))
     plant = build_linearised_arm(arm, "locked")
@@ -109,7 +112,7 @@ def calibrate_modal_damping(arm: ArmSpec, target: float = 90.0, bound: float = m
     zeta = math.exp(b)
     settle_time, peak_force, swing = free_decay_settling_time(arm, zeta, bound, horizon)
     # single-mode estimate: first-mode amplitude at the tip decays as exp(-zeta w1 t)
-    plant = build_linearised_arm(replace(arm, modal_damping=zeta), "locked")
+    plant = build_linearised_arm(replace(modal_arm(arm), modal_damping=zeta), "locked")
     w1 = float(plant.frequencies()[0])
     impact = impact_from_arm(arm, peak_force)
     t = np.arange(0.0, 2 * math.pi / w1 * 3, 1e-3) + 30.0
@@ -118,3 +121,35 @@ def calibrate_modal_damping(arm: ArmSpec, target: float = 90.0, bound: float = m
     log.info("calibrated modal damping %.5f (settles in %.2f s; single-mode estimate %.5f)", zeta, settle_time,
              estimate)
     return DampingCalibration(zeta, settle_time, target, bound, swing, peak_force, estimate)
+
+
+def experiment_free_decay_impact(arm: ArmSpec) -> HalfSineImpact:
+    """The arm file's impact as the experiment sizes it (:func:`flexarm.plant.build.free_decay_impact`)."""
+    return free_decay_impact(arm)
+
+
+def calibrate_damping(arm: ArmSpec, model: str, target: float = 90.0, bound: float = math.radians(1.0)) -> DampingModel:
+    """The coefficient of the damping ``model`` for which the motor-locked free decay after the
+    experiment's impact settles below ``bound`` [rad] in ``target`` [s] (the impact kept fixed, so
+    that the models differ in their damping only; :func:`flexarm.plant.build.calibrated_damping`).
+
+    Raises
+    ------
+    FitError
+        When no coefficient in the search range brackets the target.
+    """
+    result = calibrated_damping(arm, model, target, bound)
+    if log.isEnabledFor(logging.INFO):
+        t, dev = free_decay(arm, result, free_decay_impact(arm), 2.0 * target)
+        log.info("calibrated %s: free decay below %.3g deg after %.2f s", result.describe(), math.degrees(bound),
+                 settling_time(t, dev, bound))
+    return result
+
+
+def free_decay(arm: ArmSpec, damping: DampingModel, impact: HalfSineImpact, horizon: float,
+               dt: float = 2e-3) -> tuple[np.ndarray, np.ndarray]:
+    """Times [s] and tip-angle deviation [rad] of the motor-locked arm with ``damping`` hit by
+    ``impact``, in closed form."""
+    plant = with_damping(build_linearised_arm(modal_arm(arm), "locked", force_position=impact.position), damping)
+    t = np.arange(0.0, horizon, dt)
+    return t, impact_response(plant, impact, t)[0]

@@ -19,8 +19,8 @@ Three models of how the beam's material dissipates, each with one coefficient:
 The damping acts on the beam's deformation only (a rigid rotation of the whole arm is not damped);
 with the motor locked the cylinder adds its own damping at O, as in the shipped plant.
 
-:func:`calibrate_damping` finds each model's coefficient for the same free decay as
-:func:`flexarm.plant.calibrate_modal_damping`: motor locked, hit by the arm file's impact, the tip
+:func:`calibrate_coefficient` (and from an arm :func:`flexarm.plant.damping.calibrate_damping`)
+finds each model's coefficient for the same free decay as :func:`flexarm.plant.calibrate_modal_damping`: motor locked, hit by the arm file's impact, the tip
 below ``bound`` after ``target`` seconds (response in closed form,
 :func:`flexarm.plant.impact_response`).  The impact is the experiment's (sized to the file's tip swing
 on the shipped, modally damped arm) and kept fixed, so that the models differ in their damping only;
@@ -30,7 +30,6 @@ cycle's energy).
 
 from __future__ import annotations
 
-import functools
 import logging
 import math
 from dataclasses import dataclass, replace
@@ -38,20 +37,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.linalg import eigh
 
-from ..arm import ArmSpec
+from ..arm import DAMPING_MODELS
 from ..beam.fem import hermite_basis
 from ..errors import ConfigError, FitError
-from ..signals import settling_time
-from .build import build_linearised_arm
+from .impact import HalfSineImpact, impact_response
 from .linearised import LinearisedArm
-from .impact import HalfSineImpact, impact_from_arm, impact_response, size_impact
 
-__all__ = ["DAMPING_MODELS", "DampingModel", "damping_matrix", "with_damping", "calibrate_damping",
-           "experiment_free_decay_impact", "curvature_jacobian"]
+__all__ = ["DAMPING_MODELS", "DampingModel", "damping_matrix", "with_damping", "calibrate_coefficient",
+           "curvature_jacobian"]
 
 log = logging.getLogger(__name__)
 
-DAMPING_MODELS = ("modal", "kelvin_voigt", "rayleigh")
 
 _GX, _GW = np.polynomial.legendre.leggauss(6)
 _GX, _GW = (_GX + 1.0) / 2.0, _GW / 2.0
@@ -184,60 +180,35 @@ def with_damping(test_arm: LinearisedArm, damping: DampingModel) -> LinearisedAr
     return replace(test_arm, linear=replace(test_arm.linear, C=C))
 
 
-def experiment_free_decay_impact(arm: ArmSpec) -> HalfSineImpact:
-    """The arm file's impact as the experiment sizes it: its ``peak_force``, else sized to its tip
-    swing on the shipped (modally damped) motor-locked arm."""
-    impact = impact_from_arm(arm)
-    if arm.impact.peak_force is None:
-        impact = size_impact(build_linearised_arm(arm, "locked"), impact, arm.impact.tip_swing)
-    return impact
+def calibrate_coefficient(locked: LinearisedArm, impact: HalfSineImpact, model: str, target: float = 90.0,
+                          bound: float = math.radians(1.0), iterations: int = 30) -> DampingModel:
+    """The coefficient of ``model`` for which ``locked`` (the motor-locked test arm, its own damping
+    replaced) hit by ``impact`` settles below ``bound`` [rad] in ``target`` [s].
 
-
-def free_decay(arm: ArmSpec, damping: DampingModel, impact: HalfSineImpact, horizon: float,
-               dt: float = 2e-3) -> tuple[np.ndarray, np.ndarray]:
-    """Times [s] and tip-angle deviation [rad] of the motor-locked arm hit by ``impact``, in closed form."""
-    plant = with_damping(build_linearised_arm(arm, "locked", force_position=impact.position), damping)
-    t = np.arange(0.0, horizon, dt)
-    return t, impact_response(plant, impact, t)[0]
-
-
-@functools.lru_cache(maxsize=32)
-def calibrate_damping(arm: ArmSpec, model: str, target: float = 90.0, bound: float = math.radians(1.0),
-                      impact: HalfSineImpact | None = None, iterations: int = 30) -> DampingModel:
-    """The coefficient of ``model`` for which the motor-locked free decay settles below ``bound`` in ``target``.
-
-    Parameters
-    ----------
-    arm : ArmSpec
-    model : str
-        One of :data:`DAMPING_MODELS`.
-    target : float
-        Settling time [s].
-    bound : float
-        [rad].
-    impact : HalfSineImpact, optional
-        Default :func:`experiment_free_decay_impact` (kept fixed while the coefficient varies).
-    iterations : int
-        Bisection steps on the logarithm of the coefficient.
+    The response is in closed form (:func:`flexarm.plant.impact_response`); bisection on the
+    logarithm of the coefficient.  :func:`flexarm.plant.damping.calibrate_damping` is the same from
+    an arm.
 
     Raises
     ------
     FitError
         When no coefficient in the search range brackets the target.
     """
+    if model not in DAMPING_MODELS:
+        raise ConfigError("damping.model", model, f"one of {', '.join(DAMPING_MODELS)}")
     if not target > 0.0:
         raise ConfigError("target", target, "a settling time > 0 s")
-    impact = experiment_free_decay_impact(arm) if impact is None else impact
-    w1 = float(build_linearised_arm(arm, "locked").clamped_frequencies()[0])
+    if locked.root != "locked":
+        raise ConfigError("root", locked.root, 'the motor-locked test arm ("locked")')
+    w1 = float(locked.clamped_frequencies()[0])
     # search range in the model's own coefficient: ratios 1e-4 .. 0.05 on mode 1
     low, high = (2e-4 / w1, 0.1 / w1) if model == "kelvin_voigt" else (1e-4, 0.05)
-    plant = build_linearised_arm(arm, "locked", force_position=impact.position)
     # settles later than target <=> the tip reaches bound after target; the decay is then carried by
     # the first mode, so a window of several of its periods after target decides it
     window = np.arange(target, target + max(0.2 * target, 12 * math.pi / w1), 2e-3)
 
     def late(c: float) -> bool:
-        dev = impact_response(with_damping(plant, DampingModel(model, c)), impact, window)[0]
+        dev = impact_response(with_damping(locked, DampingModel(model, c)), impact, window)[0]
         return bool(np.any(np.abs(dev) >= bound))
 
     if not (late(low) and not late(high)):
@@ -249,9 +220,4 @@ def calibrate_damping(arm: ArmSpec, model: str, target: float = 90.0, bound: flo
             a = mid
         else:
             b = mid
-    result = DampingModel(model, math.exp(b))
-    if log.isEnabledFor(logging.INFO):
-        t, dev = free_decay(arm, result, impact, 2.0 * target)
-        log.info("calibrated %s: free decay below %.3g deg after %.2f s", result.describe(), math.degrees(bound),
-                 settling_time(t, dev, bound))
-    return result
+    return DampingModel(model, math.exp(b))

@@ -11,8 +11,8 @@ the sample is held), and the torque ``tau_s + u`` acts at O until the next sampl
 Two differences: ``dtheta_*`` are deviations from Exudyn's own static sag, and ``u_raw`` is the
 controller's limited command (the loop sees only ``step``).
 
-The damping is the calibrated ``"kelvin_voigt"`` model unless one is given
-(:func:`flexarm.plant.calibrate_damping`); its line is in ``info["damping"]``.
+The damping is the arm file's ``[damping]`` model unless one is given
+(:func:`flexarm.plant.build.arm_damping`, as on the linear plant); its line is in ``info["damping"]``.
 """
 
 from __future__ import annotations
@@ -26,7 +26,8 @@ import numpy as np
 from ..arm import ArmSpec
 from ..errors import ConfigError
 from ..plant import SensorChain, sensors_from_arm
-from ..plant.damping_models import DampingModel, calibrate_damping
+from ..plant.build import arm_damping
+from ..plant.damping_models import DampingModel
 from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
 from .result import SIGNAL_UNITS, SimulationResult
@@ -56,7 +57,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     impact : HalfSineImpact, optional
         The impact (its mean over each sample is applied, so the impulse is exact); None: no force.
     damping : DampingModel, optional
-        ``"kelvin_voigt"``; default :func:`flexarm.plant.calibrate_damping` for ``arm``.
+        Default: the arm file's (:func:`flexarm.plant.build.arm_damping`).
     root : str, optional
         ``"torque"`` or ``"locked"``; default ``"torque"`` with a controller, ``"locked"`` without.
     options : ExudynOptions, optional
@@ -71,7 +72,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     """
     options = ExudynOptions() if options is None else options
     root = ("locked" if controller is None else "torque") if root is None else root
-    damping = calibrate_damping(arm, "kelvin_voigt") if damping is None else damping
+    damping = arm_damping(arm) if damping is None else damping
     if controller is not None:
         dt = float(controller.dt)
     else:

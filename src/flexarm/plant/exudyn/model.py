@@ -19,8 +19,16 @@ plant but the arm file.
   static load.
 - The impact is a force on the beam at its arc length, along the upward normal of the sagged beam
   there (fixed in direction, as in the linear plant).
-- Damping: ``bendingDamping = beta EI`` of the cable, the ``"kelvin_voigt"`` model of
-  :mod:`flexarm.plant.damping_models` (the cable has no modal damping); nothing else dissipates
+- Damping (:mod:`flexarm.plant.damping_models`, the same three models as the linear plant):
+  ``"kelvin_voigt"`` is the cable's own ``bendingDamping = beta EI`` (material, geometrically
+  exact).  ``"modal"`` and ``"rayleigh"`` are a constant damping matrix on all coordinates (an
+  ``ObjectGenericODE2``) built from Exudyn's own linearisation at the static sag with rod 1 held:
+  ``C = M Phi diag(2 zeta_n omega_n) Phi^T M`` over the modes of the constrained system
+  (``zeta_n`` the same on every mode, or Rayleigh's ``alpha / (2 omega_n) + beta omega_n / 2``
+  with equal ratios on modes 1 and 2), acting on the velocities relative to a rigid rotation of
+  the whole arm about O (so that, as on the linear plant, a rigid rotation is not damped).  That
+  matrix is the linearisation's: it does not turn with the arm, which is exact for small
+  deformation and swings (a root swing of 10 deg turns it by 0.17 rad).  Nothing else dissipates
   but the cylinder and, when asked, the integrator (:attr:`ExudynOptions.spectral_radius`).
 
 The static sag is Exudyn's own static solver with rod 1 held at ``theta0`` by a coordinate
@@ -51,6 +59,12 @@ log = logging.getLogger(__name__)
 EXUDYN_VERSION = "1.13.6"
 
 ROOTS = ("torque", "locked")
+
+#: ``"modal"`` / ``"rayleigh"`` on Exudyn damp the modes below this [rad/s] (500 Hz: far above what a
+#: 20 ms impact and a 1 kHz loop excite).  The matrix does not turn with the beam, so a stiff,
+#: heavily damped mode (the cable's axial modes, the highest bending modes) would also damp the
+#: bending motion in proportion to the beam's rotation; the linear plant has no axial modes.
+DAMPED_BAND = 2.0 * math.pi * 500.0
 
 
 def require_exudyn():
@@ -89,6 +103,9 @@ class ExudynOptions:
         ``E A`` [N] (None: the beam's).
     newton_tolerance : float
         Relative tolerance of the integrator's Newton iterations.
+    hold_compensation : bool
+        Hand each held input to Exudyn with the lead that makes the trapezoidal rule's load the
+        zero-order hold's (:mod:`flexarm.plant.exudyn.run`); False: the plain value (half a step late).
     """
 
     elements: int | None = None
@@ -96,6 +113,7 @@ class ExudynOptions:
     spectral_radius: float = 1.0
     axial_stiffness: float | None = None
     newton_tolerance: float = 1e-8
+    hold_compensation: bool = True
 
     def __post_init__(self):
         if self.elements is not None and not (isinstance(self.elements, int) and 2 <= self.elements <= 400):
@@ -161,7 +179,7 @@ class ArmSystem:
     root : str
         ``"torque"`` or ``"locked"``.
     damping : DampingModel or None
-        ``"kelvin_voigt"`` (or None: no material damping).
+        Any of :data:`flexarm.plant.damping_models.DAMPING_MODELS` (None: no material damping).
     force_position : float or None
         Impact point, arc length from O' [m] (default ``arm.impact.position_fraction * L``).
     options : ExudynOptions
@@ -178,10 +196,9 @@ class ArmSystem:
 
         if root not in ROOTS:
             raise ConfigError("root", root, f"one of {', '.join(ROOTS)}")
-        if damping is not None and damping.model != "kelvin_voigt":
-            raise ConfigError("damping.model", damping.model,
-                              '"kelvin_voigt" on the Exudyn plant (its cable damps the curvature rate; '
-                              'modal and Rayleigh damping are the linear plant\'s)')
+        if damping is not None and not isinstance(damping, DampingModel):
+            raise ConfigError("damping", damping, "a DampingModel (flexarm.plant.damping_models)")
+        self.damping = damping
         self.exu, self.arm, self.root, self.options = exu, arm, root, options
         beam = arm.beam
         L = beam.length
@@ -223,7 +240,7 @@ class ArmSystem:
 
         # the beam
         EA = options.axial_stiffness or beam.youngs_modulus * beam.section.area
-        d_K = 0.0 if damping is None else damping.coefficient * beam.EI
+        d_K = damping.coefficient * beam.EI if damping is not None and damping.model == "kelvin_voigt" else 0.0
         origin = r.length * e
         self.nodes = [mbs.AddNode(ei.NodePoint2DSlope1(referenceCoordinates=[*(origin + i * le * e), *e]))
                       for i in range(N + 1)]
@@ -253,6 +270,13 @@ class ArmSystem:
         self.l_force = mbs.AddLoad(ei.Force(markerNumber=mbs.AddMarker(ei.MarkerBodyPosition(
             bodyNumber=self.elements[self.force_element], localPosition=[self.force_local, 0.0, 0.0])),
             loadVector=[0.0, 0.0, 0.0]))
+        self.o_damp = None
+        if damping is not None and damping.model != "kelvin_voigt" and damping.coefficient > 0.0:
+            self._ode2_nodes = [self.n_rod, *self.nodes] + ([n_tip] if arm.tip_mass > 0.0 else [])
+            size = 3 + 4 * (N + 1) + (2 if arm.tip_mass > 0.0 else 0)
+            zero = np.zeros((size, size))
+            self.o_damp = mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=self._ode2_nodes, massMatrix=zero,
+                                                             stiffnessMatrix=zero, dampingMatrix=zero))
         mbs.Assemble()
         self.settings = self._settings()
         self.statics: ExudynStatics | None = None
@@ -329,9 +353,52 @@ class ArmSystem:
             force_direction=np.array([-math.sin(th_f), math.cos(th_f)]))
         for a in (self.statics.static_angles, self.statics.node_xy, self.statics.force_direction):
             a.setflags(write=False)
+        if self.o_damp is not None:
+            self.mbs.SetObjectParameter(self.o_damp, "dampingMatrix", self._linear_damping())
         log.info("Exudyn arm (%d ANCF elements, %s root): tau_s = %.6g N m, static tip %.5f deg", self.N, self.root,
                  tau_s, math.degrees(self.statics.static_angles[2]))
         return self.statics
+
+    def _linear_damping(self) -> np.ndarray:
+        """The ``"modal"`` / ``"rayleigh"`` damping matrix (module text) in the order of the damper's nodes."""
+        from exudyn.solver import ComputeLinearizedSystem
+        from scipy.linalg import eigh
+
+        mbs, exu = self.mbs, self.exu
+        with _quiet(exu):
+            M = np.asarray(ComputeLinearizedSystem(mbs, self.settings)[0])
+            Mp, Kp, _, _, Nul = ComputeLinearizedSystem(mbs, self.settings, projectIntoConstraintNullspace=True,
+                                                        returnConstraintJacobian=True, returnConstraintNullspace=True)
+        lam, Phi = eigh(np.asarray(Kp), np.asarray(Mp))          # rod 1 held: every mode is the beam's
+        omega = np.sqrt(np.maximum(lam, 0.0))
+        z = self.damping.coefficient
+        if self.damping.model == "modal":
+            zeta = np.full_like(omega, z)
+        else:                                                     # rayleigh: equal ratios on modes 1 and 2
+            w1, w2 = omega[0], omega[1]
+            alpha, beta = 2.0 * z * w1 * w2 / (w1 + w2), 2.0 * z / (w1 + w2)
+            zeta = alpha / (2.0 * np.maximum(omega, 1e-12)) + beta * omega / 2.0
+        keep = omega < DAMPED_BAND
+        omega, zeta, Phi = omega[keep], zeta[keep], Phi[:, keep]
+        MP = M @ (np.asarray(Nul).T @ Phi)                        # Exudyn gives the null space as rows
+        C = (MP * (2.0 * zeta * omega)) @ MP.T
+        # velocities relative to a rigid rotation of the static arm about O: q' - G phi'
+        idx = np.concatenate([mbs.GetNodeODE2Index(n) + np.arange(len(mbs.GetNodeOutput(
+            n, exu.OutputVariableType.Coordinates))) for n in self._ode2_nodes])
+        q = np.asarray(mbs.systemData.GetODE2Coordinates()) + np.asarray(mbs.systemData.GetODE2Coordinates(
+            exu.ConfigurationType.Reference))
+        G = np.zeros(M.shape[0])
+        i_phi = mbs.GetNodeODE2Index(self.n_rod) + 2
+        G[i_phi] = 1.0
+        for n in self._ode2_nodes[1:]:
+            i = mbs.GetNodeODE2Index(n)
+            for j in range(0, len(mbs.GetNodeOutput(n, exu.OutputVariableType.Coordinates)), 2):
+                G[i + j], G[i + j + 1] = -q[i + j + 1], q[i + j]
+        T = np.eye(M.shape[0])
+        T[:, i_phi] -= G
+        C = T.T @ C @ T
+        C = (C + C.T) / 2.0
+        return C[np.ix_(idx, idx)]
 
     def release(self) -> None:
         """From the static solution to the dynamic system: rod 1 free, ``tau_s`` applied at O."""

@@ -6,6 +6,17 @@ nonlinear equations); a pre-step user function runs at every step.  At the start
 increment and holds it, with the impact force's mean over that sample, until the next sample
 (zero-order hold, as the linear loop).  The loop around it (sensors, controller, limits) is the
 caller's.
+
+The hold and the integrator.  Generalized-alpha at spectral radius 1 is the trapezoidal rule: over a
+step it integrates the mean of the loads at the step's two ends, so a load changed at the start of
+a step acts as the mean of the old and the new value over that step -- half a step late.  Handed
+to Exudyn as it is, a command held from ``k dt`` acts ``dt / 2`` (0.5 ms at 1 kHz) later than on
+the linear plant's exact zero-order hold, which is enough to halve the closed-loop damping of a
+marginally damped loop (the tuned PID's tail: below 1 deg after 87 s instead of 53 s).  So each
+held input ``x_k`` (torque and force) goes to Exudyn as ``v_k = x_k + c (x_k - x_(k-1))`` with
+``c = 1 / (2 substeps)``: the load the integrator sees then has the held value's mean over the
+sample and no lag to first order in ``dt`` (:attr:`ExudynOptions.hold_compensation`; off: the
+plain hand-over).
 """
 
 from __future__ import annotations
@@ -106,7 +117,8 @@ def run_sampled(system: ArmSystem, duration: float, dt: float, sample: Callable[
     torque = np.full(n + 1, np.nan)
     tip0 = system.tip_static
     normal0 = system.normal0
-    state = {"k": 0, "stopped": None}
+    lead = 1.0 / (2.0 * substeps) if system.options.hold_compensation else 0.0
+    state = {"k": 0, "stopped": None, "held": (0.0, 0.0)}
 
     def record(k: int) -> float | None:
         phi, rate = system.rod_state()
@@ -130,7 +142,10 @@ def run_sampled(system: ArmSystem, duration: float, dt: float, sample: Callable[
         if u is None:
             state["stopped"] = "callback"
             return False
-        system.set_inputs(0.0 if locked else u, f[k])
+        u_k = 0.0 if locked else float(u)
+        u_prev, f_prev = state["held"]
+        state["held"] = (u_k, float(f[k]))
+        system.set_inputs(u_k + lead * (u_k - u_prev), f[k] + lead * (f[k] - f_prev))
         return True
 
     system.mbs.SetPreStepUserFunction(pre_step)
