@@ -31,7 +31,8 @@ from flexarm.analysis.metrics import run_metrics
 from flexarm.analysis.settling_margin import tip_settling_margins
 from flexarm.arm import default_arm
 from flexarm.plant import build_linearised_arm
-from flexarm.plant.damping_models import calibrate_damping, with_damping
+from flexarm.plant.damping import calibrate_damping
+from flexarm.plant.damping_models import with_damping
 from flexarm.plant.exudyn import ArmSystem, ExudynOptions
 from flexarm.sim import simulate
 from flexarm.experiments import Workspace
