@@ -96,12 +96,13 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     f = impact.sample_means(dt, n) if impact is not None else np.zeros(n)
     loop = {"lag_state": 0.0, "diverged": None}
 
+    ys = [float(a) for a in y_static]
+
     def sample(k: int, angles: np.ndarray) -> float | None:
-        dev = angles - y_static
-        bad = ~np.isfinite(dev) | (np.abs(dev) > DIVERGENCE_ANGLE)
-        if np.any(bad):
-            loop["diverged"] = (k, ("dtheta1", "dtheta_A2", "dtheta_tip")[int(np.argmax(bad))])
-            return None
+        for i in range(3):                   # plain floats: this runs once per sample
+            if not abs(angles[i] - ys[i]) <= DIVERGENCE_ANGLE:      # a NaN fails too
+                loop["diverged"] = (k, ("dtheta1", "dtheta_A2", "dtheta_tip")[i])
+                return None
         reading = chain.read(k, angles)
         meas[k] = reading
         if controller is None:

@@ -274,9 +274,9 @@ class ArmSystem:
         if damping is not None and damping.model != "kelvin_voigt" and damping.coefficient > 0.0:
             self._ode2_nodes = [self.n_rod, *self.nodes] + ([n_tip] if arm.tip_mass > 0.0 else [])
             size = 3 + 4 * (N + 1) + (2 if arm.tip_mass > 0.0 else 0)
-            zero = np.zeros((size, size))
-            self.o_damp = mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=self._ode2_nodes, massMatrix=zero,
-                                                             stiffnessMatrix=zero, dampingMatrix=zero))
+            zero = exu.MatrixContainer(np.zeros((size, size)))
+            self.o_damp = mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=self._ode2_nodes, massMatrix=exu.MatrixContainer(),
+                                                             stiffnessMatrix=exu.MatrixContainer(), dampingMatrix=zero))
         mbs.Assemble()
         self.settings = self._settings()
         self.statics: ExudynStatics | None = None
@@ -322,6 +322,40 @@ class ArmSystem:
     def tip_position(self) -> np.ndarray:
         """Tip position relative to O [m], current state."""
         return np.asarray(self.mbs.GetNodeOutput(self.nodes[-1], self.exu.OutputVariableType.Position))[:2]
+
+    def _prepare_reader(self) -> None:
+        """Index and shape-function rows for :meth:`read`: one read of the coordinates per sample."""
+        mbs, exu = self.mbs, self.exu
+        ref = np.asarray(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Reference))
+        i_rod = mbs.GetNodeODE2Index(self.n_rod) + 2
+        rows = []
+        for s_point in (self.a2, self.arm.beam.length):
+            e, x = self.locate(s_point)
+            xi = x / self.le
+            # d/dx of the cable's cubic Hermite interpolation on (r_i, r'_i, r_j, r'_j)
+            d = np.array([(-6.0 * xi + 6.0 * xi * xi) / self.le, 1.0 - 4.0 * xi + 3.0 * xi * xi,
+                          (6.0 * xi - 6.0 * xi * xi) / self.le, -2.0 * xi + 3.0 * xi * xi])
+            i0 = mbs.GetNodeODE2Index(self.nodes[e])
+            i1 = mbs.GetNodeODE2Index(self.nodes[e + 1])
+            rows.append((np.array([i0, i0 + 2, i1, i1 + 2]), np.array([i0 + 1, i0 + 3, i1 + 1, i1 + 3]), d))
+        i_tip = mbs.GetNodeODE2Index(self.nodes[-1])
+        self._reader = (ref, i_rod, rows, np.array([i_tip, i_tip + 1]))
+
+    def read(self) -> tuple[float, float, np.ndarray, np.ndarray]:
+        """Rod 1's angle from ``theta0`` [rad] and rate [rad/s], the three absolute tilt angles [rad] and
+        the tip position relative to O [m], current state: the same as :meth:`rod_state`,
+        :meth:`angles` and :meth:`tip_position`, from one read of the coordinates."""
+        if getattr(self, "_reader", None) is None:
+            self._prepare_reader()
+        ref, i_rod, rows, i_tip = self._reader
+        sd = self.mbs.systemData
+        q = np.asarray(sd.GetODE2Coordinates()) + ref
+        rate = float(sd.GetODE2Coordinates_t()[i_rod])
+        phi = float(q[i_rod] - ref[i_rod])
+        (ax, ay, da), (bx, by, db) = rows
+        angles = np.array([self.arm.elevation + phi, math.atan2(da @ q[ay], da @ q[ax]),
+                           math.atan2(db @ q[by], db @ q[bx])])
+        return phi, rate, angles, q[i_tip]
 
     def angles(self) -> np.ndarray:
         """True absolute tilt angles at rod 1, A2 and the tip [rad], current state."""

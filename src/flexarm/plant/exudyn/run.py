@@ -121,10 +121,9 @@ def run_sampled(system: ArmSystem, duration: float, dt: float, sample: Callable[
     state = {"k": 0, "stopped": None, "held": (0.0, 0.0)}
 
     def record(k: int) -> float | None:
-        phi, rate = system.rod_state()
-        a = system.angles()
+        phi, rate, a, tip = system.read()
         angles[k] = a
-        defl[k] = normal0 @ (system.tip_position() - tip0)
+        defl[k] = normal0 @ (tip - tip0)
         root[k] = phi
         u = sample(k, a)
         torque[k] = -cyl.stiffness * phi - cyl.damping * rate if locked else (0.0 if u is None else u)
