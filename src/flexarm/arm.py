@@ -9,18 +9,31 @@ The public file format (see ``data/paper_arm.toml``)::
     [tip]          mass
     [damping]      model = "modal" | "kelvin_voigt" | "rayleigh", modal_ratio, coefficient
     [cylinder]     stiffness, damping
-    [actuator]     torque_limit, lag
-    [sensors]      rate, noise_deg, quantisation_deg, delay, seed
+    [actuator]     torque_limit, max_torque, lag
+    [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
+                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
+    [drive]        type ("torque" | "electric_cylinder"), anchor, attach, stroke, the cylinder's data
+    [chassis]      stiffness, damping, inertia (absent: rigid)
 
 Angles are degrees in the file and radians inside (``ArmSpec.elevation``).
+
+Every value is checked twice: its type and range (the schema), then its plausibility for a flexible
+arm (:data:`PLAUSIBLE`, ranges in SI), where a value off by a unit factor (mm for m, GPa for Pa, g for
+kg, g/cm^3 for kg/m^3, radians for degrees) is named with the likely slip.  A value that matters and
+that the file does not give is derived from the arm by a stated rule (:data:`DERIVED_RULES`) and
+recorded in ``ArmSpec.assumed``.  Input files are bounded (:data:`MAX_FILE_BYTES`,
+:data:`MAX_DEPTH`, :data:`MAX_STRING`); :func:`read_toml` reads any of flexarm's TOML inputs so.
 Variants are made with :func:`dataclasses.replace`, e.g.
 ``replace(arm, elevation=np.radians(45))`` or :meth:`ArmSpec.with_tip_mass`.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -38,11 +51,28 @@ __all__ = [
     "ActuatorSpec",
     "SensorSpec",
     "ImpactSpec",
+    "DriveSpec",
+    "ChassisSpec",
+    "DRIVE_TYPES",
     "ArmSpec",
     "load_arm",
     "parse_arm",
     "default_arm",
     "default_arm_text",
+    "EXAMPLES",
+    "example_arm",
+    "example_arm_text",
+    "check_drive",
+    "rigid_holding_torque",
+    "read_toml",
+    "parse_toml",
+    "holding_torque_estimate",
+    "first_frequency_estimate",
+    "MAX_FILE_BYTES",
+    "MAX_DEPTH",
+    "MAX_STRING",
+    "MAX_ELEMENTS",
+    "ACTUATOR_LIMIT_FRACTION",
 ]
 
 
@@ -193,6 +223,24 @@ class SensorSpec:
         Transport delay [s].
     seed : int
         Seed of the noise generator.
+    kind : str
+        What the sensors measure: ``"ideal"`` (the true angle), ``"static"`` (accelerometer-only
+        tilt) or ``"dynamic"`` (accelerometer and gyro fused on board); see
+        :mod:`flexarm.plant.sensors`.  The values below left None take the kind's preset.
+    output_rate : float or None
+        The sensors' own output rate [Hz] (None: ``rate``).
+    filter_hz : float or None
+        Internal low-pass cutoff of the accelerometer and gyro [Hz].
+    fusion_time : float or None
+        Complementary-filter crossover time constant [s] (``dynamic``).
+    accel_noise : float or None
+        Accelerometer noise density [(m/s^2)/sqrt(Hz)].
+    gyro_noise : float or None
+        Gyro noise density [(rad/s)/sqrt(Hz)].
+    gyro_bias : float or None
+        Standard deviation of each gyro's constant bias [rad/s].
+    misalignment : float
+        Mounting misalignment of the sensor frames [rad].
     """
 
     rate: float = 1000.0
@@ -200,6 +248,14 @@ class SensorSpec:
     quantisation: float = 0.0
     delay: float = 0.0
     seed: int = 0
+    kind: str = "ideal"
+    output_rate: float | None = None
+    filter_hz: float | None = None
+    fusion_time: float | None = None
+    accel_noise: float | None = None
+    gyro_noise: float | None = None
+    gyro_bias: float | None = None
+    misalignment: float = 0.0
 
     @property
     def dt(self) -> float:
@@ -230,6 +286,156 @@ class ImpactSpec:
     peak_force: float | None = None
 
 
+#: The drives of ``[drive] type``: today's ideal torque at O, or a lead-screw electric cylinder.
+DRIVE_TYPES = ("torque", "electric_cylinder")
+
+
+@dataclass(frozen=True)
+class DriveSpec:
+    """The luffing drive: an ideal torque at O (``type = "torque"``) or an electric cylinder.
+
+    The cylinder is a pin-to-pin strut from the chassis ``anchor`` to a point on rod 1 at
+    ``attach`` from O.  Its length and moment arm follow from the elevation of rod 1 relative to
+    the chassis (:meth:`length`, :meth:`moment_arm`; law of cosines).  The electric cylinder is a
+    DC motor driving a lead screw: at duty ``d`` in [-1, 1] it extends at
+    ``no_load_speed * (d - F / stall_force)`` against a load ``F`` (its torque-speed line), the
+    screw's friction is a Coulomb force ``(1/efficiency - 1) |F|`` (so that the load cannot drive
+    it back when ``efficiency < 0.5``: self-locking), the rotor and screw inertia reflect to the
+    nut as ``rotor_inertia (2 pi / lead)^2`` and the screw, mounts and chassis points are one
+    axial spring and damper.
+
+    Attributes
+    ----------
+    type : str
+        One of :data:`DRIVE_TYPES`.
+    anchor : tuple of float
+        Chassis pin ``(x, y)`` relative to O [m] (x toward the boom, y up).
+    attach : float or None
+        Distance of the rod pin from O along rod 1 [m] (None: at O', the root's length).
+    stroke : tuple of float
+        Pin-to-pin length limits ``(shortest, longest)`` [m].
+    no_load_speed : float
+        Extension speed at full duty without load [m/s].
+    stall_force : float
+        Thrust at full duty and zero speed, raising (screw losses included) [N].
+    efficiency : float
+        Forward efficiency of screw and gear [-]; below 0.5 the screw is self-locking.
+    lead : float
+        Nut travel per motor revolution (gear and spindle) [m].
+    rotor_inertia : float
+        Rotor, gear and screw inertia referred to the motor shaft [kg m^2].
+    axial_stiffness : float
+        Screw, mounts and chassis points in series [N/m].
+    axial_damping : float
+        [N s/m].
+    voltage : float
+        Supply voltage [V] (the current is reported against ``stall_current``).
+    stall_current : float
+        Motor current at full duty and zero speed [A].
+    rated_force : float or None
+        The catalogue's rated thrust [N] for the thermal duty (None: half the stall force).
+    duty_rating : float
+        The catalogue's thermal duty cycle at rated thrust [-].
+    """
+
+    type: str = "torque"
+    anchor: tuple[float, float] = (0.0, 0.0)
+    attach: float | None = None
+    stroke: tuple[float, float] = (0.0, 0.0)
+    no_load_speed: float = 0.05
+    stall_force: float = 3000.0
+    efficiency: float = 0.3
+    lead: float = 0.001
+    rotor_inertia: float = 1.0e-5
+    axial_stiffness: float = 5.0e6
+    axial_damping: float = 2000.0
+    voltage: float = 24.0
+    stall_current: float = 40.0
+    rated_force: float | None = None
+    duty_rating: float = 0.2
+
+    @property
+    def is_cylinder(self) -> bool:
+        """True for a cylinder (not the ideal torque)."""
+        return self.type != "torque"
+
+    @property
+    def self_locking(self) -> bool:
+        """True when the load cannot drive the screw back (``efficiency < 0.5``)."""
+        return self.efficiency < 0.5
+
+    @property
+    def friction_ratio(self) -> float:
+        """The screw's Coulomb friction per newton of axial load, ``1/efficiency - 1`` [-]."""
+        return 1.0 / self.efficiency - 1.0
+
+    @property
+    def motor_stall_force(self) -> float:
+        """The motor's stall force at the nut without screw friction, ``stall_force / efficiency`` [N]."""
+        return self.stall_force / self.efficiency
+
+    @property
+    def reflected_mass(self) -> float:
+        """Rotor, gear and screw inertia reflected to the nut, ``J (2 pi / lead)^2`` [kg]."""
+        return self.rotor_inertia * (2.0 * math.pi / self.lead) ** 2
+
+    @property
+    def rated(self) -> float:
+        """The rated thrust [N] of the thermal duty."""
+        return 0.5 * self.stall_force if self.rated_force is None else self.rated_force
+
+    def attach_distance(self, root_length: float) -> float:
+        """The rod pin's distance from O [m] (``attach``, default O' at ``root_length``)."""
+        return root_length if self.attach is None else self.attach
+
+    def length(self, angle: float, root_length: float) -> float:
+        """Pin-to-pin length [m] at rod-1 angle ``angle`` [rad] relative to the chassis:
+        ``L^2 = a^2 + |A|^2 - 2 a (x_A cos(angle) + y_A sin(angle))``."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        return math.sqrt(a * a + xa * xa + ya * ya - 2.0 * a * (xa * math.cos(angle) + ya * math.sin(angle)))
+
+    def moment_arm(self, angle: float, root_length: float) -> float:
+        """``dL/dangle`` [m]: the torque at O per newton of thrust (> 0 when extending raises rod 1)."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        return a * (xa * math.sin(angle) - ya * math.cos(angle)) / self.length(angle, root_length)
+
+    def moment_arm_slope(self, angle: float, root_length: float) -> float:
+        """``d^2L/dangle^2`` [m/rad]."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        r = self.moment_arm(angle, root_length)
+        return (a * (xa * math.cos(angle) + ya * math.sin(angle)) - r * r) / self.length(angle, root_length)
+
+
+@dataclass(frozen=True)
+class ChassisSpec:
+    """The chassis under O: a rotation about O with a spring, a damper and an inertia.
+
+    Attributes
+    ----------
+    stiffness : float
+        [N m/rad]; ``inf`` is a rigid chassis (the default).
+    damping : float
+        [N m s/rad].
+    inertia : float
+        About O [kg m^2].
+    """
+
+    stiffness: float = math.inf
+    damping: float = 0.0
+    inertia: float = 0.0
+
+    @property
+    def rigid(self) -> bool:
+        return not math.isfinite(self.stiffness)
+
+    def frequency(self) -> float:
+        """The chassis' own rocking frequency (arm removed) ``sqrt(k/J) / 2 pi`` [Hz]."""
+        return math.sqrt(self.stiffness / self.inertia) / (2.0 * math.pi) if not self.rigid else math.inf
+
+
 @dataclass(frozen=True)
 class ArmSpec:
     """A complete, validated arm in SI units.
@@ -257,10 +463,17 @@ class ArmSpec:
     actuator : ActuatorSpec
     sensors : SensorSpec
     impact : ImpactSpec
+    drive : DriveSpec
+        The luffing drive (default: the ideal torque at O).
+    chassis : ChassisSpec
+        The chassis under O (default: rigid).
     gravity : float
         [m/s^2].
     source : str
         Where the description came from (file path or ``"<built-in paper arm>"``).
+    assumed : tuple of (str, float, str)
+        The values the file did not give and that were derived or assumed:
+        ``(field, value in SI, how)``; empty for a file that gives them all.
     """
 
     elevation: float
@@ -274,8 +487,11 @@ class ArmSpec:
     actuator: ActuatorSpec = field(default_factory=lambda: ActuatorSpec(40.0))
     sensors: SensorSpec = field(default_factory=SensorSpec)
     impact: ImpactSpec = field(default_factory=ImpactSpec)
+    drive: DriveSpec = field(default_factory=DriveSpec)
+    chassis: ChassisSpec = field(default_factory=ChassisSpec)
     gravity: float = 9.81
     source: str = "<built-in paper arm>"
+    assumed: tuple = ()
 
     @property
     def elevation_deg(self) -> float:
@@ -300,9 +516,19 @@ class ArmSpec:
 
     def with_tip_mass(self, tip_mass: float) -> "ArmSpec":
         """Same arm with another tip mass [kg]."""
+        _number("tip.mass", tip_mass)
         if not tip_mass >= 0.0:
             raise ConfigError("tip.mass", tip_mass, "a mass >= 0 kg")
         return replace(self, tip_mass=float(tip_mass))
+
+    def fingerprint(self) -> str:
+        """A hash of the arm's physical content (every field but ``source`` and ``assumed``) [hex, 16]."""
+        physical = {k: v for k, v in self.__dict__.items() if k not in ("source", "assumed")}
+        return hashlib.sha256(repr(sorted(physical.items())).encode()).hexdigest()[:16]
+
+    def is_paper_arm(self) -> bool:
+        """Whether this arm is physically the built-in paper arm (its :meth:`fingerprint`)."""
+        return self.fingerprint() == _paper_fingerprint()
 
 
 # ----------------------------------------------------------------------------- schema
@@ -312,9 +538,15 @@ Rule = tuple[bool, Any, Callable[[str, Any], Any]]
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(name, value, "a finite number")
-    return float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise ConfigError(name, value, "a finite number (this integer is beyond the float range)") from None
+    if not math.isfinite(v):
+        raise ConfigError(name, value, "a finite number")
+    return v
 
 
 def _positive(name: str, value: Any) -> float:
@@ -361,15 +593,26 @@ def _damping_ratio(name: str, value: Any) -> float:
     return v
 
 
+#: The most Hermite elements a beam may have: the test arm's cost grows with their cube (a 100 s
+#: ``compare`` at 60 elements takes a few times the 20-element default's time).
+MAX_ELEMENTS = 60
+
+
 def _elements(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= 400:
-        raise ConfigError(name, value, "a whole number of elements in [2, 400]")
+    if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= MAX_ELEMENTS:
+        raise ConfigError(name, value, f"a whole number of elements in [2, {MAX_ELEMENTS}]")
     return value
 
 
 def _seed(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ConfigError(name, value, "a whole number >= 0")
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
+        raise ConfigError(name, value, "a whole number in [0, 2^63)")
+    return value
+
+
+def _sensor_kind(name: str, value: Any) -> str:
+    if value not in ("ideal", "static", "dynamic"):
+        raise ConfigError(name, value, 'one of "ideal", "static", "dynamic"')
     return value
 
 
@@ -413,15 +656,16 @@ SCHEMA: dict[str, dict[str, Rule]] = {
     "tip": {"mass": (False, 0.0, _nonnegative)},
     "damping": {
         "model": (False, "modal", lambda name, value: _one_of(name, value, DAMPING_MODELS)),
-        "modal_ratio": (False, 0.0033, _damping_ratio),
+        "modal_ratio": (False, None, _damping_ratio),
         "coefficient": (False, None, _nonnegative),
     },
     "cylinder": {
-        "stiffness": (False, 5.0e4, _positive),
-        "damping": (False, 50.0, _nonnegative),
+        "stiffness": (False, None, _positive),
+        "damping": (False, None, _nonnegative),
     },
     "actuator": {
-        "torque_limit": (False, 40.0, _positive),
+        "torque_limit": (False, None, _positive),
+        "max_torque": (False, None, _positive),
         "lag": (False, 0.0, _between(0.0, 10.0)),
     },
     "sensors": {
@@ -430,6 +674,14 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "quantisation_deg": (False, 0.0, _between(0.0, 10.0)),
         "delay": (False, 0.0, _between(0.0, 1.0)),
         "seed": (False, 0, _seed),
+        "kind": (False, "ideal", _sensor_kind),
+        "output_rate": (False, None, _between(0.1, 1.0e5)),
+        "filter_hz": (False, None, _between(0.01, 1.0e4)),
+        "fusion_time": (False, None, _between(1e-3, 100.0)),
+        "accel_noise": (False, None, _between(0.0, 1.0)),
+        "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
+        "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
+        "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -439,7 +691,273 @@ SCHEMA: dict[str, dict[str, Rule]] = {
     },
 }
 REQUIRED_TABLES = ("arm", "root", "beam", "beam.section")
+
+# ----------------------------------------------------------------------------- plausibility
+
+#: Plausible ranges of a flexible arm, SI: ``{field: (low, high, unit, [(factor, slip), ...])}``.  A
+#: value outside is refused; when ``value * factor`` falls inside, the message names the slip.
+PLAUSIBLE: dict[str, tuple[float, float, str, list[tuple[float, str]]]] = {
+    "arm.gravity": (0.1, 30.0, "m/s^2", [(0.01, "cm/s^2"), (9.81, "g (multiples of 9.81 m/s^2)")]),
+    "root.length": (1e-3, 50.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "root.mass": (1e-3, 1e5, "kg", [(1e-3, "g")]),
+    "root.centroid": (1e-4, 50.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "root.inertia": (0.0, 1e6, "kg m^2", [(1e-6, "kg mm^2"), (1e-9, "g mm^2")]),
+    "beam.length": (0.05, 100.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.youngs_modulus": (1e8, 1.2e12, "Pa", [(1e9, "GPa"), (1e6, "MPa"), (6.894757e3, "psi")]),
+    "beam.density": (50.0, 25000.0, "kg/m^3", [(1e3, "g/cm^3 (or t/m^3)")]),
+    "beam.section.width": (1e-3, 3.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.section.height": (1e-3, 3.0, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.section.wall": (5e-5, 0.5, "m", [(1e-3, "mm"), (1e-2, "cm")]),
+    "beam.section.area": (1e-8, 1.0, "m^2", [(1e-6, "mm^2"), (1e-4, "cm^2")]),
+    "beam.section.second_moment": (1e-16, 1.0, "m^4", [(1e-12, "mm^4"), (1e-8, "cm^4")]),
+    "tip.mass": (0.0, 1e5, "kg", [(1e-3, "g")]),
+    "cylinder.stiffness": (1.0, 1e11, "N m/rad", [(math.pi / 180.0, "N m/deg")]),
+    "cylinder.damping": (0.0, 1e9, "N m s/rad", []),
+    "actuator.torque_limit": (1e-3, 1e8, "N m", [(1e-3, "N mm")]),
+    "actuator.max_torque": (1e-3, 1e8, "N m", [(1e-3, "N mm")]),
+    "impact.peak_force": (1e-3, 1e7, "N", [(1e-3, "mN"), (9.81, "kgf")]),
+}
+
+#: The heaviest tip mass as a multiple of the beam's mass (beyond: grams for kilograms, most likely).
+MAX_TIP_TO_BEAM = 50.0
+#: The heaviest root segment as a multiple of the beam's and the tip's mass.
+MAX_ROOT_TO_BEAM = 500.0
+#: The plausible first bending frequency of the arm's beam [Hz] (clamped, with the tip mass).
+FIRST_FREQUENCY_HZ = (1e-3, 300.0)
+#: The largest tip slope the beam's own weight and tip mass may give (linear theory) [rad].
+MAX_SAG_SLOPE = 1.2
+#: The rule of the default actuator limit: this fraction of the holding torque (the paper arm's
+#: assumed 40 N m is 0.62 of its rigid-arm estimate, 0.60 of its holding torque).
+ACTUATOR_LIMIT_FRACTION = 0.6
+#: The default locked cylinder: the rigid arm on the spring at this multiple of the beam's first
+#: frequency, with this damping ratio (the paper arm's assumed 5e4 N m/rad and 50 N m s/rad follow).
+CYLINDER_FREQUENCY_MULTIPLE = 10.0
+CYLINDER_DAMPING_RATIO = 0.025
+#: The default modal damping ratio: light structural damping (the paper arm's calibrated value).
+DEFAULT_MODAL_RATIO = 0.0033
+
+#: How each derived default is found (printed with the value).
+DERIVED_RULES = {
+    "actuator.torque_limit": f"{ACTUATOR_LIMIT_FRACTION:g} x the holding torque (rigid-arm estimate {{holding:.4g}} N m)",
+    "actuator.torque_limit/max": "actuator.max_torque - the holding torque (rigid-arm estimate {holding:.4g} N m)",
+    "cylinder.stiffness": f"the rigid arm's inertia about O ({{inertia:.4g}} kg m^2) x ({CYLINDER_FREQUENCY_MULTIPLE:g} x the "
+                          "beam's first frequency {omega:.4g} rad/s)^2",
+    "cylinder.damping": f"a damping ratio of {CYLINDER_DAMPING_RATIO:g} on the locked rigid mode",
+    "damping.modal_ratio": "light structural damping of a metal beam (the paper arm's calibrated value); "
+                           "measure it with flexarm identify",
+}
+
+
+def _plausible(name: str, value: float) -> None:
+    low, high, unit, slips = PLAUSIBLE[name]
+    if value is None or low <= value <= high:
+        return
+    expected = f"a plausible value in [{low:g}, {high:g}] {unit}"
+    for factor, slip in slips:
+        if low <= value * factor <= high and value != 0.0:
+            raise ConfigError(name, value, f"{expected}; is it in {slip}? ({value:g} {slip.split(' ')[0]} = "
+                                           f"{value * factor:.4g} {unit})")
+    raise ConfigError(name, value, expected)
+
+
+def _check_elevation_unit(value: float) -> None:
+    """An elevation that reads as radians of a round number of degrees (0.5236 for 30 deg) is a slip."""
+    as_deg = math.degrees(value)
+    if 0.0 < abs(value) < math.pi / 2 and abs(as_deg - 5.0 * round(as_deg / 5.0)) < 0.05 \
+            and abs(value * 4 - round(value * 4)) > 1e-9 and round(as_deg / 5.0) != 0:
+        raise ConfigError("arm.elevation_deg", value, f"an angle in degrees; is it in radians? ({value:g} rad = "
+                                                      f"{as_deg:.4g} deg)")
+    if 0.0 < abs(value) < 1e-6:
+        raise ConfigError("arm.elevation_deg", value, "0 or an angle of at least 1e-06 deg in [-90, 90]")
+
+
+def _rigid_inertia(root: "RootSpec", beam: "BeamSpec", tip_mass: float) -> float:
+    """The straight arm's moment of inertia about O [kg m^2]."""
+    a, b = root.length, root.length + beam.length
+    return (root.inertia + root.mass * root.centroid**2 + beam.rhoA * (b**3 - a**3) / 3.0
+            + tip_mass * b**2)
+
+
+def holding_torque_estimate(arm: "ArmSpec") -> float:
+    """The torque at O that holds the straight (rigid) arm at its elevation [N m].
+
+    The beam's sag changes it by a few per cent; the equivalent model's static state gives the
+    exact one (``fit.static.holding_torque``).
+    """
+    return _holding(arm.root, arm.beam, arm.tip_mass, arm.elevation, arm.gravity)
+
+
+def _holding(root, beam, tip_mass, elevation, gravity) -> float:
+    lever = (root.mass * root.centroid + beam.mass * (root.length + beam.length / 2.0)
+             + tip_mass * (root.length + beam.length))
+    return abs(gravity * math.cos(elevation) * lever)
+
+
+def first_frequency_estimate(arm: "ArmSpec") -> float:
+    """The beam's first clamped bending frequency with the tip mass, Rayleigh's estimate [rad/s]."""
+    return _omega1(arm.beam, arm.tip_mass)
+
+
+def _omega1(beam, tip_mass) -> float:
+    # 3 EI / L^3 on 0.2427 m_beam + m_tip: exact (3.516^2) without a tip mass, within 1 % with one
+    return math.sqrt(3.0 * beam.EI / beam.length**3 / (0.2427 * beam.mass + tip_mass))
+
+
+def _check_plausible_arm(root: "RootSpec", beam: "BeamSpec", tip_mass: float, elevation: float,
+                         gravity: float) -> None:
+    """The whole arm's plausibility: tip mass against beam mass, first frequency, sag."""
+    if tip_mass > MAX_TIP_TO_BEAM * beam.mass:
+        raise ConfigError("tip.mass", tip_mass, f"a tip mass of at most {MAX_TIP_TO_BEAM:g} x the beam's mass "
+                                                f"{beam.mass:.4g} kg; is it in g? ({tip_mass:g} g = {tip_mass / 1e3:g} kg)")
+    if root.mass > MAX_ROOT_TO_BEAM * (beam.mass + tip_mass):
+        raise ConfigError("root.mass", root.mass, f"a root mass of at most {MAX_ROOT_TO_BEAM:g} x the beam's and tip's "
+                                                  f"{beam.mass + tip_mass:.4g} kg; is it in g? ({root.mass:g} g = "
+                                                  f"{root.mass / 1e3:g} kg)")
+    f1 = _omega1(beam, tip_mass) / (2 * math.pi)
+    low, high = FIRST_FREQUENCY_HZ
+    if not low <= f1 <= high:
+        raise ConfigError("beam", f"first frequency {f1:.4g} Hz",
+                          f"a flexible arm's first bending mode in [{low:g}, {high:g}] Hz (check the units of "
+                          "beam.youngs_modulus, beam.density, beam.length and the section)")
+    slope = (beam.rhoA * gravity * beam.length**3 / 6.0 + tip_mass * gravity * beam.length**2 / 2.0) / beam.EI
+    slope *= abs(math.cos(elevation))
+    if slope > MAX_SAG_SLOPE:
+        raise ConfigError("beam", f"tip slope {slope:.3g} rad under its own weight",
+                          f"a beam that sags less than {MAX_SAG_SLOPE:g} rad at the tip (too soft or too heavy: check "
+                          "beam.youngs_modulus, the section, beam.density and tip.mass)")
 SECTION_KEYS = {"rect_tube": ("width", "height", "wall"), "custom": ("area", "second_moment")}
+
+
+# ----------------------------------------------------------------------------- the drive and the chassis
+
+
+def _drive_type(name: str, value: Any) -> str:
+    if value not in DRIVE_TYPES:
+        raise ConfigError(name, value, "one of " + ", ".join(f'"{t}"' for t in DRIVE_TYPES))
+    return value
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ConfigError(name, value, "two numbers [a, b]")
+    return (_number(f"{name}[0]", value[0]), _number(f"{name}[1]", value[1]))
+
+
+def _efficiency(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if not 0.05 <= v <= 0.98:
+        raise ConfigError(name, value, "an efficiency in [0.05, 0.98]")
+    return v
+
+
+_DRIVE_DEFAULTS = DriveSpec()
+DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
+    "drive": {
+        "type": (False, "torque", _drive_type),
+        "anchor": (False, None, _pair),
+        "attach": (False, None, _positive),
+        "stroke": (False, None, _pair),
+        "no_load_speed": (False, _DRIVE_DEFAULTS.no_load_speed, _positive),
+        "stall_force": (False, _DRIVE_DEFAULTS.stall_force, _positive),
+        "efficiency": (False, _DRIVE_DEFAULTS.efficiency, _efficiency),
+        "lead": (False, _DRIVE_DEFAULTS.lead, _positive),
+        "rotor_inertia": (False, _DRIVE_DEFAULTS.rotor_inertia, _positive),
+        "axial_stiffness": (False, _DRIVE_DEFAULTS.axial_stiffness, _positive),
+        "axial_damping": (False, _DRIVE_DEFAULTS.axial_damping, _nonnegative),
+        "voltage": (False, _DRIVE_DEFAULTS.voltage, _positive),
+        "stall_current": (False, _DRIVE_DEFAULTS.stall_current, _positive),
+        "rated_force": (False, None, _positive),
+        "duty_rating": (False, _DRIVE_DEFAULTS.duty_rating, _fraction_open),
+    },
+    "chassis": {
+        "stiffness": (False, None, _positive),
+        "damping": (False, 0.0, _nonnegative),
+        "inertia": (False, None, _positive),
+    },
+}
+
+
+def rigid_holding_torque(arm: "ArmSpec") -> float:
+    """The torque at O [N m] that holds the arm straight at its elevation (gravity, no sag): the
+    estimate the drive's strength is checked against before any work."""
+    r, b = arm.root, arm.beam
+    lever = r.mass * r.centroid + b.mass * (r.length + b.length / 2.0) + arm.tip_mass * (r.length + b.length)
+    return arm.gravity * math.cos(arm.elevation) * lever
+
+
+def check_drive(arm: "ArmSpec") -> None:
+    """Check that ``arm.drive`` can hold ``arm`` at its elevation (one line naming the key).
+
+    A cylinder's anchor may not lie on the line of rod 1 (no moment arm), its stroke must reach
+    the static elevation, its stall force times the moment arm must exceed the torque that holds
+    the straight arm, its stroke must be ordered and positive.
+
+    Raises
+    ------
+    ConfigError
+    """
+    d = arm.drive
+    if not d.is_cylinder:
+        return
+    a = d.attach_distance(arm.root.length)
+    xa, ya = d.anchor
+    th = arm.elevation
+    off_line = xa * math.sin(th) - ya * math.cos(th)     # distance of the anchor from rod 1's line
+    if abs(off_line) < 1e-3:
+        raise ConfigError("drive.anchor", list(d.anchor),
+                          f"a chassis pin off the line of rod 1 at {math.degrees(th):g} deg (it is {abs(off_line):.2g} m "
+                          "from it: no moment arm)")
+    lo, hi = d.stroke
+    if not 0.0 < lo < hi:
+        raise ConfigError("drive.stroke", list(d.stroke), "two pin-to-pin lengths 0 < shortest < longest [m]")
+    length = d.length(th, arm.root.length)
+    if not lo <= length <= hi:
+        raise ConfigError("drive.stroke", list(d.stroke),
+                          f"a stroke that reaches the static elevation {math.degrees(th):g} deg (pin-to-pin "
+                          f"{length:.4g} m there, with anchor {list(d.anchor)} and attach {a:g} m)")
+    hold = rigid_holding_torque(arm)
+    reach = d.stall_force * abs(d.moment_arm(th, arm.root.length))
+    if reach <= abs(hold):
+        raise ConfigError("drive.stall_force", d.stall_force,
+                          f"a thrust that holds the arm: above {abs(hold) / abs(d.moment_arm(th, arm.root.length)):.4g} N "
+                          f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)")
+
+
+def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
+    """``arm`` with the file's ``[drive]`` and ``[chassis]`` (checked; a cylinder's locked spring
+    ``[cylinder]`` derived from its axial stiffness and moment arm)."""
+    dr = t["drive"]
+    if dr["type"] == "torque":
+        given = [k for k in dr if k != "type" and k in doc.get("drive", {})]
+        if given:
+            raise ConfigError(f"drive.{given[0]}", doc["drive"][given[0]], 'no such key for type = "torque"')
+        drive = DriveSpec()
+    else:
+        for key in ("anchor", "stroke"):
+            if dr[key] is None:
+                raise ConfigError(f"drive.{key}", None, f'a value (required for type = "{dr["type"]}")')
+        drive = DriveSpec(**dr)
+    ch = t["chassis"]
+    if "chassis" in doc:
+        for key in ("stiffness", "inertia"):
+            if ch[key] is None:
+                raise ConfigError(f"chassis.{key}", None, "a value (required in a [chassis] table)")
+        chassis = ChassisSpec(ch["stiffness"], ch["damping"], ch["inertia"])
+    else:
+        chassis = ChassisSpec()
+    arm = replace(arm, drive=drive, chassis=chassis)
+    check_drive(arm)
+    if drive.is_cylinder:
+        if "cylinder" in doc:
+            raise ConfigError("[cylinder]", doc["cylinder"],
+                              "no table with a cylinder drive (its locked spring comes from drive.axial_stiffness)")
+        r = drive.moment_arm(arm.elevation, arm.root.length)
+        arm = replace(arm, cylinder=CylinderSpec(drive.axial_stiffness * r * r, drive.axial_damping * r * r),
+                      assumed=tuple(a for a in arm.assumed if not a[0].startswith("cylinder.")))
+    return arm
+
+
+SCHEMA.update(DRIVE_SCHEMA)
 
 
 def _table(doc: dict, path: str) -> dict:
@@ -465,7 +983,8 @@ def _read_table(doc: dict, path: str) -> dict[str, Any]:
         if f"{path}.{key}" in subtables:
             continue
         if key not in rules:
-            raise ConfigError(f"{path}.{key}", table[key], f"one of the keys {', '.join(rules)} (unknown key)")
+            raise ConfigError(f"{path}.{key}", table[key], f"one of the keys {', '.join(rules)} (unknown key"
+                                                            f"{_key_hint(key, rules)})")
     out: dict[str, Any] = {}
     for key, (required, default, check) in rules.items():
         if key in table:
@@ -477,12 +996,28 @@ def _read_table(doc: dict, path: str) -> dict[str, Any]:
     return out
 
 
+def _key_hint(key: str, rules: dict) -> str:
+    import difflib
+
+    if key.endswith("_rad") or key + "_deg" in rules:
+        stem = key.removesuffix("_rad")
+        if stem + "_deg" in rules:
+            return f"; angles are in degrees in the arm file: {stem}_deg"
+    close = difflib.get_close_matches(key, list(rules), n=1)
+    return f"; did you mean {close[0]}?" if close else ""
+
+
 def _build(doc: dict, source: str) -> ArmSpec:
     known = {k.split(".")[0] for k in SCHEMA}
     for key in doc:
         if key not in known:
             raise ConfigError(f"[{key}]", doc[key], f"one of the tables {', '.join(sorted(known))} (unknown table)")
     t = {path: _read_table(doc, path) for path in SCHEMA}
+    for name in PLAUSIBLE:
+        table_path, key = name.rsplit(".", 1)
+        if table_path in t:
+            _plausible(name, t[table_path].get(key))
+    _check_elevation_unit(t["arm"]["elevation_deg"])
 
     sec = t["beam.section"]
     shape = sec["shape"]
@@ -516,13 +1051,26 @@ def _build(doc: dict, source: str) -> ArmSpec:
     if dmp["model"] == "modal" and dmp["coefficient"] is not None:
         raise ConfigError("damping.coefficient", dmp["coefficient"],
                           'no value with model = "modal" (its ratio is damping.modal_ratio)')
-    return ArmSpec(
-        elevation=math.radians(t["arm"]["elevation_deg"]),
-        gravity=t["arm"]["gravity"],
-        root=RootSpec(r["length"], r["mass"], centroid, inertia),
-        beam=BeamSpec(b["length"], b["youngs_modulus"], b["density"], section, b["elements"]),
-        tip_mass=t["tip"]["mass"],
-        modal_damping=dmp["modal_ratio"],
+    root = RootSpec(r["length"], r["mass"], centroid, inertia)
+    beam = BeamSpec(b["length"], b["youngs_modulus"], b["density"], section, b["elements"])
+    elevation, gravity, tip_mass = math.radians(t["arm"]["elevation_deg"]), t["arm"]["gravity"], t["tip"]["mass"]
+    _check_plausible_arm(root, beam, tip_mass, elevation, gravity)
+    assumed, derived = [], _derived_defaults(root, beam, tip_mass, elevation, gravity, act, cyl)
+    for name, (value, how) in derived.items():
+        table_path, key = name.rsplit(".", 1)
+        if t[table_path][key] is None:
+            t[table_path][key] = value
+            assumed.append((name, value, how))
+    if t["damping"]["modal_ratio"] is None:
+        t["damping"]["modal_ratio"] = DEFAULT_MODAL_RATIO
+        assumed.append(("damping.modal_ratio", DEFAULT_MODAL_RATIO, DERIVED_RULES["damping.modal_ratio"]))
+    arm = ArmSpec(
+        elevation=elevation,
+        gravity=gravity,
+        root=root,
+        beam=beam,
+        tip_mass=tip_mass,
+        modal_damping=t["damping"]["modal_ratio"],
         damping_model=dmp["model"],
         damping_coefficient=dmp["coefficient"],
         cylinder=CylinderSpec(cyl["stiffness"], cyl["damping"]),
@@ -533,11 +1081,51 @@ def _build(doc: dict, source: str) -> ArmSpec:
             quantisation=math.radians(s["quantisation_deg"]),
             delay=s["delay"],
             seed=s["seed"],
+            kind=s["kind"],
+            output_rate=s["output_rate"],
+            filter_hz=s["filter_hz"],
+            fusion_time=s["fusion_time"],
+            accel_noise=s["accel_noise"],
+            gyro_noise=None if s["gyro_noise_deg"] is None else math.radians(s["gyro_noise_deg"]),
+            gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
+            misalignment=math.radians(s["misalignment_deg"]),
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),
         source=source,
+        assumed=tuple(assumed),
     )
+    return _drive_and_chassis(arm, doc, t)
+
+
+def _derived_defaults(root, beam, tip_mass, elevation, gravity, act: dict, cyl: dict) -> dict:
+    """The values of the actuator and the locked cylinder the file may leave out, from the arm:
+    ``{field: (value, how)}``; a ``max_torque`` below the holding torque is an error here."""
+    holding = _holding(root, beam, tip_mass, elevation, gravity)
+    out = {}
+    if act["max_torque"] is not None:
+        if not act["max_torque"] > holding:
+            raise ConfigError("actuator.max_torque", act["max_torque"],
+                              f"a drive torque above the {holding:.4g} N m that holding the arm at its elevation needs")
+        if act["torque_limit"] is not None and holding + act["torque_limit"] > act["max_torque"] * (1 + 1e-9):
+            raise ConfigError("actuator.torque_limit", act["torque_limit"],
+                              f"at most actuator.max_torque - the holding torque = {act['max_torque'] - holding:.4g} N m")
+        out["actuator.torque_limit"] = (act["max_torque"] - holding,
+                                        DERIVED_RULES["actuator.torque_limit/max"].format(holding=holding))
+    elif holding > 0.0:
+        out["actuator.torque_limit"] = (ACTUATOR_LIMIT_FRACTION * holding,
+                                        DERIVED_RULES["actuator.torque_limit"].format(holding=holding))
+    else:  # a vertical arm needs no holding torque: the limit must be given
+        if act["torque_limit"] is None:
+            raise ConfigError("actuator.torque_limit", None, "a value (the arm needs no holding torque at this "
+                                                             "elevation to derive it from)")
+    inertia = _rigid_inertia(root, beam, tip_mass)
+    omega = _omega1(beam, tip_mass)
+    stiffness = cyl["stiffness"] if cyl["stiffness"] is not None else inertia * (CYLINDER_FREQUENCY_MULTIPLE * omega) ** 2
+    out["cylinder.stiffness"] = (stiffness, DERIVED_RULES["cylinder.stiffness"].format(inertia=inertia, omega=omega))
+    out["cylinder.damping"] = (2.0 * CYLINDER_DAMPING_RATIO * math.sqrt(stiffness * inertia),
+                               DERIVED_RULES["cylinder.damping"])
+    return out
 
 
 # ----------------------------------------------------------------------------- loading
@@ -548,19 +1136,109 @@ def default_arm_text() -> str:
     return resources.files("flexarm").joinpath("data/paper_arm.toml").read_text(encoding="utf-8")
 
 
+#: The packaged example arm files (``flexarm init --example NAME``) and what each one is.
+EXAMPLES = {
+    "cylinder": "the paper arm luffed by an electric cylinder (LINAK LA36 class)",
+    "chassis": "the same on a chassis that rocks at 3 Hz",
+}
+
+
+def example_arm_text(name: str) -> str:
+    """The text of the packaged example arm file ``name`` (a key of :data:`EXAMPLES`)."""
+    if name not in EXAMPLES:
+        raise ConfigError("example", name, "one of " + ", ".join(EXAMPLES))
+    return resources.files("flexarm").joinpath(f"data/examples/{name}.toml").read_text(encoding="utf-8")
+
+
+def example_arm(name: str) -> ArmSpec:
+    """The packaged example arm ``name`` (:data:`EXAMPLES`)."""
+    return parse_arm(example_arm_text(name), source=f"<example {name}>")
+
+
+#: The largest input file (arm, gains, sweep spec) flexarm reads [bytes].
+MAX_FILE_BYTES = 1_000_000
+#: The deepest nesting of tables and arrays an input file may have (the schemas need 3).
+MAX_DEPTH = 4
+#: The longest string value an input file may hold [characters].
+MAX_STRING = 256
+
+
+def parse_toml(text: str, field: str) -> dict:
+    """Parse ``text`` as one of flexarm's TOML inputs, bounded in size, nesting and string length.
+
+    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path).
+
+    Raises
+    ------
+    ConfigError
+        On a TOML syntax error, a file above :data:`MAX_FILE_BYTES`, nesting deeper than
+        :data:`MAX_DEPTH` or a string longer than :data:`MAX_STRING` (naming the key).
+    """
+    if len(text) > MAX_FILE_BYTES:
+        raise ConfigError(field, f"<{len(text)} characters>", f"a file of at most {MAX_FILE_BYTES} bytes")
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(field, "<file>", f"valid TOML ({exc})") from None
+    except RecursionError:
+        raise ConfigError(field, "<file>", f"TOML nested at most {MAX_DEPTH} deep") from None
+    _check_tree(doc, field, "", 0)
+    return doc
+
+
+def _check_tree(node: Any, field: str, where: str, depth: int) -> None:
+    if isinstance(node, (dict, list)):
+        if depth > MAX_DEPTH:
+            raise ConfigError(f"{field}:{where}", "<nested value>", f"TOML nested at most {MAX_DEPTH} deep")
+        items = node.items() if isinstance(node, dict) else ((f"[{i}]", v) for i, v in enumerate(node))
+        for key, value in items:
+            key = str(key)
+            if len(key) > MAX_STRING:
+                raise ConfigError(f"{field}:{where}", key, f"a key of at most {MAX_STRING} characters")
+            sub = f"{where}{key}" if key.startswith("[") else (f"{where}.{key}" if where else key)
+            _check_tree(value, field, sub, depth + 1)
+    elif isinstance(node, str) and len(node) > MAX_STRING:
+        raise ConfigError(f"{field}:{where}", f"<a string of {len(node)} characters>",
+                          f"a string of at most {MAX_STRING} characters")
+
+
+def read_toml(path: str | Path, field: str = "arm file") -> dict:
+    """Read and parse a TOML input file, bounded as :func:`parse_toml` says.
+
+    Only a regular file is read (not a folder, a device such as ``/dev/zero`` or a FIFO), and never
+    more than :data:`MAX_FILE_BYTES` of it.
+    """
+    p = Path(path)
+    try:
+        with open(p, "rb") as handle:
+            if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+                raise ConfigError(field, str(p), "a regular file (not a device, a pipe or a folder)")
+            data = handle.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise ConfigError(field, str(p), "an existing file") from None
+    except IsADirectoryError:
+        raise ConfigError(field, str(p), "a file, not a folder") from None
+    except OSError as exc:
+        raise ConfigError(field, str(p), f"a readable file ({exc.strerror or exc.__class__.__name__})") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(field, str(p), f"a file of at most {MAX_FILE_BYTES} bytes")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(field, str(p), "a UTF-8 text file") from None
+    return parse_toml(text, str(p) if field == "arm file" else field)
+
+
 def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
     """Validate the text of an arm file into an :class:`ArmSpec`.
 
     Raises
     ------
     ConfigError
-        On a TOML syntax error, an unknown or missing key, a wrong type or a value out of range.
+        On a TOML syntax error, an unknown or missing key, a wrong type, a value out of range or
+        implausible (naming the likely unit slip), or an input beyond the bounds of :func:`parse_toml`.
     """
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(source, "<file>", f"valid TOML ({exc})") from None
-    return _build(doc, source)
+    return _build(parse_toml(text, source), source)
 
 
 def load_arm(path: str | Path | None = None) -> ArmSpec:
@@ -577,16 +1255,18 @@ def load_arm(path: str | Path | None = None) -> ArmSpec:
     """
     if path is None:
         return default_arm()
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError("arm file", str(p), "an existing file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError("arm file", str(p), f"a readable UTF-8 text file ({exc.__class__.__name__})") from None
-    return parse_arm(text, source=str(p))
+    return _build(read_toml(path, "arm file"), str(path))
 
 
 def default_arm() -> ArmSpec:
     """The built-in paper arm."""
     return parse_arm(default_arm_text(), source="<built-in paper arm>")
+
+
+_PAPER_FINGERPRINT: list[str] = []
+
+
+def _paper_fingerprint() -> str:
+    if not _PAPER_FINGERPRINT:
+        _PAPER_FINGERPRINT.append(default_arm().fingerprint())
+    return _PAPER_FINGERPRINT[0]

@@ -16,7 +16,7 @@ import sys
 import time
 
 from ._cases import add_run_options, check_run_options
-from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
+from ._common import add_arm_argument, add_json_flag, add_out_option, add_sensors_option, check_out_target, emit, table
 
 
 def _offset_cell(value: float):
@@ -44,9 +44,33 @@ def cross_table(cross: dict, cases) -> str:
                            "Exudyn largest peak after / 1 deg"]))
 
 
+DRIVE_COLUMNS = [("peak_speed_mm_s", "peak speed [mm/s]"), ("peak_force_n", "peak force [N]"),
+                 ("peak_duty", "peak duty [-]"), ("limit_fraction", "at a limit [-]"),
+                 ("stuck_fraction", "screw stuck [-]"), ("thermal_duty", "thermal duty [-]"),
+                 ("reversals_per_s", "reversals [1/s]")]
+
+
+def _drive_object(ws) -> dict:
+    """The top-level ``drive`` of the JSON: the drive's type and limits."""
+    d = ws.arm.drive
+    chassis = ws.arm.chassis
+    out = {"type": d.type, "chassis": "rigid" if chassis.rigid else {
+        "stiffness": chassis.stiffness, "damping": chassis.damping, "inertia": chassis.inertia}}
+    if not d.is_cylinder:
+        out["torque_limit_nm"] = ws.arm.actuator.torque_limit
+        return out
+    out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force,
+                "duty_limit": 1.0, "stroke_m": list(d.stroke), "self_locking": d.self_locking,
+                "efficiency": d.efficiency, "rated_force_n": d.rated, "duty_rating": d.duty_rating,
+                "moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
+                "static_force_n": ws.test_arm("torque").drive.static_force})
+    return out
+
+
 def register(sub) -> None:
     p = sub.add_parser("compare", help="the paper's impact experiment: every case on the test arm, and the bound")
     add_arm_argument(p)
+    add_sensors_option(p)
     add_run_options(p)
     p.add_argument("--no-bound", action="store_true",
                    help="skip the actuator limit's lower bound on the settling time (a linear program, a few s)")
@@ -75,10 +99,11 @@ def run(args: argparse.Namespace) -> int:
         from ..plant.exudyn import require_exudyn  # Exudyn only when asked
 
         require_exudyn()
+    from ..analysis.metrics import sensor_error_deg
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
-    from .simulate import METRIC_COLUMNS, case_row
+    from .simulate import METRIC_COLUMNS, case_row, verdict_keys
 
     ws = workspace_from_args(args)
     started = time.perf_counter()
@@ -98,10 +123,20 @@ def run(args: argparse.Namespace) -> int:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
     metrics = {}
     for name in cases:
-        metrics[name] = res.metrics[name].as_dict()
+        metrics[name] = {**res.metrics[name].as_dict(), **verdict_keys(res.verdicts[name])}
         metrics[name]["diverged_signal"] = results[name].diverged_signal
         metrics[name]["tip_offset_per_load_step_deg"] = res.offsets[name].root_deg
         metrics[name]["tip_offset_tip_load_deg"] = res.offsets[name].tip_deg
+        metrics[name]["sensor_error_deg"] = sensor_error_deg(results[name])
+    from ..analysis.drive_metrics import drive_metrics
+
+    drive = ws.arm.drive
+    drive_rows = {}
+    for name in cases:
+        dm = drive_metrics(results[name], ws.test_arm(res.workspace.spec(name).ROOT))
+        if dm is not None:
+            drive_rows[name] = dm.as_dict()
+            metrics[name].update(drive_rows[name])
     bound = None if res.bound is None else res.bound.summary()
     payload = {
         "arm": ws.arm.source,
@@ -113,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
         "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
                    "impulse": impact.impulse},
         "bounds": {"settle_1deg_lower_bound": bound},
+        "drive": _drive_object(ws),
         "load_step_nm": res.load_step,
         "tip_load_kg": res.tip_load,
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
@@ -121,20 +157,22 @@ def run(args: argparse.Namespace) -> int:
     if res.cross:
         payload["cross_plant"] = {name: res.cross[name].as_dict() for name in cases}
     if args.out:
-        from ..analysis.plots import plot_run, plot_tip_overlay
+        from ..plots import run_plot, tip_overlay_plot
+        from ._figures import save_png
 
         with output_dir(args.out, owns=("case_*.png", "timeseries_*.csv")) as tmp:
             for name, result in results.items():
-                plot_run(result, tmp / f"case_{name}.png", title=f"{name} ({result.root} root)")
+                save_png(run_plot(result, arm=ws.arm, case=name, metrics=res.metrics[name], verdict=res.verdicts[name]),
+                         tmp / f"case_{name}.png")
                 result.to_csv(tmp / f"timeseries_{name}.csv", every=args.csv_every)
-            plot_tip_overlay(results, tmp / "tip_overlay.png")
+            save_png(tip_overlay_plot(results, arm=ws.arm, metrics=res.metrics, verdicts=res.verdicts), tmp / "tip_overlay.png")
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm compare: wrote {len(results)} figures, tip_overlay.png, CSV and metrics.json to {args.out}",
               file=sys.stderr)
     limit = ws.arm.actuator.torque_limit
     text = [
         f"arm: {ws.arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
-        f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
+        f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles\n"
         f"plant: {res.plant}   damping: {ws.damping.describe()}",
         "",
         table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
@@ -146,23 +184,29 @@ def run(args: argparse.Namespace) -> int:
          "lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
          f"{bound['lower_bound_s']:.3g} s"),
         "",
-        "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
-        f"limited to +-{limit:g} N m about the holding torque.",
+        (f"drive: {drive.type}, no-load speed {drive.no_load_speed * 1e3:g} mm/s, stall force {drive.stall_force:g} N, "
+         f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}; free = the drive held still (its "
+         "axial stiffness between rod 1 and the chassis); the lower bound is the frictionless drive's."
+         if drive.is_cylinder else
+         "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
+         f"limited to +-{limit:g} N m about the holding torque."),
         f"tip offset: the static tip-angle error an unknown load leaves: {res.load_step:g} N m at the root (0 = "
         "integral action or an extended state at the input),\n"
         f"or {res.tip_load:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees "
         "the tip sag a few degrees).",
         f"tuned cases: the gains file {ws.gains.source}"
         + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
-           " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
+           " (tuned on the packaged cylinder example; flexarm tune re-tunes them for this arm)" if drive.is_cylinder
+           else " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
     ]
+    if drive_rows:
+        text[3:3] = ["", table([[n] + [drive_rows[n][k] for k, _ in DRIVE_COLUMNS] for n in drive_rows],
+                               ["case"] + [h for _, h in DRIVE_COLUMNS])]
+    failed = [n for n in cases if res.verdicts[n].outcome != "settled"]
+    if failed:
+        text.append("not settled on the test arm:\n" + "\n".join(
+            f"  {n}: {res.verdicts[n].outcome}: {res.verdicts[n].reason}" for n in failed))
     if res.cross:
         text += ["", cross_table(res.cross, cases)]
-    unstable = [n for n in cases if not metrics[n]["stable"]]
-    if unstable:
-        text.append("NOT stable on the test arm: " + ", ".join(
-            f"{n} (diverged at {metrics[n]['diverged_time_s']:.2f} s: {metrics[n]['diverged_signal']} beyond 45 deg)"
-            if metrics[n]["diverged"] else n
-            for n in unstable))
     emit(args, payload, "\n".join(text))
     return 0

@@ -30,6 +30,7 @@ from ..plant.build import arm_damping
 from ..plant.damping_models import DampingModel
 from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
+from .loop import _status_word, fault_summary
 from .result import SIGNAL_UNITS, SimulationResult
 
 __all__ = ["simulate_exudyn", "DIVERGENCE_ANGLE"]
@@ -82,10 +83,19 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     n = int(round(duration / dt))
     if n < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
+    sensors = sensors_from_arm(arm)
+    if sensors.kind != "ideal":
+        raise ConfigError("sensors.kind", sensors.kind, '"ideal" on the Exudyn plant (it gives the true angles; the '
+                                                         "inclinometers' inertial dynamics are the linear plant's)")
+    if arm.drive.is_cylinder or not arm.chassis.rigid:
+        raise ConfigError("drive.type", arm.drive.type, '"torque" with a rigid chassis on the Exudyn plant (the '
+                                                        "cylinder and the rocking chassis are the linear plant's)")
     system = ArmSystem(arm, root, damping, None if impact is None else impact.position, options)
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
-    sensors = sensors_from_arm(arm)
+    if sensors.kind != "ideal":
+        raise ConfigError("sensors.kind", sensors.kind,
+                          '"ideal" on the Exudyn plant (its accelerometer and gyro readings are modelled on the test arm only)')
     chain = SensorChain(sensors, dt, n + 1)
     limit = float(arm.actuator.torque_limit)
     lag = float(arm.actuator.lag)
@@ -93,6 +103,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     mean_share = lag / dt * (1.0 - decay) if lag > 0.0 else 0.0
     meas = np.full((n + 1, 3), np.nan)
     u_cmd = np.full(n + 1, np.nan)
+    status = np.zeros(n + 1)
     f = impact.sample_means(dt, n) if impact is not None else np.zeros(n)
     loop = {"lag_state": 0.0, "diverged": None}
 
@@ -111,6 +122,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
             if k == 0:
                 controller.reset(reading, 0.0)
             u = float(controller.step(reading))
+            status[k] = _status_word(controller)
         u_cmd[k] = u
         ua = min(max(u, -limit), limit)
         if lag <= 0.0:
@@ -141,6 +153,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         "meas1": meas[:, 0], "meas2": meas[:, 1], "meas3": meas[:, 2],
         "u_raw": u_cmd.copy(), "u": u_cmd, "torque": run.torque,
         "force": np.concatenate([f, [0.0]]),
+        "sensor_status": status,
     }
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_time = float(t[min(k_div, n)]) if diverged else float("nan")
@@ -156,6 +169,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         "actuator": {"torque_limit": limit, "lag": lag},
         "sensors": {"rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
                     "delay": sensors.delay, "seed": sensors.seed},
+        "sensor_faults": fault_summary(status[:k_div] if diverged else status, dt),
         "theta_ref": None if controller is None else np.asarray(controller.theta_ref, dtype=float),
         "exudyn": {"elements": system.N, "step": dt / options.substeps, "spectral_radius": options.spectral_radius,
                    "newton_iterations": run.newton_iterations, "jacobians": run.jacobians,
