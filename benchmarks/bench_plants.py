@@ -40,6 +40,15 @@ from flexarm.experiments.exudyn import impact_experiment_exudyn
 from flexarm.sim.exudyn_loop import simulate_exudyn
 
 
+def load() -> str:
+    """The machine's load average (1, 5, 15 min), printed beside every timing: the machine is shared."""
+    try:
+        with open("/proc/loadavg") as f:
+            return "load " + " ".join(f.read().split()[:3])
+    except OSError:
+        return "load unknown"
+
+
 def linear_case(arm, case, duration, impact, damping=None, method="compiled"):
     """``case`` on the linear plant, as shipped (``damping=None``) or with ``damping``."""
     ws = Workspace(arm)
@@ -61,7 +70,7 @@ def speed(arm, impact, kv):
     t0 = time.perf_counter()
     r = simulate_exudyn(arm, ctrl(), T, impact=impact, damping=kv)
     rows.append(("Exudyn, 20 ANCF elements, 1 ms steps", T / (time.perf_counter() - t0)))
-    print("1. the paper's ADRC in the loop (simulated s per wall s, higher is faster)")
+    print(f"1. the paper's ADRC in the loop (simulated s per wall s, higher is faster; {load()})")
     for label, rate in rows:
         print(f"   {label:40s} {rate:10.1f}")
     print(f"   Exudyn: {r.info['exudyn']['newton_iterations'] / (T / r.dt):.1f} Newton iterations per step, "
@@ -110,7 +119,7 @@ def cases(arm, impact, kv, duration, workers, names):
               f"{_fmt(mc, tip_settling_margins(rc)):>21s}")
     cpu = sum(r.info["cpu_time_s"] for r in exu.values())
     print(f"5. the whole experiment on Exudyn ({len(names)} cases x {duration:g} s, {workers} process(es)): "
-          f"{wall:.0f} s wall, {cpu:.0f} CPU s in the runs (wall on an idle machine ~ CPU / {workers})")
+          f"{wall:.0f} s wall, {cpu:.0f} CPU s in the runs (wall on an idle machine ~ CPU / {workers}; {load()})")
 
 
 def amplitude(arm, impact, kv, duration=15.0):
