@@ -39,6 +39,27 @@ def _provenance_note(ws, cases, given_gains) -> str:
     return note
 
 
+def _settle_cell(margin, diverged: bool) -> str:
+    if diverged:
+        return "diverges"
+    t = margin.settle_time
+    return "never" if math.isinf(t) else f"{t:.2f} ({margin.last_peak_ratio:.3f})"
+
+
+def cross_table(cross: dict, cases) -> str:
+    """Both plants' below-1-deg times (with the last excursion's peak over the band), peaks and the gap."""
+    rows = []
+    for name in cases:
+        g = cross[name]
+        rows.append([name, _settle_cell(g.linear, g.linear_diverged), _settle_cell(g.exudyn, g.exudyn_diverged),
+                     "-" if math.isnan(g.gap_s) else f"{g.gap_s:+.2f}", round(g.linear_peak_tip_deg, 2) + 0.0,
+                     round(g.exudyn_peak_tip_deg, 2) + 0.0,
+                     "-" if math.isnan(g.exudyn.after_ratio) else f"{g.exudyn.after_ratio:.3f}"])
+    return ("linear vs Exudyn, tip below 1 deg after [s] (last excursion's peak / 1 deg), same damping:\n"
+            + table(rows, ["case", "linear", "Exudyn", "gap [s]", "peak tip lin [deg]", "peak tip Exudyn [deg]",
+                           "Exudyn largest peak after / 1 deg"]))
+
+
 DRIVE_COLUMNS = [("peak_speed_mm_s", "peak speed [mm/s]"), ("peak_force_n", "peak force [N]"),
                  ("peak_duty", "peak duty [-]"), ("limit_fraction", "at a limit [-]"),
                  ("stuck_fraction", "screw stuck [-]"), ("thermal_duty", "thermal duty [-]"),
@@ -76,6 +97,13 @@ def register(sub) -> None:
     p.add_argument("--no-bound", action="store_true",
                    help="skip the actuator limit's lower bound on the settling time (a linear program, a few s)")
     p.add_argument("--quiet", action="store_true", help="no progress display on standard error")
+    p.add_argument("--plant", choices=["linear", "exudyn"], default="linear",
+                   help="the plant of the table: the linearised test arm (default) or the geometrically exact Exudyn "
+                        "arm (pip install exudyn; implies --cross-plant)")
+    p.add_argument("--cross-plant", action="store_true",
+                   help="run every case on both plants and add their below-1-deg times and margins side by side")
+    p.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="processes for the Exudyn runs (default 2)")
     add_json_flag(p)
     add_out_option(p)
     p.set_defaults(run=run)
@@ -83,8 +111,16 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_run_options(args)
+    if args.workers < 1:
+        from ..errors import ConfigError
+
+        raise ConfigError("--workers", args.workers, "a whole number of processes >= 1")
     if args.out:
         check_out_target(args.out)
+    if args.plant == "exudyn" or args.cross_plant:
+        from ..plant.exudyn import require_exudyn  # Exudyn only when asked
+
+        require_exudyn()
     from ..analysis.metrics import sensor_error_deg
     from ..experiments import compare
     from ._cases import workspace_from_args
@@ -104,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
             progress(f"[{i + 1}/{n}] {stage:<12} ({time.perf_counter() - started:5.1f} s)")
 
     res = compare(ws, None, args.duration, dt=args.dt, reference=args.reference, bound=not args.no_bound,
-                  progress=show)
+                  progress=show, plant=args.plant, cross_plant=args.cross_plant, workers=args.workers)
     cases, impact, results = res.cases, ws.impact, res.results
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
@@ -128,6 +164,8 @@ def run(args: argparse.Namespace) -> int:
     payload = {
         "arm": ws.arm.source,
         "gains": ws.gains.source,
+        "plant": res.plant,
+        "damping": ws.damping.describe(),
         "duration": args.duration,
         "reference": args.reference,
         "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
@@ -139,6 +177,8 @@ def run(args: argparse.Namespace) -> int:
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
                          "u_limit": results[name].u_limit, "tuned_for": tuned_for(ws, name)} for name in cases},
     }
+    if res.cross:
+        payload["cross_plant"] = {name: res.cross[name].as_dict() for name in cases}
     if args.out:
         from ..plots import run_plot, tip_overlay_plot
         from ._figures import save_png
@@ -155,7 +195,8 @@ def run(args: argparse.Namespace) -> int:
     limit = ws.arm.actuator.torque_limit
     text = [
         f"arm: {ws.arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
-        f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
+        f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles\n"
+        f"plant: {res.plant}   damping: {ws.damping.describe()}",
         "",
         table([case_row(tuned_label(ws, name), metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
                                                  _offset_cell(metrics[name]["tip_offset_tip_load_deg"])]
@@ -192,5 +233,7 @@ def run(args: argparse.Namespace) -> int:
                     "reading / time at the safe command: " + ", ".join(
                         f"{n} {metrics[n]['sensor_faults']} / {metrics[n]['safe_mode_s']:.3g} s" for n in cases
                         if metrics[n].get("sensor_faults")))
+    if res.cross:
+        text += ["", cross_table(res.cross, cases)]
     emit(args, payload, "\n".join(text))
     return 0
