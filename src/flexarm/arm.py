@@ -1281,8 +1281,39 @@ def default_arm_text() -> str:
     return resources.files("flexarm").joinpath("data/paper_arm.toml").read_text(encoding="utf-8")
 
 
+#: The values the paper does not give that a user's arm must not inherit: the template
+#: (:func:`template_arm_text`) leaves them out, so that they are derived from the user's arm
+#: (:data:`DERIVED_RULES`) and printed as assumed, unless the user writes them.
+_TEMPLATE_OMITS = {
+    "stiffness = 5.0e4             # ASSUMED: N m/rad\n":
+        "# stiffness = 5.0e4           # N m/rad; omitted: derived from your arm (the rigid arm on the spring at\n"
+        "                              # 10 x the beam's first frequency), and said by every command\n",
+    "damping = 50.0                # ASSUMED: N m s/rad\n":
+        "# damping = 50.0              # N m s/rad; omitted: derived (2.5 % of critical on that spring)\n",
+    "torque_limit = 40.0           # ASSUMED: N m, +- about the static holding torque\n":
+        "# torque_limit = 40.0         # N m, +- about the static holding torque; omitted: 0.6 x your arm's\n"
+        "                              # holding torque, said by every command (the paper's arm: 40 N m assumed)\n",
+}
+
+
+def template_arm_text() -> str:
+    """The file ``flexarm init`` writes for a user to edit: the built-in arm's text with the values
+    the paper does not give about the drive (cylinder stiffness and damping, the actuator limit)
+    left out, so that an edited arm gets values derived from itself, not the paper arm's."""
+    text = default_arm_text()
+    for line, replacement in _TEMPLATE_OMITS.items():
+        if line not in text:
+            raise AssertionError(f"the built-in arm file lost the line {line!r}")
+        text = text.replace(line, replacement)
+    return text.replace("# Copy this file (`flexarm init my_arm.toml`), edit it, and pass it to any subcommand.\n",
+                        "# Written by `flexarm init`: edit it and pass it to any subcommand.  The drive's values the\n"
+                        "# paper does not give are left out (derived from your arm); `flexarm init --example paper`\n"
+                        "# writes the paper's arm with them.\n")
+
+
 #: The packaged example arm files (``flexarm init --example NAME``) and what each one is.
 EXAMPLES = {
+    "paper": "the built-in paper arm, with every value the paper does not give (marked ASSUMED)",
     "cylinder": "the paper arm luffed by an electric cylinder (LINAK LA36 class)",
     "hydraulic": "the paper arm luffed by a hydraulic cylinder on a proportional valve",
     "chassis": "the electric cylinder's arm on a chassis that rocks at 3 Hz",
@@ -1293,6 +1324,8 @@ def example_arm_text(name: str) -> str:
     """The text of the packaged example arm file ``name`` (a key of :data:`EXAMPLES`)."""
     if name not in EXAMPLES:
         raise ConfigError("example", name, "one of " + ", ".join(EXAMPLES))
+    if name == "paper":
+        return default_arm_text()
     return resources.files("flexarm").joinpath(f"data/examples/{name}.toml").read_text(encoding="utf-8")
 
 

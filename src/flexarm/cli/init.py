@@ -6,13 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..arm import EXAMPLES, default_arm_text, example_arm_text
+from ..arm import EXAMPLES, example_arm_text, template_arm_text
 from ..errors import ConfigError
 from ._common import path_argument, write_text_atomic
 
 
 def register(sub) -> None:
-    p = sub.add_parser("init", help="write the built-in paper arm file to PATH (or standard output)")
+    p = sub.add_parser("init", help="write an arm file to edit (the paper arm's, its drive values left to be derived) to PATH "
+                                      "(or standard output)")
     p.add_argument("path", nargs="?", default=None, type=path_argument, help="file to write (refuses to overwrite without --force)")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.add_argument("--example", choices=EXAMPLES, default=None,
@@ -21,7 +22,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    text = default_arm_text() if args.example is None else example_arm_text(args.example)
+    text = template_arm_text() if args.example is None else example_arm_text(args.example)
     if args.path is None:
         sys.stdout.write(text)
         return 0
