@@ -19,6 +19,7 @@ import pyarrow as pa
 import pytest
 
 from flexarm.sweep import load_spec, run_sweep
+from flexarm.sweep.adapter import METRIC_FIELDS
 from flexarm.sweep.store import ResultStore
 
 from models import OTHER_ARM
@@ -156,8 +157,10 @@ def test_the_worst_rows_re_run_as_their_printed_commands(reference):
         assert done.returncode == 0, done.stderr
         metrics = json.loads(done.stdout)["metrics"]
         row = by_key[(worst["sample"], case)]
-        for key, value in metrics.items():
-            expected = row[key]
+        shared = [key for key in metrics if key in row]
+        assert set(METRIC_FIELDS) | {"verdict"} <= set(shared)
+        for key in shared:
+            value, expected = metrics[key], row[key]
             assert (value is None and not np.isfinite(expected)) or value == expected, (case, key, value, expected)
 
 

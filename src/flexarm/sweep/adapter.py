@@ -36,7 +36,7 @@ __all__ = ["Designs", "design_cases", "experiment_arm", "run_sample", "sample_me
 
 #: The meaning of a run (what this module runs on a sample, and how); part of a sweep's fingerprint,
 #: so that a folder written under another meaning is not resumed.  Raise it when that changes.
-ROWS_VERSION = 2
+ROWS_VERSION = 3
 #: The metrics of one run, in the order of the results' columns.
 METRIC_FIELDS = ("stable", "diverged", "diverged_time_s", "peak_tip_deg", "settle_3deg_s", "settle_1deg_s",
                  "peak_command", "rms_command", "saturated_fraction", "root_excursion_deg", "peak_torque",
@@ -165,11 +165,15 @@ def run_sample(designs: Designs, arm: ArmSpec, duration: float, names=None) -> d
 
 
 def sample_metrics(result) -> dict:
-    """``{metric: value}`` of one run, :data:`METRIC_FIELDS`, plus the impact's ``impact_peak_force``
-    [N] (the size it took on this sample's arm)."""
+    """``{metric: value}`` of one run, :data:`METRIC_FIELDS`, its ``verdict``
+    (:func:`flexarm.analysis.verdict.run_verdict` of the run alone, as ``flexarm simulate --vary``
+    gives it), plus the impact's ``impact_peak_force`` [N] (the size it took on this sample's arm)."""
     from ..analysis.metrics import run_metrics
+    from ..analysis.verdict import run_verdict
 
-    m = run_metrics(result).as_dict()
+    metrics = run_metrics(result)
+    m = metrics.as_dict()
     out = {k: m[k] for k in METRIC_FIELDS}
+    out["verdict"] = run_verdict(result, None, metrics).outcome
     out["impact_peak_force"] = float(result.info["impact"]["peak_force"])
     return out

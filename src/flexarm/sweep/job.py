@@ -25,9 +25,10 @@ from .spec import SweepSpec
 __all__ = ["WorkerState", "build_worker", "sample_rows", "OUTPUT_COLUMNS"]
 
 #: The columns after the inputs: the impact's size [N], the metrics, the verdict, the error.
-OUTPUT_COLUMNS = ("impact_peak_force", *METRIC_FIELDS, "passed", "error")
+OUTPUT_COLUMNS = ("impact_peak_force", *METRIC_FIELDS, "verdict", "passed", "error")
 
-_FAILED = {k: (False if k in ("stable", "diverged") else math.nan) for k in ("impact_peak_force", *METRIC_FIELDS)}
+_FAILED = {**{k: (False if k in ("stable", "diverged") else math.nan) for k in ("impact_peak_force", *METRIC_FIELDS)},
+           "verdict": None}
 
 
 @dataclass(eq=False)

@@ -45,7 +45,7 @@ def row_schema(spec: SweepSpec) -> pa.Schema:
     for name in OUTPUT_COLUMNS:
         if name in ("stable", "diverged", "passed"):
             fields.append(pa.field(name, pa.bool_(), nullable=False))
-        elif name == "error":
+        elif name in ("error", "verdict"):  # verdict: null for a sample that failed before its run
             fields.append(pa.field(name, pa.string()))
         else:
             assert name == "impact_peak_force" or name in METRIC_FIELDS
