@@ -129,6 +129,8 @@ def real_readings(angles, n: int = 3, field: str = "angles") -> np.ndarray:
     ConfigError
         Not ``n`` values.
     """
+    if type(angles) is np.ndarray and angles.dtype == np.float64 and angles.shape == (n,):
+        return angles.copy()  # the common case, fast
     if isinstance(angles, (str, bytes, Mapping)):
         raise InputTypeError(field, type(angles).__name__, f"{n} real numbers (absolute tilt angles [rad])")
     try:
@@ -163,6 +165,7 @@ class DiscreteController:
             raise ConfigError("fault_policy", type(policy).__name__, "a SensorFaultPolicy")
         self.fault_policy = policy
         self._fault_p = policy.parameters(self.dt)
+        self._fault_p.setflags(write=False)
         self.reset(self.theta_ref)
 
     @property
@@ -171,6 +174,7 @@ class DiscreteController:
         p = getattr(self, "_fault_p", None)
         if p is None:
             p = self._fault_p = self.fault_policy.parameters(self.dt)
+            p.setflags(write=False)
         return p
 
     def reset(self, angles, u: float = 0.0) -> None:
@@ -182,10 +186,13 @@ class DiscreteController:
         a = real_readings(angles, self.theta_ref.shape[0])
         if isinstance(u, (bool, complex, str)) or not math.isfinite(float(u)):
             raise ConfigError("u", u, "a finite command [N m]")
-        self._guard = sf.new_guard()
-        self._clean = np.empty(3)
-        self._status = sf.guard_reset(a, self.theta_ref, self.fault_parameters, self._guard, self._clean)
-        self._start(self._clean.copy(), float(u))
+        # the guard's arrays as Python lists here: the same functions, several times faster per sample
+        # than element access on numpy arrays (the compiled loop runs them on arrays)
+        self._guard = sf.new_guard().tolist()
+        self._guard_p = self.fault_parameters.tolist()
+        self._clean = [0.0, 0.0, 0.0]
+        self._status = sf.guard_reset(a.tolist(), self.theta_ref.tolist(), self._guard_p, self._guard, self._clean)
+        self._start(np.array(self._clean), float(u))
 
     def step(self, angles) -> float:
         """One sample: measured absolute angles [rad] -> applied command ``u`` [N m] (see
@@ -201,18 +208,18 @@ class DiscreteController:
         a = real_readings(angles, self.theta_ref.shape[0])
         if not hasattr(self, "_guard"):
             self.reset(self.theta_ref)
-        clean = self._clean
-        word = sf.guard_step(a, self.fault_parameters, self._guard, clean)
+        word = sf.guard_step(a.tolist(), self._guard_p, self._guard, self._clean)
+        clean = np.array(self._clean)
         if word & sf.RECOVERED:
-            self._start(clean.copy(), sf.SAFE_COMMAND)
+            self._start(clean, sf.SAFE_COMMAND)
         if word & sf.SAFE:
             u = sf.SAFE_COMMAND
             self.signals = {**self.signals, "u_raw": u, "u": u}
         else:
-            u = self._update(clean.copy())
-            if not math.isfinite(u):
+            u = self._update(clean)
+            if not (math.isfinite(u) and math.isfinite(self.signals.get("u_raw", u))):
                 word |= sf.COMMAND_FAULT
-                self._start(clean.copy(), sf.SAFE_COMMAND)
+                self._start(clean, sf.SAFE_COMMAND)
                 u = sf.SAFE_COMMAND
                 self.signals = {**self.signals, "u_raw": u, "u": u}
         self._status = word
