@@ -57,7 +57,8 @@ def test_guard_source_is_pinned_for_the_compiled_cache():
     from flexarm.plant.sensor_faults import inject
     from flexarm.sim import _kernel
 
-    got = hashlib.sha256((inspect.getsource(sf.guard_step) + inspect.getsource(inject)).encode()).hexdigest()
+    got = hashlib.sha256((inspect.getsource(sf.guard_step) + inspect.getsource(sf.predict_faulty)
+                          + inspect.getsource(inject)).encode()).hexdigest()
     assert got == _kernel.GUARD_SOURCE_SHA256, "guard_step changed: update GUARD_SOURCE_SHA256 in sim/_kernel.py"
 
 
@@ -165,8 +166,13 @@ def _split_form_commands(ctrl, readings, first):
     x = Ry @ (clean - ctrl.theta_ref)
     lim = math.inf if ctrl.u_limit is None else ctrl.u_limit
     us, words = [], []
+    Cp = ctrl.prediction_rows()
     for a in readings:
         w = sf.guard_step(a, p, g, clean)
+        if Cp is not None and w & 7 and not w & sf.SAFE:
+            for i in range(3):
+                if w & (1 << i):
+                    clean[i] = ctrl.theta_ref[i] + Cp[i] @ x   # the observer's predicted reading
         y = clean - ctrl.theta_ref
         if w & sf.RECOVERED:
             x = Ry @ y

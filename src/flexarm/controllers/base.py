@@ -210,6 +210,10 @@ class DiscreteController:
             self.reset(self.theta_ref)
         word = sf.guard_step(a.tolist(), self._guard_p, self._guard, self._clean)
         clean = np.array(self._clean)
+        if word & (sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3):
+            Cp = self.prediction_rows()
+            if Cp is not None:
+                sf.predict_faulty(word, Cp, self.state, self.theta_ref, clean)
         if word & sf.RECOVERED:
             self._start(clean, sf.SAFE_COMMAND)
         if word & sf.SAFE:
@@ -225,6 +229,11 @@ class DiscreteController:
         self._status = word
         self.signals["status"] = float(word)
         return u, word
+
+    def prediction_rows(self) -> np.ndarray | None:
+        """``Cp`` (3, nc): the observer's prediction of the three reading deviations for this sample
+        from the state, ``y_pred = Cp x_c`` (None: no observer of the readings; faulty readings are held)."""
+        return None
 
     @property
     def status(self) -> sf.SensorStatus:

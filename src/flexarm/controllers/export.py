@@ -64,6 +64,9 @@ class ControllerExport:
         Static torque that holds the arm at ``theta_ref`` [N m] (None: not known here).
     provenance : tuple of str
         Where the design comes from (arm, gains), one line each.
+    prediction : numpy.ndarray or None
+        ``(3, nc)`` the observer's predicted reading deviations ``Cp x`` that replace rejected
+        readings (None: rejected readings are held).
     """
 
     name: str
@@ -76,6 +79,7 @@ class ControllerExport:
     fault_policy: str = ""
     holding_torque: float | None = None
     provenance: tuple[str, ...] = ()
+    prediction: np.ndarray | None = None
 
     @property
     def dt(self) -> float:
@@ -116,9 +120,12 @@ def export_controller(controller, name: str = "controller", holding_torque: floa
                       if hasattr(controller, "fault_parameters") else policy.parameters(m.dt), dtype=float)
     if holding_torque is not None and not math.isfinite(holding_torque):
         raise ConfigError("holding_torque", holding_torque, "a finite torque [N m]")
+    rows = getattr(controller, "prediction_rows", None)
+    Cp = None if rows is None else rows()
     return ControllerExport(name, m, ref, u_limit, reset_y, reset_u, params, policy.describe(m.dt),
                             None if holding_torque is None else float(holding_torque),
-                            tuple(str(p) for p in provenance))
+                            tuple(str(p) for p in provenance),
+                            None if Cp is None else np.asarray(Cp, dtype=float).reshape(3, m.Ac.shape[0]))
 
 
 def to_dict(export: ControllerExport) -> dict:
@@ -137,6 +144,7 @@ def to_dict(export: ControllerExport) -> dict:
         "states": list(m.states),
         "Ac": m.Ac, "By": m.By, "Bu": m.Bu, "Cc": m.Cc, "Dy": m.Dy,
         "reset_y": export.reset_y, "reset_u": export.reset_u,
+        "prediction": export.prediction,
         "sensor_faults": {"policy": export.fault_policy, "parameters": export.fault_parameters,
                           "status_bits": dict(sf.STATUS_BITS), "safe_command": sf.SAFE_COMMAND},
         "provenance": list(export.provenance),
@@ -209,7 +217,7 @@ def to_c(export: ControllerExport, prefix: str = "flexarm") -> str:
  *   u_raw = Cc x + Dy y; u = clip(u_raw, +-u_limit); x <- Ac x + By y + Bu u.
  * Sensor faults ({_comment(export.fault_policy)}):
  *   a reading that is not finite, beyond the angle limit, or further from the sensor's last valid
- *   reading than the arm can move is not used (the last valid reading is held); after {n_fault}
+ *   reading than the arm can move is not used ({"the observer's prediction Cp x replaces it" if export.prediction is not None else "the last valid reading is held"}); after {n_fault}
  *   consecutive faulty samples, or a sensor stuck for {stuck} while another moves, the command
  *   is the safe command u = 0 (the holding torque only: hold the drive) with the state frozen; after
  *   {n_recover} consecutive valid samples the controller restarts by itself (bumpless from u = 0).
@@ -226,6 +234,7 @@ def to_c(export: ControllerExport, prefix: str = "flexarm") -> str:
 #define {P}_HOLDING_TORQUE {_c_number(0.0 if hold is None else hold)}
 {bits}
 #define {P}_GUARD_SIZE {sf.GUARD_SIZE}
+#define {P}_PREDICTS {0 if export.prediction is None else 1}
 typedef char {p}_needs_ieee_binary64_[(sizeof(double) == 8 && sizeof(unsigned long long) == 8) ? 1 : -1];
 
 static const double {p}_theta_ref[3] = {_c_array(export.theta_ref)};
@@ -237,6 +246,8 @@ static const double {p}_Cc[{P}_NC] = {_c_array(m.Cc)};
 static const double {p}_Dy[3] = {_c_array(m.Dy)};
 static const double {p}_Ry[{P}_NC][3] = {_c_array(export.reset_y)};
 static const double {p}_Ru[{P}_NC] = {_c_array(export.reset_u)};
+/* the observer's predicted reading deviations (Cp x) that replace a rejected reading ({P}_PREDICTS) */
+static const double {p}_Cp[3][{P}_NC] = {_c_array(np.zeros((3, nc)) if export.prediction is None else export.prediction)};
 /* the sensor-fault policy: angle limit [rad], jump per sample [rad], jump allowance [rad], stuck band [rad],
  * move band [rad], samples to safe mode, samples to stuck (1e15: off), samples to recover */
 static const double {p}_fault[8] = {_c_array(export.fault_parameters)};
@@ -335,6 +346,13 @@ static double {p}_step({p}_state *s, const double angles[3], const double target
     double clean[3], t[3], y[3], xn[{P}_NC], u = 0.0, u_raw = 0.0;
     unsigned w = {p}_guard_(s->g, angles, clean);
     w |= {p}_target_(target, t);
+    if ({P}_PREDICTS && (w & 7u) && !(w & {P}_SAFE))
+        for (int i = 0; i < 3; ++i)
+            if (w & (1u << i)) {{
+                double acc = t[i];
+                for (int j = 0; j < {P}_NC; ++j) acc += {p}_Cp[i][j] * s->x[j];
+                clean[i] = acc;
+            }}
     if (!{p}_finite_(holding_torque)) {{ holding_torque = {P}_HOLDING_TORQUE; w |= {P}_COMMAND_FAULT; }}
     if (w & {P}_RECOVERED) {p}_restart_(s->x, clean, t, 0.0);
     if (!(w & {P}_SAFE)) {{

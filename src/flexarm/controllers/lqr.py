@@ -264,6 +264,13 @@ class LQG(DiscreteController):
         self.signals = {"F": float(y[2]), "u_raw": u_raw, "u": u}
         return u
 
+    def prediction_rows(self) -> np.ndarray:
+        """``Cp = [Cy, 0]``: the estimator's predicted readings ``Cy xbar`` (a rejected reading is
+        replaced by it: the estimator coasts on its model for that sensor)."""
+        Cp = np.zeros((3, self.state.shape[0]))
+        Cp[:, :self.nx] = self.Cy
+        return Cp
+
     @property
     def state(self) -> np.ndarray:
         """The controller state ``x_c`` (the estimator's prediction for the next sample, then ``z``)."""

@@ -22,8 +22,10 @@ its state.  The policy, per sample ``k`` and sensor ``i``:
    (``[sensors] kind`` static or dynamic: their tilt comes from the specific force and swings with
    the arm's acceleration), the jump test is off and the range is atan2's, +-180 deg.
    A faulty reading is *not fed* to the
-   controller: it sees the sensor's last valid reading instead (a hold), and the sample counts as
-   faulty.
+   controller: it sees the sensor's last valid reading instead (a hold), or, for a controller with
+   an observer of the three readings (the LQG family: ``prediction_rows``, ``Cp``), its observer's
+   prediction of that reading for this sample, ``theta_ref_i + Cp_i . x_c`` (:func:`predict_faulty`;
+   the estimator then coasts on its model for that sensor); the sample counts as faulty.
 2. **A stuck sensor.**  A sensor whose reading stays within ``stuck_band = noise / 4`` of itself
    for ``stuck_time`` while another sensor moves (changes by more than
    ``move_band = max(3 noise + quantisation, move_min)`` within that time) is *stuck*; its
@@ -62,7 +64,7 @@ from ..errors import ConfigError
 
 __all__ = ["SensorFaultPolicy", "DEFAULT_POLICY", "SensorStatus", "SAFE_COMMAND", "FAULT_1", "FAULT_2", "FAULT_3",
            "STUCK", "SAFE", "RECOVERED", "COMMAND_FAULT", "STATUS_BITS", "GUARD_SIZE", "PARAM_SIZE", "new_guard",
-           "guard_reset", "guard_step", "describe_status"]
+           "guard_reset", "guard_step", "predict_faulty", "describe_status"]
 
 #: The safe command [N m]: no torque increment about the static holding torque (hold the drive).
 SAFE_COMMAND = 0.0
@@ -344,3 +346,16 @@ def _sensor_period(sensors) -> float:
     """The sensors' own output period [s]: ``1 / output_rate`` when they are slower than the loop."""
     rate = getattr(sensors, "output_rate", None)
     return 1.0 / rate if rate else sensors.dt
+
+
+def predict_faulty(word, Cp, xc, theta_ref, clean):
+    """The observer's prediction ``theta_ref_i + Cp[i] . xc`` [rad] in ``clean[i]`` for each sensor
+    ``i`` the status ``word`` rejects (not in safe mode: the state is frozen then)."""
+    if word & SAFE:
+        return
+    for i in range(3):
+        if word & (1 << i):
+            acc = theta_ref[i]
+            for j in range(xc.shape[0]):
+                acc += Cp[i, j] * xc[j]
+            clean[i] = acc

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step
+from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step, predict_faulty
 from ..plant.drive_step import drive_step
 from ..plant.sensor_faults import inject
 
@@ -35,7 +35,7 @@ __all__ = ["run_loop"]
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
               y_static, theta_ref, ref_dev, u_ff, noise, quant, delay, hold, div_limit,
-              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, drive_on, DPAR, DG, DLOG, has_faults, fcode):
+              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, drive_on, DPAR, DG, DLOG, has_faults, fcode, pred_on, Cp):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -91,6 +91,8 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
             u = uff
         if ctrl_on:
             word = _guard(fm, fp, g, clean)
+            if pred_on and word & 7:
+                _predict(word, Cp, xc, tgt, clean)
             if word & RECOVERED:
                 _restart(xc, Ry, clean, tgt)
             if not word & SAFE:
@@ -180,10 +182,10 @@ def _restart_py(xc, Ry, clean, theta_ref):
 #
 # numba's cache does not see a change in a function the cached one calls: the kernel's cache key
 # is this file and _run_loop's bytecode, not those of the functions it calls from other modules.
-# GUARD_SOURCE_SHA256 pins the source of controllers.sensor_faults.guard_step and
+# GUARD_SOURCE_SHA256 pins the source of controllers.sensor_faults.guard_step, predict_faulty and
 # plant.sensor_faults.inject (tests/test_faults.py checks it), so a change there forces an edit
 # here, which invalidates the cache.
-GUARD_SOURCE_SHA256 = "e70f95b46d31db03a73d35f88f2f6da6e4223f3d90bb789fd3edbde555704198"
+GUARD_SOURCE_SHA256 = "668b6a360a11f09f96d8b39d618fd23a106d12e48f95025954cc1ab232699735"
 # DRIVE_SOURCE_SHA256 does the same for plant.drive_step.drive_step (tests/test_drive.py checks it).
 DRIVE_SOURCE_SHA256 = "cc1cfe3fc7928aff207a8b8713d31b1674ec4aad3d005b703c08e972667f92d9"
 
@@ -193,8 +195,9 @@ _compiled = {}
 def _build(cache: bool):
     from numba import njit
 
-    global _guard, _restart, _drive_step, _inject
+    global _guard, _restart, _drive_step, _inject, _predict
     _guard = njit(cache=cache, fastmath=False, nogil=True)(guard_step)
+    _predict = njit(cache=cache, fastmath=False, nogil=True)(predict_faulty)
     _inject = njit(cache=cache, fastmath=False, nogil=True)(inject)
     _drive_step = njit(cache=cache, fastmath=False, nogil=True)(drive_step)
     _restart = njit(cache=cache, fastmath=False, nogil=True)(_restart_py)

@@ -579,11 +579,16 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
         inject(plan[0], meas0, np.full(3, np.nan))
         guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
+        rows = getattr(controller, "prediction_rows", None)
+        Cp = None if rows is None else rows()
+        prediction = (False, np.zeros((3, split.x0.shape[0]))) if Cp is None else (
+            True, np.asarray(Cp, dtype=float).reshape(3, split.x0.shape[0]))
         ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
     else:
         z1 = np.zeros(1)
         ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
         guard = controller_guard(None, None)
+        prediction = (False, np.zeros((3, 1)))
     z0 = plant.to_kernel(x0)
     # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
     arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
@@ -596,7 +601,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
                       float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
                       np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), drive is not None,
                       *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG,
-                      not faults.none, arr(plan))
+                      not faults.none, arr(plan), prediction[0], arr(prediction[1]))
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
