@@ -11,8 +11,8 @@ the sample is held), and the torque ``tau_s + u`` acts at O until the next sampl
 Two differences: ``dtheta_*`` are deviations from Exudyn's own static sag, and ``u_raw`` is the
 controller's limited command (the loop sees only ``step``).
 
-The damping is the calibrated ``"kelvin_voigt"`` model unless one is given
-(:func:`flexarm.plant.calibrate_damping`); its line is in ``info["damping"]``.
+The damping is the arm file's ``[damping]`` model unless one is given
+(:func:`flexarm.plant.build.arm_damping`, as on the linear plant); its line is in ``info["damping"]``.
 """
 
 from __future__ import annotations
@@ -26,9 +26,11 @@ import numpy as np
 from ..arm import ArmSpec
 from ..errors import ConfigError
 from ..plant import SensorChain, sensors_from_arm
-from ..plant.damping_models import DampingModel, calibrate_damping
+from ..plant.build import arm_damping
+from ..plant.damping_models import DampingModel
 from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
+from .loop import _status_word, fault_summary
 from .result import SIGNAL_UNITS, SimulationResult
 
 __all__ = ["simulate_exudyn", "DIVERGENCE_ANGLE"]
@@ -41,7 +43,8 @@ DIVERGENCE_ANGLE = math.radians(45.0)
 
 def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, impact: HalfSineImpact | None = None,
                     damping: DampingModel | None = None, root: str | None = None,
-                    options: ExudynOptions | None = None, name: str | None = None) -> SimulationResult:
+                    options: ExudynOptions | None = None, name: str | None = None,
+                    tracking=None) -> SimulationResult:
     """Run the sampled closed loop on the Exudyn arm from its static sag.
 
     Parameters
@@ -56,12 +59,15 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     impact : HalfSineImpact, optional
         The impact (its mean over each sample is applied, so the impulse is exact); None: no force.
     damping : DampingModel, optional
-        ``"kelvin_voigt"``; default :func:`flexarm.plant.calibrate_damping` for ``arm``.
+        Default: the arm file's (:func:`flexarm.plant.build.arm_damping`).
     root : str, optional
         ``"torque"`` or ``"locked"``; default ``"torque"`` with a controller, ``"locked"`` without.
     options : ExudynOptions, optional
     name : str, optional
         Controller name in the result.
+    tracking : flexarm.sim.Tracking, optional
+        A planned move: ``step(reading - angles[k])`` plus ``u_ff[k]`` at sample ``k``
+        (:mod:`flexarm.sim.tracking`); default: the constant target.
 
     Returns
     -------
@@ -71,7 +77,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     """
     options = ExudynOptions() if options is None else options
     root = ("locked" if controller is None else "torque") if root is None else root
-    damping = calibrate_damping(arm, "kelvin_voigt") if damping is None else damping
+    damping = arm_damping(arm) if damping is None else damping
     if controller is not None:
         dt = float(controller.dt)
     else:
@@ -81,10 +87,16 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     n = int(round(duration / dt))
     if n < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
+    sensors = sensors_from_arm(arm)
+    if sensors.kind != "ideal":
+        raise ConfigError("sensors.kind", sensors.kind, '"ideal" on the Exudyn plant (it gives the true angles; the '
+                                                         "inclinometers' inertial dynamics are the linear plant's)")
+    if arm.drive.is_cylinder or not arm.chassis.rigid:
+        raise ConfigError("drive.type", arm.drive.type, '"torque" with a rigid chassis on the Exudyn plant (the '
+                                                        "cylinder and the rocking chassis are the linear plant's)")
     system = ArmSystem(arm, root, damping, None if impact is None else impact.position, options)
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
-    sensors = sensors_from_arm(arm)
     if sensors.kind != "ideal":
         raise ConfigError("sensors.kind", sensors.kind,
                           '"ideal" on the Exudyn plant (its accelerometer and gyro readings are modelled on the test arm only)')
@@ -95,23 +107,34 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     mean_share = lag / dt * (1.0 - decay) if lag > 0.0 else 0.0
     meas = np.full((n + 1, 3), np.nan)
     u_cmd = np.full(n + 1, np.nan)
+    status = np.zeros(n + 1)
     f = impact.sample_means(dt, n) if impact is not None else np.zeros(n)
     loop = {"lag_state": 0.0, "diverged": None}
+    if tracking is not None:
+        from .tracking import Tracking
+
+        if not isinstance(tracking, Tracking):
+            raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
+        ref_dev, u_ff = tracking.padded(n + 1)
+    else:
+        ref_dev, u_ff = np.zeros((n + 1, 3)), np.zeros(n + 1)
+
+    ys = [float(a) for a in y_static]
 
     def sample(k: int, angles: np.ndarray) -> float | None:
-        dev = angles - y_static
-        bad = ~np.isfinite(dev) | (np.abs(dev) > DIVERGENCE_ANGLE)
-        if np.any(bad):
-            loop["diverged"] = (k, ("dtheta1", "dtheta_A2", "dtheta_tip")[int(np.argmax(bad))])
-            return None
+        for i in range(3):                   # plain floats: this runs once per sample
+            if not abs(angles[i] - ys[i]) <= DIVERGENCE_ANGLE:      # a NaN fails too
+                loop["diverged"] = (k, ("dtheta1", "dtheta_A2", "dtheta_tip")[i])
+                return None
         reading = chain.read(k, angles)
         meas[k] = reading
         if controller is None:
-            u = 0.0
+            u = float(u_ff[k])
         else:
             if k == 0:
                 controller.reset(reading, 0.0)
-            u = float(controller.step(reading))
+            u = float(controller.step(reading - ref_dev[k])) + float(u_ff[k])
+            status[k] = _status_word(controller)
         u_cmd[k] = u
         ua = min(max(u, -limit), limit)
         if lag <= 0.0:
@@ -142,6 +165,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         "meas1": meas[:, 0], "meas2": meas[:, 1], "meas3": meas[:, 2],
         "u_raw": u_cmd.copy(), "u": u_cmd, "torque": run.torque,
         "force": np.concatenate([f, [0.0]]),
+        "sensor_status": status,
     }
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_time = float(t[min(k_div, n)]) if diverged else float("nan")
@@ -157,6 +181,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         "actuator": {"torque_limit": limit, "lag": lag},
         "sensors": {"rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
                     "delay": sensors.delay, "seed": sensors.seed},
+        "sensor_faults": fault_summary(status[:k_div] if diverged else status, dt),
         "theta_ref": None if controller is None else np.asarray(controller.theta_ref, dtype=float),
         "exudyn": {"elements": system.N, "step": dt / options.substeps, "spectral_radius": options.spectral_radius,
                    "newton_iterations": run.newton_iterations, "jacobians": run.jacobians,

@@ -36,7 +36,8 @@ from ..plant.drive_step import LOG as DRIVE_LOG
 from ..plant.linearised import DRIVE_ROOT
 from ..plant.impact import HalfSineImpact
 from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
-from ..plant.sensors import SensorChain, SensorDynamics, Sensors, reading_noise, sensor_dynamics, sensors_from_arm
+from ..plant.sensors import (ONBOARD_MODES, OnBoard, SensorChain, SensorDynamics, Sensors, inertial_noise,
+                             sensor_dynamics, sensors_from_arm)
 from .result import SIGNAL_UNITS, SimulationResult
 from .tracking import Tracking
 
@@ -53,8 +54,8 @@ log = logging.getLogger(__name__)
 PLANT_SIGNALS = ("dtheta1", "dtheta_A2", "dtheta_tip", "tip_deflection", "torque")
 _TORQUE = PLANT_SIGNALS.index("torque")
 #: Rows appended after :data:`PLANT_SIGNALS` when the sensors have dynamics (kind ``static`` or
-#: ``dynamic``): what the three sensors read, deviations from their static reading [rad].
-SENSED_SIGNALS = ("sensed1", "sensed2", "sensed3")
+#: ``dynamic``): per sensor its filtered specific force and rate, deviations from rest [m/s^2, rad/s].
+SENSED_SIGNALS = tuple(f"sensed_{name}{i}" for i in (1, 2, 3) for name in ("fx", "fy", "rate"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,7 +104,7 @@ class DiscretePlant:
     @property
     def sensor_rows(self) -> np.ndarray:
         """The signal rows the three sensors read (the true angles, or the sensed rows)."""
-        return np.arange(3) if self.sensors is None else len(plant_signals(self.test_arm)) + np.arange(3)
+        return np.arange(3) if self.sensors is None else len(plant_signals(self.test_arm)) + np.arange(len(SENSED_SIGNALS))
 
     @property
     def sensor_static(self) -> np.ndarray:
@@ -148,8 +149,9 @@ def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0, sensors: SensorD
         Dy[:, 0] = io.D[:, 0]
     Aa = np.block([[A, np.zeros((nx, ns))], [sensors.B @ Cy, sensors.A]])
     Ba = np.vstack([B, sensors.B @ Dy])
-    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((3, nx)), sensors.C]])
-    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(3)])
+    ny = sensors.C.shape[0]
+    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((ny, nx)), sensors.C]])
+    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(ny)])
 
 
 def _arm_plant(test_arm: LinearisedArm, lag: float):
@@ -208,9 +210,9 @@ def drive_parameters(plant: "DiscretePlant") -> tuple[np.ndarray, np.ndarray] | 
     g = c_v @ plant.Ad @ V
     b, h = float(c_v @ plant.Bd[:, 0]), float(c_v @ plant.Bd[:, 1])
     lo, hi = drive.stroke
-    par = np.array([dl.motor_stall_force, dl.static_force, drive.friction_ratio, lo - dl.static_length,
+    par = np.array([dl.motor_stall_force, dl.static_force, drive.nut_friction, lo - dl.static_length,
                     hi - dl.static_length, b, h, names.index("drive_force"), names.index("nut_travel"), i_v, 0.0,
-                    drive.no_load_speed])
+                    drive.speed, 1.0 if drive.hydraulic else 0.0, drive.force_limit, drive.deadband])
     return par, np.ascontiguousarray(g)
 
 
@@ -480,7 +482,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             raise ConfigError("initial_state", init.shape, f"shape ({2 * n},)")
         x0[:2 * n] = init
     y_static = np.asarray(test_arm.static_angles, dtype=float)
-    noise = reading_noise(sensors, plant.sensors, dt, n_steps + 1)
+    noise = sensors.noise_samples(n_steps + 1)
     u_lim_ctrl = np.inf
     theta_ref = y_static.copy()
     if controller is not None:
@@ -529,7 +531,13 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if test_arm.drive is not None:
         for i, key in enumerate(DRIVE_SIGNALS):
             signals[key] = S[:, _TORQUE + 1 + i]
-    if drive is not None:
+    if drive is not None and test_arm.arm.drive.hydraulic:
+        spec = test_arm.arm.drive
+        signals["opening"] = DLOG[:, 0]
+        signals["flow_factor"] = DLOG[:, 2]
+        signals["load_pressure"] = (test_arm.drive.static_force + signals["drive_force"]) / spec.piston_area
+        signals["nut_stuck"] = DLOG[:, 3]
+    elif drive is not None:
         signals["duty"] = DLOG[:, 0]
         signals["screw_friction"] = DLOG[:, 1]
         signals["current"] = DLOG[:, 2] * test_arm.arm.drive.stall_current
@@ -574,8 +582,9 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
     STATUS = np.zeros(n_steps + 1)
     ZF = np.empty(plant.nx)
     plan = faults.plan(n_steps + 1, plant.dt) if not faults.none else np.zeros((1, 3))
+    onboard = _onboard(plant, sensors, n_steps + 1)
     if controller is not None:
-        meas0 = _initial_reading(plant, x0, noise[0], sensors)
+        meas0 = _initial_reading(plant, x0, noise[0], sensors, onboard)
         inject(plan[0], meas0, np.full(3, np.nan))
         guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
@@ -589,6 +598,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
         ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
         guard = controller_guard(None, None)
         prediction = (False, np.zeros((3, 1)))
+    SH = np.zeros((n_steps + 1, 3))
     z0 = plant.to_kernel(x0)
     # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
     arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
@@ -600,15 +610,24 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
                       np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), drive is not None,
-                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG,
-                      not faults.none, arr(plan), prediction[0], arr(prediction[1]))
+                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(15), np.zeros(1))), DLOG,
+                      not faults.none, arr(plan), int(onboard.mode), arr(onboard.p), arr(onboard.noise), SH,
+                      prediction[0], arr(prediction[1]))
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
 
-def _initial_reading(plant, x0, noise0, sensors) -> np.ndarray:
+def _onboard(plant, sensors, n_samples) -> OnBoard:
+    """The sensors' on-board computation for a run of ``n_samples``."""
+    if plant.sensors is None:
+        return OnBoard(0, np.zeros(11), plant.sensor_static, np.zeros((n_samples, 9)))
+    return OnBoard(ONBOARD_MODES[sensors.kind], plant.sensors.onboard_parameters(plant.dt), plant.sensor_static,
+                   inertial_noise(sensors, plant.dt, n_samples))
+
+
+def _initial_reading(plant, x0, noise0, sensors, onboard) -> np.ndarray:
     """The sensor reading at ``k = 0`` (noise sample 0 included), for the controller's bumpless reset."""
-    v = plant.sensor_static + (plant.Cs @ x0)[plant.sensor_rows] + noise0
+    v = onboard.step(0, (plant.Cs @ x0)[plant.sensor_rows]) + noise0
     q = sensors.quantisation
     return np.round(v / q) * q if q > 0.0 else v
 
@@ -625,10 +644,10 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
-    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise)
+    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise, _onboard(plant, sensors, n_steps + 1))
     plan = None if faults.none else faults.plan(n_steps + 1, plant.dt)
     held = np.full(3, np.nan)
-    rows, y_static = plant.sensor_rows, plant.sensor_static
+    rows = plant.sensor_rows
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
     for k in range(n_steps + 1):
@@ -637,7 +656,7 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
         bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
         if np.any(bad):
             return S, MEAS, URAW, UC, STATUS, ((1, k, int(np.argmax(bad))), x)
-        meas = chain.read(k, y_static + s[rows])
+        meas = chain.read(k, s[rows])
         if plan is not None:
             inject(plan[k], meas, held)
         MEAS[k] = meas
