@@ -30,12 +30,14 @@ COMMANDS = ["init", "modes", "equivalent", "design", "simulate", "compare", "tun
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
+EXIT_INFEASIBLE = 4
 EXIT_INTERNAL = 70
 EXIT_INTERRUPTED = 130
 EXIT_CODES = {
     EXIT_OK: "done",
     EXIT_BAD_INPUT: "bad input: an option, an arm or gains file, an output path (one line naming it)",
-    EXIT_DIVERGED: "a run diverged, or a search found nothing feasible (the verdict says which)",
+    EXIT_DIVERGED: "simulate: the run diverged or ended in a limit cycle (its verdict says which)",
+    EXIT_INFEASIBLE: "tune: no candidate is feasible at every point of the robustness set",
     EXIT_INTERNAL: "internal error: a bug in flexarm (one line; --debug shows the traceback)",
     EXIT_INTERRUPTED: "interrupted (Ctrl-C, SIGINT)",
 }

@@ -107,7 +107,11 @@ def check_out_file(option: str, path) -> None:
     from pathlib import Path
 
     p = Path(path)
-    if str(path) == "" or p.is_dir() or not p.resolve().parent.is_dir():
+    try:
+        usable = str(path) != "" and not p.is_dir() and p.resolve().parent.is_dir()
+    except OSError:  # a name too long, a loop of symlinks
+        usable = False
+    if not usable:
         raise ConfigError(option, str(path), "a file path in an existing folder")
 
 

@@ -40,9 +40,17 @@ def one_line(message: str, limit: int = MAX_MESSAGE) -> str:
 
 
 def path_argument(value: str) -> str:
-    """An argparse ``type`` for a path: not empty, no NUL byte."""
+    """An argparse ``type`` for a path: not empty, no NUL byte, names the system can hold (255 bytes
+    a name, 4096 the path)."""
     if value == "" or "\0" in value:
         raise argparse.ArgumentTypeError(f"{value!r} is not a path (expected a file or folder name)")
+    try:
+        encoded = [os.fsencode(part) for part in Path(value).parts]
+    except UnicodeError:
+        raise argparse.ArgumentTypeError("the path is not valid in this system's encoding") from None
+    if len(os.fsencode(value)) > 4096 or any(len(part) > 255 for part in encoded):
+        raise argparse.ArgumentTypeError(f"{one_line(value, 60)!r} is too long a path (at most 255 bytes a "
+                                         "name, 4096 in all)")
     return value
 
 
@@ -95,9 +103,12 @@ def write_text_atomic(option: str, path: str | Path, text: str) -> Path:
     written.  Returns the path (as given).
     """
     given = Path(path)
-    real = Path(os.path.realpath(given))
-    if str(path) == "" or real.is_dir() or not real.parent.is_dir():
-        raise ConfigError(option, str(path), "a file path in an existing folder")
+    try:
+        real = Path(os.path.realpath(given))
+        if str(path) == "" or real.is_dir() or not real.parent.is_dir():
+            raise ConfigError(option, str(path), "a file path in an existing folder")
+    except OSError as exc:  # a name too long, a loop of symlinks
+        raise ConfigError(option, str(path), f"a file path that can be used ({exc.strerror})") from None
     try:
         special = real.exists() and not real.is_file()
     except OSError:
@@ -199,11 +210,14 @@ def end_progress(message: str | None = None) -> None:
 def check_out_target(path: str | Path) -> Path:
     """The ``--out`` folder, checked before any work is done: not a file, and its parent exists."""
     target = Path(path)
-    if target.exists() and not target.is_dir():
-        raise ConfigError("--out", str(target), "a folder (a file of that name exists)")
-    parent = target.resolve().parent
-    if not parent.is_dir():
-        raise ConfigError("--out", str(target), f"a folder whose parent {parent} exists")
+    try:
+        if target.exists() and not target.is_dir():
+            raise ConfigError("--out", str(target), "a folder (a file of that name exists)")
+        parent = target.resolve().parent
+        if not parent.is_dir():
+            raise ConfigError("--out", str(target), f"a folder whose parent {parent} exists")
+    except OSError as exc:  # a name too long, a loop of symlinks
+        raise ConfigError("--out", str(target), f"a folder path that can be used ({exc.strerror})") from None
     return target
 
 
