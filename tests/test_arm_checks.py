@@ -201,3 +201,27 @@ def test_fingerprint_is_the_physical_content(paper_arm, tmp_path):
     assert copy.source != paper_arm.source and copy.is_paper_arm()
     assert not paper_arm.with_tip_mass(0.1).is_paper_arm()
     assert not default_arm().with_elevation_deg(31.0).is_paper_arm()
+
+
+def test_init_leaves_the_paper_arms_assumed_drive_values_to_derive(tmp_path, capsys):
+    """The new user's path: init, edit beam, section and tip, run; no paper limit stays silently."""
+    from flexarm.arm import arm_template_text
+
+    path = tmp_path / "mine.toml"
+    assert main(["init", str(path)]) == 0
+    text = path.read_text()
+    assert text == arm_template_text()
+    for old, new in [("length = 4.2 ", "length = 6.0 "), ("youngs_modulus = 27e9", "youngs_modulus = 70e9"),
+                     ("density = 2700.0", "density = 1600.0"), ("width = 0.030", "width = 0.035"),
+                     ("height = 0.020", "height = 0.050"), ("wall = 0.002", "wall = 0.0025"),
+                     ("mass = 0.0 ", "mass = 1.5 "), ("elevation_deg = 30.0", "elevation_deg = 40.0")]:
+        text = _edit(old, new, text)
+    path.write_text(text)
+    arm = load_arm(path)
+    assert {f for f, _, _ in arm.assumed} == {"actuator.torque_limit", "cylinder.stiffness", "cylinder.damping",
+                                              "damping.modal_ratio"}
+    assert arm.actuator.torque_limit == pytest.approx(ACTUATOR_LIMIT_FRACTION * holding_torque_estimate(arm))
+    assert arm.actuator.torque_limit > 100.0  # not the paper arm's 40 N m on a 190 N m arm
+    # the template unedited is the paper arm but for the derived values, within the rules' few per cent
+    plain = parse_arm(arm_template_text())
+    assert plain.actuator.torque_limit == pytest.approx(40.0, rel=0.05) and not plain.is_paper_arm()

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from flexarm.arm import default_arm_text
+from flexarm.arm import arm_template_text, default_arm_text
 from flexarm.cli import main
 
 
@@ -74,7 +74,7 @@ def test_bad_option(capsys):
 def test_init_writes_default_and_refuses_overwrite(tmp_path, capsys):
     path = tmp_path / "my_arm.toml"
     assert run_cli(capsys, "init", str(path))[0] == 0
-    assert path.read_text() == default_arm_text()
+    assert path.read_text() == arm_template_text()
     code, _, err = run_cli(capsys, "init", str(path))
     assert code == 2 and "--force" in err
     assert run_cli(capsys, "init", str(path), "--force")[0] == 0

@@ -52,6 +52,7 @@ __all__ = [
     "parse_arm",
     "default_arm",
     "default_arm_text",
+    "arm_template_text",
     "read_toml",
     "parse_toml",
     "holding_torque_estimate",
@@ -763,6 +764,31 @@ MAX_FILE_BYTES = 1_000_000
 MAX_DEPTH = 4
 #: The longest string value an input file may hold [characters].
 MAX_STRING = 4096
+
+
+#: The lines of the paper arm's file that ``flexarm init`` comments out: values the paper assumed for
+#: its arm, which on another arm are derived from it instead (:data:`DERIVED_RULES`).
+TEMPLATE_DERIVED = ("modal_ratio = ", "stiffness = ", "damping = ", "torque_limit = ")
+
+
+def arm_template_text() -> str:
+    """The arm file ``flexarm init`` writes: the paper arm's, with the values it assumed for its own
+    arm (actuator limit, locked cylinder, modal damping) commented out, so that an edited copy gets
+    values derived from the user's arm (and says so) rather than the paper's."""
+    out, table, noted = [], "", set()
+    for line in default_arm_text().splitlines():
+        stripped = line.strip()
+        if stripped.startswith("["):
+            table = stripped.split("]")[0].strip("[")
+        if table in ("damping", "cylinder", "actuator") and stripped.startswith(TEMPLATE_DERIVED):
+            if table not in noted:
+                out.append("# the paper arm's value(s), commented out: flexarm derives them from this arm and says "
+                           "so; give yours here")
+                noted.add(table)
+            out.append(f"# {line}")
+            continue
+        out.append(line)
+    return "\n".join(out) + "\n"
 
 
 def parse_toml(text: str, field: str, shown: str = "<file>", what: str = "file") -> dict:

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import os
 
-# Before numpy is imported: the linear algebra here is small, and on a 2-core machine OpenBLAS's
-# thread pool costs more than it gives (measured: benchmarks/bench_cli_threads.py).
+# Before numpy is imported: the matrices here are small (tens of states), and on a 2-core machine
+# OpenBLAS's thread pool costs more than it gives; a user's own setting wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
