@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 
 from flexarm.analysis import loop_analysis, nyquist_response
 from flexarm.analysis.metrics import run_metrics
+from flexarm.analysis.verdict import Verdict, run_verdict
 from flexarm.beam import beam_modes, sensor_placement
 from flexarm.cli import main
 from flexarm.controllers.design import sample_plant
@@ -104,15 +105,29 @@ def test_a_run_on_another_arm_names_that_arm(runs, other_arm):
     assert fig.axes[3].get_xlim()[1] == pytest.approx(action_window(result))
 
 
-def test_the_verdict_is_read_from_the_results_when_they_carry_one(runs):
+def test_the_verdict_given_is_the_one_drawn(runs):
     result = runs[("paper", "adrc_tuned")]
     m = run_metrics(result)
-    with_verdict = types.SimpleNamespace(**m.as_dict(), verdict="limit cycle")
-    o = outcome(result, with_verdict)
-    assert o.verdict == "limit cycle" and o.text().startswith("limit cycle (at the limit")
-    fig = run_plot(result, metrics=with_verdict, case="x")
+    cycle = Verdict("limit cycle", "the command at the limit 80 % of the tail", 0.8)
+    o = outcome(result, m, cycle)
+    assert o.verdict == "limit cycle" and o.text() == "limit cycle (at the limit 80 % of the last tenth)"
+    fig = run_plot(result, metrics=m, verdict=cycle, case="x")
     assert "limit cycle" in _title(fig)
-    assert outcome(result, m).verdict == "settled"
+    assert any("the command at the limit 80 % of the tail" in t.get_text() for t in fig.axes[2].texts)
+    assert fig.axes[3].get_xlim()[1] == pytest.approx(result.t[-1])  # not settled: the whole run
+    assert outcome(result, m).verdict == run_verdict(result, None, m).outcome == "settled"
+
+
+def test_an_electric_cylinders_command_is_its_duty(runs):
+    import dataclasses
+
+    result = runs[("paper", "adrc_tuned")]
+    duty = np.clip(result["u"] / result.u_limit, -1.0, 1.0)
+    driven = dataclasses.replace(result, root="drive", signals={**result.signals, "duty": duty})
+    command = run_plot(driven).axes[3]
+    assert command.get_ylabel() == "motor duty\n[-]"
+    assert np.array_equal(command.lines[0].get_ydata(), duty[: len(command.lines[0].get_ydata())])
+    assert {abs(line.get_ydata()[0]) for line in command.lines[1:3]} == {1.0}
 
 
 def test_run_plot_draws_on_the_callers_axes(runs):
@@ -135,6 +150,13 @@ def test_tip_overlay_labels_every_run_with_its_verdict(runs, paper_arm):
     assert zoom.get_xlim()[1] == pytest.approx(action_window(results["adrc_tuned"]))
     assert full.get_xlim()[1] == pytest.approx(12.0)
     assert "paper arm" in _title(fig)
+
+
+def test_tip_overlay_on_another_arm(runs, other_arm):
+    result = runs[("other", "adrc_tuned")]
+    fig = tip_overlay_plot({"adrc_tuned": result}, arm=other_arm)
+    assert "test arm: 3.6 m, 0.3 kg" in _title(fig) and "paper" not in _title(fig)
+    assert _labels(fig.axes[0])[0].startswith(f"adrc_tuned: {outcome(result).verdict}")
 
 
 # ----------------------------------------------------------------------------- loops
@@ -281,9 +303,10 @@ def test_the_commands_write_valid_pngs(tmp_path, capsys):
     assert main(["modes", "--out", str(out)]) == 0
     _valid_png(out / "modes.png")
     out = tmp_path / "sim"
-    assert main(["simulate", "--controller", "pid_paper", "--duration", "4", "--out", str(out)]) == 0
+    assert main(["simulate", "--controller", "pid_paper", "--duration", "4", "--out", str(out)]) == 3  # diverged
     _valid_png(out / "run.png")
     out = tmp_path / "cmp"
+    capsys.readouterr()
     assert main(["compare", "--duration", "4", "--no-bound", "--quiet", "--out", str(out), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for name in data["cases"]:
@@ -345,3 +368,18 @@ def test_only_the_cli_picks_a_matplotlib_backend():
     pattern = re.compile(r"^\s*(import matplotlib\.pyplot|from matplotlib import pyplot|matplotlib\.use\()", re.M)
     offenders = [str(p.relative_to(src)) for p in src.rglob("*.py") if pattern.search(p.read_text())]
     assert offenders == ["cli/_figures.py"]
+
+
+def test_the_stabilisation_diagram_marks_the_picked_modes(tmp_path, other_arm):
+    from flexarm.identify import identify, read_log, synthetic_log
+    from flexarm.identify.plots import stabilisation_plot
+
+    path = tmp_path / "decay.csv"
+    synthetic_log(other_arm, 30.0, 20.0, noise_deg=0.05, seed=3).to_csv(path)
+    result = identify(read_log(path), other_arm)
+    fig = stabilisation_plot(result.identification, arm=other_arm)
+    assert isinstance(fig, Figure)
+    ax = fig.axes[0]
+    picked = sorted(line.get_xdata()[0] for line in ax.lines if line.get_color() == "C3")
+    assert picked == pytest.approx(sorted(m.frequency for m in result.identification.modes))
+    assert "test arm: 3.6 m, 0.3 kg" in ax.get_title() and "decay.csv" in ax.get_title()

@@ -7,11 +7,16 @@ The public file format (see ``data/paper_arm.toml``)::
     [beam]         length, youngs_modulus, density, elements
     [beam.section] shape = "rect_tube" (width, height, wall) | "custom" (area, second_moment)
     [tip]          mass
-    [damping]      modal_ratio
+    [damping]      model = "modal" | "kelvin_voigt" | "rayleigh", modal_ratio, coefficient
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, max_torque, lag
-    [sensors]      rate, noise_deg, quantisation_deg, delay, seed
+    [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
+                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg,
+                   accel_gate; injected faults: dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor,
+                   stuck_at, stuck_for, faults_from, faults_until
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
+    [drive]        type ("torque" | "electric_cylinder"), anchor, attach, stroke, the cylinder's data
+    [chassis]      stiffness, damping, inertia (absent: rigid)
 
 Angles are degrees in the file and radians inside (``ArmSpec.elevation``).
 
@@ -27,7 +32,6 @@ Variants are made with :func:`dataclasses.replace`, e.g.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import os
 import stat
@@ -40,6 +44,7 @@ from typing import Any, Callable
 from .errors import ConfigError
 
 __all__ = [
+    "DAMPING_MODELS",
     "Section",
     "RootSpec",
     "BeamSpec",
@@ -47,12 +52,20 @@ __all__ = [
     "ActuatorSpec",
     "SensorSpec",
     "ImpactSpec",
+    "DriveSpec",
+    "ChassisSpec",
+    "DRIVE_TYPES",
+    "DRIVE_KEYS",
     "ArmSpec",
     "load_arm",
     "parse_arm",
     "default_arm",
     "default_arm_text",
-    "arm_template_text",
+    "EXAMPLES",
+    "example_arm",
+    "example_arm_text",
+    "check_drive",
+    "rigid_holding_torque",
     "read_toml",
     "parse_toml",
     "holding_torque_estimate",
@@ -66,6 +79,9 @@ __all__ = [
 
 
 # ----------------------------------------------------------------------------- parts
+
+#: The beam damping models of ``[damping] model`` (:mod:`flexarm.plant.damping_models`).
+DAMPING_MODELS = ("modal", "kelvin_voigt", "rayleigh")
 
 
 @dataclass(frozen=True)
@@ -209,6 +225,31 @@ class SensorSpec:
         Transport delay [s].
     seed : int
         Seed of the noise generator.
+    kind : str
+        What the sensors measure: ``"ideal"`` (the true angle), ``"static"`` (accelerometer-only
+        tilt) or ``"dynamic"`` (accelerometer and gyro fused on board); see
+        :mod:`flexarm.plant.sensors`.  The values below left None take the kind's preset.
+    output_rate : float or None
+        The sensors' own output rate [Hz] (None: ``rate``).
+    filter_hz : float or None
+        Internal low-pass cutoff of the accelerometer and gyro [Hz].
+    fusion_time : float or None
+        Complementary-filter crossover time constant [s] (``dynamic``).
+    accel_noise : float or None
+        Accelerometer noise density [(m/s^2)/sqrt(Hz)].
+    gyro_noise : float or None
+        Gyro noise density [(rad/s)/sqrt(Hz)].
+    gyro_bias : float or None
+        Standard deviation of each gyro's constant bias [rad/s].
+    misalignment : float
+        Mounting misalignment of the sensor frames [rad].
+    accel_gate : float or None
+        Acceleration rejection of the fusion, a fraction of g (0: off).
+    dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from, faults_until
+        Sensor faults injected in simulations (:mod:`flexarm.plant.sensor_faults`): dropouts per
+        second per sensor [1/s] and their length [s], whole NaN frames per second [1/s], a stuck
+        sensor (1 rod 1, 2 A2, 3 tip; 0 none) from ``stuck_at`` [s] for ``stuck_for`` [s] (0: to
+        the end), the window of the random faults [s] (``faults_until = 0``: to the end).
     """
 
     rate: float = 1000.0
@@ -216,6 +257,23 @@ class SensorSpec:
     quantisation: float = 0.0
     delay: float = 0.0
     seed: int = 0
+    kind: str = "ideal"
+    output_rate: float | None = None
+    filter_hz: float | None = None
+    fusion_time: float | None = None
+    accel_noise: float | None = None
+    gyro_noise: float | None = None
+    gyro_bias: float | None = None
+    misalignment: float = 0.0
+    accel_gate: float | None = None
+    dropout_rate: float = 0.0
+    dropout_burst: float = 0.0
+    nan_frame_rate: float = 0.0
+    stuck_sensor: int = 0
+    stuck_at: float = 0.0
+    stuck_for: float = 0.0
+    faults_from: float = 0.0
+    faults_until: float = 0.0
 
     @property
     def dt(self) -> float:
@@ -246,6 +304,248 @@ class ImpactSpec:
     peak_force: float | None = None
 
 
+#: The drives of ``[drive] type``: today's ideal torque at O, a lead-screw electric cylinder, or a
+#: hydraulic cylinder on a proportional valve.
+DRIVE_TYPES = ("torque", "electric_cylinder", "hydraulic_cylinder")
+#: The keys of each cylinder type besides the geometry (``anchor``, ``attach``, ``stroke``) and the
+#: mounts (``axial_stiffness``, ``axial_damping``).
+DRIVE_KEYS = {
+    "electric_cylinder": ("no_load_speed", "stall_force", "efficiency", "lead", "rotor_inertia", "voltage",
+                          "stall_current", "rated_force", "duty_rating"),
+    "hydraulic_cylinder": ("piston_area", "supply_pressure", "tank_pressure", "flow_gain", "valve_time_constant",
+                           "deadband", "bulk_modulus", "dead_volume", "leakage"),
+}
+
+
+@dataclass(frozen=True)
+class DriveSpec:
+    """The luffing drive: an ideal torque at O (``type = "torque"``) or an electric cylinder.
+
+    The cylinder is a pin-to-pin strut from the chassis ``anchor`` to a point on rod 1 at
+    ``attach`` from O.  Its length and moment arm follow from the elevation of rod 1 relative to
+    the chassis (:meth:`length`, :meth:`moment_arm`; law of cosines).  The electric cylinder is a
+    DC motor driving a lead screw: at duty ``d`` in [-1, 1] it extends at
+    ``no_load_speed * (d - F / stall_force)`` against a load ``F`` (its torque-speed line), the
+    screw's friction is a Coulomb force ``(1/efficiency - 1) |F|`` (so that the load cannot drive
+    it back when ``efficiency < 0.5``: self-locking), the rotor and screw inertia reflect to the
+    nut as ``rotor_inertia (2 pi / lead)^2`` and the screw, mounts and chassis points are one
+    axial spring and damper.
+
+    Attributes
+    ----------
+    type : str
+        One of :data:`DRIVE_TYPES`.
+    anchor : tuple of float
+        Chassis pin ``(x, y)`` relative to O [m] (x toward the boom, y up).
+    attach : float or None
+        Distance of the rod pin from O along rod 1 [m] (None: at O', the root's length).
+    stroke : tuple of float
+        Pin-to-pin length limits ``(shortest, longest)`` [m].
+    no_load_speed : float
+        Extension speed at full duty without load [m/s].
+    stall_force : float
+        Thrust at full duty and zero speed, raising (screw losses included) [N].
+    efficiency : float
+        Forward efficiency of screw and gear [-]; below 0.5 the screw is self-locking.
+    lead : float
+        Nut travel per motor revolution (gear and spindle) [m].
+    rotor_inertia : float
+        Rotor, gear and screw inertia referred to the motor shaft [kg m^2].
+    axial_stiffness : float
+        Screw, mounts and chassis points in series [N/m].
+    axial_damping : float
+        [N s/m].
+    voltage : float
+        Supply voltage [V] (the current is reported against ``stall_current``).
+    stall_current : float
+        Motor current at full duty and zero speed [A].
+    rated_force : float or None
+        The catalogue's rated thrust [N] for the thermal duty (None: half the stall force).
+    duty_rating : float
+        The catalogue's thermal duty cycle at rated thrust [-].
+    piston_area : float
+        Hydraulic: the piston's effective area, the same both ways (a symmetric cylinder) [m^2].
+    supply_pressure, tank_pressure : float
+        Hydraulic: [Pa].
+    flow_gain : float
+        Hydraulic: the valve's flow at full opening without load [m^3/s].
+    valve_time_constant : float
+        Hydraulic: the valve's first-order lag [s] (the flow's, in the model).
+    deadband : float
+        Hydraulic: the valve's overlap, a fraction of the opening [-].
+    bulk_modulus : float
+        Hydraulic: the oil's effective bulk modulus (hoses included) [Pa].
+    dead_volume : float
+        Hydraulic: the oil of each chamber and its line at its end of the stroke [m^3].
+    leakage : float
+        Hydraulic: the valve's and the piston's flow-pressure coefficient [m^3/(s Pa)].
+
+    The hydraulic cylinder uses the same nut model (:meth:`nut_mass` ...): the nut is the oil's
+    displaced volume over the piston area, driven at ``flow_gain / piston_area`` per unit opening
+    with the leakage as its damping (``piston_area^2 / leakage``) and the valve's lag as its
+    inertia; the oil column (:meth:`oil_stiffness`) is a spring in series with the mounts; the
+    flow falls with the load pressure as ``sqrt(1 - sign(x) p_L / (p_s - p_t))`` (the loop's step).
+    """
+
+    type: str = "torque"
+    anchor: tuple[float, float] = (0.0, 0.0)
+    attach: float | None = None
+    stroke: tuple[float, float] = (0.0, 0.0)
+    no_load_speed: float = 0.05
+    stall_force: float = 3000.0
+    efficiency: float = 0.3
+    lead: float = 0.001
+    rotor_inertia: float = 1.0e-5
+    axial_stiffness: float = 5.0e6
+    axial_damping: float = 2000.0
+    voltage: float = 24.0
+    stall_current: float = 40.0
+    rated_force: float | None = None
+    duty_rating: float = 0.2
+    piston_area: float = 1.26e-3
+    supply_pressure: float = 1.6e7
+    tank_pressure: float = 0.0
+    flow_gain: float = 1.0e-4
+    valve_time_constant: float = 0.01
+    deadband: float = 0.02
+    bulk_modulus: float = 7.0e8
+    dead_volume: float = 1.0e-4
+    leakage: float = 2.0e-12
+
+    @property
+    def is_cylinder(self) -> bool:
+        """True for a cylinder (not the ideal torque)."""
+        return self.type != "torque"
+
+    @property
+    def self_locking(self) -> bool:
+        """True when the load cannot drive the screw back (``efficiency < 0.5``)."""
+        return self.efficiency < 0.5
+
+    @property
+    def friction_ratio(self) -> float:
+        """The screw's Coulomb friction per newton of axial load, ``1/efficiency - 1`` [-]."""
+        return 1.0 / self.efficiency - 1.0
+
+    @property
+    def motor_stall_force(self) -> float:
+        """The motor's stall force at the nut without screw friction, ``stall_force / efficiency`` [N]."""
+        return self.stall_force / self.efficiency
+
+    @property
+    def reflected_mass(self) -> float:
+        """Rotor, gear and screw inertia reflected to the nut, ``J (2 pi / lead)^2`` [kg]."""
+        return self.rotor_inertia * (2.0 * math.pi / self.lead) ** 2
+
+    @property
+    def hydraulic(self) -> bool:
+        return self.type == "hydraulic_cylinder"
+
+    # -- the nut model common to both cylinders (see the class text)
+
+    @property
+    def speed(self) -> float:
+        """The nut's speed at full command without load [m/s]."""
+        return self.flow_gain / self.piston_area if self.hydraulic else self.no_load_speed
+
+    @property
+    def nut_damping(self) -> float:
+        """The nut's damping: the motor line's ``F_i0 / v0``, or ``A^2 / leakage`` [N s/m]."""
+        return self.piston_area ** 2 / self.leakage if self.hydraulic else self.motor_stall_force / self.no_load_speed
+
+    @property
+    def command_force(self) -> float:
+        """The force on the nut per unit of command [N]: ``F_i0``, or ``nut_damping * speed``."""
+        return self.nut_damping * self.speed if self.hydraulic else self.motor_stall_force
+
+    @property
+    def nut_mass(self) -> float:
+        """The nut's inertia: the reflected rotor, or ``nut_damping * valve_time_constant`` [kg]."""
+        return self.nut_damping * self.valve_time_constant if self.hydraulic else self.reflected_mass
+
+    @property
+    def nut_friction(self) -> float:
+        """The Coulomb friction per newton of load [-] (0 for the hydraulic cylinder)."""
+        return 0.0 if self.hydraulic else self.friction_ratio
+
+    @property
+    def force_limit(self) -> float:
+        """The thrust at full command and zero speed [N]: the stall force, or ``(p_s - p_t) A``."""
+        if self.hydraulic:
+            return (self.supply_pressure - self.tank_pressure) * self.piston_area
+        return self.stall_force
+
+    def oil_stiffness(self, length: float) -> float:
+        """The oil column's stiffness at pin-to-pin ``length`` [N/m]:
+        ``beta A^2 (1/V_A + 1/V_B)``, ``V_A = V_0 + A (L - L_min)``, ``V_B = V_0 + A (L_max - L)``."""
+        A, lo, hi = self.piston_area, self.stroke[0], self.stroke[1]
+        va = self.dead_volume + A * (length - lo)
+        vb = self.dead_volume + A * (hi - length)
+        return self.bulk_modulus * A * A * (1.0 / va + 1.0 / vb)
+
+    def series_stiffness(self, length: float) -> float:
+        """The nut-to-pin stiffness [N/m]: the mounts, and for hydraulics the oil column in series."""
+        if not self.hydraulic:
+            return self.axial_stiffness
+        return 1.0 / (1.0 / self.oil_stiffness(length) + 1.0 / self.axial_stiffness)
+
+    @property
+    def rated(self) -> float:
+        """The rated thrust [N] of the thermal duty."""
+        return 0.5 * self.stall_force if self.rated_force is None else self.rated_force
+
+    def attach_distance(self, root_length: float) -> float:
+        """The rod pin's distance from O [m] (``attach``, default O' at ``root_length``)."""
+        return root_length if self.attach is None else self.attach
+
+    def length(self, angle: float, root_length: float) -> float:
+        """Pin-to-pin length [m] at rod-1 angle ``angle`` [rad] relative to the chassis:
+        ``L^2 = a^2 + |A|^2 - 2 a (x_A cos(angle) + y_A sin(angle))``."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        return math.sqrt(a * a + xa * xa + ya * ya - 2.0 * a * (xa * math.cos(angle) + ya * math.sin(angle)))
+
+    def moment_arm(self, angle: float, root_length: float) -> float:
+        """``dL/dangle`` [m]: the torque at O per newton of thrust (> 0 when extending raises rod 1)."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        return a * (xa * math.sin(angle) - ya * math.cos(angle)) / self.length(angle, root_length)
+
+    def moment_arm_slope(self, angle: float, root_length: float) -> float:
+        """``d^2L/dangle^2`` [m/rad]."""
+        a = self.attach_distance(root_length)
+        xa, ya = self.anchor
+        r = self.moment_arm(angle, root_length)
+        return (a * (xa * math.cos(angle) + ya * math.sin(angle)) - r * r) / self.length(angle, root_length)
+
+
+@dataclass(frozen=True)
+class ChassisSpec:
+    """The chassis under O: a rotation about O with a spring, a damper and an inertia.
+
+    Attributes
+    ----------
+    stiffness : float
+        [N m/rad]; ``inf`` is a rigid chassis (the default).
+    damping : float
+        [N m s/rad].
+    inertia : float
+        About O [kg m^2].
+    """
+
+    stiffness: float = math.inf
+    damping: float = 0.0
+    inertia: float = 0.0
+
+    @property
+    def rigid(self) -> bool:
+        return not math.isfinite(self.stiffness)
+
+    def frequency(self) -> float:
+        """The chassis' own rocking frequency (arm removed) ``sqrt(k/J) / 2 pi`` [Hz]."""
+        return math.sqrt(self.stiffness / self.inertia) / (2.0 * math.pi) if not self.rigid else math.inf
+
+
 @dataclass(frozen=True)
 class ArmSpec:
     """A complete, validated arm in SI units.
@@ -259,11 +559,24 @@ class ArmSpec:
     tip_mass : float
         Point mass at the tip [kg].
     modal_damping : float
-        Damping ratio of every beam mode [-].
+        Damping ratio of every beam mode [-] (the ``"modal"`` damping model's coefficient).
+    damping_model : str
+        How the beam dissipates (:data:`DAMPING_MODELS`, :mod:`flexarm.plant.damping_models`):
+        ``"modal"`` (``modal_damping`` on every mode), ``"kelvin_voigt"`` (a bending moment
+        proportional to the curvature rate) or ``"rayleigh"`` (mass- and stiffness-proportional,
+        equal ratios on modes 1 and 2).
+    damping_coefficient : float or None
+        The coefficient of ``"kelvin_voigt"`` (``beta`` [s]) or ``"rayleigh"`` (the ratio of modes 1
+        and 2 [-]); None: calibrated to the paper's free decay (9 deg at the tip to below 1 deg in
+        90 s, motor locked).  Not used by ``"modal"``.
     cylinder : CylinderSpec
     actuator : ActuatorSpec
     sensors : SensorSpec
     impact : ImpactSpec
+    drive : DriveSpec
+        The luffing drive (default: the ideal torque at O).
+    chassis : ChassisSpec
+        The chassis under O (default: rigid).
     gravity : float
         [m/s^2].
     source : str
@@ -278,10 +591,14 @@ class ArmSpec:
     beam: BeamSpec
     tip_mass: float = 0.0
     modal_damping: float = 0.0033
+    damping_model: str = "modal"
+    damping_coefficient: float | None = None
     cylinder: CylinderSpec = field(default_factory=lambda: CylinderSpec(5.0e4, 50.0))
     actuator: ActuatorSpec = field(default_factory=lambda: ActuatorSpec(40.0))
     sensors: SensorSpec = field(default_factory=SensorSpec)
     impact: ImpactSpec = field(default_factory=ImpactSpec)
+    drive: DriveSpec = field(default_factory=DriveSpec)
+    chassis: ChassisSpec = field(default_factory=ChassisSpec)
     gravity: float = 9.81
     source: str = "<built-in paper arm>"
     assumed: tuple = ()
@@ -296,21 +613,23 @@ class ArmSpec:
         _check_range("arm.elevation_deg", elevation_deg, -90.0, 90.0)
         return replace(self, elevation=math.radians(elevation_deg))
 
+    def with_damping_model(self, model: str, coefficient: float | None = None) -> "ArmSpec":
+        """Same arm with another beam damping model (``coefficient`` None: calibrated, see
+        :attr:`damping_coefficient`; ``"modal"`` takes its ratio from ``modal_damping``)."""
+        _one_of("damping.model", model, DAMPING_MODELS)
+        if coefficient is not None:
+            if model == "modal":
+                raise ConfigError("damping.coefficient", coefficient,
+                                  'no value with model = "modal" (its ratio is damping.modal_ratio)')
+            _nonnegative("damping.coefficient", coefficient)
+        return replace(self, damping_model=model, damping_coefficient=None if coefficient is None else float(coefficient))
+
     def with_tip_mass(self, tip_mass: float) -> "ArmSpec":
         """Same arm with another tip mass [kg]."""
         _number("tip.mass", tip_mass)
         if not tip_mass >= 0.0:
             raise ConfigError("tip.mass", tip_mass, "a mass >= 0 kg")
         return replace(self, tip_mass=float(tip_mass))
-
-    def fingerprint(self) -> str:
-        """A hash of the arm's physical content (every field but ``source`` and ``assumed``) [hex, 16]."""
-        physical = {k: v for k, v in self.__dict__.items() if k not in ("source", "assumed")}
-        return hashlib.sha256(repr(sorted(physical.items())).encode()).hexdigest()[:16]
-
-    def is_paper_arm(self) -> bool:
-        """Whether this arm is physically the built-in paper arm (its :meth:`fingerprint`)."""
-        return self.fingerprint() == _paper_fingerprint()
 
 
 # ----------------------------------------------------------------------------- schema
@@ -392,6 +711,18 @@ def _seed(name: str, value: Any) -> int:
     return value
 
 
+def _sensor_kind(name: str, value: Any) -> str:
+    if value not in ("ideal", "static", "dynamic"):
+        raise ConfigError(name, value, 'one of "ideal", "static", "dynamic"')
+    return value
+
+
+def _one_of(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ConfigError(name, value, "one of " + ", ".join(f'"{c}"' for c in choices))
+    return value
+
+
 def _shape(name: str, value: Any) -> str:
     if value not in ("rect_tube", "custom"):
         raise ConfigError(name, value, 'one of "rect_tube", "custom"')
@@ -424,7 +755,11 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "second_moment": (False, None, _positive),
     },
     "tip": {"mass": (False, 0.0, _nonnegative)},
-    "damping": {"modal_ratio": (False, None, _damping_ratio)},
+    "damping": {
+        "model": (False, "modal", lambda name, value: _one_of(name, value, DAMPING_MODELS)),
+        "modal_ratio": (False, None, _damping_ratio),
+        "coefficient": (False, None, _nonnegative),
+    },
     "cylinder": {
         "stiffness": (False, None, _positive),
         "damping": (False, None, _nonnegative),
@@ -440,6 +775,24 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "quantisation_deg": (False, 0.0, _between(0.0, 10.0)),
         "delay": (False, 0.0, _between(0.0, 1.0)),
         "seed": (False, 0, _seed),
+        "kind": (False, "ideal", _sensor_kind),
+        "output_rate": (False, None, _between(0.1, 1.0e5)),
+        "filter_hz": (False, None, _between(0.01, 1.0e4)),
+        "fusion_time": (False, None, _between(1e-3, 100.0)),
+        "accel_noise": (False, None, _between(0.0, 1.0)),
+        "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
+        "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
+        "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
+        # injected sensor faults (flexarm.plant.sensor_faults)
+        "dropout_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "dropout_burst": (False, 0.0, _between(0.0, 10.0)),
+        "nan_frame_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "stuck_sensor": (False, 0, lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
+        "stuck_at": (False, 0.0, _between(0.0, 1.0e6)),
+        "stuck_for": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_from": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_until": (False, 0.0, _between(0.0, 1.0e6)),
+        "accel_gate": (False, None, _between(0.0, 10.0)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -592,6 +945,158 @@ def _check_plausible_arm(root: "RootSpec", beam: "BeamSpec", tip_mass: float, el
 SECTION_KEYS = {"rect_tube": ("width", "height", "wall"), "custom": ("area", "second_moment")}
 
 
+# ----------------------------------------------------------------------------- the drive and the chassis
+
+
+def _drive_type(name: str, value: Any) -> str:
+    if value not in DRIVE_TYPES:
+        raise ConfigError(name, value, "one of " + ", ".join(f'"{t}"' for t in DRIVE_TYPES))
+    return value
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ConfigError(name, value, "two numbers [a, b]")
+    return (_number(f"{name}[0]", value[0]), _number(f"{name}[1]", value[1]))
+
+
+def _efficiency(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if not 0.05 <= v <= 0.98:
+        raise ConfigError(name, value, "an efficiency in [0.05, 0.98]")
+    return v
+
+
+_DRIVE_DEFAULTS = DriveSpec()
+DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
+    "drive": {
+        "type": (False, "torque", _drive_type),
+        "anchor": (False, None, _pair),
+        "attach": (False, None, _positive),
+        "stroke": (False, None, _pair),
+        "no_load_speed": (False, _DRIVE_DEFAULTS.no_load_speed, _positive),
+        "stall_force": (False, _DRIVE_DEFAULTS.stall_force, _positive),
+        "efficiency": (False, _DRIVE_DEFAULTS.efficiency, _efficiency),
+        "lead": (False, _DRIVE_DEFAULTS.lead, _positive),
+        "rotor_inertia": (False, _DRIVE_DEFAULTS.rotor_inertia, _positive),
+        "axial_stiffness": (False, _DRIVE_DEFAULTS.axial_stiffness, _positive),
+        "axial_damping": (False, _DRIVE_DEFAULTS.axial_damping, _nonnegative),
+        "voltage": (False, _DRIVE_DEFAULTS.voltage, _positive),
+        "stall_current": (False, _DRIVE_DEFAULTS.stall_current, _positive),
+        "rated_force": (False, None, _positive),
+        "duty_rating": (False, _DRIVE_DEFAULTS.duty_rating, _fraction_open),
+        "piston_area": (False, _DRIVE_DEFAULTS.piston_area, _positive),
+        "supply_pressure": (False, _DRIVE_DEFAULTS.supply_pressure, _positive),
+        "tank_pressure": (False, _DRIVE_DEFAULTS.tank_pressure, _nonnegative),
+        "flow_gain": (False, _DRIVE_DEFAULTS.flow_gain, _positive),
+        "valve_time_constant": (False, _DRIVE_DEFAULTS.valve_time_constant, _between(1e-4, 1.0)),
+        "deadband": (False, _DRIVE_DEFAULTS.deadband, _between(0.0, 0.5)),
+        "bulk_modulus": (False, _DRIVE_DEFAULTS.bulk_modulus, _positive),
+        "dead_volume": (False, _DRIVE_DEFAULTS.dead_volume, _positive),
+        "leakage": (False, _DRIVE_DEFAULTS.leakage, _positive),
+    },
+    "chassis": {
+        "stiffness": (False, None, _positive),
+        "damping": (False, 0.0, _nonnegative),
+        "inertia": (False, None, _positive),
+    },
+}
+
+
+def rigid_holding_torque(arm: "ArmSpec") -> float:
+    """The torque at O [N m] that holds the arm straight at its elevation (gravity, no sag): the
+    estimate the drive's strength is checked against before any work."""
+    r, b = arm.root, arm.beam
+    lever = r.mass * r.centroid + b.mass * (r.length + b.length / 2.0) + arm.tip_mass * (r.length + b.length)
+    return arm.gravity * math.cos(arm.elevation) * lever
+
+
+def check_drive(arm: "ArmSpec") -> None:
+    """Check that ``arm.drive`` can hold ``arm`` at its elevation (one line naming the key).
+
+    A cylinder's anchor may not lie on the line of rod 1 (no moment arm), its stroke must reach
+    the static elevation, its stall force times the moment arm must exceed the torque that holds
+    the straight arm, its stroke must be ordered and positive.
+
+    Raises
+    ------
+    ConfigError
+    """
+    d = arm.drive
+    if not d.is_cylinder:
+        return
+    a = d.attach_distance(arm.root.length)
+    xa, ya = d.anchor
+    th = arm.elevation
+    off_line = xa * math.sin(th) - ya * math.cos(th)     # distance of the anchor from rod 1's line
+    if abs(off_line) < 1e-3:
+        raise ConfigError("drive.anchor", list(d.anchor),
+                          f"a chassis pin off the line of rod 1 at {math.degrees(th):g} deg (it is {abs(off_line):.2g} m "
+                          "from it: no moment arm)")
+    lo, hi = d.stroke
+    if not 0.0 < lo < hi:
+        raise ConfigError("drive.stroke", list(d.stroke), "two pin-to-pin lengths 0 < shortest < longest [m]")
+    length = d.length(th, arm.root.length)
+    if not lo <= length <= hi:
+        raise ConfigError("drive.stroke", list(d.stroke),
+                          f"a stroke that reaches the static elevation {math.degrees(th):g} deg (pin-to-pin "
+                          f"{length:.4g} m there, with anchor {list(d.anchor)} and attach {a:g} m)")
+    hold = rigid_holding_torque(arm)
+    reach = d.force_limit * abs(d.moment_arm(th, arm.root.length))
+    if reach <= abs(hold):
+        need = abs(hold) / abs(d.moment_arm(th, arm.root.length))
+        why = f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)"
+        if d.hydraulic:
+            raise ConfigError("drive.supply_pressure", d.supply_pressure,
+                              f"a pressure that holds the arm: above {need / d.piston_area + d.tank_pressure:.4g} Pa "
+                              f"on the {d.piston_area:g} m^2 piston {why}")
+        raise ConfigError("drive.stall_force", d.stall_force, f"a thrust that holds the arm: above {need:.4g} N {why}")
+    if d.hydraulic and not d.supply_pressure > d.tank_pressure:
+        raise ConfigError("drive.tank_pressure", d.tank_pressure, f"a pressure below the supply's {d.supply_pressure:g} Pa")
+
+
+def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
+    """``arm`` with the file's ``[drive]`` and ``[chassis]`` (checked; a cylinder's locked spring
+    ``[cylinder]`` derived from its axial stiffness and moment arm)."""
+    dr = t["drive"]
+    if dr["type"] == "torque":
+        given = [k for k in dr if k != "type" and k in doc.get("drive", {})]
+        if given:
+            raise ConfigError(f"drive.{given[0]}", doc["drive"][given[0]], 'no such key for type = "torque"')
+        drive = DriveSpec()
+    else:
+        for key in ("anchor", "stroke"):
+            if dr[key] is None:
+                raise ConfigError(f"drive.{key}", None, f'a value (required for type = "{dr["type"]}")')
+        other = [k for t, keys in DRIVE_KEYS.items() if t != dr["type"] for k in keys]
+        given = [k for k in other if k in doc.get("drive", {})]
+        if given:
+            raise ConfigError(f"drive.{given[0]}", doc["drive"][given[0]], f'no such key for type = "{dr["type"]}"')
+        drive = DriveSpec(**dr)
+    ch = t["chassis"]
+    if "chassis" in doc:
+        for key in ("stiffness", "inertia"):
+            if ch[key] is None:
+                raise ConfigError(f"chassis.{key}", None, "a value (required in a [chassis] table)")
+        chassis = ChassisSpec(ch["stiffness"], ch["damping"], ch["inertia"])
+    else:
+        chassis = ChassisSpec()
+    arm = replace(arm, drive=drive, chassis=chassis)
+    check_drive(arm)
+    if drive.is_cylinder:
+        if "cylinder" in doc:
+            raise ConfigError("[cylinder]", doc["cylinder"],
+                              "no table with a cylinder drive (its locked spring comes from drive.axial_stiffness)")
+        r = drive.moment_arm(arm.elevation, arm.root.length)
+        k = drive.series_stiffness(drive.length(arm.elevation, arm.root.length))
+        arm = replace(arm, cylinder=CylinderSpec(k * r * r, drive.axial_damping * r * r),
+                      assumed=tuple(a for a in arm.assumed if not a[0].startswith("cylinder.")))
+    return arm
+
+
+SCHEMA.update(DRIVE_SCHEMA)
+
+
 def _table(doc: dict, path: str) -> dict:
     node: Any = doc
     for part in path.split("."):
@@ -684,6 +1189,10 @@ def _build(doc: dict, source: str) -> ArmSpec:
     imp = t["impact"]
     cyl = t["cylinder"]
     act = t["actuator"]
+    dmp = t["damping"]
+    if dmp["model"] == "modal" and dmp["coefficient"] is not None:
+        raise ConfigError("damping.coefficient", dmp["coefficient"],
+                          'no value with model = "modal" (its ratio is damping.modal_ratio)')
     root = RootSpec(r["length"], r["mass"], centroid, inertia)
     beam = BeamSpec(b["length"], b["youngs_modulus"], b["density"], section, b["elements"])
     elevation, gravity, tip_mass = math.radians(t["arm"]["elevation_deg"]), t["arm"]["gravity"], t["tip"]["mass"]
@@ -697,13 +1206,15 @@ def _build(doc: dict, source: str) -> ArmSpec:
     if t["damping"]["modal_ratio"] is None:
         t["damping"]["modal_ratio"] = DEFAULT_MODAL_RATIO
         assumed.append(("damping.modal_ratio", DEFAULT_MODAL_RATIO, DERIVED_RULES["damping.modal_ratio"]))
-    return ArmSpec(
+    arm = ArmSpec(
         elevation=elevation,
         gravity=gravity,
         root=root,
         beam=beam,
         tip_mass=tip_mass,
         modal_damping=t["damping"]["modal_ratio"],
+        damping_model=dmp["model"],
+        damping_coefficient=dmp["coefficient"],
         cylinder=CylinderSpec(cyl["stiffness"], cyl["damping"]),
         actuator=ActuatorSpec(act["torque_limit"], act["lag"]),
         sensors=SensorSpec(
@@ -712,12 +1223,24 @@ def _build(doc: dict, source: str) -> ArmSpec:
             quantisation=math.radians(s["quantisation_deg"]),
             delay=s["delay"],
             seed=s["seed"],
+            kind=s["kind"],
+            output_rate=s["output_rate"],
+            filter_hz=s["filter_hz"],
+            fusion_time=s["fusion_time"],
+            accel_noise=s["accel_noise"],
+            gyro_noise=None if s["gyro_noise_deg"] is None else math.radians(s["gyro_noise_deg"]),
+            gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
+            misalignment=math.radians(s["misalignment_deg"]),
+            accel_gate=s["accel_gate"],
+            **{k: s[k] for k in ("dropout_rate", "dropout_burst", "nan_frame_rate", "stuck_sensor", "stuck_at",
+                                 "stuck_for", "faults_from", "faults_until")},
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),
         source=source,
         assumed=tuple(assumed),
     )
+    return _drive_and_chassis(arm, doc, t)
 
 
 def _derived_defaults(root, beam, tip_mass, elevation, gravity, act: dict, cyl: dict) -> dict:
@@ -758,37 +1281,65 @@ def default_arm_text() -> str:
     return resources.files("flexarm").joinpath("data/paper_arm.toml").read_text(encoding="utf-8")
 
 
+#: The values the paper does not give that a user's arm must not inherit: the template
+#: (:func:`template_arm_text`) leaves them out, so that they are derived from the user's arm
+#: (:data:`DERIVED_RULES`) and printed as assumed, unless the user writes them.
+_TEMPLATE_OMITS = {
+    "stiffness = 5.0e4             # ASSUMED: N m/rad\n":
+        "# stiffness = 5.0e4           # N m/rad; omitted: derived from your arm (the rigid arm on the spring at\n"
+        "                              # 10 x the beam's first frequency), and said by every command\n",
+    "damping = 50.0                # ASSUMED: N m s/rad\n":
+        "# damping = 50.0              # N m s/rad; omitted: derived (2.5 % of critical on that spring)\n",
+    "torque_limit = 40.0           # ASSUMED: N m, +- about the static holding torque\n":
+        "# torque_limit = 40.0         # N m, +- about the static holding torque; omitted: 0.6 x your arm's\n"
+        "                              # holding torque, said by every command (the paper's arm: 40 N m assumed)\n",
+}
+
+
+def template_arm_text() -> str:
+    """The file ``flexarm init`` writes for a user to edit: the built-in arm's text with the values
+    the paper does not give about the drive (cylinder stiffness and damping, the actuator limit)
+    left out, so that an edited arm gets values derived from itself, not the paper arm's."""
+    text = default_arm_text()
+    for line, replacement in _TEMPLATE_OMITS.items():
+        if line not in text:
+            raise AssertionError(f"the built-in arm file lost the line {line!r}")
+        text = text.replace(line, replacement)
+    return text.replace("# Copy this file (`flexarm init my_arm.toml`), edit it, and pass it to any subcommand.\n",
+                        "# Written by `flexarm init`: edit it and pass it to any subcommand.  The drive's values the\n"
+                        "# paper does not give are left out (derived from your arm); `flexarm init --example paper`\n"
+                        "# writes the paper's arm with them.\n")
+
+
+#: The packaged example arm files (``flexarm init --example NAME``) and what each one is.
+EXAMPLES = {
+    "paper": "the built-in paper arm, with every value the paper does not give (marked ASSUMED)",
+    "cylinder": "the paper arm luffed by an electric cylinder (LINAK LA36 class)",
+    "hydraulic": "the paper arm luffed by a hydraulic cylinder on a proportional valve",
+    "chassis": "the electric cylinder's arm on a chassis that rocks at 3 Hz",
+}
+
+
+def example_arm_text(name: str) -> str:
+    """The text of the packaged example arm file ``name`` (a key of :data:`EXAMPLES`)."""
+    if name not in EXAMPLES:
+        raise ConfigError("example", name, "one of " + ", ".join(EXAMPLES))
+    if name == "paper":
+        return default_arm_text()
+    return resources.files("flexarm").joinpath(f"data/examples/{name}.toml").read_text(encoding="utf-8")
+
+
+def example_arm(name: str) -> ArmSpec:
+    """The packaged example arm ``name`` (:data:`EXAMPLES`)."""
+    return parse_arm(example_arm_text(name), source=f"<example {name}>")
+
+
 #: The largest input file (arm, gains, sweep spec) flexarm reads [bytes].
 MAX_FILE_BYTES = 1_000_000
 #: The deepest nesting of tables and arrays an input file may have (the schemas need 3).
 MAX_DEPTH = 4
 #: The longest string value an input file may hold [characters].
 MAX_STRING = 4096
-
-
-#: The lines of the paper arm's file that ``flexarm init`` comments out: values the paper assumed for
-#: its arm, which on another arm are derived from it instead (:data:`DERIVED_RULES`).
-TEMPLATE_DERIVED = ("modal_ratio = ", "stiffness = ", "damping = ", "torque_limit = ")
-
-
-def arm_template_text() -> str:
-    """The arm file ``flexarm init`` writes: the paper arm's, with the values it assumed for its own
-    arm (actuator limit, locked cylinder, modal damping) commented out, so that an edited copy gets
-    values derived from the user's arm (and says so) rather than the paper's."""
-    out, table, noted = [], "", set()
-    for line in default_arm_text().splitlines():
-        stripped = line.strip()
-        if stripped.startswith("["):
-            table = stripped.split("]")[0].strip("[")
-        if table in ("damping", "cylinder", "actuator") and stripped.startswith(TEMPLATE_DERIVED):
-            if table not in noted:
-                out.append("# the paper arm's value(s), commented out: flexarm derives them from this arm and says "
-                           "so; give yours here")
-                noted.add(table)
-            out.append(f"# {line}")
-            continue
-        out.append(line)
-    return "\n".join(out) + "\n"
 
 
 def parse_toml(text: str, field: str, shown: str = "<file>", what: str = "file") -> dict:
@@ -893,10 +1444,3 @@ def default_arm() -> ArmSpec:
     return parse_arm(default_arm_text(), source="<built-in paper arm>")
 
 
-_PAPER_FINGERPRINT: list[str] = []
-
-
-def _paper_fingerprint() -> str:
-    if not _PAPER_FINGERPRINT:
-        _PAPER_FINGERPRINT.append(default_arm().fingerprint())
-    return _PAPER_FINGERPRINT[0]

@@ -24,7 +24,7 @@ from ._common import end_progress, one_line
 __all__ = ["main", "build_parser", "EXIT_CODES"]
 
 # Subcommand modules, in the order of the pipeline.
-COMMANDS = ["init", "modes", "equivalent", "design", "simulate", "compare", "tune", "export", "identify", "sweep", "report"]
+COMMANDS = ["init", "modes", "equivalent", "design", "simulate", "compare", "tune", "export", "identify", "sweep", "report", "move"]
 
 #: The exit statuses of ``flexarm``.
 EXIT_OK = 0

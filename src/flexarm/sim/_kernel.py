@@ -4,14 +4,22 @@ One sample ``k`` (``t_k = k dt``), in this order:
 
 1. plant signals ``s_k = Cm z_k`` (the torque row's feedthrough is added in step 5);
 2. divergence check on the three tilt-angle deviations (non-finite or beyond the bound);
-3. sensors: the true angles ``static + s_k[0:3]`` delayed by ``delay`` samples, plus noise,
-   quantised, held for ``hold`` samples;
+3. sensors: what each computes on board (:class:`flexarm.plant.sensors.OnBoard`, the same
+   steps): ``ideal`` the static angle plus ``s_k[rows]`` (rows 0..2, the true angles); else from
+   the filtered specific force and rate (the rows of the sensors' low-pass appended to the plant)
+   ``atan2``, and for ``dynamic`` the complementary filter; that value delayed by ``delay``
+   samples, plus noise, quantised, held for ``hold`` samples;
+   then the injected faults of the plan ``fcode``
+   (:func:`flexarm.plant.sensor_faults.inject`, this very function compiled);
 4. controller: the readings through the sensor-fault guard
    (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled): on
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
-   in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref``,
-   ``u_raw = Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
-   ``xc <- Ac xc + By y + Bu u``; then the actuator ``u_a = clip(u, +-u_lim_act)``;
+   in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref - ref_dev[k]``,
+   ``u_raw = u_ff[k] + Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
+   ``xc <- Ac xc + By y + Bu (u - u_ff[k])``; then the actuator ``u_a = clip(u, +-u_lim_act)``, or with a
+   drive (``drive_on``) ``u_a = drive_step(u, ...)`` (:mod:`flexarm.plant.drive_step`, its log in
+   ``DLOG[k]``) (``ref_dev``, ``u_ff``: a planned move, :mod:`flexarm.sim.tracking`, zeros for a
+   constant target; without a controller ``u = u_ff[k]``);
 5. log, then ``z_{k+1} = Ad z_k + Bm_u u_a + Bm_f f_k`` (block-tridiagonal modal ``Ad`` or dense);
    states below 1e-200 are flushed to zero (subnormal numbers are slow).
 """
@@ -21,14 +29,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step
+from ..plant.drive_step import drive_step
+from ..plant.sensor_faults import inject
 
 __all__ = ["run_loop"]
 
 
 def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
               ctrl_on, Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
-              y_static, theta_ref, noise, quant, delay, hold, div_limit,
-              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF):
+              y_static, theta_ref, ref_dev, u_ff, noise, quant, delay, hold, div_limit,
+              fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, drive_on, DPAR, DG, DLOG, has_faults, fcode,
+              smode, sp, inoise, SH):
     nz = z0.shape[0]
     ns = Cm.shape[0]
     nc = xc0.shape[0]
@@ -38,7 +49,10 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
     xcn = np.empty(nc)
     y = np.zeros(3)
     meas = np.zeros(3)
+    fm = np.zeros(3)
+    held = np.full(3, np.nan)
     clean = np.zeros(3)
+    tgt = np.zeros(3)
     for k in range(n_steps + 1):
         # 1. plant signals
         for i in range(ns):
@@ -53,30 +67,57 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
                 for j in range(nz):
                     ZF[j] = z[j]
                 return 1, k, i
-        # 3. sensors
+        # 3. sensors: what each computes on board (plant.sensors.OnBoard), then the bus
+        for i in range(3):
+            if smode == 0:
+                SH[k, i] = y_static[i] + S[k, rows[i]]
+            else:
+                fx = sp[2 * i] + S[k, rows[3 * i]] + inoise[k, 3 * i]
+                fy = sp[2 * i + 1] + S[k, rows[3 * i + 1]] + inoise[k, 3 * i + 1]
+                ta = np.arctan2(fx, fy)
+                if smode == 1:
+                    SH[k, i] = ta
+                else:
+                    w = S[k, rows[3 * i + 2]] + inoise[k, 3 * i + 2]
+                    if k == 0:
+                        SH[k, i] = ta + sp[7] * w
+                    elif sp[8] > 0.0 and np.hypot(fx - sp[9] * np.sin(SH[k - 1, i]),
+                                                  fy - sp[9] * np.cos(SH[k - 1, i])) > sp[8]:
+                        SH[k, i] = SH[k - 1, i] + sp[10] * w
+                    else:
+                        SH[k, i] = sp[6] * SH[k - 1, i] + (1.0 - sp[6]) * (ta + sp[7] * w)
         if k % hold == 0:
             kd = k - delay
             if kd < 0:
                 kd = 0
             for i in range(3):
-                v = y_static[i] + S[kd, i] + noise[k, i]
+                v = SH[kd, i] + noise[k, i]
                 if quant > 0.0:
                     v = np.round(v / quant) * quant
                 meas[i] = v
         for i in range(3):
-            MEAS[k, i] = meas[i]
+            fm[i] = meas[i]
+        if has_faults:
+            _inject(fcode[k], fm, held)
+        for i in range(3):
+            MEAS[k, i] = fm[i]
         # 4. controller (behind the sensor-fault guard) and actuator
-        u_raw = 0.0
+        uff = u_ff[k]
+        for i in range(3):
+            tgt[i] = theta_ref[i] + ref_dev[k, i]
+        u_raw = uff
         u = 0.0
         word = 0
         run = False
+        if not ctrl_on:
+            u = uff
         if ctrl_on:
-            word = _guard(meas, fp, g, clean)
+            word = _guard(fm, fp, g, clean)
             if word & RECOVERED:
-                _restart(xc, Ry, clean, theta_ref)
+                _restart(xc, Ry, clean, tgt)
             if not word & SAFE:
                 for i in range(3):
-                    y[i] = clean[i] - theta_ref[i]
+                    y[i] = clean[i] - tgt[i]
                 for j in range(nc):
                     u_raw += Cc[j] * xc[j]
                 for i in range(3):
@@ -85,7 +126,7 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
                     run = True
                 else:
                     word |= COMMAND_FAULT
-                    _restart(xc, Ry, clean, theta_ref)
+                    _restart(xc, Ry, clean, tgt)
                     u_raw = 0.0
         if run:
             u = u_raw
@@ -94,7 +135,7 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
             elif u < -u_lim_ctrl:
                 u = -u_lim_ctrl
             for i in range(nc):
-                acc = Bc[i] * u
+                acc = Bc[i] * (u - uff)
                 for j in range(nc):
                     acc += Ac[i, j] * xc[j]
                 for j in range(3):
@@ -103,7 +144,9 @@ def _run_loop(tridiagonal, d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_st
             for i in range(nc):
                 xc[i] = xcn[i]
         ua = u
-        if ua > u_lim_act:
+        if drive_on:
+            ua = _drive_step(u, z, force[k] if k < n_steps else 0.0, S[k], DPAR, DG, DLOG[k])
+        elif ua > u_lim_act:
             ua = u_lim_act
         elif ua < -u_lim_act:
             ua = -u_lim_act
@@ -158,10 +201,13 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # function"); the loop then compiles uncached (every new process pays the compile) and says so once.
 #
 # numba's cache does not see a change in a function the cached one calls: the kernel's cache key
-# is this file and _run_loop's bytecode, not sensor_faults.guard_step's.  GUARD_SOURCE_SHA256 pins
-# the guard's source (tests/test_faults.py checks it), so a change there forces an edit here, which
-# invalidates the cache.
-GUARD_SOURCE_SHA256 = "dc7cb0ca599458a56f78c38589009e0ad5b364fe9c3172d6d871a2f5e0528980"
+# is this file and _run_loop's bytecode, not those of the functions it calls from other modules.
+# GUARD_SOURCE_SHA256 pins the source of controllers.sensor_faults.guard_step and
+# plant.sensor_faults.inject (tests/test_faults.py checks it), so a change there forces an edit
+# here, which invalidates the cache.
+GUARD_SOURCE_SHA256 = "e70f95b46d31db03a73d35f88f2f6da6e4223f3d90bb789fd3edbde555704198"
+# DRIVE_SOURCE_SHA256 does the same for plant.drive_step.drive_step (tests/test_drive.py checks it).
+DRIVE_SOURCE_SHA256 = "20494aac94aee3432a6bb62337e5af80dacfa60ed784f8cd4bc5fd212e8d32c7"
 
 _compiled = {}
 
@@ -169,8 +215,10 @@ _compiled = {}
 def _build(cache: bool):
     from numba import njit
 
-    global _guard, _restart
+    global _guard, _restart, _drive_step, _inject
     _guard = njit(cache=cache, fastmath=False, nogil=True)(guard_step)
+    _inject = njit(cache=cache, fastmath=False, nogil=True)(inject)
+    _drive_step = njit(cache=cache, fastmath=False, nogil=True)(drive_step)
     _restart = njit(cache=cache, fastmath=False, nogil=True)(_restart_py)
     return njit(cache=cache, fastmath=False, nogil=True)(_run_loop)
 

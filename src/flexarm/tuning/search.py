@@ -40,6 +40,8 @@ __all__ = ["SearchOptions", "SearchResult", "GridScales", "default_grid", "dampe
 
 log = logging.getLogger(__name__)
 
+#: This process's context, set by :func:`_init` (the pool's initializer: a worker process keeps state only in
+#: its modules), built once per process from one checked :class:`_Job`.
 _CTX = None
 
 #: Chain orders of the ADRC the default search covers (2 = the paper's structure).
@@ -48,9 +50,19 @@ DEFAULT_ADRC_ORDERS = (2, 4)
 STRUCTURES = {"flat": FlatADRCSpec, "model": ModelADRCSpec}
 
 
-def _init(arm, points, options):
+@dataclass(frozen=True, eq=False)
+class _Job:
+    """What every process of one search builds its context from (checked options, no tuple)."""
+
+    arm: ArmSpec
+    points: tuple | None
+    objective: ObjectiveOptions
+
+
+def _init(job: _Job):
+    """The process's context (the pool's initializer): one per process, built once from ``job``."""
     global _CTX
-    _CTX = build_context(arm, points, options)
+    _CTX = build_context(job.arm, job.points, job.objective)
 
 
 def _eval(spec: ControllerSpec) -> Evaluation:
@@ -176,6 +188,30 @@ def _weights_grid(spec_type, dt: float, rs, extra_key=None, extra_values=(None,)
     for d, r, qv, sw, x in itertools.product(sorted({dt, 2 * dt}), rs, q_rates, sigma_ws, extra_values):
         extra = {} if x is None else {extra_key: float(x)}
         out.append(spec_type(r=float(r), q_rate=float(qv), sigma_w=float(sw), dt=float(d), **extra))
+    return out
+
+
+#: Spec fields of the default grids in torque units and the power of the torque per command they carry.
+_TORQUE_FIELDS = {"r": -2, "sigma_w": 1, "sigma_d": 1, "kp": 1, "ki": 1, "kd": 1}
+
+
+def _in_command_units(grid: list, arm: ArmSpec) -> list:
+    """The default grid for ``arm``'s command.  The grids scale with the design model, whose input
+    for an electric cylinder is the duty: they then ask for commands of the size a torque source
+    limited to ``actuator.torque_limit`` would give, a small fraction of the cylinder's stall torque
+    ``s`` (:func:`flexarm.plant.drive.torque_per_command`), too little to leave the self-locking
+    screw's stick band.  They are re-centred on the same fraction of the duty's limit: weights on
+    the command times ``(s / torque_limit)^2``, gains and noise levels divided by it."""
+    if not arm.drive.is_cylinder:
+        return grid
+    from ..plant.drive import torque_per_command
+
+    g = float(arm.actuator.torque_limit) / torque_per_command(arm)
+    out = []
+    for spec in grid:
+        changes = {k: getattr(spec, k) / g ** p for k, p in _TORQUE_FIELDS.items()
+                   if getattr(spec, k, None) is not None}
+        out.append(spec.replace(**changes) if changes else spec)
     return out
 
 
@@ -362,7 +398,8 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
         from ..experiments import Workspace
 
         dm = Workspace(arm).design_model(objective.design_fit, search.design_tip_mass)
-        grid = default_grid(kind, arm.sensors.dt, search.orders, search.structure, scales=GridScales.from_design(dm))
+        grid = _in_command_units(default_grid(kind, arm.sensors.dt, search.orders, search.structure,
+                                              scales=GridScales.from_design(dm)), arm)
     else:
         grid = list(grid)
     if search.design_tip_mass is not None:
@@ -371,7 +408,7 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
     best = math.inf
-    init_args = (arm, points, objective)
+    init_args = (_Job(arm, None if points is None else tuple(points), objective),)
     workers = search.workers
     if workers == 1:
         _init(*init_args)
