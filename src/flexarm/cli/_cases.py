@@ -94,7 +94,7 @@ def check_dt(args) -> None:
 def check_run_options(args) -> None:
     """The run options, checked before any work."""
     if not (math.isfinite(args.duration) and 0 < args.duration <= MAX_DURATION):
-        raise ConfigError("--duration", args.duration, f"a duration > 0 s and at most {MAX_DURATION:g} s")
+        raise ConfigError("--duration", args.duration, f"a duration in (0, {MAX_DURATION:g}] s")
     check_dt(args)
     if args.peak_force is not None and not (math.isfinite(args.peak_force) and args.peak_force > 0):
         raise ConfigError("--peak-force", args.peak_force, "a finite force > 0 N")
