@@ -152,3 +152,38 @@ def test_a_device_is_written_to_never_replaced(tmp_path):
     write_text_atomic("--out", fifo, "through the pipe")
     assert reader.communicate(timeout=10)[0] == b"through the pipe"
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+
+@pytest.mark.slow
+def test_killed_simulate_leaves_its_out_folder_old_or_new(tmp_path):
+    """The real command, killed at random moments of its run: its three files change together or not at all."""
+    import hashlib
+
+    out = tmp_path / "run"
+
+    def digest():
+        return {n: hashlib.sha256((out / n).read_bytes()).hexdigest() for n in sorted(os.listdir(out))}
+
+    def simulate(duration):
+        return subprocess.Popen([sys.executable, "-m", "flexarm", "simulate", "--duration", str(duration),
+                                 "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+
+    assert simulate(2.0).wait(timeout=600) in (0, 3)
+    before = digest()
+    assert set(before) == {"run.png", "timeseries.csv", "metrics.json"}
+    rng = random.Random(3)
+    for k in range(4):
+        proc = simulate(2.5 + 0.5 * k)  # another duration: every file differs from the last run's
+        try:
+            proc.wait(timeout=rng.uniform(1.0, 8.0))
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
+        now = digest()
+        assert set(now) == set(before)
+        same = [n for n in now if now[n] == before[n]]
+        assert len(same) in (0, len(now)), same  # all old or all new
+        before = now
+    assert simulate(2.0).wait(timeout=600) in (0, 3)
+    assert _hidden(tmp_path) == []

@@ -277,3 +277,29 @@ def test_a_user_without_a_writable_home_runs_every_command(tmp_path):
     assert [c for i, c in enumerate(codes) if i != tune] == [0] * 10 and codes[tune] in (0, 4), \
         (codes, done.stderr[-3000:])
     assert "Traceback" not in done.stderr
+
+
+PID = "kp = 8.0\nki = 1.0\nkd = 1.0\ntf = 0.01\n"
+
+
+@pytest.mark.parametrize("text,field", [
+    ('[pid_tuned]\nkp = "8"\nki = 1.0\nkd = 1.0\ntf = 0.01\n', "[pid_tuned].kp = '8'"),
+    ("pid_tuned = 5\n", "[pid_tuned] = 5"),
+    (f'[pid_tuned]\n{PID}dt = "fast"\n', "[pid_tuned].dt = 'fast'"),
+    ("[lqr]\nr = [1.0]\n", "[lqr].r = [1.0]"),
+    (f"[pid_tuned]\n{PID}kpp = 8.0\n", "[pid_tuned].kpp = 8.0"),
+    (f"[pid_tuned]\n{PID}dt = 0.5\n", "[pid_tuned].dt = 0.5"),
+    ("[pid_tuned]\na = " + "[" * 3000 + "]" * 3000 + "\n", "nested at most"),
+    ('[pid_tuned]\nnote = "' + "z" * 10_000 + '"\n', "a string of at most"),
+], ids=["string-gain", "not-a-table", "string-dt", "list-r", "misspelt", "slow-dt", "deep", "long-string"])
+def test_bad_gains_files_one_line_naming_the_key(text, field, tmp_path):
+    path = tmp_path / "gains.toml"
+    path.write_text(text)
+    code, out, lines = _quiet_main(["simulate", "--controller", "pid_tuned", "--duration", "1", "--gains", str(path)])
+    assert code == 2 and out == "" and len(lines) == 1 and field in lines[0] and len(lines[0]) < 600, lines
+
+
+def test_a_folder_or_a_device_as_gains_file(tmp_path):
+    for path, message in [(tmp_path, "not a folder"), ("/dev/zero", "a regular file")]:
+        code, _, lines = _quiet_main(["simulate", "--duration", "1", "--gains", str(path)])
+        assert code == 2 and len(lines) == 1 and message in lines[0], lines
