@@ -16,7 +16,7 @@ from ..controllers.specs import ControllerSpec, FlatADRCSpec, PIDSpec
 from ..errors import ConfigError
 from ._common import path_argument
 
-__all__ = ["CASE_CHOICES", "GAIN_OPTIONS", "add_gain_options", "add_gains_option", "add_run_options",
+__all__ = ["CASE_CHOICES", "GAIN_OPTIONS", "MAX_DURATION", "add_gain_options", "add_gains_option", "add_run_options",
            "check_dt", "check_out_file", "check_run_options", "given_gains", "with_gains", "workspace_from_args"]
 
 #: ``--controller`` choices: every case, and the short names.

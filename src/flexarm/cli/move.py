@@ -16,7 +16,7 @@ import math
 import sys
 
 from ..errors import ConfigError
-from ._cases import CASE_CHOICES, add_gains_option
+from ._cases import CASE_CHOICES, MAX_DURATION, add_gains_option
 from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_target, emit, table
 
 #: :data:`flexarm.experiments.moves.PROFILES` and its aliases (kept here: no numerical import to parse).
@@ -63,8 +63,8 @@ def _time(value: str):
         t = float(value)
     except ValueError:
         raise ConfigError("--time", value, "a move time [s] or 'min'") from None
-    if not (math.isfinite(t) and t > 0.0):
-        raise ConfigError("--time", value, "a move time > 0 s or 'min'")
+    if not (math.isfinite(t) and 0.0 < t <= MAX_DURATION):
+        raise ConfigError("--time", value, f"a move time in (0, {MAX_DURATION:g}] s or 'min'")
     return t
 
 
@@ -85,8 +85,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--to", args.to_deg, f"an elevation other than --from {args.from_deg:g} deg")
     if not (math.isfinite(args.tip_mass) and args.tip_mass >= 0.0):
         raise ConfigError("--tip-mass", args.tip_mass, "a mass >= 0 kg")
-    if not (math.isfinite(args.tail) and args.tail >= 2.0):
-        raise ConfigError("--tail", args.tail, "a time after the move >= 2 s")
+    if not (math.isfinite(args.tail) and 2.0 <= args.tail <= MAX_DURATION):
+        raise ConfigError("--tail", args.tail, f"a time after the move in [2, {MAX_DURATION:g}] s")
     if args.out:
         check_out_target(args.out)
     from ..controllers.registry import resolve_case

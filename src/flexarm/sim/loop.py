@@ -457,7 +457,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     faults = faults_from_arm(test_arm.arm) if sensor_faults is None else sensor_faults
     if not isinstance(faults, SensorFaults):
         raise ConfigError("sensor_faults", type(faults).__name__, "a SensorFaults (flexarm.plant.sensor_faults)")
-    n_steps = int(round(duration / dt))
+    n_steps = int(round(min(duration / dt, 2.0 * MAX_SAMPLES)))  # 1e308 s: beyond the cap, not an overflow
     if n_steps < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
     if n_steps > MAX_SAMPLES:

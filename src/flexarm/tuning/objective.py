@@ -106,8 +106,8 @@ class ObjectiveOptions:
     def __post_init__(self):
         from ..equivalent import DEFAULT_METHOD, METHODS
 
-        if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and self.duration > 0):
-            raise ConfigError("duration", self.duration, "a duration > 0 s")
+        if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and 0 < self.duration <= 3600):
+            raise ConfigError("duration", self.duration, "a duration > 0 s, at most 3600 s per run")
         if self.gain_window_at not in ("nominal", "all"):
             raise ConfigError("gain_window_at", self.gain_window_at, 'one of "nominal", "all"')
         if self.delay_margin_at not in ("nominal", "all"):
