@@ -16,7 +16,7 @@ from ..controllers.specs import ControllerSpec, FlatADRCSpec, PIDSpec
 from ..errors import ConfigError
 from ._common import path_argument
 
-__all__ = ["CASE_CHOICES", "GAIN_OPTIONS", "add_gain_options", "add_gains_option", "add_run_options",
+__all__ = ["CASE_CHOICES", "GAIN_OPTIONS", "MAX_DURATION", "add_gain_options", "add_gains_option", "add_run_options",
            "check_dt", "check_out_file", "check_run_options", "given_gains", "with_gains", "workspace_from_args"]
 
 #: ``--controller`` choices: every case, and the short names.
@@ -94,7 +94,7 @@ def check_dt(args) -> None:
 def check_run_options(args) -> None:
     """The run options, checked before any work."""
     if not (math.isfinite(args.duration) and 0 < args.duration <= MAX_DURATION):
-        raise ConfigError("--duration", args.duration, f"a duration > 0 s and at most {MAX_DURATION:g} s")
+        raise ConfigError("--duration", args.duration, f"a duration in (0, {MAX_DURATION:g}] s")
     check_dt(args)
     if args.peak_force is not None and not (math.isfinite(args.peak_force) and args.peak_force > 0):
         raise ConfigError("--peak-force", args.peak_force, "a finite force > 0 N")
@@ -107,7 +107,11 @@ def check_out_file(option: str, path) -> None:
     from pathlib import Path
 
     p = Path(path)
-    if str(path) == "" or p.is_dir() or not p.resolve().parent.is_dir():
+    try:
+        usable = str(path) != "" and not p.is_dir() and p.resolve().parent.is_dir()
+    except OSError:  # a name too long, a loop of symlinks
+        usable = False
+    if not usable:
         raise ConfigError(option, str(path), "a file path in an existing folder")
 
 
