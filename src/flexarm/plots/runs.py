@@ -180,7 +180,7 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
         settled = [n for n, o in outcomes.items() if o.verdict == "settled"]
         controlled = [n for n in settled if results[n].controller != "none" and results[n].root != "locked"]
         pick = controlled or settled
-        window = max((action_window(results[n], metrics[n]) for n in pick), default=end)
+        window = max((action_window(results[n], metrics[n], outcomes[n].verdict) for n in pick), default=end)
     if ax is None:
         fig = new_figure(9.5, 7.5)
         zoom, full = fig.subplots(2, 1, height_ratios=[2.2, 1])
