@@ -150,6 +150,10 @@ def test_tip_overlay_labels_every_run_with_its_verdict(runs, paper_arm):
     assert zoom.get_xlim()[1] == pytest.approx(action_window(results["adrc_tuned"]))
     assert full.get_xlim()[1] == pytest.approx(12.0)
     assert "paper arm" in _title(fig)
+    # no controlled run settles: the window ends shortly after the divergences, not at the runs' end
+    only = tip_overlay_plot({"pid_paper": results["pid_paper"]})
+    end = only.axes[0].get_xlim()[1]
+    assert end == pytest.approx(action_window(results["pid_paper"])) and end < 0.5 * 12.0
 
 
 def test_tip_overlay_on_another_arm(runs, other_arm):

@@ -162,7 +162,8 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
         How each run ended (default: each run's own :func:`flexarm.analysis.verdict.run_verdict`).
     window : float, optional
         End of the zoomed window [s] (default: the latest action window among the controlled runs
-        that settle; else among all that settle; else the longest run).
+        that settle; else among all that settle; else among the controlled runs that diverge; else
+        the longest run).
 
     Returns
     -------
@@ -176,10 +177,14 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
     verdicts = verdicts or {}
     outcomes = {name: outcome(r, metrics[name], verdicts.get(name)) for name, r in results.items()}
     end = max(float(r.t[-1]) for r in results.values())
+    from_divergence = False
     if window is None:
+        controlled = [n for n in results if results[n].controller != "none" and results[n].root != "locked"]
         settled = [n for n, o in outcomes.items() if o.verdict == "settled"]
-        controlled = [n for n in settled if results[n].controller != "none" and results[n].root != "locked"]
-        pick = controlled or settled
+        # the controlled runs that settle; else those that diverge (up to their divergence); else all
+        pick = ([n for n in controlled if n in settled] or settled
+                or [n for n in controlled if math.isfinite(outcomes[n].diverged_time_s)])
+        from_divergence = bool(pick) and not settled
         window = max((action_window(results[n], metrics[n], outcomes[n].verdict) for n in pick), default=end)
     if ax is None:
         fig = new_figure(9.5, 7.5)
@@ -191,18 +196,18 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
     top = 0.0
     for i, (name, r) in enumerate(results.items()):
         o = outcomes[name]
-        colour = f"C{i % 10}"
+        colour, style = f"C{i % 10}", ("-", "--", ":")[(i // 10) % 3]  # more than ten runs: dashed
         k = _window(r, window)
         tip = np.degrees(r["dtheta_tip"][k])
         label = f"{name}: {o.text()}"
-        zoom.plot(r.t[k], tip, lw=0.9, color=colour, label=label)
-        if o.verdict != "diverged" and np.any(np.isfinite(tip)):
+        zoom.plot(r.t[k], tip, lw=0.9, color=colour, ls=style, label=label)
+        if (from_divergence or o.verdict != "diverged") and np.any(np.isfinite(tip)):
             top = max(top, float(np.nanmax(np.abs(tip))))
         if math.isfinite(o.settle_1deg_s) and o.settle_1deg_s <= window and o.verdict != "diverged":
             zoom.plot([o.settle_1deg_s], [0.0], marker="v", ms=7, color=colour, ls="none")
         if full is not None:
             kk = _window(r, None)
-            full.plot(r.t[kk], np.degrees(r["dtheta_tip"][kk]), lw=0.5, color=colour)
+            full.plot(r.t[kk], np.degrees(r["dtheta_tip"][kk]), lw=0.5, color=colour, ls=style)
     for a in (zoom, full):
         if a is None:
             continue
@@ -216,7 +221,7 @@ def tip_overlay_plot(results: dict, ax=None, *, arm=None, metrics: dict | None =
     zoom.set_xlim(0.0, window)
     zoom.set_ylabel("tip angle deviation [deg]")
     zoom.set_title("triangles: below 1 deg from then on; dashed / dotted: +-1 / +-3 deg", fontsize=9)
-    zoom.legend(fontsize=7.5, loc="upper right", ncol=1 if len(results) < 6 else 2)
+    zoom.legend(fontsize=7.5, loc="best", ncol=1 if len(results) < 6 else 2)
     if full is not None:
         full.set_ylim(-lim, lim)
         full.set_xlim(0.0, end)
