@@ -210,3 +210,16 @@ def test_impact_accelerations_and_the_fusions_acceleration_rejection(locked):
     e_plain = np.max(np.abs(plain["meas3"] - plain["theta_tip"]))
     e_gated = np.max(np.abs(gated["meas3"] - gated["theta_tip"]))
     assert e_gated < 0.5 * e_plain
+
+
+def test_an_arm_file_written_back_keeps_its_sensors():
+    from flexarm.identify.armfile import arm_file_text
+    from flexarm.plant.sensors import arm_with_sensors
+
+    arm = arm_with_sensors(default_arm().with_tip_mass(0.7), replace(PRESETS["dynamic"], misalignment=math.radians(0.4)))
+    again = parse_arm(arm_file_text(arm))
+    a, b = sensors_from_arm(arm), sensors_from_arm(again)
+    for key in ("kind", "rate", "filter_hz", "fusion_time", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
+                "misalignment", "delay", "quantisation"):
+        assert getattr(b, key) == pytest.approx(getattr(a, key), rel=1e-9), key
+    assert "kind" not in arm_file_text(default_arm())

@@ -55,9 +55,25 @@ def arm_file_text(arm: ArmSpec, comments: tuple[str, ...] = ()) -> str:
               "", "[actuator]", f"torque_limit = {_num(arm.actuator.torque_limit)}", f"lag = {_num(arm.actuator.lag)}",
               "", "[sensors]", f"rate = {_num(s.rate)}", f"noise_deg = {_deg(s.noise)}",
               f"quantisation_deg = {_deg(s.quantisation)}", f"delay = {_num(s.delay)}",
-              f"seed = {s.seed}",
+              f"seed = {s.seed}", *_sensor_kind_lines(s),
               "", "[impact]", f"position_fraction = {_num(imp.position_fraction)}", f"duration = {_num(imp.duration)}",
               f"tip_swing_deg = {_deg(imp.tip_swing)}"]
     if imp.peak_force is not None:
         lines.append(f"peak_force = {_num(imp.peak_force)}")
     return "\n".join(lines) + "\n"
+
+
+def _sensor_kind_lines(s) -> list[str]:
+    """The ``[sensors]`` keys of a non-ideal kind (nothing for the default ``ideal``)."""
+    if getattr(s, "kind", "ideal") == "ideal":
+        return []
+    out = [f'kind = "{s.kind}"']
+    for key, value, conv in (("output_rate", s.output_rate, _num), ("filter_hz", s.filter_hz, _num),
+                             ("fusion_time", s.fusion_time, _num), ("accel_noise", s.accel_noise, _num),
+                             ("gyro_noise_deg", s.gyro_noise, _deg), ("gyro_bias_deg", s.gyro_bias, _deg),
+                             ("accel_gate", s.accel_gate, _num)):
+        if value is not None:
+            out.append(f"{key} = {conv(value)}")
+    if s.misalignment:
+        out.append(f"misalignment_deg = {_deg(s.misalignment)}")
+    return out
