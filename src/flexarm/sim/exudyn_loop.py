@@ -97,9 +97,6 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     system = ArmSystem(arm, root, damping, None if impact is None else impact.position, options)
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
-    if sensors.kind != "ideal":
-        raise ConfigError("sensors.kind", sensors.kind,
-                          '"ideal" on the Exudyn plant (its accelerometer and gyro readings are modelled on the test arm only)')
     chain = SensorChain(sensors, dt, n + 1)
     limit = float(arm.actuator.torque_limit)
     lag = float(arm.actuator.lag)
