@@ -23,10 +23,47 @@ def _offset_cell(value: float):
     return "-" if math.isnan(value) else round(value, 3) + 0.0
 
 
+def _provenance_note(ws, cases, given_gains) -> str:
+    """What the footnote says of the tuned tables' provenance (the arm each was tuned for)."""
+    elsewhere = ws.gains.tuned_elsewhere(ws.arm, cases)
+    unknown = [c for c in cases if c in ws.gains.specs and ws.gains.provenance(c).matches(ws.arm) is None]
+    note = ""
+    if elsewhere:
+        note += (f"; {', '.join(elsewhere)} tuned for another arm (their rows say which; flexarm tune ARM --out DIR "
+                 "tunes for this one)")
+    if unknown and not (ws.arm.source == "<built-in paper arm>" or given_gains):
+        where = "the packaged cylinder example" if ws.arm.drive.is_cylinder else "the built-in paper arm"
+        note += f"; {', '.join(unknown)}: the arm tuned for is not recorded (packaged: tuned on {where})"
+    elif unknown:
+        note += f"; {', '.join(unknown)}: the arm tuned for is not recorded"
+    return note
+
+
+def _settle_cell(margin, diverged: bool) -> str:
+    if diverged:
+        return "diverges"
+    t = margin.settle_time
+    return "never" if math.isinf(t) else f"{t:.2f} ({margin.last_peak_ratio:.3f})"
+
+
+def cross_table(cross: dict, cases) -> str:
+    """Both plants' below-1-deg times (with the last excursion's peak over the band), peaks and the gap."""
+    rows = []
+    for name in cases:
+        g = cross[name]
+        rows.append([name, _settle_cell(g.linear, g.linear_diverged), _settle_cell(g.exudyn, g.exudyn_diverged),
+                     "-" if math.isnan(g.gap_s) else f"{g.gap_s:+.2f}", round(g.linear_peak_tip_deg, 2) + 0.0,
+                     round(g.exudyn_peak_tip_deg, 2) + 0.0,
+                     "-" if math.isnan(g.exudyn.after_ratio) else f"{g.exudyn.after_ratio:.3f}"])
+    return ("linear vs Exudyn, tip below 1 deg after [s] (last excursion's peak / 1 deg), same damping:\n"
+            + table(rows, ["case", "linear", "Exudyn", "gap [s]", "peak tip lin [deg]", "peak tip Exudyn [deg]",
+                           "Exudyn largest peak after / 1 deg"]))
+
+
 DRIVE_COLUMNS = [("peak_speed_mm_s", "peak speed [mm/s]"), ("peak_force_n", "peak force [N]"),
                  ("peak_duty", "peak duty [-]"), ("limit_fraction", "at a limit [-]"),
                  ("stuck_fraction", "screw stuck [-]"), ("thermal_duty", "thermal duty [-]"),
-                 ("reversals_per_s", "reversals [1/s]")]
+                 ("reversals_per_s", "reversals [1/s]"), ("peak_pressure_pa", "peak pressure [Pa]")]
 
 
 def _drive_object(ws) -> dict:
@@ -38,10 +75,16 @@ def _drive_object(ws) -> dict:
     if not d.is_cylinder:
         out["torque_limit_nm"] = ws.arm.actuator.torque_limit
         return out
-    out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force,
-                "duty_limit": 1.0, "stroke_m": list(d.stroke), "self_locking": d.self_locking,
-                "efficiency": d.efficiency, "rated_force_n": d.rated, "duty_rating": d.duty_rating,
-                "moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
+    if d.hydraulic:
+        out.update({"no_load_speed_mm_s": d.speed * 1e3, "stall_force_n": d.force_limit, "opening_limit": 1.0,
+                    "stroke_m": list(d.stroke), "supply_pressure_pa": d.supply_pressure,
+                    "tank_pressure_pa": d.tank_pressure, "deadband": d.deadband,
+                    "oil_stiffness_n_m": d.oil_stiffness(d.length(ws.arm.elevation, ws.arm.root.length))})
+    else:
+        out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force, "duty_limit": 1.0,
+                    "stroke_m": list(d.stroke), "self_locking": d.self_locking, "efficiency": d.efficiency,
+                    "rated_force_n": d.rated, "duty_rating": d.duty_rating})
+    out.update({"moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
                 "static_force_n": ws.test_arm("torque").drive.static_force})
     return out
 
@@ -54,6 +97,13 @@ def register(sub) -> None:
     p.add_argument("--no-bound", action="store_true",
                    help="skip the actuator limit's lower bound on the settling time (a linear program, a few s)")
     p.add_argument("--quiet", action="store_true", help="no progress display on standard error")
+    p.add_argument("--plant", choices=["linear", "exudyn"], default="linear",
+                   help="the plant of the table: the linearised test arm (default) or the geometrically exact Exudyn "
+                        "arm (pip install exudyn; implies --cross-plant)")
+    p.add_argument("--cross-plant", action="store_true",
+                   help="run every case on both plants and add their below-1-deg times and margins side by side")
+    p.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="processes for the Exudyn runs (default 2)")
     add_json_flag(p)
     add_out_option(p)
     p.set_defaults(run=run)
@@ -61,15 +111,24 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_run_options(args)
+    if args.workers < 1:
+        from ..errors import ConfigError
+
+        raise ConfigError("--workers", args.workers, "a whole number of processes >= 1")
     if args.out:
         check_out_target(args.out)
+    if args.plant == "exudyn" or args.cross_plant:
+        from ..plant.exudyn import require_exudyn  # Exudyn only when asked
+
+        require_exudyn()
     from ..analysis.metrics import sensor_error_deg
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
-    from .simulate import METRIC_COLUMNS, case_row, verdict_keys
+    from .simulate import METRIC_COLUMNS, case_row, tuned_for, tuned_label, verdict_keys, warn_tuned_elsewhere
 
     ws = workspace_from_args(args)
+    warn_tuned_elsewhere("compare", ws, ws.cases())
     started = time.perf_counter()
 
     def show(stage, i, n):
@@ -81,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
             progress(f"[{i + 1}/{n}] {stage:<12} ({time.perf_counter() - started:5.1f} s)")
 
     res = compare(ws, None, args.duration, dt=args.dt, reference=args.reference, bound=not args.no_bound,
-                  progress=show)
+                  progress=show, plant=args.plant, cross_plant=args.cross_plant, workers=args.workers)
     cases, impact, results = res.cases, ws.impact, res.results
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")
@@ -105,6 +164,8 @@ def run(args: argparse.Namespace) -> int:
     payload = {
         "arm": ws.arm.source,
         "gains": ws.gains.source,
+        "plant": res.plant,
+        "damping": ws.damping.describe(),
         "duration": args.duration,
         "reference": args.reference,
         "impact": {"peak_force": impact.peak_force, "duration": impact.duration, "position": impact.position,
@@ -114,8 +175,10 @@ def run(args: argparse.Namespace) -> int:
         "load_step_nm": res.load_step,
         "tip_load_kg": res.tip_load,
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
-                         "u_limit": results[name].u_limit} for name in cases},
+                         "u_limit": results[name].u_limit, "tuned_for": tuned_for(ws, name)} for name in cases},
     }
+    if res.cross:
+        payload["cross_plant"] = {name: res.cross[name].as_dict() for name in cases}
     if args.out:
         from ..plots import run_plot, tip_overlay_plot
         from ._figures import save_png
@@ -132,9 +195,10 @@ def run(args: argparse.Namespace) -> int:
     limit = ws.arm.actuator.torque_limit
     text = [
         f"arm: {ws.arm.source}   impact: {impact.peak_force:.4g} N half sine, {impact.duration * 1e3:g} ms at "
-        f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles",
+        f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles\n"
+        f"plant: {res.plant}   damping: {ws.damping.describe()}",
         "",
-        table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
+        table([case_row(tuned_label(ws, name), metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
                                                  _offset_cell(metrics[name]["tip_offset_tip_load_deg"])]
                for name in cases],
               ["case"] + [h for _, h in METRIC_COLUMNS]
@@ -143,8 +207,9 @@ def run(args: argparse.Namespace) -> int:
          "lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
          f"{bound['lower_bound_s']:.3g} s"),
         "",
-        (f"drive: {drive.type}, no-load speed {drive.no_load_speed * 1e3:g} mm/s, stall force {drive.stall_force:g} N, "
-         f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}; free = the drive held still (its "
+        (f"drive: {drive.type}, no-load speed {drive.speed * 1e3:.3g} mm/s, stall force {drive.force_limit:.4g} N, "
+         + ("opening in [-1, 1]" if drive.hydraulic else
+            f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}") + "; free = the drive held still (its "
          "axial stiffness between rod 1 and the chassis); the lower bound is the frictionless drive's."
          if drive.is_cylinder else
          "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
@@ -153,10 +218,7 @@ def run(args: argparse.Namespace) -> int:
         "integral action or an extended state at the input),\n"
         f"or {res.tip_load:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees "
         "the tip sag a few degrees).",
-        f"tuned cases: the gains file {ws.gains.source}"
-        + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
-           " (tuned on the packaged cylinder example; flexarm tune re-tunes them for this arm)" if drive.is_cylinder
-           else " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
+        f"tuned cases: the gains file {ws.gains.source}" + _provenance_note(ws, cases, args.gains),
     ]
     if drive_rows:
         text[3:3] = ["", table([[n] + [drive_rows[n][k] for k, _ in DRIVE_COLUMNS] for n in drive_rows],
@@ -165,5 +227,13 @@ def run(args: argparse.Namespace) -> int:
     if failed:
         text.append("not settled on the test arm:\n" + "\n".join(
             f"  {n}: {res.verdicts[n].outcome}: {res.verdicts[n].reason}" for n in failed))
+    injected = {(results[n].info.get("sensor_faults") or {}).get("injected", "none") for n in cases} - {"none"}
+    if injected:
+        text.append("sensor faults injected: " + "; ".join(sorted(injected)) + "; per case, samples with a rejected "
+                    "reading / time at the safe command: " + ", ".join(
+                        f"{n} {metrics[n]['sensor_faults']} / {metrics[n]['safe_mode_s']:.3g} s" for n in cases
+                        if metrics[n].get("sensor_faults")))
+    if res.cross:
+        text += ["", cross_table(res.cross, cases)]
     emit(args, payload, "\n".join(text))
     return 0

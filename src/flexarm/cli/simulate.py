@@ -39,6 +39,9 @@ def register(sub) -> None:
                         "adrc_paper (default adrc)")
     add_gain_options(p, "gains (replace the case's; default: the case's own)")
     add_run_options(p)
+    p.add_argument("--plant", choices=["linear", "exudyn"], default="linear",
+                   help="the plant: the linearised test arm (default) or the geometrically exact Exudyn arm "
+                        "(pip install exudyn; the arm file's [damping] model on both)")
     add_sensors_option(p)
     p.add_argument("--vary", action="append", default=[], metavar="NAME=VALUE",
                    help="run on ARM with this dimension of flexarm sweep changed (repeatable), the controller "
@@ -50,6 +53,41 @@ def register(sub) -> None:
 
 def case_row(name: str, m: dict) -> list:
     return [name] + [m[k] for k, _ in METRIC_COLUMNS]
+
+
+def tuned_for(ws, case: str) -> dict | None:
+    """The provenance of ``case``'s gains-file table and whether it is this arm's (``this_arm``: True,
+    False, or None when not recorded); None when the case does not come from the gains file."""
+    if case not in ws.gains.specs:
+        return None
+    p = ws.gains.provenance(case)
+    return {**p.as_dict(), "this_arm": p.matches(ws.arm)}
+
+
+def tuned_label(ws, case: str) -> str:
+    """``case``, with "(tuned for <arm>)" when its table was tuned for another arm."""
+    t = tuned_for(ws, case)
+    return f"{case} (tuned for {t['arm']})" if t is not None and t["this_arm"] is False else case
+
+
+def warn_tuned_elsewhere(command: str, ws, cases) -> None:
+    """One stderr line per arm the used gains-file tables were tuned for, when that is not ``ws``'s arm."""
+    from ..arm_identity import arm_name
+
+    by_arm: dict = {}
+    for case, p in ws.gains.tuned_elsewhere(ws.arm, cases).items():
+        by_arm.setdefault(p.arm or "another arm", []).append(case)
+    for other, names in by_arm.items():
+        print(f"flexarm {command}: warning: {', '.join(names)} of the gains file {_gains_name(ws.gains)} "
+              f"{'was' if len(names) == 1 else 'were'} tuned for {other}, not for this arm ({arm_name(ws.arm)}); "
+              "flexarm tune ARM --out DIR tunes for it", file=sys.stderr)
+
+
+def _gains_name(gains) -> str:
+    from pathlib import PurePath
+
+    src = str(gains.source)
+    return src if src.startswith("<") else PurePath(src).name
 
 
 def verdict_keys(verdict) -> dict:
@@ -72,6 +110,12 @@ def run(args: argparse.Namespace) -> int:
     from ._common import jsonable, output_dir
 
     name = resolve_case(args.controller, "--controller").name
+    if args.plant == "exudyn":
+        from ..plant.exudyn import require_exudyn  # Exudyn only when asked
+
+        if args.vary:
+            raise ConfigError("--vary", args.vary[0], "no value with --plant exudyn (the sweep's runs are linear)")
+        require_exudyn()
     if args.vary:  # designed on ARM, run on ARM with the sweep's dimensions changed (flexarm.sweep.rerun)
         fixed = {"--dt": args.dt, "--peak-force": args.peak_force, "gain options": gains or None,
                  "--reference": None if args.reference == "static" else args.reference}
@@ -80,6 +124,8 @@ def run(args: argparse.Namespace) -> int:
                 raise ConfigError(option, value, "no value with --vary (the sweep's runs take the case as it is)")
     ws = workspace_from_args(args)
     spec = with_gains(ws.spec(name), gains, args.controller)
+    warn_tuned_elsewhere("simulate", ws, (name,))
+    provenance, label = tuned_for(ws, name), tuned_label(ws, name)  # of the arm it is designed on (ARM)
     if args.vary:
         from ..experiments import Workspace
         from ..sweep import varied_run
@@ -88,6 +134,13 @@ def run(args: argparse.Namespace) -> int:
         ws = Workspace(varied, ws.gains)
         m = run_metrics(result)
         verdict = run_verdict(result, None, m)  # designed on another arm: the run's own growth test
+    elif args.plant == "exudyn":
+        from ..experiments.exudyn import run_case_exudyn
+
+        result = run_case_exudyn(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
+        m = run_metrics(result)
+        run_spec = spec if args.dt is None else spec.replace(dt=args.dt)
+        verdict = case_verdict(ws, ws.controller(run_spec, args.reference), result, metrics=m)
     else:
         result = run_case(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
         m = run_metrics(result)
@@ -98,7 +151,10 @@ def run(args: argparse.Namespace) -> int:
     payload = {
         "arm": ws.arm.source,
         "controller": name,
+        "plant": result.info.get("plant", "linear"),
+        "damping": ws.damping.describe() if args.plant == "linear" else result.info["damping"],
         "verdict": verdict.outcome,
+        "tuned_for": provenance,
         "gains": gains or None,
         "spec": {"type": type(spec).__name__, **spec.to_table()},
         "root": result.root,
@@ -123,13 +179,19 @@ def run(args: argparse.Namespace) -> int:
         print(f"flexarm simulate: wrote run.png, timeseries.csv, metrics.json to {args.out}", file=sys.stderr)
     imp = result.info["impact"]
     text = [
-        f"arm: {ws.arm.source}   controller: {name} ({result.root} root), dt = {result.dt:g} s, "
+        f"arm: {ws.arm.source}   controller: {name} ({result.root} root) on the {payload['plant']} plant, "
+        f"damping {payload['damping']}, dt = {result.dt:g} s, "
         f"{result.duration:g} s simulated in {result.info['wall_time_s']:.3g} s",
         f"impact: {imp['peak_force']:.4g} N half sine, {imp['duration'] * 1e3:g} ms at {imp['position']:.3g} m "
         f"from O' (impulse {imp['impulse']:.4g} N s)",
         "",
-        table([case_row(name, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
+        table([case_row(label, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
     ]
+    faults = result.info.get("sensor_faults") or {}
+    if faults.get("injected", "none") != "none" or faults.get("faulty_samples"):
+        text.append(f"\nsensor faults injected: {faults.get('injected', 'none')}; the controller rejected readings "
+                    f"in {faults['faulty_samples']} samples, held the safe command (u = 0) for "
+                    f"{faults['safe_time']:.3g} s, recoveries: {faults['recoveries']}")
     text.append(f"\nverdict: {verdict.outcome}: {verdict.reason}")
     emit(args, payload, "\n".join(text))
     if verdict.failed:

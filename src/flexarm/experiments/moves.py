@@ -176,10 +176,10 @@ def _elevations(from_deg: float, to_deg: float, time: float) -> None:
 def elevation_schedule(design: Workspace, theta_a: float, theta_b: float, grid: int = SCHEDULE_POINTS):
     """The design's equivalent mechanism at rest and linearised on ``grid`` rod-1 angles between
     ``theta_a`` and ``theta_b`` [rad] (:class:`flexarm.planning.ElevationSchedule`)."""
-    from ..equivalent.linearize import linearize  # noqa: PLC0415
-    from ..equivalent.statics import static_state  # noqa: PLC0415
-    from ..flatness import flat_output  # noqa: PLC0415
-    from ..planning import ElevationSchedule  # noqa: PLC0415
+    from ..equivalent.linearize import linearize
+    from ..equivalent.statics import static_state
+    from ..flatness import flat_output
+    from ..planning import ElevationSchedule
 
     model = design.fit.model
     e = np.linspace(min(theta_a, theta_b), max(theta_a, theta_b), grid)
@@ -191,7 +191,7 @@ def elevation_schedule(design: Workspace, theta_a: float, theta_b: float, grid: 
 
 def _scheduled(plan, flat, schedule, theta0: float, dtheta: float, transition, time: float):
     """``plan`` with its static part along the schedule's exact statics (deviations from ``theta0``)."""
-    from ..planning import MovePlan, plan_scheduled, static_path  # noqa: PLC0415
+    from ..planning import MovePlan, plan_scheduled, static_path
 
     q0, _, tau0 = static_path(schedule, np.array([theta0]))
     if transition is None:  # the flat plan: statics and dynamics scheduled
@@ -437,7 +437,7 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         res = simulate(plant_ws.test_arm("torque"), ctrl, duration, discrete=plant_ws.discrete("torque", dt, lag),
                        tracking=tracking, name=controller)
     else:
-        from ..sim.exudyn_loop import simulate_exudyn  # noqa: PLC0415
+        from ..sim.exudyn_loop import simulate_exudyn
 
         res = simulate_exudyn(plant_ws.arm, ctrl, duration, root="torque", options=exudyn_options, name=controller,
                               tracking=tracking)

@@ -153,8 +153,24 @@ class Workspace:
 
     @property
     def impact(self):
-        """The experiment's impact (:func:`experiment_impact`)."""
-        return self._once("impact", lambda: experiment_impact(self.arm, self.test_arm("locked"), self.peak_force))
+        """The experiment's impact (:func:`experiment_impact`), sized on the motor-locked test arm with
+        the ``"modal"`` damping whatever the file's ``[damping] model`` (so that the damping models
+        differ in their damping only, :func:`flexarm.plant.build.free_decay_impact`)."""
+        def build():
+            from ..plant.build import modal_arm
+
+            locked = (self.test_arm("locked") if self.arm.damping_model == "modal" else
+                      type(self)(modal_arm(self.arm), self.gains).test_arm("locked"))
+            return experiment_impact(self.arm, locked, self.peak_force)
+
+        return self._once("impact", build)
+
+    @property
+    def damping(self):
+        """The beam damping of the arm file, on both plants (:func:`flexarm.plant.build.arm_damping`)."""
+        from ..plant.build import arm_damping
+
+        return self._once("damping", lambda: arm_damping(self.arm))
 
     def tip_load(self, mass: float):
         """The static tip load of an unknown ``mass`` [kg] (:func:`flexarm.plant.tip_load`)."""
@@ -215,7 +231,8 @@ class Workspace:
 
             io = dyn.inertial
             delay = sensors.delay_samples(dt) + (sensors.hold_samples(dt) - 1) // 2
-            return MeasurementModel(dyn.A, dyn.B, dyn.C, io.C, io.D[:, 0], io.D[:, 1], delay)
+            A, B, C = dyn.linear_reading()
+            return MeasurementModel(A, B, C, io.C, io.D[:, 0], io.D[:, 1], delay)
 
         return self._once(("measurement model", float(dt)), build)
 

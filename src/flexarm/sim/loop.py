@@ -35,7 +35,9 @@ from ..plant.drive import DRIVE_SIGNALS
 from ..plant.drive_step import LOG as DRIVE_LOG
 from ..plant.linearised import DRIVE_ROOT
 from ..plant.impact import HalfSineImpact
-from ..plant.sensors import SensorChain, SensorDynamics, Sensors, reading_noise, sensor_dynamics, sensors_from_arm
+from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
+from ..plant.sensors import (ONBOARD_MODES, OnBoard, SensorChain, SensorDynamics, Sensors, inertial_noise,
+                             sensor_dynamics, sensors_from_arm)
 from .result import SIGNAL_UNITS, SimulationResult
 from .tracking import Tracking
 
@@ -52,8 +54,8 @@ log = logging.getLogger(__name__)
 PLANT_SIGNALS = ("dtheta1", "dtheta_A2", "dtheta_tip", "tip_deflection", "torque")
 _TORQUE = PLANT_SIGNALS.index("torque")
 #: Rows appended after :data:`PLANT_SIGNALS` when the sensors have dynamics (kind ``static`` or
-#: ``dynamic``): what the three sensors read, deviations from their static reading [rad].
-SENSED_SIGNALS = ("sensed1", "sensed2", "sensed3")
+#: ``dynamic``): per sensor its filtered specific force and rate, deviations from rest [m/s^2, rad/s].
+SENSED_SIGNALS = tuple(f"sensed_{name}{i}" for i in (1, 2, 3) for name in ("fx", "fy", "rate"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,7 +104,7 @@ class DiscretePlant:
     @property
     def sensor_rows(self) -> np.ndarray:
         """The signal rows the three sensors read (the true angles, or the sensed rows)."""
-        return np.arange(3) if self.sensors is None else len(plant_signals(self.test_arm)) + np.arange(3)
+        return np.arange(3) if self.sensors is None else len(plant_signals(self.test_arm)) + np.arange(len(SENSED_SIGNALS))
 
     @property
     def sensor_static(self) -> np.ndarray:
@@ -147,8 +149,9 @@ def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0, sensors: SensorD
         Dy[:, 0] = io.D[:, 0]
     Aa = np.block([[A, np.zeros((nx, ns))], [sensors.B @ Cy, sensors.A]])
     Ba = np.vstack([B, sensors.B @ Dy])
-    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((3, nx)), sensors.C]])
-    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(3)])
+    ny = sensors.C.shape[0]
+    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((ny, nx)), sensors.C]])
+    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(ny)])
 
 
 def _arm_plant(test_arm: LinearisedArm, lag: float):
@@ -207,9 +210,9 @@ def drive_parameters(plant: "DiscretePlant") -> tuple[np.ndarray, np.ndarray] | 
     g = c_v @ plant.Ad @ V
     b, h = float(c_v @ plant.Bd[:, 0]), float(c_v @ plant.Bd[:, 1])
     lo, hi = drive.stroke
-    par = np.array([dl.motor_stall_force, dl.static_force, drive.friction_ratio, lo - dl.static_length,
+    par = np.array([dl.motor_stall_force, dl.static_force, drive.nut_friction, lo - dl.static_length,
                     hi - dl.static_length, b, h, names.index("drive_force"), names.index("nut_travel"), i_v, 0.0,
-                    drive.no_load_speed])
+                    drive.speed, 1.0 if drive.hydraulic else 0.0, drive.force_limit, drive.deadband])
     return par, np.ascontiguousarray(g)
 
 
@@ -332,7 +335,12 @@ def controller_guard(controller, meas0):
         return p, g, np.zeros((controller_split_form(controller).x0.shape[0], 3))
     Ry, _ = start_map(controller)
     controller.reset(meas0, 0.0)
-    return np.asarray(params, dtype=float), np.array(controller._guard, dtype=float), Ry
+    # the guard in the loop's coordinates (a view that shifts the readings, such as the sweep's aimed
+    # controller, keeps its own guard on the shifted ones): the same reset on the loop's first reading
+    p = np.asarray(params, dtype=float)
+    g = sf.new_guard()
+    sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g, np.empty(3))
+    return p, g, Ry
 
 
 def _status_word(controller) -> int:
@@ -377,7 +385,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
              initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
              method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
              impact_position_check: bool = True, discrete: DiscretePlant | None = None,
-             hold_drive: bool = False, tracking: Tracking | None = None) -> SimulationResult:
+             hold_drive: bool = False, tracking: Tracking | None = None,
+             sensor_faults: SensorFaults | None = None) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
@@ -398,6 +407,10 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         Default: the arm file's (limit and lag).
     sensors : Sensors, optional
         Default: the arm file's.
+    sensor_faults : SensorFaults, optional
+        Faults injected into the readings (:mod:`flexarm.plant.sensor_faults`); default: the arm
+        file's ``[sensors]`` fault options.  ``info["sensor_faults"]`` reports what the controller's
+        guard did (faulty samples, time in safe mode).
     initial_state : numpy.ndarray, optional
         ``x(0) = [dq, dq']`` (``(2n,)``) deviation from the static state.
     divergence_angle : float
@@ -441,6 +454,9 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                           f"the test arm's force position {test_arm.force_position:g} m (build it with that point)")
     actuator = checked_actuator(test_arm.arm.actuator if actuator is None else actuator)
     sensors = sensors_from_arm(test_arm.arm) if sensors is None else sensors
+    faults = faults_from_arm(test_arm.arm) if sensor_faults is None else sensor_faults
+    if not isinstance(faults, SensorFaults):
+        raise ConfigError("sensor_faults", type(faults).__name__, "a SensorFaults (flexarm.plant.sensor_faults)")
     n_steps = int(round(duration / dt))
     if n_steps < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
@@ -466,7 +482,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
             raise ConfigError("initial_state", init.shape, f"shape ({2 * n},)")
         x0[:2 * n] = init
     y_static = np.asarray(test_arm.static_angles, dtype=float)
-    noise = reading_noise(sensors, plant.sensors, dt, n_steps + 1)
+    noise = sensors.noise_samples(n_steps + 1)
     u_lim_ctrl = np.inf
     theta_ref = y_static.copy()
     if controller is not None:
@@ -488,11 +504,11 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if method == "compiled":
         S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl,
                                                            u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                           ref_dev, u_ff)
+                                                           ref_dev, u_ff, faults)
     else:
         S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, theta_ref,
                                                             u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                            ref_dev, u_ff)
+                                                            ref_dev, u_ff, faults)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -515,7 +531,13 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     if test_arm.drive is not None:
         for i, key in enumerate(DRIVE_SIGNALS):
             signals[key] = S[:, _TORQUE + 1 + i]
-    if drive is not None:
+    if drive is not None and test_arm.arm.drive.hydraulic:
+        spec = test_arm.arm.drive
+        signals["opening"] = DLOG[:, 0]
+        signals["flow_factor"] = DLOG[:, 2]
+        signals["load_pressure"] = (test_arm.drive.static_force + signals["drive_force"]) / spec.piston_area
+        signals["nut_stuck"] = DLOG[:, 3]
+    elif drive is not None:
         signals["duty"] = DLOG[:, 0]
         signals["screw_friction"] = DLOG[:, 1]
         signals["current"] = DLOG[:, 2] * test_arm.arm.drive.stall_current
@@ -539,7 +561,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         "theta_ref": theta_ref,
         "modal": plant.modal,
         "final_state": np.asarray(final_state, dtype=float),
-        "sensor_faults": fault_summary(STATUS[:k_div] if diverged else STATUS, dt),
+        "sensor_faults": {"injected": faults.describe(),
+                          **fault_summary(STATUS[:k_div] if diverged else STATUS, dt)},
     }
     return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
                             controller=ctrl_name, root=test_arm.root, holding_torque=test_arm.holding_torque,
@@ -548,7 +571,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
 
 
 def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_lim_act, sensors, noise,
-                  divergence_angle, drive, DLOG, ref_dev, u_ff):
+                  divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
     from ._kernel import run_loop
 
     ns = plant.Cm.shape[0]
@@ -558,8 +581,11 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
     UC = np.empty(n_steps + 1)
     STATUS = np.zeros(n_steps + 1)
     ZF = np.empty(plant.nx)
+    plan = faults.plan(n_steps + 1, plant.dt) if not faults.none else np.zeros((1, 3))
+    onboard = _onboard(plant, sensors, n_steps + 1)
     if controller is not None:
-        meas0 = _initial_reading(plant, x0, noise[0], sensors)
+        meas0 = _initial_reading(plant, x0, noise[0], sensors, onboard)
+        inject(plan[0], meas0, np.full(3, np.nan))
         guard = controller_guard(controller, meas0)
         split = controller_split_form(controller)
         ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
@@ -567,6 +593,7 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
         z1 = np.zeros(1)
         ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
         guard = controller_guard(None, None)
+    SH = np.zeros((n_steps + 1, 3))
     z0 = plant.to_kernel(x0)
     # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
     arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
@@ -578,20 +605,29 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
                       np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), drive is not None,
-                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(12), np.zeros(1))), DLOG)
+                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(15), np.zeros(1))), DLOG,
+                      not faults.none, arr(plan), int(onboard.mode), arr(onboard.p), arr(onboard.noise), SH)
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
 
-def _initial_reading(plant, x0, noise0, sensors) -> np.ndarray:
+def _onboard(plant, sensors, n_samples) -> OnBoard:
+    """The sensors' on-board computation for a run of ``n_samples``."""
+    if plant.sensors is None:
+        return OnBoard(0, np.zeros(11), plant.sensor_static, np.zeros((n_samples, 9)))
+    return OnBoard(ONBOARD_MODES[sensors.kind], plant.sensors.onboard_parameters(plant.dt), plant.sensor_static,
+                   inertial_noise(sensors, plant.dt, n_samples))
+
+
+def _initial_reading(plant, x0, noise0, sensors, onboard) -> np.ndarray:
     """The sensor reading at ``k = 0`` (noise sample 0 included), for the controller's bumpless reset."""
-    v = plant.sensor_static + (plant.Cs @ x0)[plant.sensor_rows] + noise0
+    v = onboard.step(0, (plant.Cs @ x0)[plant.sensor_rows]) + noise0
     q = sensors.quantisation
     return np.round(v / q) * q if q > 0.0 else v
 
 
 def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sensors, noise,
-                   divergence_angle, drive, DLOG, ref_dev, u_ff):
+                   divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
     ns = plant.Cs.shape[0]
     if drive is not None:
         from ..plant.drive_step import drive_step
@@ -602,8 +638,10 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
-    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise)
-    rows, y_static = plant.sensor_rows, plant.sensor_static
+    chain = SensorChain(sensors, plant.dt, n_steps + 1, noise, _onboard(plant, sensors, n_steps + 1))
+    plan = None if faults.none else faults.plan(n_steps + 1, plant.dt)
+    held = np.full(3, np.nan)
+    rows = plant.sensor_rows
     Ad, Bd, Cs, Ds = plant.Ad, plant.Bd, plant.Cs, plant.Ds
     x = x0.copy()
     for k in range(n_steps + 1):
@@ -612,7 +650,9 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
         bad = ~np.isfinite(s[:3]) | (np.abs(s[:3]) > divergence_angle)
         if np.any(bad):
             return S, MEAS, URAW, UC, STATUS, ((1, k, int(np.argmax(bad))), x)
-        meas = chain.read(k, y_static + s[rows])
+        meas = chain.read(k, s[rows])
+        if plan is not None:
+            inject(plan[k], meas, held)
         MEAS[k] = meas
         if controller is None:
             u = float(u_ff[k])
