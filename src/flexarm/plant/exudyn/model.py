@@ -102,7 +102,9 @@ class ExudynOptions:
     axial_stiffness : float or None
         ``E A`` [N] (None: the beam's).
     newton_tolerance : float
-        Relative tolerance of the integrator's Newton iterations.
+        Relative tolerance of the integrator's Newton iterations.  1e-6 (the default) against 1e-8:
+        12-20 % less CPU, the same settling times and envelope times to 3 ms, tip traces 3e-3 deg
+        apart over 100 s of ``pid_tuned`` (docs/plants.md, "Cost").
     hold_compensation : bool
         Hand each held input to Exudyn with the lead that makes the trapezoidal rule's load the
         zero-order hold's (:mod:`flexarm.plant.exudyn.run`); False: the plain value (half a step late).
@@ -112,7 +114,7 @@ class ExudynOptions:
     substeps: int = 1
     spectral_radius: float = 1.0
     axial_stiffness: float | None = None
-    newton_tolerance: float = 1e-8
+    newton_tolerance: float = 1e-6
     hold_compensation: bool = True
 
     def __post_init__(self):
