@@ -125,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
-    from .simulate import METRIC_COLUMNS, case_row, tuned_for, tuned_label, verdict_keys, warn_tuned_elsewhere
+    from ._cases import tuned_for, tuned_label, warn_tuned_elsewhere
+    from .simulate import METRIC_COLUMNS, case_row, verdict_keys
 
     ws = workspace_from_args(args)
     warn_tuned_elsewhere("compare", ws, ws.cases())

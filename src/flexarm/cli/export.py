@@ -34,7 +34,7 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..controllers.export import export_controller, to_c, to_dict
     from ..controllers.registry import resolve_case
-    from ._cases import workspace_from_args
+    from ._cases import tuned_for, warn_tuned_elsewhere, workspace_from_args
     from ._common import jsonable, write_text_atomic
 
     if not args.prefix.isidentifier():
@@ -43,9 +43,13 @@ def run(args: argparse.Namespace) -> int:
         check_out_file("--out", args.out)
     name = resolve_case(args.controller, "--controller").name
     ws = workspace_from_args(args)
+    warn_tuned_elsewhere("export", ws, (name,))
     from_file = ws.gains.spec(name) is not None
+    tuned = tuned_for(ws, name)
     provenance = (f"arm: {ws.arm.source}",
                   f"gains: table [{name}] of {ws.gains.source}" if from_file else f"gains: {name}, built-in (registry)",
+                  *((f"tuned for: {tuned['arm'] or 'an arm not recorded'}"
+                     + (" (NOT this arm)" if tuned["this_arm"] is False else ""),) if tuned is not None else ()),
                   f"design: {ws.spec(name)!r}")
     export = export_controller(ws.controller(name), name, holding_torque=ws.test_arm("torque").holding_torque,
                                provenance=provenance)

@@ -55,41 +55,6 @@ def case_row(name: str, m: dict) -> list:
     return [name] + [m[k] for k, _ in METRIC_COLUMNS]
 
 
-def tuned_for(ws, case: str) -> dict | None:
-    """The provenance of ``case``'s gains-file table and whether it is this arm's (``this_arm``: True,
-    False, or None when not recorded); None when the case does not come from the gains file."""
-    if case not in ws.gains.specs:
-        return None
-    p = ws.gains.provenance(case)
-    return {**p.as_dict(), "this_arm": p.matches(ws.arm)}
-
-
-def tuned_label(ws, case: str) -> str:
-    """``case``, with "(tuned for <arm>)" when its table was tuned for another arm."""
-    t = tuned_for(ws, case)
-    return f"{case} (tuned for {t['arm']})" if t is not None and t["this_arm"] is False else case
-
-
-def warn_tuned_elsewhere(command: str, ws, cases) -> None:
-    """One stderr line per arm the used gains-file tables were tuned for, when that is not ``ws``'s arm."""
-    from ..arm_identity import arm_name
-
-    by_arm: dict = {}
-    for case, p in ws.gains.tuned_elsewhere(ws.arm, cases).items():
-        by_arm.setdefault(p.arm or "another arm", []).append(case)
-    for other, names in by_arm.items():
-        print(f"flexarm {command}: warning: {', '.join(names)} of the gains file {_gains_name(ws.gains)} "
-              f"{'was' if len(names) == 1 else 'were'} tuned for {other}, not for this arm ({arm_name(ws.arm)}); "
-              "flexarm tune ARM --out DIR tunes for it", file=sys.stderr)
-
-
-def _gains_name(gains) -> str:
-    from pathlib import PurePath
-
-    src = str(gains.source)
-    return src if src.startswith("<") else PurePath(src).name
-
-
 def verdict_keys(verdict) -> dict:
     """The verdict's keys of a run's metrics in the JSON (beside ``stable``, which keeps its meaning)."""
     return {"verdict": verdict.outcome, "verdict_reason": verdict.reason,
@@ -106,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     from ..controllers.registry import resolve_case
     from ..analysis.verdict import run_verdict
     from ..experiments import case_verdict, run_case
-    from ._cases import workspace_from_args
+    from ._cases import tuned_for, tuned_label, warn_tuned_elsewhere, workspace_from_args
     from ._common import jsonable, output_dir
 
     name = resolve_case(args.controller, "--controller").name
