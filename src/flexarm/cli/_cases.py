@@ -12,6 +12,7 @@ import argparse
 import math
 import sys
 
+from ..arm_identity import arm_name
 from ..controllers.registry import SHORT_NAMES, case_names
 from ..controllers.specs import ControllerSpec, FlatADRCSpec, PIDSpec
 from ..errors import ConfigError
@@ -140,19 +141,22 @@ def tuned_for(ws, case: str) -> dict | None:
 def tuned_label(ws, case: str) -> str:
     """``case``, with "(tuned for <arm>)" when its table was tuned for another arm."""
     t = tuned_for(ws, case)
-    return f"{case} (tuned for {t['arm']})" if t is not None and t["this_arm"] is False else case
+    if t is None or t["this_arm"] is not False:
+        return case
+    return f"{case} (tuned for {t['arm']}" + (", other values)" if t["arm"] == arm_name(ws.arm) else ")")
 
 
 def warn_tuned_elsewhere(command: str, ws, cases) -> None:
     """One stderr line per arm the used gains-file tables were tuned for, when that is not ``ws``'s arm."""
-    from ..arm_identity import arm_name
-
     by_arm: dict = {}
     for case, p in ws.gains.tuned_elsewhere(ws.arm, cases).items():
         by_arm.setdefault(p.arm or "another arm", []).append(case)
+    this = arm_name(ws.arm)
     for other, names in by_arm.items():
+        what = (f"for {other} with other values (its physical content differs: a changed value, sensors or drive)"
+                if other == this else f"for {other}, not for this arm ({this})")
         print(f"flexarm {command}: warning: {', '.join(names)} of the gains file {_gains_name(ws.gains)} "
-              f"{'was' if len(names) == 1 else 'were'} tuned for {other}, not for this arm ({arm_name(ws.arm)}); "
+              f"{'was' if len(names) == 1 else 'were'} tuned {what}; "
               "flexarm tune ARM --out DIR tunes for it", file=sys.stderr)
 
 
