@@ -26,3 +26,11 @@ def test_the_guides_unit_slips_are_refused_as_shown(capsys, monkeypatch, tmp_pat
         assert main(["modes", str(path)]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].replace(str(path), "slip.toml") in guide.replace("slip2.toml", "slip.toml")
+
+
+def test_the_guides_gains_file_was_tuned_for_its_boom():
+    from flexarm.arm import load_arm
+    from flexarm.controllers.gains_file import load_gains
+
+    gains = load_gains(DOCS / "my_boom_gains.toml")
+    assert gains.provenance("adrc_tuned").matches(load_arm(DOCS / "my_boom.toml")) is True
