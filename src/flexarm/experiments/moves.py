@@ -388,7 +388,9 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         the command limit, giving the shortest time that fits.
     plant : {"linear", "exudyn"}
         The linearised test arm at the start elevation, or the geometrically exact Exudyn arm
-        (:func:`flexarm.sim.exudyn_loop.simulate_exudyn`; the arm really travels the move).
+        (:func:`flexarm.sim.exudyn_loop.simulate_exudyn`; the arm really travels the move; its
+        damping the arm file's, except ``"modal"``, a matrix of the linearisation at the start that a
+        large rotation breaks: then the Kelvin-Voigt damping calibrated to the same free decay).
     schedule : bool, optional
         Plan along the design mechanism's exact statics over the move (and, for ``flat``, its
         flat parameterisation interpolated over :data:`SCHEDULE_POINTS` elevations) instead of on
@@ -437,10 +439,15 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         res = simulate(plant_ws.test_arm("torque"), ctrl, duration, discrete=plant_ws.discrete("torque", dt, lag),
                        tracking=tracking, name=controller)
     else:
+        from ..plant.build import calibrated_damping
         from ..sim.exudyn_loop import simulate_exudyn
 
+        # "modal" on Exudyn is a damping matrix of the linearisation at the start's sag: it is not
+        # invariant under the move's large rotation (it brakes the rigid motion); the cable's own
+        # Kelvin-Voigt bending damping, calibrated to the same free decay, is
+        damping = calibrated_damping(plant_ws.arm, "kelvin_voigt") if plant_ws.arm.damping_model == "modal" else None
         res = simulate_exudyn(plant_ws.arm, ctrl, duration, root="torque", options=exudyn_options, name=controller,
-                              tracking=tracking)
+                              tracking=tracking, damping=damping)
     target = np.asarray(plant_ws.theta_ref("static"))[None, :] + plan.angles
     metrics = _metrics(res, target, time, u_limit, _drive_arm(base, from_deg))
     return MoveResult(profile, float(from_deg), float(to_deg), float(time), plant, controller, float(tip_mass), plan,
