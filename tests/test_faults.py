@@ -54,9 +54,11 @@ def faulty_stream(ctrl, n, seed=0):
 
 def test_guard_source_is_pinned_for_the_compiled_cache():
     """numba's cache does not see a change of the guard: _kernel pins its source (edit both)."""
+    from flexarm.plant.sensor_faults import inject
     from flexarm.sim import _kernel
 
-    got = hashlib.sha256(inspect.getsource(sf.guard_step).encode()).hexdigest()
+    got = hashlib.sha256((inspect.getsource(sf.guard_step) + inspect.getsource(sf.predict_faulty)
+                          + inspect.getsource(inject)).encode()).hexdigest()
     assert got == _kernel.GUARD_SOURCE_SHA256, "guard_step changed: update GUARD_SOURCE_SHA256 in sim/_kernel.py"
 
 
@@ -164,8 +166,13 @@ def _split_form_commands(ctrl, readings, first):
     x = Ry @ (clean - ctrl.theta_ref)
     lim = math.inf if ctrl.u_limit is None else ctrl.u_limit
     us, words = [], []
+    Cp = ctrl.prediction_rows()
     for a in readings:
         w = sf.guard_step(a, p, g, clean)
+        if Cp is not None and w & 7 and not w & sf.SAFE:
+            for i in range(3):
+                if w & (1 << i):
+                    clean[i] = ctrl.theta_ref[i] + Cp[i] @ x   # the observer's predicted reading
         y = clean - ctrl.theta_ref
         if w & sf.RECOVERED:
             x = Ry @ y
@@ -370,3 +377,198 @@ int main(void) {
     assert c[0][0] == pytest.approx(3.0 + u1, abs=1e-9) and c[0][1] == 0
     assert c[1][0] == pytest.approx(7.0 + u2, abs=1e-9) and c[1][1] == sf.COMMAND_FAULT
     assert math.isfinite(c[2][0]) and c[2][1] == sf.COMMAND_FAULT
+
+
+# ---------------------------------------------------------------------------------- injected in simulations
+
+FAULTS = dict(dropout_rate=4.0, dropout_burst=0.015, nan_frame_rate=10.0, stuck_sensor=2, stuck_at=0.6,
+              stuck_for=0.4, faults_until=2.0)
+
+
+def _with_faults(arm, **changes):
+    import dataclasses
+
+    return dataclasses.replace(arm, sensors=dataclasses.replace(arm.sensors, **{**FAULTS, **changes}))
+
+
+def test_arm_file_fault_options_parse_and_are_checked():
+    from flexarm.arm import default_arm_text, parse_arm
+    from flexarm.plant.sensor_faults import faults_from_arm
+
+    text = default_arm_text().replace("seed = 0", "seed = 0\ndropout_rate = 2.5\ndropout_burst = 0.01\n"
+                                      "nan_frame_rate = 1.0\nstuck_sensor = 3\nstuck_at = 1.5\nfaults_until = 4.0", 1)
+    f = faults_from_arm(parse_arm(text))
+    assert (f.dropout_rate, f.dropout_burst, f.nan_frame_rate, f.stuck_sensor, f.stuck_at, f.faults_until) == (
+        2.5, 0.01, 1.0, 3, 1.5, 4.0)
+    for bad, field in (("stuck_sensor = 4", "sensors.stuck_sensor"), ("dropout_rate = -1.0", "sensors.dropout_rate"),
+                       ('nan_frame_rate = "often"', "sensors.nan_frame_rate"), ("stuck_sensor = 1.5", "sensors.stuck_sensor")):
+        with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+            parse_arm(default_arm_text().replace("seed = 0", "seed = 0\n" + bad, 1))
+
+
+def test_fault_plan_is_seeded_and_follows_its_options():
+    from flexarm.plant.sensor_faults import DROP, STUCK, SensorFaults
+
+    f = SensorFaults(dropout_rate=5.0, dropout_burst=0.01, nan_frame_rate=20.0, stuck_sensor=3, stuck_at=1.0,
+                     stuck_for=0.5, faults_from=0.5, faults_until=3.0, seed=4)
+    p = f.plan(5001, 1e-3)
+    np.testing.assert_array_equal(p, f.plan(5001, 1e-3))
+    assert not np.array_equal(p, SensorFaults(**{**f.__dict__, "seed": 5}).plan(5001, 1e-3))
+    assert np.all(p[:500] == 0) and np.all(p[3010:, :2] == 0)          # the window (bursts end by 3.0 s)
+    assert np.all(p[1000:1500, 2] == STUCK) and not np.any(p[1500:, 2] == STUCK)
+    frames = np.all(p == DROP, axis=1).sum()
+    assert 20 <= frames <= 90                                           # 20/s over 2.5 s: 50 expected
+    drops = (np.diff(np.concatenate([np.zeros((1, 2)), (p[:, :2] == DROP)]), axis=0) == 1).sum()
+    assert 60 <= drops <= 200    # 2 sensors x (5/s dropouts + 20/s frames) x 2.5 s: 125 expected
+
+
+@pytest.mark.parametrize("case", CONTROLLED)
+def test_injected_faults_are_the_same_in_the_compiled_and_the_reference_loop(paper_arm, case):
+    from flexarm.experiments import Workspace, run_case
+
+    ws = Workspace(_with_faults(paper_arm))
+    ref = run_case(ws, case, 2.5, method="reference")
+    com = run_case(ws, case, 2.5, method="compiled")
+    assert com.info["sensor_faults"]["faulty_samples"] > 50
+    np.testing.assert_array_equal(np.isnan(com["meas2"]), np.isnan(ref["meas2"]))
+    assert np.isnan(com["meas1"]).sum() > 10 and np.all(np.isfinite(com["u"][~np.isnan(com["dtheta1"])]))
+    np.testing.assert_array_equal(com["sensor_status"], ref["sensor_status"])
+    # modal against dense plant: rounding grows with the open-loop instability (as in test_sim)
+    np.testing.assert_allclose(com["u"], ref["u"], rtol=0, atol=1e-6 * np.nanmax(np.abs(ref["u"])))
+    assert com.info["sensor_faults"] == ref.info["sensor_faults"]
+
+
+def _settling_cases(ws, duration):
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.experiments import run_case
+
+    return [c for c in CONTROLLED if math.isfinite(run_metrics(run_case(ws, c, duration)).settle_1deg_s)]
+
+
+@pytest.mark.parametrize("arm_name", ["paper_arm", "other_arm"])
+def test_runs_settle_after_the_faults_end(request, arm_name):
+    """Every case that settles without faults settles with them once they end (2 s), its command
+    finite and within the limit throughout, and the metrics report the faults and the safe time."""
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.experiments import Workspace, run_case
+
+    arm = request.getfixturevalue(arm_name)
+    healthy = _settling_cases(Workspace(arm), 8.0)
+    assert len(healthy) >= 5
+    ws = Workspace(_with_faults(arm))
+    for case in healthy:
+        r = run_case(ws, case, 8.0)
+        m = run_metrics(r)
+        u = r["u"]
+        assert not r.diverged and np.all(np.isfinite(u)) and np.max(np.abs(u)) <= r.u_limit, case
+        assert math.isfinite(m.settle_1deg_s), case
+        assert m.sensor_faults > 20 and m.safe_mode_s > 0.1, case
+        assert not np.any(r["sensor_status"][int(3.0 / r.dt):]), case  # normal operation after the faults
+
+
+def test_stuck_sensor_under_noise_on_a_non_paper_arm(other_arm):
+    """With sensor noise a frozen sensor is found even though it holds a plausible value; the run
+    reports it and recovers.  Compiled and reference agree."""
+    import dataclasses
+
+    from flexarm.experiments import Workspace, run_case
+
+    arm = dataclasses.replace(other_arm, sensors=dataclasses.replace(
+        other_arm.sensors, noise=math.radians(0.01), quantisation=math.radians(0.001), seed=3, stuck_sensor=1,
+        stuck_at=0.8, stuck_for=0.6))
+    ws = Workspace(arm)
+    com = run_case(ws, "lqr", 3.0)
+    ref = run_case(ws, "lqr", 3.0, method="reference")
+    w = com["sensor_status"].astype(int)
+    k_stuck = int(0.8 / com.dt)
+    first = int(np.argmax((w & sf.STUCK) != 0))
+    assert k_stuck < first <= k_stuck + int(0.2 / com.dt) + 2   # within the policy's stuck time
+    assert np.any(w & sf.RECOVERED) and not np.any(w[int(1.6 / com.dt):])
+    np.testing.assert_array_equal(w, ref["sensor_status"].astype(int))
+    np.testing.assert_allclose(com["u"], ref["u"], rtol=0, atol=1e-6 * np.nanmax(np.abs(ref["u"])))
+
+
+# ---------------------------------------------------------------------------------- no writable numba cache
+
+
+@pytest.mark.slow
+def test_simulate_runs_without_a_writable_numba_cache(tmp_path):
+    """A user with no writable cache folder (NUMBA_CACHE_DIR unwritable, the install tree read-only:
+    only the user-provided locator, under /proc where not even root can write): the command runs,
+    compiled without a cache, and says so once."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": "/proc/flexarm-no-cache", "NUMBA_CACHE_LOCATOR_CLASSES":
+           "UserProvidedCacheLocator", "OPENBLAS_NUM_THREADS": "1"}
+    code = ("import sys; from flexarm.cli import main; from flexarm.sim import _kernel\n"
+            "rc = main(['simulate', '--controller', 'lqr', '--duration', '0.5'])\n"
+            "rc2 = main(['simulate', '--controller', 'adrc_paper', '--duration', '0.5'])\n"
+            "print('cached', _kernel.cache_in_use(), rc, rc2)\n")
+    p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=tmp_path,
+                       timeout=900)
+    assert p.returncode == 0, p.stderr
+    assert "cached False 0 0" in p.stdout
+    assert p.stderr.count("no writable numba cache") == 1, p.stderr
+    assert "Traceback" not in p.stderr
+
+
+def test_a_failing_cache_write_falls_back_to_an_uncached_compile(monkeypatch):
+    from flexarm.sim import _kernel
+
+    def cached_loop(*args):
+        raise OSError(30, "Read-only file system")
+
+    monkeypatch.setattr(_kernel, "_compiled", {"loop": cached_loop, "cached": True})
+    monkeypatch.setattr(_kernel, "_build", lambda cache: (lambda *args: ("uncached", cache, args)))
+    with pytest.warns(RuntimeWarning, match="no writable numba cache"):
+        assert _kernel.run_loop(1, 2) == ("uncached", False, (1, 2))
+    assert _kernel.cache_in_use() is False
+
+
+def test_cli_simulate_reports_the_injected_faults(tmp_path, capsys):
+    import json
+
+    from flexarm.arm import default_arm_text
+    from flexarm.cli import main
+
+    arm = tmp_path / "arm.toml"
+    arm.write_text(default_arm_text().replace("seed = 0", "seed = 0\nnan_frame_rate = 20.0\nstuck_sensor = 2\n"
+                                              "stuck_at = 0.5\nstuck_for = 0.3\nfaults_until = 1.0", 1))
+    assert main(["simulate", str(arm), "--controller", "lqr", "--duration", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "sensor faults injected: NaN frames 20/s" in out and "sensor 2 stuck at 0.5 s for 0.3 s" in out
+    assert main(["simulate", str(arm), "--controller", "lqr", "--duration", "3", "--json"]) == 0
+    m = json.loads(capsys.readouterr().out)["metrics"]
+    assert m["sensor_faults"] > 80 and 0.1 < m["safe_mode_s"] < 0.4 and m["stable"]
+
+
+def test_c_on_a_non_paper_arm_under_fast_math(other_ws, tmp_path):
+    """The other arm (3.6 m, 0.3 kg at the tip, 40 deg, 2 ms loop): its LQG reference exported and
+    built -O3 -ffast-math follows Python on a faulty stream, status words identical."""
+    import shutil
+    import subprocess
+
+    from flexarm.controllers.export import export_controller, to_c
+
+    if shutil.which("gcc") is None:
+        pytest.skip("needs a C compiler")
+    ctrl = other_ws.controller("lqr")
+    hold = other_ws.test_arm("torque").holding_torque
+    ex = export_controller(ctrl, "lqr", holding_torque=hold)
+    assert ex.dt == pytest.approx(2e-3) and ex.fault_parameters[sf.P_JUMP] == pytest.approx(
+        ctrl.fault_policy.max_rate * 2e-3)
+    (tmp_path / "c0.h").write_text(to_c(ex, "c0"))
+    (tmp_path / "main.c").write_text(C_MAIN % {"includes": '#include "c0.h"',
+                                               "cases": C_CASE % {"i": 0, "p": "c0", "P": "C0"}})
+    exe = tmp_path / "run"
+    subprocess.run(["gcc", "-std=c99", "-O3", "-ffast-math", "-Wall", "-Werror", "-o", str(exe),
+                    str(tmp_path / "main.c")], check=True, capture_output=True)
+    a = faulty_stream(ctrl, 6000, seed=11)
+    tau, words, bad, safe = _run_c(exe, 0, a)
+    ctrl.reset(a[0])
+    ref = np.array([ctrl.step_checked(r) for r in a])
+    assert bad == 0 and safe > 0
+    np.testing.assert_array_equal(words, ref[:, 1].astype(int))
+    np.testing.assert_allclose(tau - hold, ref[:, 0], rtol=1e-9, atol=1e-9)

@@ -11,7 +11,9 @@ The public file format (see ``data/paper_arm.toml``)::
     [cylinder]     stiffness, damping
     [actuator]     torque_limit, max_torque, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
-                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg
+                   fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg,
+                   accel_gate; injected faults: dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor,
+                   stuck_at, stuck_for, faults_from, faults_until
     [impact]       position_fraction, duration, tip_swing_deg, peak_force
     [drive]        type ("torque" | "electric_cylinder"), anchor, attach, stroke, the cylinder's data
     [chassis]      stiffness, damping, inertia (absent: rigid)
@@ -30,7 +32,6 @@ Variants are made with :func:`dataclasses.replace`, e.g.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import os
 import stat
@@ -54,6 +55,7 @@ __all__ = [
     "DriveSpec",
     "ChassisSpec",
     "DRIVE_TYPES",
+    "DRIVE_KEYS",
     "ArmSpec",
     "load_arm",
     "parse_arm",
@@ -241,6 +243,13 @@ class SensorSpec:
         Standard deviation of each gyro's constant bias [rad/s].
     misalignment : float
         Mounting misalignment of the sensor frames [rad].
+    accel_gate : float or None
+        Acceleration rejection of the fusion, a fraction of g (0: off).
+    dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from, faults_until
+        Sensor faults injected in simulations (:mod:`flexarm.plant.sensor_faults`): dropouts per
+        second per sensor [1/s] and their length [s], whole NaN frames per second [1/s], a stuck
+        sensor (1 rod 1, 2 A2, 3 tip; 0 none) from ``stuck_at`` [s] for ``stuck_for`` [s] (0: to
+        the end), the window of the random faults [s] (``faults_until = 0``: to the end).
     """
 
     rate: float = 1000.0
@@ -256,6 +265,15 @@ class SensorSpec:
     gyro_noise: float | None = None
     gyro_bias: float | None = None
     misalignment: float = 0.0
+    accel_gate: float | None = None
+    dropout_rate: float = 0.0
+    dropout_burst: float = 0.0
+    nan_frame_rate: float = 0.0
+    stuck_sensor: int = 0
+    stuck_at: float = 0.0
+    stuck_for: float = 0.0
+    faults_from: float = 0.0
+    faults_until: float = 0.0
 
     @property
     def dt(self) -> float:
@@ -286,8 +304,17 @@ class ImpactSpec:
     peak_force: float | None = None
 
 
-#: The drives of ``[drive] type``: today's ideal torque at O, or a lead-screw electric cylinder.
-DRIVE_TYPES = ("torque", "electric_cylinder")
+#: The drives of ``[drive] type``: today's ideal torque at O, a lead-screw electric cylinder, or a
+#: hydraulic cylinder on a proportional valve.
+DRIVE_TYPES = ("torque", "electric_cylinder", "hydraulic_cylinder")
+#: The keys of each cylinder type besides the geometry (``anchor``, ``attach``, ``stroke``) and the
+#: mounts (``axial_stiffness``, ``axial_damping``).
+DRIVE_KEYS = {
+    "electric_cylinder": ("no_load_speed", "stall_force", "efficiency", "lead", "rotor_inertia", "voltage",
+                          "stall_current", "rated_force", "duty_rating"),
+    "hydraulic_cylinder": ("piston_area", "supply_pressure", "tank_pressure", "flow_gain", "valve_time_constant",
+                           "deadband", "bulk_modulus", "dead_volume", "leakage"),
+}
 
 
 @dataclass(frozen=True)
@@ -336,6 +363,28 @@ class DriveSpec:
         The catalogue's rated thrust [N] for the thermal duty (None: half the stall force).
     duty_rating : float
         The catalogue's thermal duty cycle at rated thrust [-].
+    piston_area : float
+        Hydraulic: the piston's effective area, the same both ways (a symmetric cylinder) [m^2].
+    supply_pressure, tank_pressure : float
+        Hydraulic: [Pa].
+    flow_gain : float
+        Hydraulic: the valve's flow at full opening without load [m^3/s].
+    valve_time_constant : float
+        Hydraulic: the valve's first-order lag [s] (the flow's, in the model).
+    deadband : float
+        Hydraulic: the valve's overlap, a fraction of the opening [-].
+    bulk_modulus : float
+        Hydraulic: the oil's effective bulk modulus (hoses included) [Pa].
+    dead_volume : float
+        Hydraulic: the oil of each chamber and its line at its end of the stroke [m^3].
+    leakage : float
+        Hydraulic: the valve's and the piston's flow-pressure coefficient [m^3/(s Pa)].
+
+    The hydraulic cylinder uses the same nut model (:meth:`nut_mass` ...): the nut is the oil's
+    displaced volume over the piston area, driven at ``flow_gain / piston_area`` per unit opening
+    with the leakage as its damping (``piston_area^2 / leakage``) and the valve's lag as its
+    inertia; the oil column (:meth:`oil_stiffness`) is a spring in series with the mounts; the
+    flow falls with the load pressure as ``sqrt(1 - sign(x) p_L / (p_s - p_t))`` (the loop's step).
     """
 
     type: str = "torque"
@@ -353,6 +402,15 @@ class DriveSpec:
     stall_current: float = 40.0
     rated_force: float | None = None
     duty_rating: float = 0.2
+    piston_area: float = 1.26e-3
+    supply_pressure: float = 1.6e7
+    tank_pressure: float = 0.0
+    flow_gain: float = 1.0e-4
+    valve_time_constant: float = 0.01
+    deadband: float = 0.02
+    bulk_modulus: float = 7.0e8
+    dead_volume: float = 1.0e-4
+    leakage: float = 2.0e-12
 
     @property
     def is_cylinder(self) -> bool:
@@ -378,6 +436,58 @@ class DriveSpec:
     def reflected_mass(self) -> float:
         """Rotor, gear and screw inertia reflected to the nut, ``J (2 pi / lead)^2`` [kg]."""
         return self.rotor_inertia * (2.0 * math.pi / self.lead) ** 2
+
+    @property
+    def hydraulic(self) -> bool:
+        return self.type == "hydraulic_cylinder"
+
+    # -- the nut model common to both cylinders (see the class text)
+
+    @property
+    def speed(self) -> float:
+        """The nut's speed at full command without load [m/s]."""
+        return self.flow_gain / self.piston_area if self.hydraulic else self.no_load_speed
+
+    @property
+    def nut_damping(self) -> float:
+        """The nut's damping: the motor line's ``F_i0 / v0``, or ``A^2 / leakage`` [N s/m]."""
+        return self.piston_area ** 2 / self.leakage if self.hydraulic else self.motor_stall_force / self.no_load_speed
+
+    @property
+    def command_force(self) -> float:
+        """The force on the nut per unit of command [N]: ``F_i0``, or ``nut_damping * speed``."""
+        return self.nut_damping * self.speed if self.hydraulic else self.motor_stall_force
+
+    @property
+    def nut_mass(self) -> float:
+        """The nut's inertia: the reflected rotor, or ``nut_damping * valve_time_constant`` [kg]."""
+        return self.nut_damping * self.valve_time_constant if self.hydraulic else self.reflected_mass
+
+    @property
+    def nut_friction(self) -> float:
+        """The Coulomb friction per newton of load [-] (0 for the hydraulic cylinder)."""
+        return 0.0 if self.hydraulic else self.friction_ratio
+
+    @property
+    def force_limit(self) -> float:
+        """The thrust at full command and zero speed [N]: the stall force, or ``(p_s - p_t) A``."""
+        if self.hydraulic:
+            return (self.supply_pressure - self.tank_pressure) * self.piston_area
+        return self.stall_force
+
+    def oil_stiffness(self, length: float) -> float:
+        """The oil column's stiffness at pin-to-pin ``length`` [N/m]:
+        ``beta A^2 (1/V_A + 1/V_B)``, ``V_A = V_0 + A (L - L_min)``, ``V_B = V_0 + A (L_max - L)``."""
+        A, lo, hi = self.piston_area, self.stroke[0], self.stroke[1]
+        va = self.dead_volume + A * (length - lo)
+        vb = self.dead_volume + A * (hi - length)
+        return self.bulk_modulus * A * A * (1.0 / va + 1.0 / vb)
+
+    def series_stiffness(self, length: float) -> float:
+        """The nut-to-pin stiffness [N/m]: the mounts, and for hydraulics the oil column in series."""
+        if not self.hydraulic:
+            return self.axial_stiffness
+        return 1.0 / (1.0 / self.oil_stiffness(length) + 1.0 / self.axial_stiffness)
 
     @property
     def rated(self) -> float:
@@ -521,15 +631,6 @@ class ArmSpec:
             raise ConfigError("tip.mass", tip_mass, "a mass >= 0 kg")
         return replace(self, tip_mass=float(tip_mass))
 
-    def fingerprint(self) -> str:
-        """A hash of the arm's physical content (every field but ``source`` and ``assumed``) [hex, 16]."""
-        physical = {k: v for k, v in self.__dict__.items() if k not in ("source", "assumed")}
-        return hashlib.sha256(repr(sorted(physical.items())).encode()).hexdigest()[:16]
-
-    def is_paper_arm(self) -> bool:
-        """Whether this arm is physically the built-in paper arm (its :meth:`fingerprint`)."""
-        return self.fingerprint() == _paper_fingerprint()
-
 
 # ----------------------------------------------------------------------------- schema
 
@@ -593,8 +694,8 @@ def _damping_ratio(name: str, value: Any) -> float:
     return v
 
 
-#: The most Hermite elements a beam may have: the test arm's cost grows with their cube (a 100 s
-#: ``compare`` at 60 elements takes a few times the 20-element default's time).
+#: The most Hermite elements a beam may have: the test arm's cost grows steeply with them (measured,
+#: ``flexarm simulate --duration 100`` CPU on the paper arm: 1.8 s at 20 elements, 1.9 s at 60, 26 s at 120).
 MAX_ELEMENTS = 60
 
 
@@ -682,6 +783,16 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
         "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
         "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
+        # injected sensor faults (flexarm.plant.sensor_faults)
+        "dropout_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "dropout_burst": (False, 0.0, _between(0.0, 10.0)),
+        "nan_frame_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "stuck_sensor": (False, 0, lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
+        "stuck_at": (False, 0.0, _between(0.0, 1.0e6)),
+        "stuck_for": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_from": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_until": (False, 0.0, _between(0.0, 1.0e6)),
+        "accel_gate": (False, None, _between(0.0, 10.0)),
     },
     "impact": {
         "position_fraction": (False, 0.5, _fraction_open),
@@ -718,6 +829,11 @@ PLAUSIBLE: dict[str, tuple[float, float, str, list[tuple[float, str]]]] = {
     "impact.peak_force": (1e-3, 1e7, "N", [(1e-3, "mN"), (9.81, "kgf")]),
 }
 
+#: Values that are 0 (none) or at least this much, SI: a denormal lag or noise is a slip, not a model.
+ZERO_OR_AT_LEAST = {"actuator.lag": 1e-5, "sensors.delay": 1e-6, "sensors.noise_deg": 1e-9,
+                    "sensors.quantisation_deg": 1e-9, "tip.mass": 1e-9, "root.inertia": 1e-12,
+                    "cylinder.damping": 1e-9}
+
 #: The heaviest tip mass as a multiple of the beam's mass (beyond: grams for kilograms, most likely).
 MAX_TIP_TO_BEAM = 50.0
 #: The heaviest root segment as a multiple of the beam's and the tip's mass.
@@ -733,7 +849,8 @@ ACTUATOR_LIMIT_FRACTION = 0.6
 #: frequency, with this damping ratio (the paper arm's assumed 5e4 N m/rad and 50 N m s/rad follow).
 CYLINDER_FREQUENCY_MULTIPLE = 10.0
 CYLINDER_DAMPING_RATIO = 0.025
-#: The default modal damping ratio: light structural damping (the paper arm's calibrated value).
+#: The default modal damping ratio: light structural damping (the paper arm's calibrated value, an
+#: aluminium tube's free decay).
 DEFAULT_MODAL_RATIO = 0.0033
 
 #: How each derived default is found (printed with the value).
@@ -743,8 +860,8 @@ DERIVED_RULES = {
     "cylinder.stiffness": f"the rigid arm's inertia about O ({{inertia:.4g}} kg m^2) x ({CYLINDER_FREQUENCY_MULTIPLE:g} x the "
                           "beam's first frequency {omega:.4g} rad/s)^2",
     "cylinder.damping": f"a damping ratio of {CYLINDER_DAMPING_RATIO:g} on the locked rigid mode",
-    "damping.modal_ratio": "light structural damping of a metal beam (the paper arm's calibrated value); "
-                           "measure it with flexarm identify",
+    "damping.modal_ratio": "light structural damping, as calibrated on a bolted aluminium tube; "
+                           "measure yours with flexarm identify",
 }
 
 
@@ -868,6 +985,15 @@ DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
         "stall_current": (False, _DRIVE_DEFAULTS.stall_current, _positive),
         "rated_force": (False, None, _positive),
         "duty_rating": (False, _DRIVE_DEFAULTS.duty_rating, _fraction_open),
+        "piston_area": (False, _DRIVE_DEFAULTS.piston_area, _positive),
+        "supply_pressure": (False, _DRIVE_DEFAULTS.supply_pressure, _positive),
+        "tank_pressure": (False, _DRIVE_DEFAULTS.tank_pressure, _nonnegative),
+        "flow_gain": (False, _DRIVE_DEFAULTS.flow_gain, _positive),
+        "valve_time_constant": (False, _DRIVE_DEFAULTS.valve_time_constant, _between(1e-4, 1.0)),
+        "deadband": (False, _DRIVE_DEFAULTS.deadband, _between(0.0, 0.5)),
+        "bulk_modulus": (False, _DRIVE_DEFAULTS.bulk_modulus, _positive),
+        "dead_volume": (False, _DRIVE_DEFAULTS.dead_volume, _positive),
+        "leakage": (False, _DRIVE_DEFAULTS.leakage, _positive),
     },
     "chassis": {
         "stiffness": (False, None, _positive),
@@ -916,11 +1042,17 @@ def check_drive(arm: "ArmSpec") -> None:
                           f"a stroke that reaches the static elevation {math.degrees(th):g} deg (pin-to-pin "
                           f"{length:.4g} m there, with anchor {list(d.anchor)} and attach {a:g} m)")
     hold = rigid_holding_torque(arm)
-    reach = d.stall_force * abs(d.moment_arm(th, arm.root.length))
+    reach = d.force_limit * abs(d.moment_arm(th, arm.root.length))
     if reach <= abs(hold):
-        raise ConfigError("drive.stall_force", d.stall_force,
-                          f"a thrust that holds the arm: above {abs(hold) / abs(d.moment_arm(th, arm.root.length)):.4g} N "
-                          f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)")
+        need = abs(hold) / abs(d.moment_arm(th, arm.root.length))
+        why = f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)"
+        if d.hydraulic:
+            raise ConfigError("drive.supply_pressure", d.supply_pressure,
+                              f"a pressure that holds the arm: above {need / d.piston_area + d.tank_pressure:.4g} Pa "
+                              f"on the {d.piston_area:g} m^2 piston {why}")
+        raise ConfigError("drive.stall_force", d.stall_force, f"a thrust that holds the arm: above {need:.4g} N {why}")
+    if d.hydraulic and not d.supply_pressure > d.tank_pressure:
+        raise ConfigError("drive.tank_pressure", d.tank_pressure, f"a pressure below the supply's {d.supply_pressure:g} Pa")
 
 
 def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
@@ -936,6 +1068,10 @@ def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
         for key in ("anchor", "stroke"):
             if dr[key] is None:
                 raise ConfigError(f"drive.{key}", None, f'a value (required for type = "{dr["type"]}")')
+        other = [k for t, keys in DRIVE_KEYS.items() if t != dr["type"] for k in keys]
+        given = [k for k in other if k in doc.get("drive", {})]
+        if given:
+            raise ConfigError(f"drive.{given[0]}", doc["drive"][given[0]], f'no such key for type = "{dr["type"]}"')
         drive = DriveSpec(**dr)
     ch = t["chassis"]
     if "chassis" in doc:
@@ -952,7 +1088,8 @@ def _drive_and_chassis(arm: "ArmSpec", doc: dict, t: dict) -> "ArmSpec":
             raise ConfigError("[cylinder]", doc["cylinder"],
                               "no table with a cylinder drive (its locked spring comes from drive.axial_stiffness)")
         r = drive.moment_arm(arm.elevation, arm.root.length)
-        arm = replace(arm, cylinder=CylinderSpec(drive.axial_stiffness * r * r, drive.axial_damping * r * r),
+        k = drive.series_stiffness(drive.length(arm.elevation, arm.root.length))
+        arm = replace(arm, cylinder=CylinderSpec(k * r * r, drive.axial_damping * r * r),
                       assumed=tuple(a for a in arm.assumed if not a[0].startswith("cylinder.")))
     return arm
 
@@ -1017,6 +1154,11 @@ def _build(doc: dict, source: str) -> ArmSpec:
         table_path, key = name.rsplit(".", 1)
         if table_path in t:
             _plausible(name, t[table_path].get(key))
+    for name, least in ZERO_OR_AT_LEAST.items():
+        table_path, key = name.rsplit(".", 1)
+        value = t[table_path].get(key)
+        if value is not None and 0.0 < value < least:
+            raise ConfigError(name, value, f"0 (none) or at least {least:g}")
     _check_elevation_unit(t["arm"]["elevation_deg"])
 
     sec = t["beam.section"]
@@ -1089,6 +1231,9 @@ def _build(doc: dict, source: str) -> ArmSpec:
             gyro_noise=None if s["gyro_noise_deg"] is None else math.radians(s["gyro_noise_deg"]),
             gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
             misalignment=math.radians(s["misalignment_deg"]),
+            accel_gate=s["accel_gate"],
+            **{k: s[k] for k in ("dropout_rate", "dropout_burst", "nan_frame_rate", "stuck_sensor", "stuck_at",
+                                 "stuck_for", "faults_from", "faults_until")},
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),
@@ -1136,10 +1281,42 @@ def default_arm_text() -> str:
     return resources.files("flexarm").joinpath("data/paper_arm.toml").read_text(encoding="utf-8")
 
 
+#: The values the paper does not give that a user's arm must not inherit: the template
+#: (:func:`template_arm_text`) leaves them out, so that they are derived from the user's arm
+#: (:data:`DERIVED_RULES`) and printed as assumed, unless the user writes them.
+_TEMPLATE_OMITS = {
+    "stiffness = 5.0e4             # ASSUMED: N m/rad\n":
+        "# stiffness = 5.0e4           # N m/rad; omitted: derived from your arm (the rigid arm on the spring at\n"
+        "                              # 10 x the beam's first frequency), and said by every command\n",
+    "damping = 50.0                # ASSUMED: N m s/rad\n":
+        "# damping = 50.0              # N m s/rad; omitted: derived (2.5 % of critical on that spring)\n",
+    "torque_limit = 40.0           # ASSUMED: N m, +- about the static holding torque\n":
+        "# torque_limit = 40.0         # N m, +- about the static holding torque; omitted: 0.6 x your arm's\n"
+        "                              # holding torque, said by every command (the paper's arm: 40 N m assumed)\n",
+}
+
+
+def template_arm_text() -> str:
+    """The file ``flexarm init`` writes for a user to edit: the built-in arm's text with the values
+    the paper does not give about the drive (cylinder stiffness and damping, the actuator limit)
+    left out, so that an edited arm gets values derived from itself, not the paper arm's."""
+    text = default_arm_text()
+    for line, replacement in _TEMPLATE_OMITS.items():
+        if line not in text:
+            raise AssertionError(f"the built-in arm file lost the line {line!r}")
+        text = text.replace(line, replacement)
+    return text.replace("# Copy this file (`flexarm init my_arm.toml`), edit it, and pass it to any subcommand.\n",
+                        "# Written by `flexarm init`: edit it and pass it to any subcommand.  The drive's values the\n"
+                        "# paper does not give are left out (derived from your arm); `flexarm init --example paper`\n"
+                        "# writes the paper's arm with them.\n")
+
+
 #: The packaged example arm files (``flexarm init --example NAME``) and what each one is.
 EXAMPLES = {
+    "paper": "the built-in paper arm, with every value the paper does not give (marked ASSUMED)",
     "cylinder": "the paper arm luffed by an electric cylinder (LINAK LA36 class)",
-    "chassis": "the same on a chassis that rocks at 3 Hz",
+    "hydraulic": "the paper arm luffed by a hydraulic cylinder on a proportional valve",
+    "chassis": "the electric cylinder's arm on a chassis that rocks at 3 Hz",
 }
 
 
@@ -1147,6 +1324,8 @@ def example_arm_text(name: str) -> str:
     """The text of the packaged example arm file ``name`` (a key of :data:`EXAMPLES`)."""
     if name not in EXAMPLES:
         raise ConfigError("example", name, "one of " + ", ".join(EXAMPLES))
+    if name == "paper":
+        return default_arm_text()
     return resources.files("flexarm").joinpath(f"data/examples/{name}.toml").read_text(encoding="utf-8")
 
 
@@ -1160,13 +1339,14 @@ MAX_FILE_BYTES = 1_000_000
 #: The deepest nesting of tables and arrays an input file may have (the schemas need 3).
 MAX_DEPTH = 4
 #: The longest string value an input file may hold [characters].
-MAX_STRING = 256
+MAX_STRING = 4096
 
 
-def parse_toml(text: str, field: str) -> dict:
+def parse_toml(text: str, field: str, shown: str = "<file>", what: str = "file") -> dict:
     """Parse ``text`` as one of flexarm's TOML inputs, bounded in size, nesting and string length.
 
-    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path).
+    ``field`` names the input in the errors (``"arm file"``, ``"--gains"``, a path), ``shown`` is
+    the value they show (the path).
 
     Raises
     ------
@@ -1175,13 +1355,13 @@ def parse_toml(text: str, field: str) -> dict:
         :data:`MAX_DEPTH` or a string longer than :data:`MAX_STRING` (naming the key).
     """
     if len(text) > MAX_FILE_BYTES:
-        raise ConfigError(field, f"<{len(text)} characters>", f"a file of at most {MAX_FILE_BYTES} bytes")
+        raise ConfigError(field, shown, f"a {what} of at most {MAX_FILE_BYTES} bytes")
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(field, "<file>", f"valid TOML ({exc})") from None
+        raise ConfigError(field, shown, f"a valid TOML {what} ({exc})") from None
     except RecursionError:
-        raise ConfigError(field, "<file>", f"TOML nested at most {MAX_DEPTH} deep") from None
+        raise ConfigError(field, shown, f"a {what} nested at most {MAX_DEPTH} deep") from None
     _check_tree(doc, field, "", 0)
     return doc
 
@@ -1202,31 +1382,32 @@ def _check_tree(node: Any, field: str, where: str, depth: int) -> None:
                           f"a string of at most {MAX_STRING} characters")
 
 
-def read_toml(path: str | Path, field: str = "arm file") -> dict:
+def read_toml(path: str | Path, field: str = "arm file", what: str = "file") -> dict:
     """Read and parse a TOML input file, bounded as :func:`parse_toml` says.
 
     Only a regular file is read (not a folder, a device such as ``/dev/zero`` or a FIFO), and never
-    more than :data:`MAX_FILE_BYTES` of it.
+    more than :data:`MAX_FILE_BYTES` of it.  ``field`` names it in the errors, ``what`` says what it
+    should be (``"gains file"``).
     """
     p = Path(path)
     try:
         with open(p, "rb") as handle:
             if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
-                raise ConfigError(field, str(p), "a regular file (not a device, a pipe or a folder)")
+                raise ConfigError(field, str(p), f"a {what} that is a regular file (not a device, a pipe or a folder)")
             data = handle.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
-        raise ConfigError(field, str(p), "an existing file") from None
+        raise ConfigError(field, str(p), f"an existing {what}") from None
     except IsADirectoryError:
-        raise ConfigError(field, str(p), "a file, not a folder") from None
+        raise ConfigError(field, str(p), f"a {what} (TOML), not a folder") from None
     except OSError as exc:
-        raise ConfigError(field, str(p), f"a readable file ({exc.strerror or exc.__class__.__name__})") from None
+        raise ConfigError(field, str(p), f"a readable {what} ({exc.strerror or exc.__class__.__name__})") from None
     if len(data) > MAX_FILE_BYTES:
-        raise ConfigError(field, str(p), f"a file of at most {MAX_FILE_BYTES} bytes")
+        raise ConfigError(field, str(p), f"a {what} of at most {MAX_FILE_BYTES} bytes")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
-        raise ConfigError(field, str(p), "a UTF-8 text file") from None
-    return parse_toml(text, str(p) if field == "arm file" else field)
+        raise ConfigError(field, str(p), f"a readable UTF-8 {what}") from None
+    return parse_toml(text, field, str(p), what)
 
 
 def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
@@ -1238,7 +1419,7 @@ def parse_arm(text: str, source: str = "<string>") -> ArmSpec:
         On a TOML syntax error, an unknown or missing key, a wrong type, a value out of range or
         implausible (naming the likely unit slip), or an input beyond the bounds of :func:`parse_toml`.
     """
-    return _build(parse_toml(text, source), source)
+    return _build(parse_toml(text, source, "<file>", "arm file"), source)
 
 
 def load_arm(path: str | Path | None = None) -> ArmSpec:
@@ -1263,10 +1444,3 @@ def default_arm() -> ArmSpec:
     return parse_arm(default_arm_text(), source="<built-in paper arm>")
 
 
-_PAPER_FINGERPRINT: list[str] = []
-
-
-def _paper_fingerprint() -> str:
-    if not _PAPER_FINGERPRINT:
-        _PAPER_FINGERPRINT.append(default_arm().fingerprint())
-    return _PAPER_FINGERPRINT[0]

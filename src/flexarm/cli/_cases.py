@@ -16,7 +16,7 @@ from ..controllers.specs import ControllerSpec, FlatADRCSpec, PIDSpec
 from ..errors import ConfigError
 from ._common import path_argument
 
-__all__ = ["CASE_CHOICES", "GAIN_OPTIONS", "add_gain_options", "add_gains_option", "add_run_options",
+__all__ = ["CASE_CHOICES", "GAIN_OPTIONS", "MAX_DURATION", "add_gain_options", "add_gains_option", "add_run_options",
            "check_dt", "check_out_file", "check_run_options", "given_gains", "with_gains", "workspace_from_args"]
 
 #: ``--controller`` choices: every case, and the short names.
@@ -107,7 +107,11 @@ def check_out_file(option: str, path) -> None:
     from pathlib import Path
 
     p = Path(path)
-    if str(path) == "" or p.is_dir() or not p.resolve().parent.is_dir():
+    try:
+        usable = str(path) != "" and not p.is_dir() and p.resolve().parent.is_dir()
+    except OSError:  # a name too long, a loop of symlinks
+        usable = False
+    if not usable:
         raise ConfigError(option, str(path), "a file path in an existing folder")
 
 

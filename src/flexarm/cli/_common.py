@@ -40,9 +40,17 @@ def one_line(message: str, limit: int = MAX_MESSAGE) -> str:
 
 
 def path_argument(value: str) -> str:
-    """An argparse ``type`` for a path: not empty, no NUL byte."""
+    """An argparse ``type`` for a path: not empty, no NUL byte, names the system can hold (255 bytes
+    a name, 4096 the path)."""
     if value == "" or "\0" in value:
         raise argparse.ArgumentTypeError(f"{value!r} is not a path (expected a file or folder name)")
+    try:
+        encoded = [os.fsencode(part) for part in Path(value).parts]
+    except UnicodeError:
+        raise argparse.ArgumentTypeError("the path is not valid in this system's encoding") from None
+    if len(os.fsencode(value)) > 4096 or any(len(part) > 255 for part in encoded):
+        raise argparse.ArgumentTypeError(f"{one_line(value, 60)!r} is too long a path (at most 255 bytes a "
+                                         "name, 4096 in all)")
     return value
 
 
@@ -106,14 +114,28 @@ def write_text_atomic(option: str, path: str | Path, text: str) -> Path:
     A reader sees the old file or the new one, never a part; a file of the user's (``<file>.tmp``
     or any other) is never touched, the temporary name being unique (``.<name>.flexarm-<pid>-*``)
     and left-overs of a killed run (their pid dead) removed at the next write.  A symlink is
-    followed: the file it points to is written, the link stays.  The new file keeps the old one's
-    permissions.  ``option`` names the command-line field in the error when the path cannot be
+    followed: the file it points to is written, the link stays.  A device or a pipe (``/dev/null``)
+    is written to, never replaced.  The new file keeps the old one's permissions.  ``option`` names the command-line field in the error when the path cannot be
     written.  Returns the path (as given).
     """
     given = Path(path)
-    real = Path(os.path.realpath(given))
-    if str(path) == "" or real.is_dir() or not real.parent.is_dir():
-        raise ConfigError(option, str(path), "a file path in an existing folder")
+    try:
+        real = Path(os.path.realpath(given))
+        if str(path) == "" or real.is_dir() or not real.parent.is_dir():
+            raise ConfigError(option, str(path), "a file path in an existing folder")
+    except OSError as exc:  # a name too long, a loop of symlinks
+        raise ConfigError(option, str(path), f"a file path that can be used ({exc.strerror})") from None
+    try:
+        special = real.exists() and not real.is_file()
+    except OSError:
+        special = False
+    if special:  # /dev/null, /dev/stdout, a pipe: written to, never renamed over
+        try:
+            with open(real, "w", encoding="utf-8") as handle:
+                handle.write(text)
+        except OSError as exc:
+            raise ConfigError(option, str(path), f"a file that can be written ({exc.strerror})") from None
+        return given
     _clean_stale(real.parent, real.name)
     tmp = None
     try:
@@ -204,11 +226,14 @@ def end_progress(message: str | None = None) -> None:
 def check_out_target(path: str | Path) -> Path:
     """The ``--out`` folder, checked before any work is done: not a file, and its parent exists."""
     target = Path(path)
-    if target.exists() and not target.is_dir():
-        raise ConfigError("--out", str(target), "a folder (a file of that name exists)")
-    parent = target.resolve().parent
-    if not parent.is_dir():
-        raise ConfigError("--out", str(target), f"a folder whose parent {parent} exists")
+    try:
+        if target.exists() and not target.is_dir():
+            raise ConfigError("--out", str(target), "a folder (a file of that name exists)")
+        parent = target.resolve().parent
+        if not parent.is_dir():
+            raise ConfigError("--out", str(target), f"a folder whose parent {parent} exists")
+    except OSError as exc:  # a name too long, a loop of symlinks
+        raise ConfigError("--out", str(target), f"a folder path that can be used ({exc.strerror})") from None
     return target
 
 

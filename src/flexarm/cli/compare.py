@@ -23,6 +23,22 @@ def _offset_cell(value: float):
     return "-" if math.isnan(value) else round(value, 3) + 0.0
 
 
+def _provenance_note(ws, cases, given_gains) -> str:
+    """What the footnote says of the tuned tables' provenance (the arm each was tuned for)."""
+    elsewhere = ws.gains.tuned_elsewhere(ws.arm, cases)
+    unknown = [c for c in cases if c in ws.gains.specs and ws.gains.provenance(c).matches(ws.arm) is None]
+    note = ""
+    if elsewhere:
+        note += (f"; {', '.join(elsewhere)} tuned for another arm (their rows say which; flexarm tune ARM --out DIR "
+                 "tunes for this one)")
+    if unknown and not (ws.arm.source == "<built-in paper arm>" or given_gains):
+        where = "the packaged cylinder example" if ws.arm.drive.is_cylinder else "the built-in paper arm"
+        note += f"; {', '.join(unknown)}: the arm tuned for is not recorded (packaged: tuned on {where})"
+    elif unknown:
+        note += f"; {', '.join(unknown)}: the arm tuned for is not recorded"
+    return note
+
+
 def _settle_cell(margin, diverged: bool) -> str:
     if diverged:
         return "diverges"
@@ -47,7 +63,7 @@ def cross_table(cross: dict, cases) -> str:
 DRIVE_COLUMNS = [("peak_speed_mm_s", "peak speed [mm/s]"), ("peak_force_n", "peak force [N]"),
                  ("peak_duty", "peak duty [-]"), ("limit_fraction", "at a limit [-]"),
                  ("stuck_fraction", "screw stuck [-]"), ("thermal_duty", "thermal duty [-]"),
-                 ("reversals_per_s", "reversals [1/s]")]
+                 ("reversals_per_s", "reversals [1/s]"), ("peak_pressure_pa", "peak pressure [Pa]")]
 
 
 def _drive_object(ws) -> dict:
@@ -59,10 +75,16 @@ def _drive_object(ws) -> dict:
     if not d.is_cylinder:
         out["torque_limit_nm"] = ws.arm.actuator.torque_limit
         return out
-    out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force,
-                "duty_limit": 1.0, "stroke_m": list(d.stroke), "self_locking": d.self_locking,
-                "efficiency": d.efficiency, "rated_force_n": d.rated, "duty_rating": d.duty_rating,
-                "moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
+    if d.hydraulic:
+        out.update({"no_load_speed_mm_s": d.speed * 1e3, "stall_force_n": d.force_limit, "opening_limit": 1.0,
+                    "stroke_m": list(d.stroke), "supply_pressure_pa": d.supply_pressure,
+                    "tank_pressure_pa": d.tank_pressure, "deadband": d.deadband,
+                    "oil_stiffness_n_m": d.oil_stiffness(d.length(ws.arm.elevation, ws.arm.root.length))})
+    else:
+        out.update({"no_load_speed_mm_s": d.no_load_speed * 1e3, "stall_force_n": d.stall_force, "duty_limit": 1.0,
+                    "stroke_m": list(d.stroke), "self_locking": d.self_locking, "efficiency": d.efficiency,
+                    "rated_force_n": d.rated, "duty_rating": d.duty_rating})
+    out.update({"moment_arm_m": d.moment_arm(ws.arm.elevation, ws.arm.root.length),
                 "static_force_n": ws.test_arm("torque").drive.static_force})
     return out
 
@@ -103,9 +125,10 @@ def run(args: argparse.Namespace) -> int:
     from ..experiments import compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
-    from .simulate import METRIC_COLUMNS, case_row, verdict_keys
+    from .simulate import METRIC_COLUMNS, case_row, tuned_for, tuned_label, verdict_keys, warn_tuned_elsewhere
 
     ws = workspace_from_args(args)
+    warn_tuned_elsewhere("compare", ws, ws.cases())
     started = time.perf_counter()
 
     def show(stage, i, n):
@@ -152,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
         "load_step_nm": res.load_step,
         "tip_load_kg": res.tip_load,
         "cases": {name: {**metrics[name], "root": results[name].root, "dt": results[name].dt,
-                         "u_limit": results[name].u_limit} for name in cases},
+                         "u_limit": results[name].u_limit, "tuned_for": tuned_for(ws, name)} for name in cases},
     }
     if res.cross:
         payload["cross_plant"] = {name: res.cross[name].as_dict() for name in cases}
@@ -175,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
         f"{impact.position:.3g} m from O'; {args.duration:g} s per case; targets: {args.reference} angles\n"
         f"plant: {res.plant}   damping: {ws.damping.describe()}",
         "",
-        table([case_row(name, metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
+        table([case_row(tuned_label(ws, name), metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
                                                  _offset_cell(metrics[name]["tip_offset_tip_load_deg"])]
                for name in cases],
               ["case"] + [h for _, h in METRIC_COLUMNS]
@@ -184,8 +207,9 @@ def run(args: argparse.Namespace) -> int:
          "lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
          f"{bound['lower_bound_s']:.3g} s"),
         "",
-        (f"drive: {drive.type}, no-load speed {drive.no_load_speed * 1e3:g} mm/s, stall force {drive.stall_force:g} N, "
-         f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}; free = the drive held still (its "
+        (f"drive: {drive.type}, no-load speed {drive.speed * 1e3:.3g} mm/s, stall force {drive.force_limit:.4g} N, "
+         + ("opening in [-1, 1]" if drive.hydraulic else
+            f"duty in [-1, 1]{' (self-locking)' if drive.self_locking else ''}") + "; free = the drive held still (its "
          "axial stiffness between rod 1 and the chassis); the lower bound is the frictionless drive's."
          if drive.is_cylinder else
          "free = motor locked (cylinder as spring and damper); the others drive the arm by torque at O, "
@@ -194,10 +218,7 @@ def run(args: argparse.Namespace) -> int:
         "integral action or an extended state at the input),\n"
         f"or {res.tip_load:g} kg hung at the tip (its weight; the beam bends, so even a loop that holds F = 0 sees "
         "the tip sag a few degrees).",
-        f"tuned cases: the gains file {ws.gains.source}"
-        + ("" if ws.arm.source == "<built-in paper arm>" or args.gains else
-           " (tuned on the packaged cylinder example; flexarm tune re-tunes them for this arm)" if drive.is_cylinder
-           else " (tuned on the built-in paper arm; flexarm tune re-tunes them for this arm)"),
+        f"tuned cases: the gains file {ws.gains.source}" + _provenance_note(ws, cases, args.gains),
     ]
     if drive_rows:
         text[3:3] = ["", table([[n] + [drive_rows[n][k] for k, _ in DRIVE_COLUMNS] for n in drive_rows],
@@ -206,6 +227,12 @@ def run(args: argparse.Namespace) -> int:
     if failed:
         text.append("not settled on the test arm:\n" + "\n".join(
             f"  {n}: {res.verdicts[n].outcome}: {res.verdicts[n].reason}" for n in failed))
+    injected = {(results[n].info.get("sensor_faults") or {}).get("injected", "none") for n in cases} - {"none"}
+    if injected:
+        text.append("sensor faults injected: " + "; ".join(sorted(injected)) + "; per case, samples with a rejected "
+                    "reading / time at the safe command: " + ", ".join(
+                        f"{n} {metrics[n]['sensor_faults']} / {metrics[n]['safe_mode_s']:.3g} s" for n in cases
+                        if metrics[n].get("sensor_faults")))
     if res.cross:
         text += ["", cross_table(res.cross, cases)]
     emit(args, payload, "\n".join(text))

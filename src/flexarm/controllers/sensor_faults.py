@@ -18,9 +18,14 @@ its state.  The policy, per sample ``k`` and sensor ``i``:
    :meth:`SensorFaultPolicy.for_arm` sets ``max_rate = 10 sqrt(3 g / L)`` [rad/s], ``L`` the arm's
    length (root + beam): ten times the angular rate a rigid rod of the arm's length reaches falling
    about O from the horizontal to the vertical (24.5 rad/s on the paper arm, whose fastest reading
-   in the impact experiment changes at 7.4 rad/s).  A faulty reading is *not fed* to the
-   controller: it sees the sensor's last valid reading instead (a hold), and the sample counts as
-   faulty.
+   in the impact experiment changes at 7.4 rad/s).  For sensors that do not read the true angle
+   (``[sensors] kind`` static or dynamic: their tilt comes from the specific force and swings with
+   the arm's acceleration), the jump test is off and the range is atan2's, +-180 deg.
+   A faulty reading is *not fed* to the
+   controller: it sees the sensor's last valid reading instead (a hold), or, for a controller with
+   an observer of the three readings (the LQG family: ``prediction_rows``, ``Cp``), its observer's
+   prediction of that reading for this sample, ``theta_ref_i + Cp_i . x_c`` (:func:`predict_faulty`;
+   the estimator then coasts on its model for that sensor); the sample counts as faulty.
 2. **A stuck sensor.**  A sensor whose reading stays within ``stuck_band = noise / 4`` of itself
    for ``stuck_time`` while another sensor moves (changes by more than
    ``move_band = max(3 noise + quantisation, move_min)`` within that time) is *stuck*; its
@@ -59,7 +64,7 @@ from ..errors import ConfigError
 
 __all__ = ["SensorFaultPolicy", "DEFAULT_POLICY", "SensorStatus", "SAFE_COMMAND", "FAULT_1", "FAULT_2", "FAULT_3",
            "STUCK", "SAFE", "RECOVERED", "COMMAND_FAULT", "STATUS_BITS", "GUARD_SIZE", "PARAM_SIZE", "new_guard",
-           "guard_reset", "guard_step", "describe_status"]
+           "guard_reset", "guard_step", "predict_faulty", "describe_status"]
 
 #: The safe command [N m]: no torque increment about the static holding torque (hold the drive).
 SAFE_COMMAND = 0.0
@@ -87,6 +92,10 @@ G_FAULTS, G_CLEAN, G_SAFE, G_TOTAL, G_SAFE_N = 18, 19, 20, 21, 22
 GUARD_SIZE = 23
 #: "Never" for the counters (stuck test off): larger than any run, exact in a double.
 NEVER = 1.0e15
+
+
+#: ``max_rate`` [rad/s] for sensors that do not read the true angle: the jump test is off.
+NON_IDEAL_MAX_RATE = 1e6
 
 
 @dataclass(frozen=True)
@@ -150,6 +159,11 @@ class SensorFaultPolicy:
         fields = {"max_rate": 10.0 * math.sqrt(3.0 * float(arm.gravity) / length),
                   "sensor_period": float(_sensor_period(arm.sensors)), "noise": float(arm.sensors.noise),
                   "quantisation": float(arm.sensors.quantisation)}
+        if getattr(arm.sensors, "kind", "ideal") != "ideal":
+            # an inclinometer that reads specific force (alone, or fused with a gyro) swings with the
+            # arm's acceleration, far beyond the rate of the true angle: only the reading's own range
+            # (atan2's, +-180 deg) and finiteness tell a fault; the jump test is off
+            fields.update(angle_limit=math.pi, max_rate=NON_IDEAL_MAX_RATE)
         fields.update(changes)
         return cls(**fields)
 
@@ -332,3 +346,16 @@ def _sensor_period(sensors) -> float:
     """The sensors' own output period [s]: ``1 / output_rate`` when they are slower than the loop."""
     rate = getattr(sensors, "output_rate", None)
     return 1.0 / rate if rate else sensors.dt
+
+
+def predict_faulty(word, Cp, xc, theta_ref, clean):
+    """The observer's prediction ``theta_ref_i + Cp[i] . xc`` [rad] in ``clean[i]`` for each sensor
+    ``i`` the status ``word`` rejects (not in safe mode: the state is frozen then)."""
+    if word & SAFE:
+        return
+    for i in range(3):
+        if word & (1 << i):
+            acc = theta_ref[i]
+            for j in range(xc.shape[0]):
+                acc += Cp[i, j] * xc[j]
+            clean[i] = acc

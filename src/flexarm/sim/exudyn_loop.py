@@ -43,7 +43,8 @@ DIVERGENCE_ANGLE = math.radians(45.0)
 
 def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, impact: HalfSineImpact | None = None,
                     damping: DampingModel | None = None, root: str | None = None,
-                    options: ExudynOptions | None = None, name: str | None = None) -> SimulationResult:
+                    options: ExudynOptions | None = None, name: str | None = None,
+                    tracking=None) -> SimulationResult:
     """Run the sampled closed loop on the Exudyn arm from its static sag.
 
     Parameters
@@ -64,6 +65,9 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     options : ExudynOptions, optional
     name : str, optional
         Controller name in the result.
+    tracking : flexarm.sim.Tracking, optional
+        A planned move: ``step(reading - angles[k])`` plus ``u_ff[k]`` at sample ``k``
+        (:mod:`flexarm.sim.tracking`); default: the constant target.
 
     Returns
     -------
@@ -93,9 +97,6 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     system = ArmSystem(arm, root, damping, None if impact is None else impact.position, options)
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
-    if sensors.kind != "ideal":
-        raise ConfigError("sensors.kind", sensors.kind,
-                          '"ideal" on the Exudyn plant (its accelerometer and gyro readings are modelled on the test arm only)')
     chain = SensorChain(sensors, dt, n + 1)
     limit = float(arm.actuator.torque_limit)
     lag = float(arm.actuator.lag)
@@ -106,6 +107,14 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     status = np.zeros(n + 1)
     f = impact.sample_means(dt, n) if impact is not None else np.zeros(n)
     loop = {"lag_state": 0.0, "diverged": None}
+    if tracking is not None:
+        from .tracking import Tracking
+
+        if not isinstance(tracking, Tracking):
+            raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
+        ref_dev, u_ff = tracking.padded(n + 1)
+    else:
+        ref_dev, u_ff = np.zeros((n + 1, 3)), np.zeros(n + 1)
 
     ys = [float(a) for a in y_static]
 
@@ -117,11 +126,11 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         reading = chain.read(k, angles)
         meas[k] = reading
         if controller is None:
-            u = 0.0
+            u = float(u_ff[k])
         else:
             if k == 0:
                 controller.reset(reading, 0.0)
-            u = float(controller.step(reading))
+            u = float(controller.step(reading - ref_dev[k])) + float(u_ff[k])
             status[k] = _status_word(controller)
         u_cmd[k] = u
         ua = min(max(u, -limit), limit)
