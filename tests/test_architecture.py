@@ -17,7 +17,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "flexarm"
 #: on top of everything.
 LAYERS = (
     {"errors"},
-    {"arm", "linear", "gains", "signals"},
+    {"arm", "linear", "signals"},
     {"beam", "arm_identity"},
     {"equivalent"},
     {"flatness"},
