@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from flexarm.arm import default_arm_text, load_arm, template_arm_text
+from flexarm.arm import default_arm_text, load_arm, arm_template_text
 from flexarm.cli import main
 
 
@@ -74,7 +74,7 @@ def test_bad_option(capsys):
 def test_init_writes_default_and_refuses_overwrite(tmp_path, capsys):
     path = tmp_path / "my_arm.toml"
     assert run_cli(capsys, "init", str(path))[0] == 0
-    assert path.read_text() == template_arm_text()
+    assert path.read_text() == arm_template_text()
     written = load_arm(path)
     assert {name for name, _, _ in written.assumed} >= {"actuator.torque_limit", "cylinder.stiffness"}
     assert run_cli(capsys, "init", "--example", "paper", str(tmp_path / "paper.toml"))[0] == 0

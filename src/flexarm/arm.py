@@ -61,6 +61,7 @@ __all__ = [
     "parse_arm",
     "default_arm",
     "default_arm_text",
+    "arm_template_text",
     "EXAMPLES",
     "example_arm",
     "example_arm_text",
@@ -1281,34 +1282,29 @@ def default_arm_text() -> str:
     return resources.files("flexarm").joinpath("data/paper_arm.toml").read_text(encoding="utf-8")
 
 
-#: The values the paper does not give that a user's arm must not inherit: the template
-#: (:func:`template_arm_text`) leaves them out, so that they are derived from the user's arm
-#: (:data:`DERIVED_RULES`) and printed as assumed, unless the user writes them.
-_TEMPLATE_OMITS = {
-    "stiffness = 5.0e4             # ASSUMED: N m/rad\n":
-        "# stiffness = 5.0e4           # N m/rad; omitted: derived from your arm (the rigid arm on the spring at\n"
-        "                              # 10 x the beam's first frequency), and said by every command\n",
-    "damping = 50.0                # ASSUMED: N m s/rad\n":
-        "# damping = 50.0              # N m s/rad; omitted: derived (2.5 % of critical on that spring)\n",
-    "torque_limit = 40.0           # ASSUMED: N m, +- about the static holding torque\n":
-        "# torque_limit = 40.0         # N m, +- about the static holding torque; omitted: 0.6 x your arm's\n"
-        "                              # holding torque, said by every command (the paper's arm: 40 N m assumed)\n",
-}
+#: The lines of the paper arm's file that ``flexarm init`` comments out: values the paper assumed for
+#: its arm, which on another arm are derived from it instead (:data:`DERIVED_RULES`).
+TEMPLATE_DERIVED = ("modal_ratio = ", "stiffness = ", "damping = ", "torque_limit = ")
 
 
-def template_arm_text() -> str:
-    """The file ``flexarm init`` writes for a user to edit: the built-in arm's text with the values
-    the paper does not give about the drive (cylinder stiffness and damping, the actuator limit)
-    left out, so that an edited arm gets values derived from itself, not the paper arm's."""
-    text = default_arm_text()
-    for line, replacement in _TEMPLATE_OMITS.items():
-        if line not in text:
-            raise AssertionError(f"the built-in arm file lost the line {line!r}")
-        text = text.replace(line, replacement)
-    return text.replace("# Copy this file (`flexarm init my_arm.toml`), edit it, and pass it to any subcommand.\n",
-                        "# Written by `flexarm init`: edit it and pass it to any subcommand.  The drive's values the\n"
-                        "# paper does not give are left out (derived from your arm); `flexarm init --example paper`\n"
-                        "# writes the paper's arm with them.\n")
+def arm_template_text() -> str:
+    """The arm file ``flexarm init`` writes: the paper arm's, with the values it assumed for its own
+    arm (actuator limit, locked cylinder, modal damping) commented out, so that an edited copy gets
+    values derived from the user's arm (and says so) rather than the paper's."""
+    out, table, noted = [], "", set()
+    for line in default_arm_text().splitlines():
+        stripped = line.strip()
+        if stripped.startswith("["):
+            table = stripped.split("]")[0].strip("[")
+        if table in ("damping", "cylinder", "actuator") and stripped.startswith(TEMPLATE_DERIVED):
+            if table not in noted:
+                out.append("# the paper arm's value(s), commented out: flexarm derives them from this arm and says "
+                           "so; give yours here")
+                noted.add(table)
+            out.append(f"# {line}")
+            continue
+        out.append(line)
+    return "\n".join(out) + "\n"
 
 
 #: The packaged example arm files (``flexarm init --example NAME``) and what each one is.

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..arm import EXAMPLES, example_arm_text, template_arm_text
+from ..arm import EXAMPLES, example_arm_text, arm_template_text
 from ..errors import ConfigError
 from ._common import path_argument, write_text_atomic
 
@@ -22,7 +22,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    text = template_arm_text() if args.example is None else example_arm_text(args.example)
+    text = arm_template_text() if args.example is None else example_arm_text(args.example)
     if args.path is None:
         sys.stdout.write(text)
         return 0
