@@ -90,5 +90,6 @@ def test_cli_export_json_and_c(tmp_path, capsys):
     path = tmp_path / "adrc.h"
     assert main(["export", "--controller", "pid_paper", "--format", "c", "--out", str(path)]) == 0
     assert "flexarm_step" in path.read_text()
+    assert "margins on the test arm (torque-driven, linear): NOT stable" in path.read_text()  # it diverges there
     assert main(["export", "--format", "c", "--prefix", "1bad"]) == 2
     assert "prefix = '1bad'" in capsys.readouterr().err

@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
                   f"gains: table [{name}] of {ws.gains.source}" if from_file else f"gains: {name}, built-in (registry)",
                   *((f"tuned for: {tuned['arm'] or 'an arm not recorded'}"
                      + (" (NOT this arm)" if tuned["this_arm"] is False else ""),) if tuned is not None else ()),
-                  f"design: {ws.spec(name)!r}")
+                  f"design: {ws.spec(name)!r}", _margins_line(ws, name))
     export = export_controller(ws.controller(name), name, holding_torque=ws.test_arm("torque").holding_torque,
                                provenance=provenance)
     if args.format == "c":
@@ -63,3 +63,20 @@ def run(args: argparse.Namespace) -> int:
     path = write_text_atomic("--out", args.out, text)
     print(f"flexarm export: wrote {name} ({export.order} states, dt = {export.dt:g} s) to {path}", file=sys.stderr)
     return 0
+
+
+def _margins_line(ws, name: str) -> str:
+    """The loop's margins on the torque-driven test arm (linear), one line for the header."""
+    import numpy as np
+
+    from ..analysis.frequency import loop_analysis
+    from ..errors import FlexArmError
+
+    try:
+        an = loop_analysis(ws.test_arm("torque").linear, ws.controller(name))
+    except (FlexArmError, ValueError, np.linalg.LinAlgError) as exc:
+        return f"margins: not computed ({exc})"
+    lo, hi = an.gain_window
+    return (f"margins on the test arm (torque-driven, linear): {'stable' if an.stable else 'NOT stable'}, phase margin "
+            f"{an.phase_margin_deg:.3g} deg at {an.gain_crossover:.3g} rad/s, gain margin {an.gain_margin_db:.3g} dB "
+            f"at {an.phase_crossover:.3g} rad/s, actuator-gain window [{lo:.3g}, {hi:.3g}]")
