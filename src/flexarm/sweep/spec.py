@@ -25,12 +25,11 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Mapping
 
-from ..arm import ArmSpec, default_arm, load_arm
+from ..arm import ArmSpec, default_arm, load_arm, parse_toml, read_toml
 from ..errors import ConfigError
 from .adapter import ROWS_VERSION, case_table, known_cases, spec_record
 from .dimensions import EXCLUSIVE, dimension
@@ -229,10 +228,10 @@ def parse_spec(text: str, source: str = "<string>", base: str | Path = ".") -> S
     ConfigError
         The first thing wrong, in one line.
     """
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(source, "<file>", f"valid TOML ({exc})") from None
+    return _spec_from(parse_toml(text, "spec", source, "sweep spec"), source, base)
+
+
+def _spec_from(doc: dict, source: str, base: str | Path) -> SweepSpec:
     base = Path(base)
     for key in doc:
         if key not in _KEYS:
@@ -292,10 +291,5 @@ def _criteria(table) -> PassCriteria:
 def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a spec file (relative paths in it are read from its folder)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError("spec", str(p), "an existing spec file (TOML)") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError("spec", str(p), f"a readable UTF-8 text file ({exc.__class__.__name__})") from None
-    return parse_spec(text, source=str(p), base=p.resolve().parent)
+    doc = read_toml(p, "spec", "sweep spec")  # a regular file, bounded in size, nesting and string length
+    return _spec_from(doc, str(p), p.resolve().parent)
