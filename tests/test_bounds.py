@@ -8,7 +8,7 @@ from scipy.linalg import expm
 
 from flexarm.analysis.bounds import settling_lower_bound
 from flexarm.analysis.metrics import run_metrics
-from flexarm.controllers.lqr import LQGWeights, design_lqg
+from flexarm.controllers.lqg import LQGWeights, design_lqg
 from flexarm.errors import ConfigError
 from flexarm.plant import build_linearised_arm
 from flexarm.sim.loop import simulate

@@ -8,7 +8,7 @@ import pytest
 from scipy.linalg import eigh
 
 from flexarm.arm import default_arm, default_arm_text, parse_arm
-from flexarm.controllers.lqr import design_lqg
+from flexarm.controllers.lqg import design_lqg
 from flexarm.errors import ConfigError
 from flexarm.plant import build_linearised_arm
 from flexarm.plant.build import FORMULATIONS

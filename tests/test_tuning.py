@@ -355,7 +355,7 @@ def test_lqg_tuned_is_designed_on_the_equivalent_model_not_the_test_arm(paper_ar
     assert grey.nx == 2 * paper_ws.fit.linear.n == 6
     assert ref.nx == 20
     # its model is the equivalent model's, exactly: the same discrete poles
-    from flexarm.controllers.lqr import _truncate
+    from flexarm.controllers.lqg import _truncate
     from flexarm.linear import zoh
 
     A, Bu, *_ = _truncate(paper_ws.fit.linear, None, None)
@@ -455,7 +455,7 @@ def test_tune_cli_rejects_a_structure_for_pid(capsys):
 def test_lqi_grid_and_a_design_model_inside_the_set(paper_arm, paper_ws):
     """kind lqi: integral weight in the grid and the refinement; design_tip_mass designs every
     candidate (and the scenarios' controller) on the arm with that tip mass."""
-    from flexarm.controllers.lqr import design_lqg, lqg_weights
+    from flexarm.controllers.lqg import design_lqg, lqg_weights
     from flexarm.equivalent import fit_equivalent
 
     grid = default_grid("lqi", 0.001, scales=_scales())

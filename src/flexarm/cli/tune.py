@@ -38,7 +38,7 @@ HEADER = (
     "Units: omega [rad/s], dt/tf [s], PID gains on F [N m/rad, N m/(rad s), N m s/rad]; ADRC order = chain\n"
     "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-];\n"
     "damper_gain [N m/rad], damper_phase [rad], damper_zeta [-]: the mode-2 damper (controllers.damper);\n"
-    "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m], q_int [1/(rad s)^2] (controllers.lqr);\n"
+    "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m], q_int [1/(rad s)^2] (controllers.lqg);\n"
     "design_tip_mass [kg]: the design model's tip mass; structure = \"model\":\n"
     "the model-based ADRC (controllers.model_adrc), sigma_d [N m/sqrt(s)] its extended state.")
 

@@ -16,9 +16,9 @@ reads the three tilt angles separately instead of their fused ``F``.
   angles (input noise ``sigma_w`` [N m], angle noise ``sigma_y`` [rad]); the gains come from a
   Riccati equation instead of a bandwidth, the one tuning knob of the flat ESO.
 - Law: ``u = -K xhat - fhat`` (the estimated disturbance cancelled, as in every ADRC; ``K`` from
-  LQR on the equivalent model with the weights of :class:`~flexarm.controllers.lqr.LQGWeights`).
+  LQR on the equivalent model with the weights of :class:`~flexarm.controllers.lqg.LQGWeights`).
 
-The arithmetic is that of :func:`flexarm.controllers.lqr.design_lqg` with ``sigma_d > 0``; this
+The arithmetic is that of :func:`flexarm.controllers.lqg.design_lqg` with ``sigma_d > 0``; this
 module is the ADRC reading of it and insists on the extended state (``sigma_d > 0``): without it
 the loop has no integral action and a constant unknown load leaves a static pose error
 (:func:`flexarm.analysis.frequency.load_offset`).  The extended state removes a constant load *at
@@ -33,12 +33,12 @@ import math
 
 from ..errors import ConfigError
 from ..linear import LinearModel
-from .lqr import LQG, design_lqg, lqg_weights
+from .lqg import LQG, design_lqg, lqg_weights
 
 __all__ = ["MODEL_ADRC_KEYS", "design_model_adrc"]
 
 #: Keys of a gains table with ``structure = "model"`` (``sigma_d`` required > 0; the others default
-#: to :data:`flexarm.controllers.lqr.DEFAULT_LQG`'s).
+#: to :data:`flexarm.controllers.lqg.DEFAULT_LQG`'s).
 MODEL_ADRC_KEYS = ("r", "q_rate", "sigma_w", "sigma_y", "sigma_d")
 
 

@@ -175,7 +175,7 @@ class DesignContext:
         ``test_model() -> LinearModel``: the torque-driven test arm's model (the ``lqr`` reference).
     sensor_model : callable, optional
         ``sensor_model(dt) -> MeasurementModel or None``: the arm's sensors as linear dynamics of
-        ``test_model()`` at controller period ``dt`` (:class:`flexarm.controllers.lqr.MeasurementModel`;
+        ``test_model()`` at controller period ``dt`` (:class:`flexarm.controllers.lqg.MeasurementModel`;
         None when they read the true angles).  The ``lqr`` reference, which knows everything, uses it.
     """
 

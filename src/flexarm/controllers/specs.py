@@ -325,7 +325,7 @@ class PIDSpec(GreyBoxSpec):
 
 @dataclass(frozen=True, kw_only=True)
 class _LQGWeightFields:
-    """The weights of :class:`flexarm.controllers.lqr.LQGWeights` a table may set (unset: its default)."""
+    """The weights of :class:`flexarm.controllers.lqg.LQGWeights` a table may set (unset: its default)."""
 
     r: float | None = _param(None, **_R)
     q_rate: float | None = _param(None, **_Q_RATE)
@@ -336,8 +336,8 @@ class _LQGWeightFields:
     sigma_d: float | None = _param(None, low=0.0, unit="N m/sqrt(s)", doc="input-disturbance state (0: none)")
 
     def weights(self):
-        """:class:`flexarm.controllers.lqr.LQGWeights` of the weights set (:func:`~flexarm.controllers.lqr.lqg_weights`)."""
-        from .lqr import LQG_OPTIONS, lqg_weights
+        """:class:`flexarm.controllers.lqg.LQGWeights` of the weights set (:func:`~flexarm.controllers.lqg.lqg_weights`)."""
+        from .lqg import LQG_OPTIONS, lqg_weights
 
         table = self.to_table()
         return lqg_weights({k: table[k] for k in LQG_OPTIONS if k in table})
@@ -345,14 +345,14 @@ class _LQGWeightFields:
 
 @dataclass(frozen=True, kw_only=True)
 class LQGSpec(_LQGWeightFields, GreyBoxSpec):
-    """LQG from the three tilt angles on the equivalent model (:func:`flexarm.controllers.lqr.design_lqg`);
+    """LQG from the three tilt angles on the equivalent model (:func:`flexarm.controllers.lqg.design_lqg`);
     with ``q_int > 0`` the law also feeds back the integral of the flat output F (LQI)."""
 
 
     q_int: float | None = _param(None, low=0.0, unit="1/(rad s)^2", doc="weight on the integral of F (0: none)")
 
     def design(self, context):
-        from .lqr import design_lqg
+        from .lqg import design_lqg
 
         dm = self.model(context)
         return design_lqg(dm.linear, self.sample_period(context), self.weights(), u_limit=context.u_limit,
@@ -362,11 +362,11 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
 @dataclass(frozen=True, kw_only=True)
 class LQRSpec(_LQGWeightFields, ControllerSpec):
     """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
-    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqr.MeasurementModel`)."""
+    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`)."""
 
 
     def design(self, context):
-        from .lqr import design_lqg
+        from .lqg import design_lqg
 
         if context.test_model is None:
             raise ConfigError("lqr", "no test arm", "a design context with the test arm's model (test_model)")

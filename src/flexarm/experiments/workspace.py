@@ -217,7 +217,7 @@ class Workspace:
 
     def measurement_model(self, dt: float):
         """The arm file's sensors as linear dynamics of the torque-driven test arm's model, for a
-        controller of period ``dt`` [s] (:class:`~flexarm.controllers.lqr.MeasurementModel`; None
+        controller of period ``dt`` [s] (:class:`~flexarm.controllers.lqg.MeasurementModel`; None
         when they read the true angles)."""
         from ..plant import sensors_from_arm
         from ..plant.sensors import sensor_dynamics
@@ -227,7 +227,7 @@ class Workspace:
             dyn = sensor_dynamics(self.test_arm("torque"), sensors)
             if dyn is None:
                 return None
-            from ..controllers.lqr import MeasurementModel
+            from ..controllers.lqg import MeasurementModel
 
             io = dyn.inertial
             delay = sensors.delay_samples(dt) + (sensors.hold_samples(dt) - 1) // 2

@@ -1,4 +1,4 @@
-"""LQR / LQG from the three tilt angles, designed on any :class:`~flexarm.linear.LinearModel`.
+"""LQG (an LQR law on a Kalman observer) from the three tilt angles, designed on any :class:`~flexarm.linear.LinearModel`.
 
 Two uses:
 

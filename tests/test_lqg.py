@@ -4,7 +4,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from flexarm.controllers.lqr import LQGWeights, design_lqg
+from flexarm.controllers.lqg import LQGWeights, design_lqg
 from flexarm.controllers.sensor_faults import SensorFaultPolicy
 from flexarm.controllers.design import closed_loop_poles, sample_plant
 from flexarm.errors import ConfigError
@@ -72,7 +72,7 @@ def test_bad_weights_raise():
 
 
 def test_lqg_weights_from_a_gains_table():
-    from flexarm.controllers.lqr import DEFAULT_LQG, lqg_weights
+    from flexarm.controllers.lqg import DEFAULT_LQG, lqg_weights
 
     assert lqg_weights({}) == DEFAULT_LQG
     w = lqg_weights({"r": 2e-5, "q_rate": 0.5, "sigma_w": 3.0, "dt": 0.001, "design_fit": "static-w1"})
