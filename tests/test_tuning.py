@@ -541,3 +541,17 @@ def test_delay_max_settle_turns_the_delayed_run_into_a_performance_bound(paper_a
     assert not tight.feasible and not tight.points[0].delay_ok and ok.feasible
     with pytest.raises(ConfigError, match="delay_max_settle"):
         build_context(paper_arm, pts, duration=20.0, delay_max_settle=0.0)
+
+
+@pytest.mark.slow
+def test_the_grid_on_the_dask_executor_is_the_grid_in_process(other_arm):
+    """tune --scheduler local: the same candidates, the same evaluations, the same winner as the
+    in-process search (a 3-point grid, no refinement, on a non-paper arm)."""
+    grid = [FlatADRCSpec(omega_o=w, omega_c=1.32) for w in (1.1, 2.0, 3.0)]
+    points = robustness_set((other_arm.elevation_deg,), (other_arm.tip_mass,))
+    here = _tune(other_arm, "adrc", points, 8.0, grid=grid, maxiter=0)
+    on_dask = _tune(other_arm, "adrc", points, 8.0, grid=grid, maxiter=0, scheduler="local")
+    assert on_dask.best.spec == here.best.spec and on_dask.grid_best.cost == here.grid_best.cost
+    assert [p.settle_1deg_s for p in on_dask.best.points] == [p.settle_1deg_s for p in here.best.points]
+    with pytest.raises(ConfigError, match="scheduler"):
+        SearchOptions(scheduler="")

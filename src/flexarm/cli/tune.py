@@ -77,6 +77,9 @@ def register(sub) -> None:
                    help="multi-start refinement: Nelder-Mead (--maxiter each) from the N best distinct feasible grid "
                         "points, in parallel over --workers; the best of all wins (default 1: the grid winner only)")
     p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    p.add_argument("--scheduler", default=None, metavar="local|ADDRESS",
+                   help="evaluate the grid on Dask, as flexarm sweep does: local (a local cluster of --workers "
+                        "processes) or a running scheduler's address (default: a local process pool)")
     p.add_argument("--gain-window-at", choices=["nominal", "all"], default="nominal",
                    help="check the [0.7, 1.5] actuator-gain window at the nominal point (default) or at all")
     p.add_argument("--delay-margin", type=float, default=0.005, metavar="S",
@@ -152,7 +155,7 @@ def _options(args):
                                      delay_max_settle=args.delay_max_settle)
         search = SearchOptions(workers=args.workers, maxiter=args.maxiter, starts=args.starts,
                                orders=tuple(args.orders), structure=args.structure,
-                               design_tip_mass=args.design_tip_mass)
+                               design_tip_mass=args.design_tip_mass, scheduler=args.scheduler)
     except ConfigError as exc:
         raise ConfigError("--" + exc.field.replace("_", "-"), exc.value, exc.expected) from None
     return objective, search

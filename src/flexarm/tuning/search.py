@@ -69,6 +69,34 @@ def _eval(spec: ControllerSpec) -> Evaluation:
     return evaluate(_CTX, spec)
 
 
+def _job_context(job: _Job):
+    """A Dask worker's context for ``job`` (built once per worker: :class:`flexarm.sweep.WorkerSetup`)."""
+    return build_context(job.arm, job.points, job.objective)
+
+
+def _evaluate_on(ctx, spec: ControllerSpec) -> Evaluation:
+    return evaluate(ctx, spec)
+
+
+def _grid_on_dask(job: _Job, grid: list, search: "SearchOptions", progress) -> list:
+    """The grid's evaluations on the sweep's executor (a local Dask cluster or a scheduler's address),
+    in the grid's order."""
+    from ..sweep.executor import Executor, WorkerSetup
+
+    out: list = [None] * len(grid)
+    done, best = 0, math.inf
+    local = search.scheduler == "local"
+    with Executor(search.scheduler, search.workers if local else None) as ex:
+        for positions, evaluations in ex.map_batched(WorkerSetup.of(_job_context, job), _evaluate_on, grid):
+            for position, ev in zip(positions, evaluations):
+                out[position] = ev
+                best = min(best, ev.cost)
+            done += len(positions)
+            if progress is not None:
+                progress("grid", done, len(grid), best)
+    return out
+
+
 @dataclass(frozen=True)
 class SearchOptions:
     """How the search runs (checked once).
@@ -90,6 +118,10 @@ class SearchOptions:
     design_tip_mass : float, optional
         Design every candidate on the nominal arm with this tip mass [kg] (one controller for
         every point all the same; a design model inside the set); written as ``design_tip_mass``.
+    scheduler : str, optional
+        Evaluate the grid on the sweeps' executor (:class:`flexarm.sweep.Executor`): ``"local"`` (a
+        local Dask cluster of ``workers`` processes) or a running scheduler's address (its workers);
+        None: a local process pool of ``workers``.  The refinement runs here either way.
     """
 
     workers: int = 2
@@ -98,8 +130,11 @@ class SearchOptions:
     orders: tuple = DEFAULT_ADRC_ORDERS
     structure: str = "flat"
     design_tip_mass: float | None = None
+    scheduler: str | None = None
 
     def __post_init__(self):
+        if self.scheduler is not None and not (isinstance(self.scheduler, str) and self.scheduler):
+            raise ConfigError("scheduler", self.scheduler, '"local" or a scheduler address (tcp://host:port)')
         for name, low in (("workers", 1), ("maxiter", 0), ("starts", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
@@ -410,7 +445,10 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
     best = math.inf
     init_args = (_Job(arm, None if points is None else tuple(points), objective),)
     workers = search.workers
-    if workers == 1:
+    if search.scheduler is not None:
+        it = iter(_grid_on_dask(init_args[0], grid, search, progress))  # it reports the progress
+        pool = None
+    elif workers == 1:
         _init(*init_args)
         it = map(_eval, grid)
         pool = None
@@ -421,7 +459,7 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
         for i, ev in enumerate(it):
             results.append(ev)
             best = min(best, ev.cost)
-            if progress is not None:
+            if progress is not None and search.scheduler is None:
                 progress("grid", i + 1, len(grid), best)
     finally:
         if pool is not None:
@@ -431,7 +469,7 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
     maxiter = search.maxiter
     picks = _starts(results, search.starts) if maxiter > 0 else []
     parallel = workers > 1 and len(picks) > 1
-    if not parallel and workers > 1:  # the grid ran in other processes; with 1 worker _init ran above
+    if not parallel and (workers > 1 or search.scheduler is not None):  # the grid ran in other processes
         _init(*init_args)
     count = len(results)
     best_ev = grid_best
