@@ -6,10 +6,9 @@ the reference is ``python -c "import numpy, scipy.linalg"`` timed the same way i
 each command's time is printed as a ratio to it (the fastest of ``REPEATS`` runs each, on a shared
 machine the least disturbed).  The targets are the ratios the command line is held to.
 
-The equivalent mechanism's symbolic derivation (sympy) runs once in every process that fits an
-equivalent model; its cost is measured here too (a process that derives, minus one that only
-imports), and a second ratio column subtracts it from the commands that fit, so that the number
-without the derivation can be read off as well.
+The equivalent mechanism's equations are generated once into the package (no sympy at run time);
+if a process ever derived them again, its cost would be measured here (a process that derives, minus
+one that only imports) and subtracted in a second ratio column; today it prints "none".
 Run: ``.venv/bin/python benchmarks/bench_cli.py [repeats]``; with ``OPENBLAS_NUM_THREADS=1`` in the
 environment every process (the reference too) runs BLAS on one thread (printed).
 """
