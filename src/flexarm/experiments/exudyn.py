@@ -20,33 +20,12 @@ import numpy as np
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
-from .workspace import Workspace
+from .workspace import Workspace, as_workspace, case_spec
 
 __all__ = ["PLANTS", "run_case_exudyn", "impact_experiment_exudyn", "PlantGap", "cross_plant"]
 
 #: The plants a case runs on: the linear test arm and the Exudyn arm.
 PLANTS = ("linear", "exudyn")
-
-
-def _workspace(arm, gains) -> Workspace:
-    if isinstance(arm, Workspace):
-        if gains is not None:
-            raise ConfigError("gains", gains, "None with a Workspace (the workspace has its gains file)")
-        return arm
-    return Workspace(arm, gains)
-
-
-def _spec(ws: Workspace, case, dt: float | None):
-    """The spec of ``case`` (a name or a spec) with ``dt`` [s] if given, and its label."""
-    from ..controllers.specs import ControllerSpec
-
-    if isinstance(case, ControllerSpec):
-        spec, name = case, type(case).__name__
-    elif isinstance(case, str):
-        spec, name = ws.spec(case), case
-    else:
-        raise ConfigError("case", case, "a case name or a controller spec")
-    return (spec if dt is None else spec.replace(dt=dt)), name
 
 
 def run_case_exudyn(arm: ArmSpec | Workspace, case, duration: float = 100.0, *, dt: float | None = None, impact=None,
@@ -76,8 +55,8 @@ def run_case_exudyn(arm: ArmSpec | Workspace, case, duration: float = 100.0, *, 
     from ..plant.exudyn import require_exudyn
     from ..sim.exudyn_loop import simulate_exudyn
     require_exudyn()
-    ws = _workspace(arm, gains)
-    spec, label = _spec(ws, case, dt)
+    ws = as_workspace(arm, gains)
+    spec, label = case_spec(ws, case, dt)
     controller = ws.controller(spec, reference)
     return simulate_exudyn(ws.arm, controller, duration, impact=ws.impact if impact is None else impact,
                            damping=ws.damping if damping is None else damping, root=spec.ROOT, options=options,
@@ -103,7 +82,7 @@ def impact_experiment_exudyn(arm: ArmSpec | Workspace, cases=None, duration: flo
     require_exudyn()
     if not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
         raise ConfigError("workers", workers, "a whole number of processes >= 1")
-    ws = _workspace(arm, gains)
+    ws = as_workspace(arm, gains)
     cases = list(ws.cases()) if cases is None else list(cases)
     kwargs.setdefault("impact", ws.impact)
     kwargs.setdefault("damping", ws.damping)
@@ -116,7 +95,7 @@ def impact_experiment_exudyn(arm: ArmSpec | Workspace, cases=None, duration: flo
         return out
     # the specs go to the workers (a gains file is not picklable), the sample period already in them
     dt = kwargs.pop("dt", None)
-    jobs = [(ws.arm, ws.peak_force, _spec(ws, case, dt)[0], case, duration, kwargs) for case in cases]
+    jobs = [(ws.arm, ws.peak_force, case_spec(ws, case, dt)[0], case, duration, kwargs) for case in cases]
     results = {}
     with concurrent.futures.ProcessPoolExecutor(max_workers=min(workers, len(cases))) as pool:
         for i, (case, result) in enumerate(pool.map(_run_one, jobs)):

@@ -21,7 +21,7 @@ from typing import Callable, Mapping
 from ..arm import ArmSpec
 from ..controllers.specs import ControllerSpec
 from ..errors import ConfigError
-from .workspace import Workspace
+from .workspace import Workspace, as_workspace, case_spec
 
 __all__ = ["run_case", "compare", "impact_experiment", "load_offsets", "case_verdict", "CompareResult", "LoadOffsets",
            "LOAD_STEP", "TIP_LOAD"]
@@ -30,24 +30,6 @@ __all__ = ["run_case", "compare", "impact_experiment", "load_offsets", "case_ver
 LOAD_STEP = 10.0
 #: The unknown mass [kg] hung at the tip whose static effect on the tip :func:`compare` reports.
 TIP_LOAD = 0.5
-
-
-def _workspace(arm, gains=None) -> Workspace:
-    if isinstance(arm, Workspace):
-        if gains is not None:
-            raise ConfigError("gains", gains, "None with a Workspace (the workspace has its gains file)")
-        return arm
-    return Workspace(arm, gains)
-
-
-def _spec(ws: Workspace, case, dt: float | None) -> tuple[ControllerSpec, str]:
-    if isinstance(case, ControllerSpec):
-        spec, name = case, type(case).__name__
-    elif isinstance(case, str):
-        spec, name = ws.spec(case), case
-    else:
-        raise ConfigError("case", case, "a case name or a controller spec")
-    return (spec if dt is None else spec.replace(dt=dt)), name
 
 
 def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: float = 100.0, *, dt: float | None = None,
@@ -87,9 +69,9 @@ def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: flo
     """
     from ..sim import simulate
 
-    ws = _workspace(arm, gains)
+    ws = as_workspace(arm, gains)
     dws = ws if design is None else (design if isinstance(design, Workspace) else Workspace(design, ws.gains))
-    spec, label = _spec(dws, case, dt)
+    spec, label = case_spec(dws, case, dt)
     impact = ws.impact if impact is None else impact
     controller = dws.controller(spec, reference if dws is ws else ws.theta_ref(reference))
     period = spec.sample_period(ws) if controller is None else controller.dt
@@ -243,7 +225,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
 
     if plant not in PLANTS:
         raise ConfigError("plant", plant, f"one of {', '.join(PLANTS)}")
-    ws = _workspace(arm, gains)
+    ws = as_workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
     ws.design_model()  # a design model that cannot be fitted fails here, before any run
     both = cross_plant or plant == "exudyn"
@@ -259,7 +241,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
     metrics, offs, verdicts = {}, {}, {}
     for case in names:
         metrics[case] = run_metrics(results[case])
-        spec, _ = _spec(ws, case, dt)
+        spec, _ = case_spec(ws, case, dt)
         controller = ws.controller(spec, reference)
         verdicts[case] = case_verdict(ws, controller, results[case], sensors=kwargs.get("sensors"),
                                       actuator=kwargs.get("actuator"), metrics=metrics[case])

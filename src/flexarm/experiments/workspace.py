@@ -33,7 +33,7 @@ from ..controllers.registry import CASES, DesignContext, DesignModel, builtin_sp
 from ..controllers.specs import ControllerSpec
 from ..errors import ConfigError
 
-__all__ = ["Workspace", "REFERENCES", "experiment_impact"]
+__all__ = ["Workspace", "REFERENCES", "experiment_impact", "as_workspace", "case_spec"]
 
 log = logging.getLogger(__name__)
 
@@ -257,3 +257,25 @@ class Workspace:
         spec = self.spec(spec) if isinstance(spec, str) else spec
         key = reference if isinstance(reference, str) else tuple(float(a) for a in np.reshape(reference, -1))
         return self._once(("controller", spec, key), lambda: design(spec, self.context(reference)))
+
+
+def as_workspace(arm, gains=None) -> Workspace:
+    """``arm`` itself when it is a :class:`Workspace` (then ``gains`` must be None: it has its own),
+    else a new workspace of the :class:`~flexarm.arm.ArmSpec` ``arm`` with ``gains``."""
+    if isinstance(arm, Workspace):
+        if gains is not None:
+            raise ConfigError("gains", gains, "None with a Workspace (the workspace has its gains file)")
+        return arm
+    return Workspace(arm, gains)
+
+
+def case_spec(ws: Workspace, case, dt: float | None = None) -> tuple[ControllerSpec, str]:
+    """The spec of ``case`` (a case name of ``ws``, or a spec) with the sample period ``dt`` [s] if
+    given, and the run's label (the name, or the spec's type)."""
+    if isinstance(case, ControllerSpec):
+        spec, name = case, type(case).__name__
+    elif isinstance(case, str):
+        spec, name = ws.spec(case), case
+    else:
+        raise ConfigError("case", case, "a case name or a controller spec")
+    return (spec if dt is None else spec.replace(dt=dt)), name
