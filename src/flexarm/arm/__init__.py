@@ -41,7 +41,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Callable
 
-from .errors import ConfigError
+from ..errors import ConfigError
 
 __all__ = [
     "DAMPING_MODELS",
