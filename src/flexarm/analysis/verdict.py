@@ -99,7 +99,7 @@ def loop_poles(plant, controller, delay_samples: int = 0, hold_samples: int = 1)
     plant : flexarm.sim.DiscretePlant
         The test arm discretised at the loop's period (with the actuator lag).
     controller : object or None
-        A controller with ``discrete_matrices()`` (:mod:`flexarm.sim.loop`'s protocol); None: the
+        A controller with ``discrete_matrices()`` (the protocol of :mod:`flexarm.sim.protocol`); None: the
         plant alone (``u = 0``).
     delay_samples : int
         Sensor delay in loop samples (the loop reads ``y[k] = C x[k - d]``).

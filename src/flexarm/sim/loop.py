@@ -1,367 +1,44 @@
 """The fixed-step sampled-data closed loop on the test arm.
 
-The plant ``x' = A x + B_u u_a + B_f f`` (``x = [dq, dq']``, plus the actuator-lag state when
-``lag > 0``) is discretised *exactly* for a zero-order-hold command and force
-(:func:`flexarm.linear.zoh`); :func:`simulate` takes the discretised plant
-(``discrete=``, for example a workspace's, :mod:`flexarm.experiments.workspace`) or discretises it.
-For speed, the discrete plant is brought to real modal (block-diagonal) form
-``z = V^-1 x`` (:func:`scipy.linalg.cdf2rdf`), so that one sample costs a few flops per state, and
-the whole per-sample loop (plant, sensors, controller in its split form, saturation, actuator)
-runs compiled (:mod:`flexarm.sim._kernel`, numba).  The reference loop (``method="reference"``)
-does the same in Python with the dense matrices and ``controller.step()``; the tests hold the two
-together.
-
-Controller protocol: ``dt`` [s], ``u_limit`` [N m] or None, ``reset(angles, u=0.0)``,
-``step(angles) -> u`` (limited), ``theta_ref`` (3,) [rad], and for the compiled loop
-``discrete_matrices()``: ``x_c[k+1] = Ac x_c + By y + Bu u``, ``u_raw = Cc x_c + Dy y`` with
-``y = angles - theta_ref`` and ``u`` the limited command.  The compiled loop needs the state
-``x_c`` right after ``reset``; it reads ``controller.state`` (or ``x``/``x_c``).
+:func:`simulate` takes the discretised plant (``discrete=``, for example a workspace's,
+:mod:`flexarm.experiments.workspace`) or discretises it (:func:`~flexarm.sim.discrete.discretise`:
+exact zero-order hold, real modal form).  The whole per-sample loop (plant, sensors, controller in
+its split form, saturation, actuator) runs compiled (:mod:`flexarm.sim._kernel`, numba).  The
+reference loop (``method="reference"``) does the same in Python with the dense matrices and
+``controller.step()``; the tests hold the two together.  The controller protocol is
+:mod:`flexarm.sim.protocol`'s; the discrete plant's and the protocol's names are importable from
+here too.
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cdf2rdf, eig
 
 from ..arm import ActuatorSpec
 from ..errors import ConfigError, DivergenceError
-from ..linear import zoh
 from ..plant import LinearisedArm, checked_actuator
 from ..plant.drive import DRIVE_SIGNALS
 from ..plant.drive_step import LOG as DRIVE_LOG
-from ..plant.linearised import DRIVE_ROOT
 from ..plant.impact import HalfSineImpact
 from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
-from ..plant.sensors import (ONBOARD_MODES, OnBoard, SensorChain, SensorDynamics, Sensors, inertial_noise,
-                             sensor_dynamics, sensors_from_arm)
+from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorChain, Sensors, inertial_noise, sensors_from_arm
+from .discrete import (_TORQUE, PLANT_SIGNALS, SENSED_SIGNALS as SENSED_SIGNALS, DiscretePlant,
+                       continuous_plant as continuous_plant, discretise, drive_parameters, plant_signals)
+from .protocol import SplitForm as SplitForm, _status_word, controller_guard, controller_split_form, fault_summary
 from .result import SIGNAL_UNITS, SimulationResult
 from .tracking import Tracking
 
 __all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS", "plant_signals",
            "drive_parameters"]
 
+
 # Every signal is logged per sample (about 20 float64 arrays): 5e6 samples is about 1 GB.
 MAX_SAMPLES = 5_000_000
 
 log = logging.getLogger(__name__)
-
-# rows of the plant's signal matrix, in kernel order: the test arm's outputs (the first three are
-# the sensor angles; dtheta1 is also the root angle), then the torque at O
-PLANT_SIGNALS = ("dtheta1", "dtheta_A2", "dtheta_tip", "tip_deflection", "torque")
-_TORQUE = PLANT_SIGNALS.index("torque")
-#: Rows appended after :data:`PLANT_SIGNALS` when the sensors have dynamics (kind ``static`` or
-#: ``dynamic``): per sensor its filtered specific force and rate, deviations from rest [m/s^2, rad/s].
-SENSED_SIGNALS = tuple(f"sensed_{name}{i}" for i in (1, 2, 3) for name in ("fx", "fy", "rate"))
-
-
-@dataclass(frozen=True, eq=False)
-class DiscretePlant:
-    """The test arm discretised for a zero-order-hold input at sample period ``dt``.
-
-    Attributes
-    ----------
-    test_arm : LinearisedArm
-    dt : float
-        [s].
-    lag : float
-        Actuator time constant folded into the plant [s].
-    Ad, Bd : numpy.ndarray
-        ``x[k+1] = Ad x[k] + Bd [u_a, f]``; ``Bd`` is ``(nx, 2)``.
-    Cs, Ds : numpy.ndarray
-        Signals :data:`PLANT_SIGNALS` ``= Cs x + Ds u_a``.
-    V, V_inv : numpy.ndarray or None
-        Real modal transformation ``x = V z`` (None when the dense form is used).
-    d0, dsup, dsub : numpy.ndarray
-        Diagonal, super- and sub-diagonal of the block-diagonal modal ``Ad``.
-    Bm, Cm : numpy.ndarray
-        Input and signal matrices in the coordinates the kernel steps (modal or original).
-    sensors : SensorDynamics or None
-        The sensors' dynamics appended to the state (after the arm's and the lag's) and their
-        readings appended to the signals (:data:`SENSED_SIGNALS`); None: the sensors read the
-        true angles (rows 0..2).
-    """
-
-    test_arm: LinearisedArm
-    dt: float
-    lag: float
-    Ad: np.ndarray
-    Bd: np.ndarray
-    Cs: np.ndarray
-    Ds: np.ndarray
-    V: np.ndarray | None
-    V_inv: np.ndarray | None
-    d0: np.ndarray
-    dsup: np.ndarray
-    dsub: np.ndarray
-    Bm: np.ndarray
-    Cm: np.ndarray
-    sensors: SensorDynamics | None = None
-
-    @property
-    def sensor_rows(self) -> np.ndarray:
-        """The signal rows the three sensors read (the true angles, or the sensed rows)."""
-        return np.arange(3) if self.sensors is None else len(plant_signals(self.test_arm)) + np.arange(len(SENSED_SIGNALS))
-
-    @property
-    def sensor_static(self) -> np.ndarray:
-        """The sensors' readings at rest [rad]."""
-        if self.sensors is None:
-            return np.asarray(self.test_arm.static_angles, dtype=float)
-        return np.asarray(self.sensors.static_reading, dtype=float)
-
-    @property
-    def modal(self) -> bool:
-        return self.V is not None
-
-    @property
-    def nx(self) -> int:
-        return self.Ad.shape[0]
-
-    def to_kernel(self, x: np.ndarray) -> np.ndarray:
-        """Original state ``x`` to the kernel's coordinates."""
-        return self.V_inv @ x if self.modal else np.array(x, dtype=float)
-
-
-def continuous_plant(test_arm: LinearisedArm, lag: float = 0.0, sensors: SensorDynamics | None = None):
-    """Continuous ``x' = A x + B [u, f]``, signals ``Cs x + Ds u_a`` (lag state after the arm's when
-    ``lag > 0``; with ``sensors`` their states last and their readings as :data:`SENSED_SIGNALS`).
-
-    The arm's signals are :func:`plant_signals` of the test arm (with a drive or a rocking chassis,
-    the drive's :data:`~flexarm.plant.drive.DRIVE_SIGNALS` after the torque)."""
-    A, B, Cs, Ds = _arm_plant(test_arm, lag)
-    if sensors is None:
-        return A, B, Cs, Ds
-    # the inertial outputs y = C x_arm + D [u_a, f] drive the sensors: xs' = As xs + Bs y
-    n2 = 2 * test_arm.n
-    nx, ns = A.shape[0], sensors.ns
-    io = sensors.inertial
-    Cy = np.zeros((io.C.shape[0], nx))
-    Cy[:, :n2] = io.C
-    Dy = np.zeros((io.C.shape[0], 2))
-    Dy[:, 1] = io.D[:, 1]
-    if lag > 0.0:
-        Cy[:, n2] = io.D[:, 0]                 # u_a is the lag state
-    else:
-        Dy[:, 0] = io.D[:, 0]
-    Aa = np.block([[A, np.zeros((nx, ns))], [sensors.B @ Cy, sensors.A]])
-    Ba = np.vstack([B, sensors.B @ Dy])
-    ny = sensors.C.shape[0]
-    Ca = np.block([[Cs, np.zeros((Cs.shape[0], ns))], [np.zeros((ny, nx)), sensors.C]])
-    return Aa, Ba, Ca, np.concatenate([Ds, np.zeros(ny)])
-
-
-def _arm_plant(test_arm: LinearisedArm, lag: float):
-    n = test_arm.n
-    A, B, Cq = test_arm.state_space()
-    dl = test_arm.drive
-    names = plant_signals(test_arm)
-    torque_row = np.zeros(2 * n)
-    feed = 1.0
-    if dl is not None:
-        torque_row, feed = np.array(dl.torque_row), dl.torque_feedthrough
-        if lag > 0.0 and test_arm.root == DRIVE_ROOT:
-            raise ConfigError("actuator.lag", lag, "0 s with a cylinder drive (its dynamics are the drive's)")
-    elif test_arm.root == "locked":
-        cyl = test_arm.arm.cylinder
-        torque_row[0], torque_row[n] = -cyl.stiffness, -cyl.damping
-    extra = np.zeros((0, 2 * n)) if dl is None else np.array(dl.rows)
-    Ds = np.zeros(len(names))
-    if lag > 0.0:
-        nx = 2 * n + 1
-        Aa = np.zeros((nx, nx))
-        Aa[:2 * n, :2 * n] = A
-        Aa[:2 * n, 2 * n] = B[:, 0]
-        Aa[2 * n, 2 * n] = -1.0 / lag
-        Ba = np.zeros((nx, 2))
-        Ba[2 * n, 0] = 1.0 / lag
-        Ba[:2 * n, 1] = B[:, 1]
-        Cs = np.zeros((len(names), nx))
-        Cs[:_TORQUE, :2 * n] = Cq
-        Cs[_TORQUE, :2 * n] = torque_row
-        Cs[_TORQUE, 2 * n] = feed
-        Cs[_TORQUE + 1:, :2 * n] = extra
-        return Aa, Ba, Cs, Ds
-    Cs = np.vstack([Cq, torque_row, extra])
-    Ds[_TORQUE] = feed
-    return A, B, Cs, Ds
-
-
-def plant_signals(test_arm: LinearisedArm) -> tuple[str, ...]:
-    """The rows of the loop's signal matrix for ``test_arm``: :data:`PLANT_SIGNALS`, and with a
-    drive or a rocking chassis :data:`flexarm.plant.drive.DRIVE_SIGNALS` after them."""
-    return PLANT_SIGNALS + (DRIVE_SIGNALS if test_arm.drive is not None else ())
-
-
-def drive_parameters(plant: "DiscretePlant") -> tuple[np.ndarray, np.ndarray] | None:
-    """The drive step's parameters and its row ``g`` (:mod:`flexarm.plant.drive_step`) for a plant
-    driven by an electric cylinder; None for the others."""
-    arm = plant.test_arm
-    if arm.root != DRIVE_ROOT:
-        return None
-    dl, drive = arm.drive, arm.arm.drive
-    names = plant_signals(arm)
-    i_v = names.index("nut_speed")
-    c_v = plant.Cs[i_v]
-    V = plant.V if plant.modal else np.eye(plant.nx)
-    g = c_v @ plant.Ad @ V
-    b, h = float(c_v @ plant.Bd[:, 0]), float(c_v @ plant.Bd[:, 1])
-    lo, hi = drive.stroke
-    par = np.array([dl.motor_stall_force, dl.static_force, drive.nut_friction, lo - dl.static_length,
-                    hi - dl.static_length, b, h, names.index("drive_force"), names.index("nut_travel"), i_v, 0.0,
-                    drive.speed, 1.0 if drive.hydraulic else 0.0, drive.force_limit, drive.deadband])
-    return par, np.ascontiguousarray(g)
-
-
-def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0, sensors: Sensors | None = None) -> DiscretePlant:
-    """Exact zero-order-hold discretisation of the test arm (with the sensors' dynamics, if any).
-
-    Parameters
-    ----------
-    test_arm : LinearisedArm
-    dt : float
-        Sample period [s].
-    lag : float
-        Actuator first-order time constant [s] (0: none).
-    sensors : Sensors, optional
-        Sensors whose kind has dynamics (``static``, ``dynamic``): appended to the plant
-        (:func:`flexarm.plant.sensors.sensor_dynamics`).  None or ``ideal``: none.
-    """
-    if not (np.isfinite(dt) and dt > 0.0):
-        raise ConfigError("dt", dt, "a sample period > 0 s")
-    dynamics = None if sensors is None else sensor_dynamics(test_arm, sensors)
-    A, B, Cs, Ds = continuous_plant(test_arm, lag, dynamics)
-    nx = A.shape[0]
-    Ad, Bd = zoh(A, B, dt)
-    V = V_inv = None
-    try:
-        w, v = eig(Ad)
-        lam_r, V_r = cdf2rdf(w, v)
-        V_inv_r = np.linalg.inv(V_r)
-        err = np.linalg.norm(V_r @ lam_r @ V_inv_r - Ad) / np.linalg.norm(Ad)
-        cond = np.linalg.cond(V_r)
-        if err < 1e-10 and cond < 1e8:
-            V, V_inv = V_r, V_inv_r
-            d0 = np.ascontiguousarray(np.diag(lam_r))
-            dsup = np.concatenate([np.diag(lam_r, 1), [0.0]])
-            dsub = np.concatenate([[0.0], np.diag(lam_r, -1)])
-            Bm = V_inv @ Bd
-            Cm = Cs @ V
-        else:
-            log.info("modal form rejected (reconstruction %.2g, condition %.2g): dense loop", err, cond)
-    except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - defensive
-        log.info("modal form failed (%s): dense loop", exc)
-    if V is None:
-        d0 = dsup = dsub = np.zeros(nx)
-        Bm, Cm = Bd.copy(), Cs.copy()
-    return DiscretePlant(test_arm, float(dt), float(lag), Ad, Bd, Cs, Ds, V, V_inv, d0, dsup, dsub,
-                         np.ascontiguousarray(Bm), np.ascontiguousarray(Cm), dynamics)
-
-
-# ----------------------------------------------------------------------------- controllers
-
-
-@dataclass(frozen=True)
-class SplitForm:
-    """A linear controller in the split form the compiled loop runs (see module docstring)."""
-
-    Ac: np.ndarray
-    By: np.ndarray
-    Bu: np.ndarray
-    Cc: np.ndarray
-    Dy: np.ndarray
-    x0: np.ndarray
-
-
-def _get(obj, *names):
-    for name in names:
-        if isinstance(obj, dict) and name in obj:
-            return obj[name]
-        if hasattr(obj, name):
-            return getattr(obj, name)
-    return None
-
-
-def controller_split_form(controller) -> SplitForm:
-    """Read ``controller.discrete_matrices()`` and the state after ``reset`` into a :class:`SplitForm`."""
-    dm = controller.discrete_matrices()
-    if isinstance(dm, (tuple, list)) and not hasattr(dm, "Ac"):
-        parts = list(dm)
-        if len(parts) < 5:
-            raise ConfigError("controller.discrete_matrices()", f"{len(parts)} items", "(Ac, By, Bu, Cc, Dy)")
-        Ac, By, Bu, Cc, Dy = parts[:5]
-        x0 = parts[5] if len(parts) > 5 else None
-    else:
-        Ac, By, Bu, Cc, Dy = (_get(dm, n) for n in ("Ac", "By", "Bu", "Cc", "Dy"))
-        x0 = _get(dm, "x0", "x_c", "state")
-    if x0 is None:
-        x0 = _get(controller, "state", "x_c", "x")
-    if any(m is None for m in (Ac, By, Bu, Cc, Dy)) or x0 is None:
-        raise ConfigError("controller", type(controller).__name__,
-                          "a controller with discrete_matrices() (Ac, By, Bu, Cc, Dy) and its state after reset()")
-    Ac = np.atleast_2d(np.asarray(Ac, dtype=float))
-    nc = Ac.shape[0]
-    By = np.asarray(By, dtype=float).reshape(nc, 3)
-    Bu = np.asarray(Bu, dtype=float).reshape(nc)
-    Cc = np.asarray(Cc, dtype=float).reshape(nc)
-    Dy = np.asarray(Dy, dtype=float).reshape(3)
-    x0 = np.asarray(x0, dtype=float).reshape(nc)
-    return SplitForm(*(np.ascontiguousarray(a) for a in (Ac, By, Bu, Cc, Dy, x0)))
-
-
-# ----------------------------------------------------------------------------- the sensor-fault guard
-
-
-def controller_guard(controller, meas0):
-    """``(parameters, guard state after the reset, Ry)`` of the controller's sensor-fault guard for the
-    compiled loop (:mod:`flexarm.controllers.sensor_faults`), the controller reset from ``meas0``.
-
-    A controller object without a policy of its own gets a transparent guard (never safe)."""
-    from ..controllers import sensor_faults as sf
-    from ..controllers.base import start_map
-
-    if controller is None:
-        return sf.transparent_parameters(), sf.new_guard(), np.zeros((1, 3))
-    params = getattr(controller, "fault_parameters", None)
-    if params is None:
-        controller.reset(meas0, 0.0)
-        g = sf.new_guard()
-        p = sf.transparent_parameters()
-        sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g,
-                       np.empty(3))
-        return p, g, np.zeros((controller_split_form(controller).x0.shape[0], 3))
-    Ry, _ = start_map(controller)
-    controller.reset(meas0, 0.0)
-    # the guard in the loop's coordinates (a view that shifts the readings, such as the sweep's aimed
-    # controller, keeps its own guard on the shifted ones): the same reset on the loop's first reading
-    p = np.asarray(params, dtype=float)
-    g = sf.new_guard()
-    sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g, np.empty(3))
-    return p, g, Ry
-
-
-def _status_word(controller) -> int:
-    status = getattr(controller, "status", None)
-    return int(getattr(status, "word", 0) or 0)
-
-
-def fault_summary(status: np.ndarray, dt: float) -> dict:
-    """What the sensor-fault guard did in a run: ``faulty_samples`` (a reading rejected or a sensor
-    stuck), ``safe_samples``, ``safe_time`` [s], ``recoveries``."""
-    from ..controllers import sensor_faults as sf
-
-    w = np.asarray(status, dtype=np.int64)
-    faulty = (w & (sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3 | sf.STUCK)) != 0
-    safe = (w & sf.SAFE) != 0
-    return {"faulty_samples": int(faulty.sum()), "safe_samples": int(safe.sum()), "safe_time": float(safe.sum() * dt),
-            "recoveries": int(((w & sf.RECOVERED) != 0).sum()),
-            "command_faults": int(((w & sf.COMMAND_FAULT) != 0).sum())}
-
-
-# ----------------------------------------------------------------------------- the loop
 
 
 def _force_samples(impact, force, dt: float, n_steps: int) -> np.ndarray:
@@ -394,7 +71,7 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     test_arm : LinearisedArm
         The plant (its ``root`` decides torque-driven or motor-locked).
     controller : object or None
-        A controller following the protocol of this module; None runs with ``u = 0``.
+        A controller following the protocol of :mod:`flexarm.sim.protocol`; None runs with ``u = 0``.
     duration : float
         Simulated time [s].
     dt : float, optional

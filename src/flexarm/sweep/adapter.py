@@ -106,7 +106,7 @@ def experiment_arm(nominal: ArmSpec) -> ArmSpec:
 class _Aimed:
     """A designed controller aimed at other absolute angles: it reads ``angles + (its own target -
     theta_ref)``, which is the same deviation ``angles - theta_ref`` its split form acts on (the
-    loop protocol of :mod:`flexarm.sim.loop`).  The designed controller is shared, not copied: runs
+    loop protocol of :mod:`flexarm.sim.protocol`).  The designed controller is shared, not copied: runs
     reset it."""
 
     def __init__(self, controller, theta_ref: np.ndarray):

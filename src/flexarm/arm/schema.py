@@ -1,0 +1,246 @@
+"""The arm file's schema: each table's keys, required or defaulted, and the check of each value.
+
+A key's rule is ``(required, default, check)`` (:data:`Rule`); ``check(field, value)`` returns the
+checked value or raises :class:`~flexarm.errors.ConfigError` naming the field.  :data:`SCHEMA` holds
+the arm's tables and, from :data:`DRIVE_SCHEMA`, the drive's and the chassis'.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+from ..errors import ConfigError
+from .drive import DRIVE_TYPES, DriveSpec
+
+
+#: The beam damping models of ``[damping] model`` (:mod:`flexarm.plant.damping_models`).
+DAMPING_MODELS = ("modal", "kelvin_voigt", "rayleigh")
+
+# A key's rule: (required, default, check).  ``check(field, value)`` returns the SI value.
+Rule = tuple[bool, Any, Callable[[str, Any], Any]]
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(name, value, "a finite number")
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise ConfigError(name, value, "a finite number (this integer is beyond the float range)") from None
+    if not math.isfinite(v):
+        raise ConfigError(name, value, "a finite number")
+    return v
+
+
+def _positive(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if v <= 0.0:
+        raise ConfigError(name, value, "a number > 0")
+    return v
+
+
+def _nonnegative(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if v < 0.0:
+        raise ConfigError(name, value, "a number >= 0")
+    return v
+
+
+def _check_range(name: str, value: Any, low: float, high: float) -> float:
+    v = _number(name, value)
+    if not low <= v <= high:
+        raise ConfigError(name, value, f"a number in [{low:g}, {high:g}]")
+    return v
+
+
+def _between(low: float, high: float) -> Callable[[str, Any], float]:
+    """A rule for a number in the closed range [low, high]."""
+    return lambda name, value: _check_range(name, value, low, high)
+
+
+def _elevation(name: str, value: Any) -> float:
+    return _check_range(name, value, -90.0, 90.0)
+
+
+def _fraction_open(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if not 0.0 < v <= 1.0:
+        raise ConfigError(name, value, "a fraction in (0, 1]")
+    return v
+
+
+def _damping_ratio(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if not 0.0 <= v < 1.0:
+        raise ConfigError(name, value, "a damping ratio in [0, 1)")
+    return v
+
+
+#: The most Hermite elements a beam may have: the test arm's cost grows steeply with them (measured,
+#: ``flexarm simulate --duration 100`` CPU on the paper arm: 1.8 s at 20 elements, 1.9 s at 60, 26 s at 120).
+MAX_ELEMENTS = 60
+
+
+def _elements(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= MAX_ELEMENTS:
+        raise ConfigError(name, value, f"a whole number of elements in [2, {MAX_ELEMENTS}]")
+    return value
+
+
+def _seed(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
+        raise ConfigError(name, value, "a whole number in [0, 2^63)")
+    return value
+
+
+def _sensor_kind(name: str, value: Any) -> str:
+    if value not in ("ideal", "static", "dynamic"):
+        raise ConfigError(name, value, 'one of "ideal", "static", "dynamic"')
+    return value
+
+
+def _one_of(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ConfigError(name, value, "one of " + ", ".join(f'"{c}"' for c in choices))
+    return value
+
+
+def _shape(name: str, value: Any) -> str:
+    if value not in ("rect_tube", "custom"):
+        raise ConfigError(name, value, 'one of "rect_tube", "custom"')
+    return value
+
+
+SCHEMA: dict[str, dict[str, Rule]] = {
+    "arm": {
+        "elevation_deg": (True, None, _elevation),
+        "gravity": (False, 9.81, _positive),
+    },
+    "root": {
+        "length": (True, None, _positive),
+        "mass": (True, None, _positive),
+        "centroid": (False, None, _positive),
+        "inertia": (False, None, _nonnegative),
+    },
+    "beam": {
+        "length": (True, None, _positive),
+        "youngs_modulus": (True, None, _positive),
+        "density": (True, None, _positive),
+        "elements": (False, 20, _elements),
+    },
+    "beam.section": {
+        "shape": (True, None, _shape),
+        "width": (False, None, _positive),
+        "height": (False, None, _positive),
+        "wall": (False, None, _positive),
+        "area": (False, None, _positive),
+        "second_moment": (False, None, _positive),
+    },
+    "tip": {"mass": (False, 0.0, _nonnegative)},
+    "damping": {
+        "model": (False, "modal", lambda name, value: _one_of(name, value, DAMPING_MODELS)),
+        "modal_ratio": (False, None, _damping_ratio),
+        "coefficient": (False, None, _nonnegative),
+    },
+    "cylinder": {
+        "stiffness": (False, None, _positive),
+        "damping": (False, None, _nonnegative),
+    },
+    "actuator": {
+        "torque_limit": (False, None, _positive),
+        "max_torque": (False, None, _positive),
+        "lag": (False, 0.0, _between(0.0, 10.0)),
+    },
+    "sensors": {
+        "rate": (False, 1000.0, _between(10.0, 1.0e5)),
+        "noise_deg": (False, 0.0, _between(0.0, 10.0)),
+        "quantisation_deg": (False, 0.0, _between(0.0, 10.0)),
+        "delay": (False, 0.0, _between(0.0, 1.0)),
+        "seed": (False, 0, _seed),
+        "kind": (False, "ideal", _sensor_kind),
+        "output_rate": (False, None, _between(0.1, 1.0e5)),
+        "filter_hz": (False, None, _between(0.01, 1.0e4)),
+        "fusion_time": (False, None, _between(1e-3, 100.0)),
+        "accel_noise": (False, None, _between(0.0, 1.0)),
+        "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
+        "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
+        "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
+        # injected sensor faults (flexarm.plant.sensor_faults)
+        "dropout_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "dropout_burst": (False, 0.0, _between(0.0, 10.0)),
+        "nan_frame_rate": (False, 0.0, _between(0.0, 1.0e4)),
+        "stuck_sensor": (False, 0, lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
+        "stuck_at": (False, 0.0, _between(0.0, 1.0e6)),
+        "stuck_for": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_from": (False, 0.0, _between(0.0, 1.0e6)),
+        "faults_until": (False, 0.0, _between(0.0, 1.0e6)),
+        "accel_gate": (False, None, _between(0.0, 10.0)),
+    },
+    "impact": {
+        "position_fraction": (False, 0.5, _fraction_open),
+        "duration": (False, 0.02, _between(1e-4, 1.0)),
+        "tip_swing_deg": (False, 9.0, _between(0.01, 45.0)),
+        "peak_force": (False, None, _positive),
+    },
+}
+REQUIRED_TABLES = ("arm", "root", "beam", "beam.section")
+
+SECTION_KEYS = {"rect_tube": ("width", "height", "wall"), "custom": ("area", "second_moment")}
+
+
+def _drive_type(name: str, value: Any) -> str:
+    if value not in DRIVE_TYPES:
+        raise ConfigError(name, value, "one of " + ", ".join(f'"{t}"' for t in DRIVE_TYPES))
+    return value
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ConfigError(name, value, "two numbers [a, b]")
+    return (_number(f"{name}[0]", value[0]), _number(f"{name}[1]", value[1]))
+
+
+def _efficiency(name: str, value: Any) -> float:
+    v = _number(name, value)
+    if not 0.05 <= v <= 0.98:
+        raise ConfigError(name, value, "an efficiency in [0.05, 0.98]")
+    return v
+
+
+_DRIVE_DEFAULTS = DriveSpec()
+DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
+    "drive": {
+        "type": (False, "torque", _drive_type),
+        "anchor": (False, None, _pair),
+        "attach": (False, None, _positive),
+        "stroke": (False, None, _pair),
+        "no_load_speed": (False, _DRIVE_DEFAULTS.no_load_speed, _positive),
+        "stall_force": (False, _DRIVE_DEFAULTS.stall_force, _positive),
+        "efficiency": (False, _DRIVE_DEFAULTS.efficiency, _efficiency),
+        "lead": (False, _DRIVE_DEFAULTS.lead, _positive),
+        "rotor_inertia": (False, _DRIVE_DEFAULTS.rotor_inertia, _positive),
+        "axial_stiffness": (False, _DRIVE_DEFAULTS.axial_stiffness, _positive),
+        "axial_damping": (False, _DRIVE_DEFAULTS.axial_damping, _nonnegative),
+        "voltage": (False, _DRIVE_DEFAULTS.voltage, _positive),
+        "stall_current": (False, _DRIVE_DEFAULTS.stall_current, _positive),
+        "rated_force": (False, None, _positive),
+        "duty_rating": (False, _DRIVE_DEFAULTS.duty_rating, _fraction_open),
+        "piston_area": (False, _DRIVE_DEFAULTS.piston_area, _positive),
+        "supply_pressure": (False, _DRIVE_DEFAULTS.supply_pressure, _positive),
+        "tank_pressure": (False, _DRIVE_DEFAULTS.tank_pressure, _nonnegative),
+        "flow_gain": (False, _DRIVE_DEFAULTS.flow_gain, _positive),
+        "valve_time_constant": (False, _DRIVE_DEFAULTS.valve_time_constant, _between(1e-4, 1.0)),
+        "deadband": (False, _DRIVE_DEFAULTS.deadband, _between(0.0, 0.5)),
+        "bulk_modulus": (False, _DRIVE_DEFAULTS.bulk_modulus, _positive),
+        "dead_volume": (False, _DRIVE_DEFAULTS.dead_volume, _positive),
+        "leakage": (False, _DRIVE_DEFAULTS.leakage, _positive),
+    },
+    "chassis": {
+        "stiffness": (False, None, _positive),
+        "damping": (False, 0.0, _nonnegative),
+        "inertia": (False, None, _positive),
+    },
+}
+
+SCHEMA.update(DRIVE_SCHEMA)

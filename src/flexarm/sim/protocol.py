@@ -1,0 +1,114 @@
+"""The controller protocol of the sampled loop, and what the compiled loop reads of a controller.
+
+Controller protocol: ``dt`` [s], ``u_limit`` [N m] or None, ``reset(angles, u=0.0)``,
+``step(angles) -> u`` (limited), ``theta_ref`` (3,) [rad], and for the compiled loop
+``discrete_matrices()``: ``x_c[k+1] = Ac x_c + By y + Bu u``, ``u_raw = Cc x_c + Dy y`` with
+``y = angles - theta_ref`` and ``u`` the limited command.  The compiled loop needs the state
+``x_c`` right after ``reset``; it reads ``controller.state`` (or ``x``/``x_c``).
+
+:func:`controller_split_form` reads a controller into a :class:`SplitForm`, :func:`controller_guard`
+its sensor-fault guard (:mod:`flexarm.controllers.sensor_faults`), :func:`fault_summary` what the
+guard did in a run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+
+
+@dataclass(frozen=True)
+class SplitForm:
+    """A linear controller in the split form the compiled loop runs (see module docstring)."""
+
+    Ac: np.ndarray
+    By: np.ndarray
+    Bu: np.ndarray
+    Cc: np.ndarray
+    Dy: np.ndarray
+    x0: np.ndarray
+
+
+def _get(obj, *names):
+    for name in names:
+        if isinstance(obj, dict) and name in obj:
+            return obj[name]
+        if hasattr(obj, name):
+            return getattr(obj, name)
+    return None
+
+
+def controller_split_form(controller) -> SplitForm:
+    """Read ``controller.discrete_matrices()`` and the state after ``reset`` into a :class:`SplitForm`."""
+    dm = controller.discrete_matrices()
+    if isinstance(dm, (tuple, list)) and not hasattr(dm, "Ac"):
+        parts = list(dm)
+        if len(parts) < 5:
+            raise ConfigError("controller.discrete_matrices()", f"{len(parts)} items", "(Ac, By, Bu, Cc, Dy)")
+        Ac, By, Bu, Cc, Dy = parts[:5]
+        x0 = parts[5] if len(parts) > 5 else None
+    else:
+        Ac, By, Bu, Cc, Dy = (_get(dm, n) for n in ("Ac", "By", "Bu", "Cc", "Dy"))
+        x0 = _get(dm, "x0", "x_c", "state")
+    if x0 is None:
+        x0 = _get(controller, "state", "x_c", "x")
+    if any(m is None for m in (Ac, By, Bu, Cc, Dy)) or x0 is None:
+        raise ConfigError("controller", type(controller).__name__,
+                          "a controller with discrete_matrices() (Ac, By, Bu, Cc, Dy) and its state after reset()")
+    Ac = np.atleast_2d(np.asarray(Ac, dtype=float))
+    nc = Ac.shape[0]
+    By = np.asarray(By, dtype=float).reshape(nc, 3)
+    Bu = np.asarray(Bu, dtype=float).reshape(nc)
+    Cc = np.asarray(Cc, dtype=float).reshape(nc)
+    Dy = np.asarray(Dy, dtype=float).reshape(3)
+    x0 = np.asarray(x0, dtype=float).reshape(nc)
+    return SplitForm(*(np.ascontiguousarray(a) for a in (Ac, By, Bu, Cc, Dy, x0)))
+
+
+def controller_guard(controller, meas0):
+    """``(parameters, guard state after the reset, Ry)`` of the controller's sensor-fault guard for the
+    compiled loop (:mod:`flexarm.controllers.sensor_faults`), the controller reset from ``meas0``.
+
+    A controller object without a policy of its own gets a transparent guard (never safe)."""
+    from ..controllers import sensor_faults as sf
+    from ..controllers.base import start_map
+
+    if controller is None:
+        return sf.transparent_parameters(), sf.new_guard(), np.zeros((1, 3))
+    params = getattr(controller, "fault_parameters", None)
+    if params is None:
+        controller.reset(meas0, 0.0)
+        g = sf.new_guard()
+        p = sf.transparent_parameters()
+        sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g,
+                       np.empty(3))
+        return p, g, np.zeros((controller_split_form(controller).x0.shape[0], 3))
+    Ry, _ = start_map(controller)
+    controller.reset(meas0, 0.0)
+    # the guard in the loop's coordinates (a view that shifts the readings, such as the sweep's aimed
+    # controller, keeps its own guard on the shifted ones): the same reset on the loop's first reading
+    p = np.asarray(params, dtype=float)
+    g = sf.new_guard()
+    sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g, np.empty(3))
+    return p, g, Ry
+
+
+def _status_word(controller) -> int:
+    status = getattr(controller, "status", None)
+    return int(getattr(status, "word", 0) or 0)
+
+
+def fault_summary(status: np.ndarray, dt: float) -> dict:
+    """What the sensor-fault guard did in a run: ``faulty_samples`` (a reading rejected or a sensor
+    stuck), ``safe_samples``, ``safe_time`` [s], ``recoveries``."""
+    from ..controllers import sensor_faults as sf
+
+    w = np.asarray(status, dtype=np.int64)
+    faulty = (w & (sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3 | sf.STUCK)) != 0
+    safe = (w & sf.SAFE) != 0
+    return {"faulty_samples": int(faulty.sum()), "safe_samples": int(safe.sum()), "safe_time": float(safe.sum() * dt),
+            "recoveries": int(((w & sf.RECOVERED) != 0).sum()),
+            "command_faults": int(((w & sf.COMMAND_FAULT) != 0).sum())}
