@@ -123,3 +123,15 @@ def test_bad_options_are_one_line_exit_2_and_write_nothing(argv, message, tmp_pa
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and re.search(message, err[0]), err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_designs_section_says_which_tables_were_tuned_for_another_arm(other_arm):
+    from flexarm.report.document import Text
+    from flexarm.report.experiment_sections import design_sections
+
+    fit = flexarm.fit_equivalent(other_arm)
+    lines = [b.text for b in design_sections(other_arm, fit, ["adrc_paper", "adrc_tuned"]).blocks
+             if isinstance(b, Text)]
+    tuned = next(t for t in lines if t.startswith("adrc_tuned:"))
+    assert "tuned for <built-in paper arm>, not for this arm" in tuned
+    assert "tuned for" not in next(t for t in lines if t.startswith("adrc_paper:"))

@@ -66,7 +66,9 @@ def design_sections(arm: ArmSpec, fit, cases, gains=None) -> Section:
                      an.phase_margin_deg, an.gain_margin_db, f"[{lo:.3g}, {hi:.3g}]"))
         params = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
                            for k, v in ws.spec(case).to_table().items())
-        blocks.append(Text(f"{case}: {params or 'the controllers module defaults'}"))
+        elsewhere = ws.gains.tuned_elsewhere(ws.arm, (case,)).get(case)
+        tuned = "" if elsewhere is None else f" (tuned for {elsewhere.arm or 'another arm'}, not for this arm)"
+        blocks.append(Text(f"{case}: {params or 'the controllers module defaults'}{tuned}"))
         blocks.append(Figure(png(bode_plot(an, arm=arm, case=case)),
                              f"{case}: open loop at the plant input on the equivalent model"))
     table = Table(("case", "structure", "dt [s]", "stable", "slowest pole [1/s]", "PM [deg]", "GM [dB]",
@@ -74,7 +76,8 @@ def design_sections(arm: ArmSpec, fit, cases, gains=None) -> Section:
                   "each design's sampled loop on the equivalent model (unlimited), +- the actuator gain it tolerates")
     return Section("designs", "Designs", (Text(
         f"Designed on the equivalent model of {arm.source}, limited to +-{arm.actuator.torque_limit:g} N m; "
-        "the parameters below are the paper's or the gains file's."), table, *blocks))
+        "the *_paper cases take the paper's gains, the others the gains file's (each says when it was "
+        "tuned for another arm)."), table, *blocks))
 
 
 def impact_section(arm: ArmSpec, cases, duration: float, gains=None) -> Section:
