@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from flexarm.arm import DriveSpec, example_arm, example_arm_text, parse_arm
+from flexarm.controllers.gains_file import PACKAGED_DRIVE
 from flexarm.errors import ConfigError
 from flexarm.experiments.workspace import Workspace
 from flexarm.sim import simulate
@@ -282,7 +283,7 @@ def test_packaged_drive_design_meets_the_targets_at_the_nine_points():
     from flexarm.experiments.impact import run_case
 
     nominal = Workspace(example_arm("cylinder"))
-    assert "drive_gains" in nominal.gains.source
+    assert nominal.gains.source == PACKAGED_DRIVE
     spec = nominal.spec("lqg_tuned")
     times = {}
     for elev in (15.0, 30.0, 45.0):
@@ -370,3 +371,12 @@ def test_hydraulic_designs_settle_and_hold_their_limits():
     assert np.all(np.abs(r["opening"]) <= 1.0)
     assert np.max(np.abs(r["nut_speed"])) <= d.speed * math.sqrt(2.0)
     assert np.max(np.abs(r["load_pressure"])) < d.supply_pressure
+
+
+def test_the_packaged_drive_gains_record_the_cylinder_example():
+    arm = example_arm("cylinder")
+    ws = Workspace(arm)
+    assert ws.gains.source == PACKAGED_DRIVE
+    for case in ("adrc_tuned", "lqg_tuned"):
+        assert ws.gains.provenance(case).matches(arm) is True
+        assert ws.gains.provenance(case).matches(arm.with_tip_mass(0.3)) is False

@@ -44,10 +44,12 @@ from .registry import CASES, resolve_case, table_spec
 from .specs import ControllerSpec
 
 __all__ = ["GainsFile", "Provenance", "default_gains_path", "drive_gains_path", "load_gains", "parse_gains", "gains_text",
-           "write_gains", "PACKAGED"]
+           "write_gains", "PACKAGED", "PACKAGED_DRIVE"]
 
 #: The source name of the packaged gains file.
 PACKAGED = "<packaged gains>"
+#: The source name of the gains packaged for an electric-cylinder arm.
+PACKAGED_DRIVE = "<packaged drive gains>"
 
 
 @dataclass(frozen=True)
@@ -191,7 +193,7 @@ def load_gains(path: str | Path | None = None, field: str = "gains file") -> Gai
         unknown table or key, a missing key, a wrong type or a value out of range.
     """
     p = default_gains_path() if path is None else Path(path)
-    source = PACKAGED if path is None else str(p)
+    source = PACKAGED if path is None else (PACKAGED_DRIVE if p == drive_gains_path() else str(p))
     if path is None and not p.exists():
         return GainsFile(PACKAGED)
     doc = read_toml(p, field, "gains file")  # a regular file, bounded in size, nesting and string length
