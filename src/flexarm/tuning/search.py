@@ -59,19 +59,20 @@ class _Job:
     objective: ObjectiveOptions
 
 
+def _job_context(job: _Job):
+    """The search's context for ``job``: a pool process's (:func:`_init`) or a Dask worker's (built once
+    per worker through :class:`flexarm.sweep.WorkerSetup`)."""
+    return build_context(job.arm, job.points, job.objective)
+
+
 def _init(job: _Job):
     """The process's context (the pool's initializer): one per process, built once from ``job``."""
     global _CTX
-    _CTX = build_context(job.arm, job.points, job.objective)
+    _CTX = _job_context(job)
 
 
 def _eval(spec: ControllerSpec) -> Evaluation:
     return evaluate(_CTX, spec)
-
-
-def _job_context(job: _Job):
-    """A Dask worker's context for ``job`` (built once per worker: :class:`flexarm.sweep.WorkerSetup`)."""
-    return build_context(job.arm, job.points, job.objective)
 
 
 def _evaluate_on(ctx, spec: ControllerSpec) -> Evaluation:
