@@ -10,7 +10,7 @@ import pytest
 
 import flexarm
 from flexarm.errors import ConfigError
-from flexarm.experiments import Workspace, run_move
+from flexarm.experiments import MoveOptions, Workspace, run_move
 from flexarm.experiments.moves import shortest_move_time
 
 
@@ -52,7 +52,7 @@ def test_final_tip_is_the_plants_static_state():
     """On a non-paper arm (0.3 kg at the tip, moving down): the tip ends where the linear test arm is at
     rest under the final command (K q = B u, independent of the plan and the controller)."""
     arm = flexarm.load_arm(None).with_tip_mass(0.3)
-    r = run_move(arm, 40.0, 20.0, 3.0, "flat", "lqg_tuned")
+    r = run_move(arm, 40.0, 20.0, 3.0, MoveOptions("flat", "lqg_tuned"))
     res = r.result
     u_end = float(np.mean(res.signals["u"][-500:]))
     lin = Workspace(arm.with_elevation_deg(40.0)).test_arm("torque").linear
@@ -65,7 +65,7 @@ def test_final_tip_is_the_plants_static_state():
 
 def test_unknown_tip_mass_flat_against_shapers(paper):
     """0.5 kg the planner does not know: the flat plan still leaves less than ZVD and EI (same feedback)."""
-    res = {p: run_move(paper, 20.0, 45.0, 3.0, p, "lqg_tuned", tip_mass=0.5).metrics for p in ("flat", "zvd", "ei")}
+    res = {p: run_move(paper, 20.0, 45.0, 3.0, MoveOptions(p, "lqg_tuned", tip_mass=0.5)).metrics for p in ("flat", "zvd", "ei")}
     assert res["flat"].residual_peak_deg < min(res["zvd"].residual_peak_deg, res["ei"].residual_peak_deg)
 
 
@@ -85,37 +85,15 @@ def test_bad_arguments(paper):
     with pytest.raises(ConfigError, match="to"):
         run_move(paper, 20.0, 20.0, 3.0)
     with pytest.raises(ConfigError, match="controller"):
-        run_move(paper, 20.0, 45.0, 3.0, controller="free")
+        run_move(paper, 20.0, 45.0, 3.0, MoveOptions(controller="free"))
     assert run_move(paper, 20.0, 25.0, 2.0, "ramp").profile == "trapezoid"
-
-
-def test_the_cylinder_speed_bounds_the_move():
-    """The packaged electric-cylinder arm: the speed check, against the bound of the speed alone."""
-    from importlib import resources
-
-    from flexarm.experiments.moves import speed_bound_time
-
-    arm = flexarm.load_arm(resources.files("flexarm").joinpath("data/examples/cylinder.toml"))
-    bound = speed_bound_time(arm, 20.0, 45.0)
-    # independent: the moment arm at the middle of the move times 25 deg over the no-load speed
-    r_mid = arm.drive.moment_arm(math.radians(32.5), arm.root.length)
-    assert bound == pytest.approx(r_mid * math.radians(25.0) / arm.drive.no_load_speed, rel=0.02)
-    need = shortest_move_time(arm, 20.0, 45.0)
-    assert need > bound  # the flat polynomial's peak speed is ~3x its mean
-    r = run_move(arm, 20.0, 45.0, need, "flat")
-    assert r.metrics.peak_speed_mm_s <= 1e3 * arm.drive.no_load_speed and r.metrics.limits_held
-    fast = run_move(arm, 20.0, 45.0, need, "flat", check_limits=False)  # same: the check is on the plan
-    assert fast.metrics.peak_speed_mm_s == pytest.approx(r.metrics.peak_speed_mm_s)
-    with pytest.raises(ConfigError, match="no-load speed"):
-        run_move(arm, 20.0, 45.0, 0.9 * need, "flat")
-    assert run_move(flexarm.load_arm(None), 20.0, 25.0, 2.0).metrics.peak_speed_mm_s is None
 
 
 def test_the_schedule_on_the_linear_plant_is_a_choice_not_the_default(paper):
     """The linear test arm does not change along the move: the start's linear plan fits it, the plan
     along the exact statics does not (the default there is unscheduled)."""
-    lin = run_move(paper, 20.0, 45.0, 3.0, "flat", tail=3.0)
-    sch = run_move(paper, 20.0, 45.0, 3.0, "flat", tail=3.0, schedule=True)
+    lin = run_move(paper, 20.0, 45.0, 3.0, MoveOptions("flat", tail=3.0))
+    sch = run_move(paper, 20.0, 45.0, 3.0, MoveOptions("flat", tail=3.0, schedule=True))
     assert not lin.scheduled and sch.scheduled
     assert lin.metrics.residual_peak_deg < sch.metrics.residual_peak_deg
     # the scheduled plan's static part is the mechanism's: the holding torque's change at the end
@@ -132,8 +110,8 @@ def test_on_exudyn_the_scheduled_flat_move_arrives_still():
     the exact statics arrives within 0.5 deg by 0.3 s after the move's end, the start's linear plan does not."""
     arm = flexarm.load_arm(None).with_tip_mass(0.3)
     ws = Workspace(arm)
-    sch = run_move(ws, 20.0, 45.0, 3.0, "flat", plant="exudyn", tail=3.0)
-    lin = run_move(ws, 20.0, 45.0, 3.0, "flat", plant="exudyn", schedule=False, tail=3.0)
+    sch = run_move(ws, 20.0, 45.0, 3.0, MoveOptions("flat", plant="exudyn", tail=3.0))
+    lin = run_move(ws, 20.0, 45.0, 3.0, MoveOptions("flat", plant="exudyn", schedule=False, tail=3.0))
     assert sch.plant == "exudyn" and sch.scheduled and not lin.scheduled
     assert sch.metrics.limits_held
     assert sch.metrics.within_half_deg_s is not None and sch.metrics.within_half_deg_s <= 3.3

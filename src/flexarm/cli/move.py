@@ -5,7 +5,8 @@ rest-to-rest plan with its feedforward (``flat``), the operator's trapezoid (``t
 ``ramp``) or the trapezoid shaped by a ZV, ZVD or EI shaper, tracked by a case of the registry.
 ``--profile all`` runs every profile for the same move; ``--plant exudyn`` runs on the geometrically
 exact arm (planned along the exact statics unless ``--schedule no``).  ``--time min`` plans the shortest flat
-move the command limit allows.
+move the drive's limits allow.  On an arm with an electric cylinder the cylinder is the actuator
+(its duty the command) and the flat profile keeps it at a constant speed between smooth ramps.
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ PLANTS = ["linear", "exudyn"]
 METRIC_COLUMNS = [("residual_peak_deg", "residual peak [deg]"), ("residual_rms_deg", "residual RMS [deg]"),
                   ("within_1deg_s", "< 1 deg from [s]"), ("within_half_deg_s", "< 0.5 deg from [s]"),
                   ("within_tenth_deg_s", "< 0.1 deg from [s]"), ("tracking_error_deg", "tracking [deg]"),
-                  ("peak_command", "peak u [N m]"), ("peak_speed_deg_s", "peak speed [deg/s]"),
-                  ("peak_speed_mm_s", "cylinder [mm/s]"),
+                  ("peak_command", "peak u"), ("peak_speed_deg_s", "peak speed [deg/s]"),
+                  ("peak_speed_mm_s", "nut speed [mm/s]"), ("peak_force_n", "force [N]"),
                   ("limits_held", "limits held")]
 
 
@@ -49,6 +50,9 @@ def register(sub) -> None:
                    help="plan along the exact statics over the move (auto: on exudyn only)")
     p.add_argument("--tip-mass", type=float, default=0.0, metavar="KG",
                    help="an unknown mass at the plant's tip [kg] (the plan and the design do not know it)")
+    p.add_argument("--transition", choices=["auto", "polynomial", "cruise"], default="auto",
+                   help="the flat profile's transition: the polynomial of degree 15, or the cylinder at a constant "
+                        "speed between smooth ramps (auto: cruise on a cylinder)")
     p.add_argument("--tail", type=float, default=10.0, metavar="S", help="simulated time after the move [s]")
     add_gains_option(p)
     add_json_flag(p)
@@ -68,9 +72,9 @@ def _time(value: str):
     return t
 
 
-def _cell(v):
+def _cell(v, key=""):
     if v is None:
-        return "never"
+        return "never" if key.startswith("within") else "-"
     if isinstance(v, bool):
         return "yes" if v else "NO"
     return v
@@ -90,25 +94,30 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     from ..controllers.registry import resolve_case
-    from ..experiments import run_move
+    from dataclasses import replace
+
+    from ..experiments import MoveOptions, run_move
     from ..experiments.moves import PROFILES, shortest_move_time, speed_bound_time
     from ._cases import workspace_from_args
     from ._common import jsonable, output_dir
 
     case = resolve_case(args.controller, "--controller").name
     ws = workspace_from_args(args)
+    schedule = None if args.schedule == "auto" else args.schedule == "yes"
     try:
-        shortest = shortest_move_time(ws, args.from_deg, args.to_deg, case)
+        options = MoveOptions(controller=case, tip_mass=args.tip_mass, tail=args.tail, plant=args.plant,
+                              schedule=schedule, transition=args.transition)
+        if ws.arm.drive.is_cylinder and args.plant == "exudyn":
+            raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (the Exudyn arm has no cylinder)')
+        shortest = shortest_move_time(ws, args.from_deg, args.to_deg, options)
         if time == "min":
             if not math.isfinite(shortest):
-                raise ConfigError("time", "min", "a smaller move: the holding torque alone is beyond the limit")
+                raise ConfigError("time", "min", "a smaller move: the holding load alone is beyond the drive's limit")
             time = shortest
         profiles = PROFILES if args.profile == "all" else (args.profile,)
-        schedule = None if args.schedule == "auto" else args.schedule == "yes"
-        moves = [run_move(ws, args.from_deg, args.to_deg, time, p, case, tip_mass=args.tip_mass, tail=args.tail,
-                          plant=args.plant, schedule=schedule) for p in profiles]
+        moves = [run_move(ws, args.from_deg, args.to_deg, time, replace(options, profile=p)) for p in profiles]
     except ConfigError as exc:
-        if exc.field in ("time", "controller"):  # name the option
+        if exc.field in ("time", "controller", "plant", "transition"):  # name the option
             raise ConfigError(f"--{exc.field}", exc.value, exc.expected) from None
         raise
     speed_bound = speed_bound_time(ws, args.from_deg, args.to_deg)
@@ -125,17 +134,23 @@ def run(args: argparse.Namespace) -> int:
                 m.result.to_csv(tmp / f"timeseries_{m.profile}.csv", every=10)
             (tmp / "metrics.json").write_text(json.dumps(jsonable(payload), indent=2, allow_nan=False) + "\n")
         print(f"flexarm move: wrote move.png, timeseries_*.csv, metrics.json to {args.out}", file=sys.stderr)
-    rows = [[m.profile] + [_cell(m.metrics.as_dict()[k]) for k, _ in METRIC_COLUMNS] for m in moves]
+    rows = [[m.profile] + [_cell(m.metrics.as_dict()[k], k) for k, _ in METRIC_COLUMNS] for m in moves]
     first = moves[0]
     text = [f"arm: {ws.arm.source}   move {args.from_deg:g} -> {args.to_deg:g} deg in {time:g} s on the "
             f"{first.plant} plant{' (planned along the exact statics)' if first.scheduled else ''}, held by {case}"
+            + (" driving the cylinder's duty" if first.drive is not None else "")
             + (f", {args.tip_mass:g} kg unknown at the tip" if args.tip_mass else ""),
-            f"shortest flat move within the command limit: {shortest:.3g} s"
-            + ("" if speed_bound is None else f" (any move at the cylinder's no-load speed: {speed_bound:.3g} s)"),
+            f"shortest flat move within the drive's limits: {shortest:.4g} s"
+            + ("" if speed_bound is None else f" (any move at the cylinder's no-load speed: {speed_bound:.4g} s)"),
             "", table(rows, ["profile"] + [h for _, h in METRIC_COLUMNS])]
     for m in moves:
         if m.shaper is not None:
             text.append(f"{m.profile} shaper: {m.shaper.omega / (2 * math.pi):.3g} Hz, damping {m.shaper.zeta:.3g}, "
                         f"{m.shaper.duration:.3g} s long")
+    for m in moves:
+        if m.ramp_s is not None:
+            text.append(f"flat: the cylinder at a constant speed between ramps of {m.ramp_s:.3g} s")
+        if m.metrics.limits_exceeded:
+            text.append(f"{m.profile}: limits reached: {', '.join(m.metrics.limits_exceeded)}")
     emit(args, payload, "\n".join(text))
     return 0

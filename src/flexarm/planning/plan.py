@@ -79,20 +79,30 @@ def _check_delta(delta: float) -> float:
     return float(delta)
 
 
-def plan_flat(flat: FlatOutput, delta: float, duration: float, t, smoothness: int | None = None) -> MovePlan:
+def plan_flat(flat: FlatOutput, delta: float, duration: float, t, smoothness: int | None = None,
+              transition: Transition | None = None) -> MovePlan:
     """The flat rest-to-rest move (module text) of ``flat``'s model by ``delta`` [rad] in ``duration`` [s].
 
     Parameters
     ----------
     smoothness : int, optional
         Derivatives of ``F`` zero at both ends (default ``2n + 1``; at least ``2n``).
+    transition : Transition, optional
+        The shape of ``F / delta`` instead of the polynomial (for example the speed-limited
+        :func:`flexarm.planning.profiles.cruise_transition`, or a cylinder's constant-speed path); it
+        must hold the derivatives up to ``2n``, zero at both ends.
     """
     delta = _check_delta(delta)
     n = flat.n
-    r = 2 * n + 1 if smoothness is None else int(smoothness)
-    if r < 2 * n:
-        raise ConfigError("smoothness", r, f"at least {2 * n} (the input holds F^({2 * n}))")
-    tr = polynomial_transition(t, duration, r, order=max(r, 2 * n))
+    if transition is not None:
+        if transition.order < 2 * n:
+            raise ConfigError("transition", transition.kind, f"one with its derivatives up to {2 * n}")
+        tr = transition
+    else:
+        r = 2 * n + 1 if smoothness is None else int(smoothness)
+        if r < 2 * n:
+            raise ConfigError("smoothness", r, f"at least {2 * n} (the input holds F^({2 * n}))")
+        tr = polynomial_transition(t, duration, r, order=max(r, 2 * n))
     D = delta * tr.derivatives  # D[j] = F^(j)
     angles = flat.angles(D[0:2 * n:2].T)
     rates = flat.rates(D[1:2 * n:2].T)

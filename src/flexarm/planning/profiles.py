@@ -14,12 +14,18 @@ Two kinds, both sampled at given times with the derivatives the planner needs:
 - :func:`trapezoid_transition`: constant speed with constant-acceleration ramps (what an
   operator's joystick gives), ``ramp_fraction`` of ``T`` accelerating and as much braking; its
   speed is continuous, its acceleration jumps.
+- :func:`cruise_transition`: a constant speed between two smooth ramps of ``ramp`` [s] each,
+  ``phi'(t) = [p(t/ramp) - p((t - T + ramp)/ramp)] / (T - ramp)`` with ``p`` the smoothstep of
+  order ``r - 1``, so that ``phi``'s derivatives ``1..r`` vanish at both ends as the polynomial's do,
+  and its peak speed is ``1/(T - ramp)`` (``1.0`` times the mean when ``ramp -> 0``, against the
+  degree-15 polynomial's 3.1): the shape for a move whose speed is limited.
 
 Values outside ``[0, T]`` are held (0 before, 1 after, derivatives 0).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -27,7 +33,7 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["Transition", "polynomial_transition", "trapezoid_transition"]
+__all__ = ["Transition", "polynomial_transition", "trapezoid_transition", "cruise_transition"]
 
 
 @dataclass(frozen=True)
@@ -65,6 +71,7 @@ def _check(t, duration: float) -> np.ndarray:
     return t
 
 
+@functools.lru_cache(maxsize=32)
 def smoothstep_polynomial(r: int) -> np.polynomial.Polynomial:
     """``phi(s) = s^(r+1) sum_k C(r+k, k) (1-s)^k`` (degree ``2r+1``) as a numpy polynomial in ``s``."""
     if not (isinstance(r, int) and r >= 1):
@@ -133,3 +140,50 @@ def trapezoid_transition(t, duration: float, ramp_fraction: float = 0.25) -> Tra
     inside = (t > 0.0) & (t < duration)
     out = np.vstack([pos, np.where(inside, vel, 0.0), np.where(inside, acc, 0.0)])
     return Transition(t, out, float(duration), f"trapezoid ramps {ramp_fraction:g} T")
+
+
+def cruise_transition(t, duration: float, ramp: float, smoothness: int, order: int | None = None) -> Transition:
+    """The speed-limited transition (module text): a cruise at ``1/(T - ramp)`` between smooth ramps.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times [s].
+    duration : float
+        ``T`` [s].
+    ramp : float
+        Duration of the acceleration (and of the braking) [s], in ``(0, T/2]`` (``T/2``: no cruise).
+    smoothness : int
+        ``r >= 2``: derivatives ``1..r`` vanish at ``t = 0`` and ``t = T``.
+    order : int, optional
+        Highest derivative returned (default ``r``).
+    """
+    t = _check(t, duration)
+    if not (isinstance(ramp, (int, float)) and math.isfinite(ramp) and 0.0 < ramp <= 0.5 * duration * (1 + 1e-12)):
+        raise ConfigError("ramp", ramp, f"a ramp time in (0, {0.5 * duration:g}] s (half the move time)")
+    if not (isinstance(smoothness, int) and smoothness >= 2):
+        raise ConfigError("smoothness", smoothness, "an integer >= 2 (derivatives zero at both ends)")
+    ramp = min(float(ramp), 0.5 * duration)
+    order = smoothness if order is None else int(order)
+    p = smoothstep_polynomial(smoothness - 1)   # the speed's shape on a ramp, 0 -> 1
+    P = p.integ()                               # P(0) = 0, P(1) = 1/2 (p is point-symmetric about 1/2)
+    c = 1.0 / (duration - ramp)
+
+    def phi(tau):
+        """The integral of the ramp's speed shape from 0 to ``tau`` and its derivatives 1..order."""
+        s = np.clip(tau / ramp, 0.0, 1.0)
+        inside = (tau > 0.0) & (tau < ramp)
+        out = np.zeros((order + 1, tau.size))
+        out[0] = np.where(tau >= ramp, tau - 0.5 * ramp, ramp * P(s))
+        out[0] = np.where(tau <= 0.0, 0.0, out[0])
+        if order >= 1:
+            out[1] = np.where(tau >= ramp, 1.0, np.where(tau <= 0.0, 0.0, p(s)))
+        q = p
+        for j in range(2, order + 1):
+            q = q.deriv()
+            out[j] = np.where(inside, q(s) / ramp ** (j - 1), 0.0)
+        return out
+
+    out = c * (phi(t) - phi(t - (duration - ramp)))
+    out[0] = np.where(t <= 0.0, 0.0, np.where(t >= duration, 1.0, out[0]))
+    return Transition(t, out, float(duration), f"cruise ramps {ramp:.3g} s, r={smoothness}")

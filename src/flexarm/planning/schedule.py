@@ -21,6 +21,7 @@ scheduled), to tell which part of the schedule matters.  Absolute angles and tor
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +29,7 @@ from scipy.interpolate import CubicSpline
 
 from ..errors import ConfigError
 from ..flatness import FlatOutput
-from .profiles import polynomial_transition
+from .profiles import Transition, polynomial_transition
 
 __all__ = ["ElevationSchedule", "ScheduledPlan", "plan_scheduled", "static_path"]
 
@@ -61,6 +62,13 @@ class ElevationSchedule:
         if len(self.flats) != e.size or np.shape(self.static_angles)[0] != e.size:
             raise ConfigError("schedule", len(self.flats), f"{e.size} flat outputs and static states")
 
+    @functools.cached_property
+    def splines(self):
+        """The cubic splines of the static angles and of the holding torque over the elevations."""
+        e = np.asarray(self.elevations, dtype=float)
+        return (CubicSpline(e, np.asarray(self.static_angles, dtype=float), axis=0),
+                CubicSpline(e, np.asarray(self.holding_torques, dtype=float)))
+
 
 @dataclass(frozen=True)
 class ScheduledPlan:
@@ -84,16 +92,17 @@ def _lin(e_grid, values, e):
 def static_path(schedule: ElevationSchedule, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The static angles ``(m, n)`` [rad], their slope ``dq_s/dtheta1`` [-] and the holding torque
     ``(m,)`` [N m] at rod-1 angles ``theta`` [rad] (cubic interpolation of the schedule)."""
-    e = np.asarray(schedule.elevations, dtype=float)
-    qs_spline = CubicSpline(e, np.asarray(schedule.static_angles, dtype=float), axis=0)
-    tau_spline = CubicSpline(e, np.asarray(schedule.holding_torques, dtype=float))
+    qs_spline, tau_spline = schedule.splines
     th = np.asarray(theta, dtype=float)
     return qs_spline(th), qs_spline(th, 1), tau_spline(th)
 
 
 def plan_scheduled(schedule: ElevationSchedule, theta_from: float, theta_to: float, duration: float, t,
-                   frozen_dynamics: int | None = None) -> ScheduledPlan:
-    """The move of rod 1 from ``theta_from`` to ``theta_to`` [rad] in ``duration`` [s] (module text)."""
+                   frozen_dynamics: int | None = None, transition: Transition | None = None) -> ScheduledPlan:
+    """The move of rod 1 from ``theta_from`` to ``theta_to`` [rad] in ``duration`` [s] (module text).
+
+    ``transition``: the shape of ``(theta1 - theta_from) / (theta_to - theta_from)`` instead of the
+    polynomial (its derivatives up to ``2n``, zero at both ends)."""
     e = np.asarray(schedule.elevations, dtype=float)
     lo, hi = min(theta_from, theta_to), max(theta_from, theta_to)
     if lo < e[0] - 1e-12 or hi > e[-1] + 1e-12:
@@ -102,7 +111,12 @@ def plan_scheduled(schedule: ElevationSchedule, theta_from: float, theta_to: flo
     flats: tuple[FlatOutput, ...] = schedule.flats
     n = flats[0].n
     r = 2 * n + 1
-    tr = polynomial_transition(t, duration, r)
+    if transition is not None:
+        if transition.order < 2 * n:
+            raise ConfigError("transition", transition.kind, f"one with its derivatives up to {2 * n}")
+        tr = transition
+    else:
+        tr = polynomial_transition(t, duration, r)
     D = (theta_to - theta_from) * tr.derivatives  # rod-1 angle's derivatives
     th = theta_from + D[0]
     qs, dqs, tau_s = static_path(schedule, th)

@@ -1,5 +1,7 @@
 """Luffing moves side by side: the planned and the actual root and tip angles, the command with
-the feedforward, and the root's speed, one column per move (profile).  Angles in degrees."""
+the feedforward (the torque, or a cylinder's duty), and the drive's speed (the root's, or the
+cylinder's nut speed against the plan's and the no-load speed), one column per move (profile).
+Angles in degrees."""
 
 from __future__ import annotations
 
@@ -53,13 +55,25 @@ def moves_plot(moves, ax=None, *, arm=None, title: str | None = None):
         a0.set_title(f"{mv.profile}: residual {mv.metrics.residual_peak_deg:.3g} deg")
         a0.set_ylabel("angle [deg]")
         a0.legend(fontsize=7)
+        duty = mv.drive is not None
         axes[1, j].plot(t, r.signals["u"][::k], lw=0.8, label="command")
-        axes[1, j].plot(tp, mv.plan.u_ff, "k--", lw=0.8, label="feedforward")
-        axes[1, j].set_ylabel("u [N m]")
+        axes[1, j].plot(tp, mv.plan.u_ff if not duty else mv.drive.duty, "k--", lw=0.8, label="feedforward")
+        axes[1, j].set_ylabel("duty [-]" if duty else "u [N m]")
         axes[1, j].legend(fontsize=7)
-        speed = np.gradient(r.signals["theta1"], r.t)
-        axes[2, j].plot(t, np.degrees(speed[::k]), lw=0.8)
-        axes[2, j].set_ylabel("root speed [deg/s]")
+        if duty:   # the drive's speed: the nut's, logged, against the plan's and the no-load speed
+            axes[2, j].plot(t, 1e3 * r.signals["nut_speed"][::k], lw=0.8, label="nut")
+            axes[2, j].plot(tp, 1e3 * mv.drive.speed, "k--", lw=0.8, label="planned")
+            drive_spec = getattr(arm, "drive", None)
+            if drive_spec is not None and drive_spec.is_cylinder:
+                for sign in (1.0, -1.0):
+                    axes[2, j].axhline(sign * 1e3 * drive_spec.speed, color="red", lw=0.6,
+                                       label="no-load speed" if sign > 0 else None)
+            axes[2, j].set_ylabel("cylinder speed [mm/s]")
+            axes[2, j].legend(fontsize=7)
+        else:
+            speed = np.gradient(r.signals["theta1"], r.t)
+            axes[2, j].plot(t, np.degrees(speed[::k]), lw=0.8)
+            axes[2, j].set_ylabel("root speed [deg/s]")
         axes[2, j].set_xlabel("t [s]")
     if moves:
         first = moves[0]
