@@ -77,3 +77,23 @@ def test_move_on_exudyn_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["plant"] == "exudyn" and out["scheduled"] is True
     assert out["metrics"]["within_half_deg_s"] <= 3.3 and out["metrics"]["limits_held"] is True
+
+
+def test_move_on_the_cylinder_json_and_figure(tmp_path, capsys):
+    """The packaged cylinder: the duty is the command, the JSON has the drive's peaks and limits, and
+    the figure is written."""
+    from importlib import resources
+
+    arm = str(resources.files("flexarm").joinpath("data/examples/cylinder.toml"))
+    out = tmp_path / "cyl"
+    assert main(["move", arm, "--from", "20", "--to", "45", "--time", "8", "--tail", "2", "--json",
+                 "--out", str(out)]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    m = payload["metrics"]
+    assert payload["actuator"] == "duty" and payload["transition"] == "cruise" and payload["ramp_s"] > 0
+    assert m["limits_held"] is True and m["limits_exceeded"] == []
+    assert 0 < m["peak_speed_mm_s"] <= 50.0 and m["peak_force_n"] > 0 and m["peak_command"] < 1.0
+    assert 4.0 < payload["speed_bound_time_s"] < payload["shortest_flat_time_s"] < 8.0
+    assert (out / "move.png").stat().st_size > 10000
+    assert main(["move", arm, "--from", "20", "--to", "45", "--time", "8", "--load-estimate", "holding"]) == 2
+    assert "--load-estimate" in capsys.readouterr().err

@@ -134,3 +134,20 @@ def test_cylinder_move_down_with_an_unknown_tip_mass_on_another_arm():
         assert 18.5 < math.degrees(r.result.signals["theta1"][-1]) < 20.0
     with pytest.raises(ConfigError, match="plant"):
         run_move(arm, 40.0, 20.0, 8.0, MoveOptions(plant="exudyn"))
+
+
+def test_no_load_estimate_on_a_self_locking_cylinder(cylinder):
+    with pytest.raises(ConfigError, match="load_estimate"):
+        run_move(cylinder, 20.0, 45.0, 8.0, MoveOptions(tip_mass=0.5, load_estimate="holding"))
+
+
+def test_the_sag_estimate_of_an_unknown_tip_mass_on_the_cylinder(cylinder):
+    """0.5 kg unknown: the readings at rest give the mass back (the screw holds with no duty, so the
+    holding command cannot); the flat plan made for it arrives still, far below ZVD's and EI's."""
+    opts = {p: MoveOptions(p, tip_mass=0.5, load_estimate="sag", check_limits=False, tail=4.0)
+            for p in ("flat", "zvd", "ei")}
+    moves = {p: run_move(cylinder, 20.0, 45.0, 10.0, o) for p, o in opts.items()}
+    assert moves["flat"].estimated_tip_mass == pytest.approx(0.5, rel=0.05)
+    assert all(m.metrics.limits_held for m in moves.values())
+    flat = moves["flat"].metrics.residual_peak_deg
+    assert flat < 0.5 * min(moves[p].metrics.residual_peak_deg for p in ("zvd", "ei"))

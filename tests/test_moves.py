@@ -118,3 +118,23 @@ def test_on_exudyn_the_scheduled_flat_move_arrives_still():
     assert sch.metrics.residual_peak_deg < 0.25 * lin.metrics.residual_peak_deg
     # it really moved: rod 1 at 45 deg at the end
     assert math.degrees(sch.result.signals["theta1"][-1]) == pytest.approx(45.0, abs=0.3)
+
+
+def test_the_load_estimate_from_the_holding_command_brings_the_flat_plan_back():
+    """Not the paper's arm (a 3.6 m beam): 0.5 kg unknown at the tip.  The holding command before the
+    move gives the mass back (it is the one hung), and the flat plan made for it arrives still again,
+    below the shapers' with the same estimate and feedback."""
+    from flexarm.arm import default_arm_text, parse_arm
+
+    arm = parse_arm(default_arm_text().replace("length = 4.2 ", "length = 3.6 "), "<3.6 m beam>")
+    ws = Workspace(arm)
+    blind = run_move(ws, 20.0, 45.0, 3.0, MoveOptions("flat", "lqg_tuned", tip_mass=0.5)).metrics
+    moves = {p: run_move(ws, 20.0, 45.0, 3.0, MoveOptions(p, "lqg_tuned", tip_mass=0.5, load_estimate="holding"))
+             for p in ("flat", "zvd", "ei")}
+    assert moves["flat"].estimated_tip_mass == pytest.approx(0.5, rel=0.05)
+    flat = moves["flat"].metrics
+    assert flat.limits_held and flat.residual_peak_deg < 0.2 * blind.residual_peak_deg
+    assert flat.residual_peak_deg < 0.5 * min(moves[p].metrics.residual_peak_deg for p in ("zvd", "ei"))
+    assert flat.within_half_deg_s is not None and flat.within_half_deg_s <= 3.3
+    nominal = run_move(ws, 20.0, 45.0, 3.0, MoveOptions("flat", "lqg_tuned", load_estimate="holding"))
+    assert nominal.estimated_tip_mass == pytest.approx(0.0, abs=1e-9)

@@ -53,6 +53,9 @@ def register(sub) -> None:
     p.add_argument("--transition", choices=["auto", "polynomial", "cruise"], default="auto",
                    help="the flat profile's transition: the polynomial of degree 15, or the cylinder at a constant "
                         "speed between smooth ramps (auto: cruise on a cylinder)")
+    p.add_argument("--load-estimate", choices=["none", "holding", "sag"], default="none",
+                   help="plan for the tip mass the arm at rest shows: its holding command (holding) or its "
+                        "readings' sag (sag); default none: the nominal arm")
     p.add_argument("--tail", type=float, default=10.0, metavar="S", help="simulated time after the move [s]")
     add_gains_option(p)
     add_json_flag(p)
@@ -106,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
     schedule = None if args.schedule == "auto" else args.schedule == "yes"
     try:
         options = MoveOptions(controller=case, tip_mass=args.tip_mass, tail=args.tail, plant=args.plant,
-                              schedule=schedule, transition=args.transition)
+                              schedule=schedule, transition=args.transition,
+                              load_estimate=args.load_estimate)
         if ws.arm.drive.is_cylinder and args.plant == "exudyn":
             raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (the Exudyn arm has no cylinder)')
         shortest = shortest_move_time(ws, args.from_deg, args.to_deg, options)
@@ -117,8 +121,8 @@ def run(args: argparse.Namespace) -> int:
         profiles = PROFILES if args.profile == "all" else (args.profile,)
         moves = [run_move(ws, args.from_deg, args.to_deg, time, replace(options, profile=p)) for p in profiles]
     except ConfigError as exc:
-        if exc.field in ("time", "controller", "plant", "transition"):  # name the option
-            raise ConfigError(f"--{exc.field}", exc.value, exc.expected) from None
+        if exc.field in ("time", "controller", "plant", "transition", "load_estimate"):  # name the option
+            raise ConfigError(f"--{exc.field.replace('_', '-')}", exc.value, exc.expected) from None
         raise
     speed_bound = speed_bound_time(ws, args.from_deg, args.to_deg)
     payloads = [dict(m.as_dict(), arm=ws.arm.source, shortest_flat_time_s=shortest, speed_bound_time_s=speed_bound)
@@ -139,7 +143,9 @@ def run(args: argparse.Namespace) -> int:
     text = [f"arm: {ws.arm.source}   move {args.from_deg:g} -> {args.to_deg:g} deg in {time:g} s on the "
             f"{first.plant} plant{' (planned along the exact statics)' if first.scheduled else ''}, held by {case}"
             + (" driving the cylinder's duty" if first.drive is not None else "")
-            + (f", {args.tip_mass:g} kg unknown at the tip" if args.tip_mass else ""),
+            + (f", {args.tip_mass:g} kg unknown at the tip" if args.tip_mass else "")
+            + (f" (planned for {first.estimated_tip_mass:.3g} kg more, from the {args.load_estimate})"
+               if first.estimated_tip_mass is not None else ""),
             f"shortest flat move within the drive's limits: {shortest:.4g} s"
             + ("" if speed_bound is None else f" (any move at the cylinder's no-load speed: {speed_bound:.4g} s)"),
             "", table(rows, ["profile"] + [h for _, h in METRIC_COLUMNS])]

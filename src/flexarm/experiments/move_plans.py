@@ -4,7 +4,8 @@
   the start elevation, torque-driven: the arm's equivalent model and its flat output, on which every
   profile is planned), the loop's (the nominal arm with its own drive: the controller is designed
   there, for a cylinder on its duty) and the plant's (with the unknown tip mass), the controller,
-  the flat output's change and the command limit;
+  the flat output's change and the command limit; optionally the plan made for the tip mass the
+  holding command before the move shows (:func:`estimate_tip_mass`);
 - :func:`move_plan`: the plan of one profile (module text of :mod:`flexarm.experiments.moves`) and
   its shaper, on the start's linear model or along the exact statics over the move
   (:func:`elevation_schedule`), with an optional root transition (a cylinder's speed-limited path);
@@ -24,7 +25,7 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from .workspace import Workspace
 
-__all__ = ["PROFILES", "ALIASES", "FEEDFORWARD_SHARE", "MoveSetup", "move_setup", "move_plan", "elevation_schedule",
+__all__ = ["PROFILES", "ALIASES", "FEEDFORWARD_SHARE", "MoveSetup", "move_setup", "estimate_tip_mass", "LOAD_ESTIMATES", "move_plan", "elevation_schedule",
            "shortest_torque_time", "speed_bound_time", "profile_name"]
 
 PROFILES = ("flat", "trapezoid", "zv", "zvd", "ei")
@@ -67,6 +68,9 @@ class MoveSetup:
         The command limit [N m] or [-].
     cylinder : bool
         The loop's actuator is an electric cylinder driven by its duty.
+    estimated_tip_mass : float or None
+        The tip mass the plan was made for beyond the nominal arm's [kg], estimated from the holding
+        command before the move (None: the nominal arm).
     """
 
     arm: ArmSpec
@@ -77,11 +81,46 @@ class MoveSetup:
     delta: float
     u_limit: float
     cylinder: bool
+    estimated_tip_mass: float | None = None
 
 
-def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: float, gains) -> MoveSetup:
+#: How a move may estimate the unknown tip mass before it starts (``MoveOptions.load_estimate``).
+LOAD_ESTIMATES = ("none", "holding", "sag")
+
+
+def estimate_tip_mass(design: Workspace, change: float, kind: str = "holding") -> float:
+    """The tip mass [kg] beyond ``design``'s that explains, at rest before a move, ``change``:
+
+    - ``"holding"``: the holding command minus the nominal arm's holding torque [N m];
+    - ``"sag"``: the tip reading minus the root reading, minus the nominal arm's [rad] (the sensors
+      at rest: the beam sags more under a heavier tip; what a drive that holds with no command, a
+      self-locking screw, still shows).
+
+    The equivalent model with 1 kg more at the tip gives the slope (both are nearly linear in the mass).
+    """
+    def measure(fit):
+        st = fit.static
+        return float(st.holding_torque) if kind == "holding" else float(st.angles[2] - st.angles[0])
+
+    if kind not in LOAD_ESTIMATES[1:]:
+        raise ConfigError("load_estimate", kind, f"one of {', '.join(LOAD_ESTIMATES)}")
+    nominal = measure(design.fit)
+    slope = measure(design.design_model(tip_mass=design.arm.tip_mass + 1.0).fit) - nominal
+    if not abs(slope) > 0.0:
+        raise ConfigError("load_estimate", kind, "a reading that changes with the tip mass")
+    return change / slope
+
+
+def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: float, gains,
+               load_estimate: str = "none") -> MoveSetup:
     """The :class:`MoveSetup` of a move of ``arm`` (an ArmSpec or a Workspace) from ``from_deg`` to
-    ``to_deg`` [deg] held by the case ``controller`` with ``tip_mass`` [kg] unknown at the tip."""
+    ``to_deg`` [deg] held by the case ``controller`` with ``tip_mass`` [kg] unknown at the tip.
+
+    ``load_estimate`` (:data:`LOAD_ESTIMATES`): plan for the tip mass that the arm at rest before
+    the move shows (:func:`estimate_tip_mass`): ``"holding"``, the command that holds the plant (its
+    test arm's holding torque) against the nominal arm's (not on a self-locking cylinder, whose screw
+    holds with no command); ``"sag"``, the readings at rest (the plant's static tilt angles) against
+    the nominal's.  The controller stays the nominal one."""
     from ..arm import DriveSpec
 
     base = arm.arm if isinstance(arm, Workspace) else arm
@@ -94,6 +133,21 @@ def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: f
     loop = Workspace(nominal, gains)
     design = Workspace(replace(nominal, drive=DriveSpec())) if base.drive.is_cylinder else loop
     plant = loop if tip_mass == 0.0 else Workspace(nominal.with_tip_mass(nominal.tip_mass + tip_mass), loop.gains)
+    estimated = None
+    if load_estimate not in LOAD_ESTIMATES:
+        raise ConfigError("load_estimate", load_estimate, f"one of {', '.join(LOAD_ESTIMATES)}")
+    if load_estimate != "none":
+        if load_estimate == "holding" and base.drive.is_cylinder and base.drive.self_locking:
+            raise ConfigError("load_estimate", load_estimate, '"sag" on a self-locking cylinder (it holds with no '
+                                                              'command: the holding command shows no load)')
+        if load_estimate == "holding":
+            change = plant.test_arm("torque").holding_torque - loop.test_arm("torque").holding_torque
+        else:
+            at_rest, nominal_rest = plant.theta_ref("static"), loop.theta_ref("static")
+            change = (at_rest[2] - at_rest[0]) - (nominal_rest[2] - nominal_rest[0])
+        estimated = estimate_tip_mass(design, float(change), load_estimate)
+        if estimated != 0.0:
+            design = Workspace(design.arm.with_tip_mass(max(0.0, design.arm.tip_mass + estimated)), design.gains)
     spec = loop.spec(controller)
     if spec.ROOT != "torque":
         raise ConfigError("controller", controller, "a case that drives the root (not the motor-locked 'free')")
@@ -104,7 +158,7 @@ def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: f
     delta = math.radians(to_deg - from_deg) / float(design.flat.angles(np.eye(design.flat.n)[0])[0])
     limit = loop.command_limit
     u_limit = min(float(limit), float(ctrl.u_limit or math.inf))
-    return MoveSetup(nominal, design, loop, plant, ctrl, delta, u_limit, base.drive.is_cylinder)
+    return MoveSetup(nominal, design, loop, plant, ctrl, delta, u_limit, base.drive.is_cylinder, estimated)
 
 
 def elevation_schedule(design: Workspace, theta_a: float, theta_b: float, grid: int = SCHEDULE_POINTS):

@@ -43,7 +43,7 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from .move_drive import SPEED_SHARE, TRANSITIONS, cylinder_feedforward, cylinder_flat_plan, shortest_cylinder_time
 from .move_metrics import MoveMetrics, move_metrics
-from .move_plans import (ALIASES, FEEDFORWARD_SHARE, PROFILES, elevation_schedule, move_plan, move_setup,
+from .move_plans import (ALIASES, FEEDFORWARD_SHARE, LOAD_ESTIMATES, PROFILES, elevation_schedule, move_plan, move_setup,
                          profile_name, shortest_torque_time, speed_bound_time)
 from .workspace import Workspace
 
@@ -89,6 +89,12 @@ class MoveOptions:
     transition : {"auto", "polynomial", "cruise"}
         The flat profile's transition (:data:`flexarm.experiments.move_drive.TRANSITIONS`; ``auto``:
         the cruise on a cylinder, the polynomial on the ideal torque).
+    load_estimate : {"none", "holding", "sag"}
+        Plan for the tip mass that the arm at rest before the move shows
+        (:func:`flexarm.experiments.move_plans.estimate_tip_mass`): ``holding``, its holding command
+        against the nominal arm's holding torque (not on a self-locking cylinder, which holds with no
+        command); ``sag``, its tip reading minus its root reading against the nominal's.  The
+        controller stays the nominal one.
     exudyn_options : flexarm.plant.exudyn.ExudynOptions, optional
     """
 
@@ -101,6 +107,7 @@ class MoveOptions:
     plant: str = "linear"
     schedule: bool | None = None
     transition: str = "auto"
+    load_estimate: str = "none"
     exudyn_options: object = None
 
     def __post_init__(self):
@@ -111,6 +118,8 @@ class MoveOptions:
             raise ConfigError("tail", self.tail, "a time after the move >= 2 s")
         if not (isinstance(self.tip_mass, (int, float)) and math.isfinite(self.tip_mass) and self.tip_mass >= 0.0):
             raise ConfigError("tip_mass", self.tip_mass, "an unknown tip mass >= 0 kg")
+        if self.load_estimate not in LOAD_ESTIMATES:
+            raise ConfigError("load_estimate", self.load_estimate, f"one of {', '.join(LOAD_ESTIMATES)}")
         if self.transition not in TRANSITIONS:
             raise ConfigError("transition", self.transition, f"one of {', '.join(TRANSITIONS)}")
 
@@ -157,6 +166,8 @@ class MoveResult:
         The flat profile's transition (``polynomial`` or ``cruise``; the others: their own shape).
     ramp_s : float or None
         The cruise's ramp time [s].
+    estimated_tip_mass : float or None
+        With a ``load_estimate``: the tip mass the plan was made for beyond the nominal [kg].
     """
 
     profile: str
@@ -175,6 +186,7 @@ class MoveResult:
     drive: object = None
     transition: str = "polynomial"
     ramp_s: float | None = None
+    estimated_tip_mass: float | None = None
 
     def as_dict(self) -> dict:
         """The JSON of ``flexarm move --json``."""
@@ -182,7 +194,7 @@ class MoveResult:
                 "plant": self.plant, "controller": self.controller, "tip_mass": self.tip_mass,
                 "scheduled": self.scheduled, "actuator": "duty" if self.drive is not None else "torque",
                 "transition": self.transition if self.profile == "flat" else self.plan.profile,
-                "ramp_s": self.ramp_s,
+                "ramp_s": self.ramp_s, "estimated_tip_mass": self.estimated_tip_mass,
                 "shaper": None if self.shaper is None else {
                     "name": self.shaper.name, "frequency_hz": self.shaper.omega / (2 * math.pi),
                     "damping": self.shaper.zeta, "amplitudes": self.shaper.amplitudes.tolist(),
@@ -260,7 +272,8 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
 
     options = _options(options)
     _elevations(from_deg, to_deg, time)
-    setup = move_setup(arm, from_deg, to_deg, options.controller, float(options.tip_mass), options.gains)
+    setup = move_setup(arm, from_deg, to_deg, options.controller, float(options.tip_mass), options.gains,
+                       options.load_estimate)
     if setup.cylinder and options.plant == "exudyn":
         raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (the Exudyn arm has no cylinder)')
     dt = float(setup.controller.dt)
@@ -318,4 +331,4 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     metrics = move_metrics(res, target, time, setup.u_limit, test_arm if setup.cylinder else None)
     return MoveResult(profile, float(from_deg), float(to_deg), float(time), options.plant, options.controller,
                       float(options.tip_mass), plan, shaper, res, target, metrics, sched is not None, ff,
-                      kind if profile == "flat" else profile, ramp)
+                      kind if profile == "flat" else profile, ramp, setup.estimated_tip_mass)
