@@ -23,6 +23,7 @@ from ._common import add_arm_argument, add_json_flag, add_out_option, check_out_
 #: :data:`flexarm.experiments.moves.PROFILES` and its aliases (kept here: no numerical import to parse).
 PROFILE_CHOICES = ["flat", "trapezoid", "zv", "zvd", "ei", "ramp", "all"]
 PLANTS = ["linear", "exudyn"]
+ESTIMATE_WORDS = {"holding": "holding command", "sag": "readings' sag at rest"}
 
 METRIC_COLUMNS = [("residual_peak_deg", "residual peak [deg]"), ("residual_rms_deg", "residual RMS [deg]"),
                   ("within_1deg_s", "< 1 deg from [s]"), ("within_half_deg_s", "< 0.5 deg from [s]"),
@@ -144,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
             f"{first.plant} plant{' (planned along the exact statics)' if first.scheduled else ''}, held by {case}"
             + (" driving the cylinder's duty" if first.drive is not None else "")
             + (f", {args.tip_mass:g} kg unknown at the tip" if args.tip_mass else "")
-            + (f" (planned for {first.estimated_tip_mass:.3g} kg more, from the {args.load_estimate})"
+            + (f" (planned for {first.estimated_tip_mass:.3g} kg more, from the {ESTIMATE_WORDS[args.load_estimate]})"
                if first.estimated_tip_mass is not None else ""),
             f"shortest flat move within the drive's limits: {shortest:.4g} s"
             + ("" if speed_bound is None else f" (any move at the cylinder's no-load speed: {speed_bound:.4g} s)"),

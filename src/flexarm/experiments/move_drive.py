@@ -119,13 +119,11 @@ def cylinder_flat_plan(setup: MoveSetup, to_deg: float, time: float, t, schedule
     (short ramps accelerate hard, long ones cruise fast), found by a golden-section search on
     ``[T/48, T/2]``, and the longest ramp that fits lies between it and ``T/2`` (bisection).
     """
-    th0 = setup.arm.elevation
-    dtheta = math.radians(to_deg) - th0
     exact = schedule is not None
 
     def plan_with(ramp):
         root = None if ramp is None else _root(setup, to_deg, time, t, ramp, exact)
-        plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=schedule, dtheta=dtheta, root=root)
+        plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=schedule, root=root)
         ff = cylinder_feedforward(setup, plan, exact)
         return plan, ff, plan_load(setup, ff)
 

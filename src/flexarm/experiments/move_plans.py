@@ -194,12 +194,13 @@ def _scheduled(plan, flat, schedule, theta0: float, dtheta: float, transition, t
 
 
 def move_plan(design: Workspace, profile: str, delta: float, time: float, t, mid_elevation: float | None = None,
-              schedule=None, dtheta: float | None = None, root=None):
+              schedule=None, root=None):
     """The plan of ``profile`` on ``design``'s model and its shaper (or None).
 
     ``mid_elevation`` [rad]: where the shaper's mode is taken (default: the design's own elevation).
-    ``schedule`` (:func:`elevation_schedule`, with the root's change ``dtheta`` [rad]): the static
-    part along the mechanism's exact statics, and for ``flat`` the dynamics scheduled too.
+    ``schedule`` (:func:`elevation_schedule`): the static part along the mechanism's exact statics
+    (rod 1 moving by what ``delta`` moves it in the model's static shape), and for ``flat`` the
+    dynamics scheduled too.
     ``root`` (:class:`flexarm.planning.Transition`): for ``flat``, the shape of the move instead of
     the polynomial (of ``F`` on the linear model, of rod 1 along the schedule).
     """
@@ -221,6 +222,7 @@ def move_plan(design: Workspace, profile: str, delta: float, time: float, t, mid
             transition = shaped(shaper, t, time, RAMP_FRACTION)
         plan = plan_quasi_static(flat, delta, transition, profile)
     if schedule is not None:
+        dtheta = delta * float(flat.angles(np.eye(flat.n)[0])[0])   # rod 1's change
         plan = _scheduled(plan, flat, schedule, design.arm.elevation, dtheta, transition, time, root)
     return plan, shaper
 

@@ -231,10 +231,13 @@ def shortest_move_time(arm: ArmSpec | Workspace, from_deg: float, to_deg: float,
     """The shortest time [s] of a flat move ``from_deg -> to_deg`` [deg] with ``options``
     (its controller, gains, schedule and transition): on the ideal torque the polynomial's torque
     within :data:`FEEDFORWARD_SHARE` of the command limit; on a cylinder the duty, speed, force and
-    stroke of :func:`flexarm.experiments.move_drive.plan_load` (``inf``: none)."""
+    stroke of :func:`flexarm.experiments.move_drive.plan_load` (``inf``: none).  With a
+    ``load_estimate`` the plan is the one made for the estimated tip mass."""
     options = _options(options)
     _elevations(from_deg, to_deg, 1.0)
-    setup = move_setup(arm, from_deg, to_deg, options.controller, 0.0, options.gains)
+    # the plant's tip mass only where the arm at rest is read for an estimate of it
+    tip = float(options.tip_mass) if options.load_estimate != "none" else 0.0
+    setup = move_setup(arm, from_deg, to_deg, options.controller, tip, options.gains, options.load_estimate)
     dt = float(setup.controller.dt)
     if setup.cylinder:
         return shortest_cylinder_time(setup, to_deg, _schedule(setup, options, from_deg, to_deg),
@@ -283,7 +286,6 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     time = (n - 1) * dt  # the plan ends on a sample
     t = np.arange(n) * dt
     mid = math.radians(0.5 * (from_deg + to_deg))
-    dtheta = math.radians(to_deg - from_deg)
     sched = _schedule(setup, options, from_deg, to_deg)
     profile = options.profile
     kind = options.transition_on(setup.cylinder)
@@ -293,7 +295,7 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         if found is None:
             if options.check_limits:
                 raise _refusal(setup, options, from_deg, to_deg, time, dt)
-            plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=sched, dtheta=dtheta)
+            plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=sched)
             ff = cylinder_feedforward(setup, plan, sched is not None)
         else:
             plan, ff, ramp = found
@@ -304,8 +306,7 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         if profile == "flat" and options.check_limits:
             if time < shortest_torque_time(setup.design, setup.delta, setup.u_limit, dt):
                 raise _refusal(setup, options, from_deg, to_deg, time, dt)
-        plan, shaper = move_plan(setup.design, profile, setup.delta, time, t, mid_elevation=mid, schedule=sched,
-                                 dtheta=dtheta)
+        plan, shaper = move_plan(setup.design, profile, setup.delta, time, t, mid_elevation=mid, schedule=sched)
         if setup.cylinder:
             ff = cylinder_feedforward(setup, plan, sched is not None)
     duration = time + options.tail
