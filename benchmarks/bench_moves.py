@@ -11,7 +11,8 @@
 3. The packaged electric cylinder (``data/examples/cylinder.toml``) as the actuator, its duty the
    command: the shortest feasible 25 deg move with the cruise transition and with the polynomial,
    beside the bound of the speed limit alone (ratios); every profile at the cruise's shortest time
-   and at 10 s, nominal, with 0.5 kg unknown, and with it estimated from the readings' sag.
+   and at 10 s, nominal, with 0.5 kg unknown, and with it estimated from the readings' sag (the
+   limit check off: a plan that does not fit runs with the gentlest ramps and says which limit it hit).
 
 Run: ``.venv/bin/python benchmarks/bench_moves.py`` (about five minutes on the shared machine).
 """

@@ -33,7 +33,7 @@ import numpy as np
 from .move_plans import FEEDFORWARD_SHARE, MoveSetup, move_plan
 
 __all__ = ["SPEED_SHARE", "TRANSITIONS", "cylinder_feedforward", "cylinder_flat_plan", "shortest_cylinder_time",
-           "plan_load"]
+           "plan_load", "cruise_root"]
 
 #: Of the cylinder's no-load speed, what a plan may use at its peak.
 SPEED_SHARE = 0.95
@@ -97,7 +97,7 @@ def plan_load(setup: MoveSetup, ff) -> float:
                float(np.max(np.abs(ff.force))) / drive.force_limit)
 
 
-def _root(setup: MoveSetup, to_deg: float, time: float, t, ramp: float, exact: bool):
+def cruise_root(setup: MoveSetup, to_deg: float, time: float, t, ramp: float, exact: bool):
     """The normalised shape of the rod-1 motion with the cylinder cruising between smooth ramps."""
     from ..planning import Transition, cruise_transition, root_path
 
@@ -122,7 +122,7 @@ def cylinder_flat_plan(setup: MoveSetup, to_deg: float, time: float, t, schedule
     exact = schedule is not None
 
     def plan_with(ramp):
-        root = None if ramp is None else _root(setup, to_deg, time, t, ramp, exact)
+        root = None if ramp is None else cruise_root(setup, to_deg, time, t, ramp, exact)
         plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=schedule, root=root)
         ff = cylinder_feedforward(setup, plan, exact)
         return plan, ff, plan_load(setup, ff)

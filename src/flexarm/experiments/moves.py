@@ -41,7 +41,8 @@ import numpy as np
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
-from .move_drive import SPEED_SHARE, TRANSITIONS, cylinder_feedforward, cylinder_flat_plan, shortest_cylinder_time
+from .move_drive import (SPEED_SHARE, TRANSITIONS, cruise_root, cylinder_feedforward, cylinder_flat_plan,
+                         shortest_cylinder_time)
 from .move_metrics import MoveMetrics, move_metrics
 from .move_plans import (ALIASES, FEEDFORWARD_SHARE, LOAD_ESTIMATES, PROFILES, elevation_schedule, move_plan, move_setup,
                          profile_name, shortest_torque_time, speed_bound_time)
@@ -295,7 +296,10 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         if found is None:
             if options.check_limits:
                 raise _refusal(setup, options, from_deg, to_deg, time, dt)
-            plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=sched)
+            # unchecked: the gentlest ramps (no cruise), or the polynomial
+            ramp = None if kind == "polynomial" else 0.5 * time
+            root = None if ramp is None else cruise_root(setup, to_deg, time, t, ramp, sched is not None)
+            plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=sched, root=root)
             ff = cylinder_feedforward(setup, plan, sched is not None)
         else:
             plan, ff, ramp = found

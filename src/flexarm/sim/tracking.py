@@ -37,7 +37,9 @@ class Tracking:
     angles : numpy.ndarray
         ``(m, 3)`` target readings at sample ``k`` minus the controller's ``theta_ref`` [rad].
     u_ff : numpy.ndarray
-        ``(m,)`` feedforward torque increment at sample ``k`` [N m].
+        ``(m,)`` feedforward at sample ``k``, in the controller's command: the torque increment
+        [N m], or on a plant driven by an electric cylinder the duty [-] (the drive step of
+        :mod:`flexarm.plant.drive_step` then takes ``u`` with it, as the controller's own).
     """
 
     angles: np.ndarray
@@ -48,7 +50,7 @@ class Tracking:
         u = np.ascontiguousarray(self.u_ff, dtype=float).reshape(-1)
         if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < 1 or u.shape != (a.shape[0],):
             raise ConfigError("tracking", (np.shape(self.angles), np.shape(self.u_ff)),
-                              "angles (m, 3) [rad] and u_ff (m,) [N m], m >= 1")
+                              "angles (m, 3) [rad] and u_ff (m,) [command], m >= 1")
         if not (np.all(np.isfinite(a)) and np.all(np.isfinite(u))):
             raise ConfigError("tracking", "non-finite", "finite target angles and feedforward")
         object.__setattr__(self, "angles", a)
