@@ -16,7 +16,7 @@ Run: ``.venv/bin/python benchmarks/bench_extended_state.py``.
 
 import math
 
-from flexarm.analysis.frequency import load_offset
+from flexarm.analysis.load_offset import load_offset
 from flexarm.arm import default_arm
 from flexarm.controllers.gains_file import load_gains
 from flexarm.tuning.objective import build_context, evaluate

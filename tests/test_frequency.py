@@ -182,7 +182,7 @@ class _StaticFeedback:
 
 def test_load_offset_matches_the_stiffness_closed_form():
     """Static output feedback u = -k q0 on M q'' + C q' + K q = B (u + d): (K + k B e0^T) q = B d."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
 
     M = np.array([[3.0, 0.5, 0.1], [0.5, 2.0, 0.3], [0.1, 0.3, 1.0]])
     K = np.array([[-4.0, -1.0, 0.0], [-1.0, 60.0, -20.0], [0.0, -20.0, 20.0]])
@@ -197,7 +197,7 @@ def test_load_offset_matches_the_stiffness_closed_form():
 def test_extended_state_and_integral_action_hold_the_pose_under_a_load(paper_ws):
     """On the test arm: the ADRC (extended state) and the LQG with sigma_d have no static offset;
     the plain LQG has one (the number the README quotes per 10 N m)."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
     from flexarm.controllers.specs import LQGSpec
 
     model = paper_ws.test_arm("torque").linear
@@ -214,7 +214,7 @@ def test_tip_load_offset_matches_the_simulation_and_the_static_closed_form(paper
     """An unknown 0.5 kg at the tip, three ways: the loop's DC gain (load_offset), the compiled
     simulation's steady state under the constant tip force, and (for a flat ADRC, which holds F = 0
     by its extended state) the static solve K q = B tau + f_tip with c . angles = 0."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
     from flexarm.sim.loop import simulate
 
     load = paper_ws.tip_load(0.5)
@@ -241,7 +241,7 @@ def test_under_a_tip_load_the_flat_adrc_holds_F_and_the_model_based_one_does_not
     """The documented trade: 0.5 kg unknown at the tip. The flat-output ADRC holds F (its one
     extended state integrates the F error); the model-based ADRC's input extended state does not,
     and its tip ends far lower (docs/tuning.md quotes -3.4 and -16.8 deg)."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
 
     load = paper_ws.tip_load(0.5)
     c = paper_ws.flat.c

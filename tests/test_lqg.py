@@ -162,7 +162,7 @@ def test_integral_action_split_form_equals_step_and_dlqr_on_the_augmented_model(
 def test_integral_action_holds_the_integrated_combination_under_any_constant_load():
     """A constant force on coordinate 2 (not at the input): the integral holds w . y = 0 at rest;
     without it there is an offset."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
 
     model = _pendulum_beam()
     w_int = np.array([0.2, 0.3, 0.5])

@@ -199,7 +199,7 @@ def test_packaged_model_adrc_meets_the_issue_targets_over_the_whole_set(paper_ar
     the compiled loop, designed once on the nominal arm's equivalent model): adrc_tuned below 1 deg
     within 3 s at the nominal point and within 4 s at every point, feasible (gain window, 10 ms
     delay margin), and holding the pose under an unknown load (no static offset)."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
 
     spec, res = PACKAGED.spec("adrc_tuned"), PACKAGED.results["adrc_tuned"]
     ctx9 = build_context(paper_arm, duration=20.0, delay_margin=res["delay_margin_s"], design_fit=spec.design_fit)
@@ -500,7 +500,7 @@ def test_packaged_lqi_tuned_meets_the_targets_and_holds_F_under_a_tip_load(paper
     """The grey-box LQG with integral action on F: its result table re-measured over the set (the
     tuner's objective), the settling targets, F held at rest under an unknown 0.5 kg at the tip; and
     the 10 ms delay margin its record claims, which the verdict does not grant."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
 
     from flexarm.analysis.verdict import loop_poles
 

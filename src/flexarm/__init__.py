@@ -47,7 +47,7 @@ _EXPORTS = {
     "Workspace": "flexarm.experiments", "run_case": "flexarm.experiments", "compare": "flexarm.experiments",
     "impact_experiment": "flexarm.experiments",
     "run_metrics": "flexarm.analysis.metrics", "loop_analysis": "flexarm.analysis.frequency",
-    "nyquist_response": "flexarm.analysis.frequency",
+    "nyquist_response": "flexarm.analysis.nyquist",
     # figures (matplotlib only when one is drawn)
     "run_plot": "flexarm.plots", "tip_overlay_plot": "flexarm.plots", "bode_plot": "flexarm.plots",
     "nyquist_plot": "flexarm.plots", "mode_shapes_plot": "flexarm.plots",

@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     tuned = ws.controller(with_dt(ws.spec("pid_tuned")), ref) if "pid_tuned" in ws.cases() else None
 
     if args.out:
-        from ..analysis.frequency import nyquist_response
+        from ..analysis.nyquist import nyquist_response
         from ..plots import bode_plot, nyquist_plot
         from ._figures import save_png
 

@@ -21,7 +21,7 @@ reads the three tilt angles separately instead of their fused ``F``.
 The arithmetic is that of :func:`flexarm.controllers.lqg.design_lqg` with ``sigma_d > 0``; this
 module is the ADRC reading of it and insists on the extended state (``sigma_d > 0``): without it
 the loop has no integral action and a constant unknown load leaves a static pose error
-(:func:`flexarm.analysis.frequency.load_offset`).  The extended state removes a constant load *at
+(:func:`flexarm.analysis.load_offset.load_offset`).  The extended state removes a constant load *at
 the input* exactly; a load elsewhere, e.g. hung at the tip, it explains only in part (three angles,
 one extended state): on the built-in arm 0.5 kg at the tip leaves the tip 16.8 deg low, where the
 flat-output ADRC, which holds ``F``, leaves 3.4 deg of beam bending (docs/tuning.md).

@@ -8,7 +8,7 @@ PID and ADRC gains, the tuned designs of the gains file, and the ``lqr`` referen
 
 :func:`run_case` runs one case; :func:`compare` runs them all and adds what the settling times do
 not show: the static tip error an unknown load leaves (a torque at the root, a mass hung at the
-tip; :func:`flexarm.analysis.frequency.load_offset`) and the actuator limit's lower bound on the
+tip; :func:`flexarm.analysis.load_offset.load_offset`) and the actuator limit's lower bound on the
 settling time (:func:`flexarm.analysis.bounds.settling_lower_bound`).
 """
 
@@ -158,7 +158,7 @@ def case_verdict(ws: Workspace, controller, result, *, sensors=None, actuator=No
 
 def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_mass: float = TIP_LOAD) -> LoadOffsets:
     """:class:`LoadOffsets` of ``controller`` on the workspace's torque-driven test arm."""
-    from ..analysis.frequency import load_offset
+    from ..analysis.load_offset import load_offset
 
     if controller is None:
         return LoadOffsets(math.nan, math.nan)

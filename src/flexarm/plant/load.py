@@ -4,7 +4,7 @@ The robustness set changes the tip mass, but the experiment hands every controll
 holding torque of each point; on a machine the extra weight is unknown.  Its static effect on the
 torque-driven test arm is a constant force at the tip along the beam's upward normal,
 ``-m g cos(theta_tip)`` [N] (``theta_tip`` the tip's static elevation); its inertia is left out.
-:func:`flexarm.analysis.frequency.load_offset` turns it into the static tilt error of a loop.
+:func:`flexarm.analysis.load_offset.load_offset` turns it into the static tilt error of a loop.
 """
 
 from __future__ import annotations
