@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from flexarm.controllers import (PAPER_ADRC, PAPER_PID, SampledPlant, closed_loop_poles, design_adrc, design_eso,
-                                 design_pid, uniform_reference)
+from flexarm.controllers import (PAPER_ADRC, PAPER_PID, PIDGains, SampledPlant, closed_loop_poles, design_adrc,
+                                 design_eso, design_pid, uniform_reference)
 from flexarm.errors import ConfigError
 from flexarm.flatness import flat_output
 from models import three_rod_model
@@ -136,8 +136,8 @@ def test_grey_box_terms_come_from_the_flat_model(hand):
 def _controllers(flat, ref, u_limit):
     return {
         "adrc": design_adrc(flat, 3.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref),
-        "pid1": design_pid(flat, 60.0, 5.0, 20.0, 0.05, 0.01, u_limit=u_limit, theta_ref=ref),
-        "pid2": design_pid(flat, 60.0, 5.0, 20.0, 0.05, 0.01, u_limit=u_limit, theta_ref=ref, filter_order=2),
+        "pid1": design_pid(flat, PIDGains(60.0, 5.0, 20.0, 0.05), 0.01, u_limit=u_limit, theta_ref=ref),
+        "pid2": design_pid(flat, PIDGains(60.0, 5.0, 20.0, 0.05, filter_order=2), 0.01, u_limit=u_limit, theta_ref=ref),
     }
 
 
@@ -218,10 +218,10 @@ def test_saturated_eso_disturbance_estimate_stays_bounded(hand):
 def test_pid_back_calculation_keeps_the_integrator_bounded(hand):
     _, _, flat = hand
     dt, lim = 1e-3, 1.0
-    pid = design_pid(flat, 100.0, 50.0, 5.0, 0.02, dt, u_limit=lim)
+    pid = design_pid(flat, PIDGains(100.0, 50.0, 5.0, 0.02), dt, u_limit=lim)
     bounded = []
     for kaw in (pid.kaw, 0.0):
-        p = design_pid(flat, 100.0, 50.0, 5.0, 0.02, dt, u_limit=lim, kaw=kaw)
+        p = design_pid(flat, PIDGains(100.0, 50.0, 5.0, 0.02, kaw=kaw), dt, u_limit=lim)
         y = np.full(3, 0.05)  # a constant error the limited torque cannot remove
         for _ in range(5000):
             p.step(y)
@@ -254,9 +254,9 @@ def test_adrc_rejects_bad_parameters(hand, kwargs, match):
 ])
 def test_pid_rejects_bad_parameters(hand, kwargs, match):
     _, _, flat = hand
-    args = {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02, "dt": 1e-3} | kwargs
+    args = {"kp": 8.0, "ki": 0.2, "kd": 4.0, "tf": 0.02} | kwargs
     with pytest.raises(ConfigError, match=match):
-        design_pid(flat, **args)
+        design_pid(flat, PIDGains(**args), 1e-3)
 
 
 def test_step_rejects_wrong_shape(hand):
@@ -267,7 +267,7 @@ def test_step_rejects_wrong_shape(hand):
 
 # ----------------------------------------------------------------------------- higher chain orders (issue 6)
 
-from flexarm.controllers import ESO_ORDERS, adrc_options, flexible_pole_set, reduced_model_terms  # noqa: E402
+from flexarm.controllers import ESO_ORDERS, ADRCOptions, flexible_pole_set, reduced_model_terms  # noqa: E402
 from flexarm.controllers.eso import _current_observer_gain  # noqa: E402
 
 
@@ -328,7 +328,7 @@ def _reduced4(flat):
 def test_continuous_order4_adrc_on_reduced_model_has_poles_at_minus_wc_and_minus_wo(hand, known):
     _, _, flat = hand
     wo, wc = 2.0, 1.5
-    ad = design_adrc(flat, wo, wc, 1e-3, order=4, known=known)
+    ad = design_adrc(flat, wo, wc, 1e-3, options=ADRCOptions(order=4, known=known))
     loop = ct.feedback(_reduced4(flat), ad.continuous_system(), sign=+1)
     np.testing.assert_allclose(np.poly(loop.poles()).real, np.poly([-wc] * 4 + [-wo] * 5), rtol=1e-8, atol=1e-8)
 
@@ -342,7 +342,7 @@ def test_flexible_pole_set_keeps_the_mode_frequencies_and_the_loop_gets_them(han
     p = flexible_pole_set(flat, 4, 1.5, 0.4)
     np.testing.assert_allclose(np.sort(np.abs(p)), [1.5, 1.5, wf, wf], rtol=1e-10)
     np.testing.assert_allclose(np.sort(-p.real / np.abs(p)), [0.4, 0.4, 1.0, 1.0], rtol=1e-10)
-    ad = design_adrc(flat, 2.0, 1.5, 1e-3, order=4, flex_zeta=0.4)
+    ad = design_adrc(flat, 2.0, 1.5, 1e-3, options=ADRCOptions(order=4, flex_zeta=0.4))
     loop = ct.feedback(_reduced4(flat), ad.continuous_system(), sign=+1)
     np.testing.assert_allclose(np.poly(loop.poles()).real, np.poly(np.concatenate([p, [-2.0] * 5])).real,
                                rtol=1e-8, atol=1e-8)
@@ -351,17 +351,18 @@ def test_flexible_pole_set_keeps_the_mode_frequencies_and_the_loop_gets_them(han
 def test_order2_through_the_generic_interface_is_the_paper_adrc(hand):
     _, th, flat = hand
     assert reduced_model_terms(flat, 2)[0] == flat.b0
-    a, b = design_adrc(flat, 3.0, 2.0, 0.01, theta_ref=th), design_adrc(flat, 3.0, 2.0, 0.01, theta_ref=th, order=2)
+    a = design_adrc(flat, 3.0, 2.0, 0.01, theta_ref=th)
+    b = design_adrc(flat, 3.0, 2.0, 0.01, theta_ref=th, options=ADRCOptions(order=2))
     for k in ("Ac", "By", "Bu", "Cc", "Dy"):
         assert np.array_equal(getattr(a.discrete_matrices(), k), getattr(b.discrete_matrices(), k))
 
 
 def _order4_controllers(flat, ref, u_limit):
     return {
-        "adrc4": design_adrc(flat, 8.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref, order=4),
-        "adrc4_flex": design_adrc(flat, 8.0, 1.5, 0.005, u_limit=u_limit, theta_ref=ref, order=4, flex_zeta=0.5,
-                                  observer_flex_zeta=0.2, known="estimated"),
-        "adrc6": design_adrc(flat, 8.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref, order=6),
+        "adrc4": design_adrc(flat, 8.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref, options=ADRCOptions(order=4)),
+        "adrc4_flex": design_adrc(flat, 8.0, 1.5, 0.005, u_limit=u_limit, theta_ref=ref,
+                                  options=ADRCOptions(order=4, flex_zeta=0.5, observer_flex_zeta=0.2, known="estimated")),
+        "adrc6": design_adrc(flat, 8.0, 2.0, 0.01, u_limit=u_limit, theta_ref=ref, options=ADRCOptions(order=6)),
     }
 
 
@@ -384,11 +385,24 @@ def test_higher_order_split_form_with_clipping_reproduces_step(hand, name):
 def test_higher_order_adrc_rejects_bad_parameters(hand, kwargs, match):
     _, _, flat = hand
     with pytest.raises(ConfigError, match=match):
-        design_adrc(flat, 2.0, 1.5, 1e-3, **kwargs)
+        design_adrc(flat, 2.0, 1.5, 1e-3, options=ADRCOptions(**kwargs))
+
+
+def test_adrc_options_are_checked_once_when_built(hand):
+    # the options exist valid or not at all: no flat output is needed to reject them
+    with pytest.raises(ConfigError, match="observer_poles"):
+        ADRCOptions(order=4, observer_poles=[-1.0, -2.0, -3.0, -4.0])
+    with pytest.raises(ConfigError, match="flex_zeta"):
+        ADRCOptions(order=4, flex_zeta=0.3, poles=[-1.0, -2.0, -3.0, -4.0])
+    o = ADRCOptions(order=4, poles=[-1.0, -2.0, complex(-1, 1), complex(-1, -1)])
+    assert not o.poles.flags.writeable
+    with pytest.raises(ConfigError, match="options"):
+        design_adrc(hand[2], 2.0, 1.5, 1e-3, options={"order": 4})
 
 
 def test_adrc_options_from_a_gains_table():
-    assert adrc_options({"omega_o": 1.0, "order": 4, "flex_zeta": 0.5, "known": None}) == {"order": 4, "flex_zeta": 0.5}
+    o = ADRCOptions.from_table({"omega_o": 1.0, "order": 4, "flex_zeta": 0.5, "known": None})
+    assert (o.order, o.flex_zeta, o.known, o.observer_flex_zeta) == (4, 0.5, "measured", None)
     with pytest.raises(ConfigError, match="order"):
-        adrc_options({"order": 4.5})
+        ADRCOptions.from_table({"order": 4.5})
     assert ESO_ORDERS == (2, 4, 6)

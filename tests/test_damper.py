@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from flexarm.controllers import ModeDamper, design_adrc, design_mode_damper
+from flexarm.controllers import ADRCOptions, ModeDamper, design_adrc, design_mode_damper
 from flexarm.controllers.damper import DamperFilter, damper_options, modal_weights
 from flexarm.controllers.sensor_faults import SensorFaultPolicy
 from flexarm.errors import ConfigError
@@ -14,8 +14,8 @@ from flexarm.errors import ConfigError
 
 @pytest.fixture(scope="module")
 def damped(paper_ws):
-    adrc = design_adrc(paper_ws.flat, 11.9, 1.09, 0.001, u_limit=0.6, theta_ref=paper_ws.theta_ref(), order=4,
-                       flex_zeta=0.7, observer_flex_zeta=0.19)
+    adrc = design_adrc(paper_ws.flat, 11.9, 1.09, 0.001, u_limit=0.6, theta_ref=paper_ws.theta_ref(),
+                       options=ADRCOptions(order=4, flex_zeta=0.7, observer_flex_zeta=0.19))
     damped = design_mode_damper(adrc, paper_ws.arm, gain=100.0, phase=-math.pi / 2, zeta=0.3)
     damped.set_fault_policy(SensorFaultPolicy(max_rate=1e6))  # the tests' readings jump more than an arm can
     return damped

@@ -9,7 +9,8 @@ import pytest
 
 from flexarm.analysis import loop_analysis, loop_response
 from flexarm.cli import main
-from flexarm.controllers import PAPER_ADRC, PAPER_PID, closed_loop_poles, design_adrc, design_pid, sample_plant
+from flexarm.controllers import (PAPER_ADRC, PAPER_PID, PIDGains, closed_loop_poles, design_adrc, design_pid,
+                                 sample_plant)
 from flexarm.errors import ConfigError
 from flexarm.flatness import flat_output
 from flexarm.linear import LinearModel
@@ -37,7 +38,7 @@ def _ct_loop(model, ctrl):
 @pytest.mark.parametrize("kind", ["pid", "adrc"])
 def test_poles_and_response_agree_with_python_control(damped, kind):
     model, flat = damped
-    ctrl = (design_pid(flat, 5.0, 1.0, 2.0, 0.05, 0.01) if kind == "pid"
+    ctrl = (design_pid(flat, PIDGains(5.0, 1.0, 2.0, 0.05), 0.01) if kind == "pid"
             else design_adrc(flat, 4.0, 2.0, 0.01))
     an = loop_analysis(model, ctrl, points=2000)
     G, L = _ct_loop(model, ctrl)
@@ -53,7 +54,7 @@ def test_margins_agree_with_a_brute_force_grid_and_python_control_frd(damped):
     """python-control's polynomial method returns spurious crossings on this sampled loop (its
     PM 60.9 deg is not a crossing of |L| = 1); its 'frd' method and a 200 000-point grid agree."""
     model, flat = damped
-    ctrl = design_pid(flat, 5.0, 1.0, 2.0, 0.05, 0.01)
+    ctrl = design_pid(flat, PIDGains(5.0, 1.0, 2.0, 0.05), 0.01)
     an = loop_analysis(model, ctrl, cross_check=True)
     _, L = _ct_loop(model, ctrl)
     w = np.logspace(-3, math.log10(math.pi / ctrl.dt * 0.999), 200_000)
@@ -73,7 +74,7 @@ def test_gain_window_edges_are_where_a_pole_reaches_the_unit_circle(paper, kind)
     eq, flat = paper
     ref = eq.static.angles
     ctrl = (design_adrc(flat, PAPER_ADRC.omega_o, PAPER_ADRC.omega_c, 1e-3, theta_ref=ref) if kind == "adrc_paper"
-            else design_pid(flat, 60.0, 1.0, 20.0, 2.0, 1e-3, theta_ref=ref))
+            else design_pid(flat, PIDGains(60.0, 1.0, 20.0, 2.0), 1e-3, theta_ref=ref))
     an = loop_analysis(eq.linear, ctrl, points=4000)
     assert an.stable
     plant = sample_plant(eq.linear, ctrl.dt)
@@ -103,7 +104,7 @@ def test_paper_adrc_margins_agree_with_python_control_on_the_same_grid(paper):
 def test_paper_pid_is_unstable_because_kp_does_not_beat_gravity(paper):
     eq, flat = paper
     assert PAPER_PID.kp < -flat.a[0]  # DC: a0 + kp < 0, so a real pole lies in the right half plane
-    ctrl = design_pid(flat, PAPER_PID.kp, PAPER_PID.ki, PAPER_PID.kd, PAPER_PID.tf, 1e-3)
+    ctrl = design_pid(flat, PAPER_PID, 1e-3)
     an = loop_analysis(eq.linear, ctrl, points=1000)
     assert not an.stable
     real_unstable = [p for p in an.poles if p.real > 0 and abs(p.imag) < 1e-9]

@@ -224,7 +224,8 @@ def test_the_packaged_pid_is_a_local_optimum_of_its_criterion(paper_ws):
     so): the slowest closed-loop pole of the design model, worst over actuator gains 0.7, 1, 1.4.
     That criterion, written out here, is no better at any +-2 % step of one gain than at the
     packaged gains (the search itself is not re-run: nothing searches at run time)."""
-    from flexarm.controllers import TUNED_PID_ZETA, closed_loop_poles, design_pid, sample_plant, with_modal_damping
+    from flexarm.controllers import (TUNED_PID_ZETA, PIDGains, closed_loop_poles, design_pid, sample_plant,
+                                     with_modal_damping)
     from flexarm.controllers.design import TUNING_GAIN_BAND
 
     spec = PACKAGED.spec("pid_tuned")
@@ -234,7 +235,7 @@ def test_the_packaged_pid_is_a_local_optimum_of_its_criterion(paper_ws):
     plant = sample_plant(model, spec.dt)
 
     def slowest(kp, ki, kd, tf):
-        m = design_pid(flat, kp, ki, kd, tf, spec.dt).discrete_matrices()
+        m = design_pid(flat, PIDGains(kp, ki, kd, tf), spec.dt).discrete_matrices()
         return max(np.max(np.log(np.abs(closed_loop_poles(plant, m, g)))) / spec.dt for g in TUNING_GAIN_BAND)
 
     gains = np.array([spec.kp, spec.ki, spec.kd, spec.tf])

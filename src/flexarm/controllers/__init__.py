@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
-    **dict.fromkeys(("ADRC", "ADRC_OPTIONS", "ADRCGains", "PAPER_ADRC", "adrc_options", "design_adrc",
+    **dict.fromkeys(("ADRC", "ADRCGains", "ADRCOptions", "PAPER_ADRC", "design_adrc",
                      "flexible_pole_set", "reduced_model_terms"), ".adrc"),
     **dict.fromkeys(("DiscreteController", "DiscreteMatrices", "uniform_reference"), ".base"),
     **dict.fromkeys(("DAMPER_OPTIONS", "ModeDamper", "damper_options", "design_mode_damper"), ".damper"),

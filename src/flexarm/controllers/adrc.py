@@ -44,29 +44,94 @@ from ..flatness import FlatOutput
 from .base import DiscreteController, DiscreteMatrices, check_common
 from .eso import ESO_ORDERS, ExtendedStateObserver, continuous_eso, design_eso
 
-__all__ = ["ADRC", "ADRCGains", "design_adrc", "PAPER_ADRC", "KNOWN_TERMS", "reduced_model_terms",
-           "flexible_pole_set", "ADRC_OPTIONS", "adrc_options"]
-
-#: Optional keyword parameters of :func:`design_adrc` that a gains file may carry (with their types).
-ADRC_OPTIONS = {"order": int, "known": str, "flex_zeta": float, "observer_flex_zeta": float}
-
-
-def adrc_options(params: dict) -> dict:
-    """The :data:`ADRC_OPTIONS` present (and not None) in ``params`` (e.g. a gains-file table), typed."""
-    out = {}
-    for k, typ in ADRC_OPTIONS.items():
-        v = params.get(k)
-        if v is None:
-            continue
-        if typ is int and (isinstance(v, bool) or not float(v).is_integer()):
-            raise ConfigError(k, v, "a whole number")
-        out[k] = typ(v)
-    return out
+__all__ = ["ADRC", "ADRCGains", "ADRCOptions", "design_adrc", "PAPER_ADRC", "KNOWN_TERMS", "reduced_model_terms",
+           "flexible_pole_set"]
 
 log = logging.getLogger(__name__)
 
 #: Where the observer's known term on ``F`` takes ``F`` from.
 KNOWN_TERMS = ("measured", "estimated")
+
+
+def _pole_array(name: str, poles, count: int, what: str):
+    """``poles`` as a read-only complex array of ``count`` finite poles closed under conjugation (None: None)."""
+    if poles is None:
+        return None
+    p = np.array(poles, dtype=complex)
+    if p.shape != (count,) or not np.all(np.isfinite(p)) or not np.allclose(np.sort_complex(p),
+                                                                             np.sort_complex(np.conj(p))):
+        raise ConfigError(name, poles, f"{count} finite {what} poles closed under conjugation [rad/s]")
+    p.setflags(write=False)
+    return p
+
+
+@dataclass(frozen=True, eq=False)
+class ADRCOptions:
+    """The ADRC's structure besides its bandwidths and period (checked once, here).
+
+    Attributes
+    ----------
+    order : int
+        Chain order of the reduced model: 2 (the paper's, third-order ESO), 4 (fifth-order ESO,
+        keeps the first flexible mode in the model) or 6 (the whole flat model).
+    known : str
+        ``"measured"`` (the paper's) or ``"estimated"``: whether the observer's known term on ``F``
+        uses the measured ``F`` or its estimate ``z1``.
+    poles : array_like or None
+        ``(order,)`` continuous poles [rad/s] of the nominal loop's law instead of ``-omega_c``
+        ``order`` times (e.g. :func:`flexible_pole_set`).
+    observer_poles : array_like or None
+        ``(order+1,)`` continuous observer poles [rad/s] instead of ``-omega_o`` ``order+1`` times.
+    flex_zeta : float or None
+        Shorthand (order 4, 6): ``poles = flexible_pole_set(flat, order, omega_c, flex_zeta)``: the
+        rigid pair at ``-omega_c``, the flexible modes kept at their frequency with damping ratio
+        ``flex_zeta`` [-].
+    observer_flex_zeta : float or None
+        Likewise for the observer: ``flexible_pole_set(flat, order, omega_o, observer_flex_zeta, order+1)``.
+    """
+
+    #: The fields a gains-file table may carry (with their types), read by :meth:`from_table`.
+    TABLE_KEYS = {"order": int, "known": str, "flex_zeta": float, "observer_flex_zeta": float}
+
+    order: int = 2
+    known: str = "measured"
+    poles: np.ndarray | None = None
+    observer_poles: np.ndarray | None = None
+    flex_zeta: float | None = None
+    observer_flex_zeta: float | None = None
+
+    def __post_init__(self):
+        if isinstance(self.order, bool) or self.order not in ESO_ORDERS:
+            raise ConfigError("order", self.order, f"a chain order in {ESO_ORDERS} (2 = the paper's reduced model)")
+        if self.known not in KNOWN_TERMS:
+            raise ConfigError("known", self.known, f"one of {', '.join(KNOWN_TERMS)}")
+        for key, poles in (("flex_zeta", "poles"), ("observer_flex_zeta", "observer_poles")):
+            zeta = getattr(self, key)
+            if zeta is None:
+                continue
+            if self.order == 2:
+                raise ConfigError("order", self.order, f"4 or 6 with {key} (order 2 has no flexible mode)")
+            if not (isinstance(zeta, (int, float)) and np.isfinite(zeta) and 0 < zeta <= 1):
+                raise ConfigError(key, zeta, "a damping ratio (zeta) in (0, 1]")
+            if getattr(self, poles) is not None:
+                raise ConfigError(key, zeta, f"None when {poles} are given")
+        object.__setattr__(self, "poles", _pole_array("poles", self.poles, self.order, "control-law"))
+        object.__setattr__(self, "observer_poles",
+                           _pole_array("observer_poles", self.observer_poles, self.order + 1, "observer"))
+
+    @classmethod
+    def from_table(cls, params: dict) -> "ADRCOptions":
+        """The options of the :attr:`TABLE_KEYS` present (and not None) in ``params`` (e.g. a gains-file
+        table), typed; the others at their defaults."""
+        out = {}
+        for k, typ in cls.TABLE_KEYS.items():
+            v = params.get(k)
+            if v is None:
+                continue
+            if typ is int and (isinstance(v, bool) or not float(v).is_integer()):
+                raise ConfigError(k, v, "a whole number")
+            out[k] = typ(v)
+        return cls(**out)
 
 
 @dataclass(frozen=True)
@@ -269,9 +334,7 @@ def flexible_pole_set(flat: FlatOutput, order: int, omega: float, zeta: float, c
 
 
 def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
-                u_limit: float | None = None, theta_ref=None, order: int = 2, known: str = "measured",
-                poles=None, observer_poles=None, flex_zeta: float | None = None,
-                observer_flex_zeta: float | None = None) -> ADRC:
+                u_limit: float | None = None, theta_ref=None, options: ADRCOptions | None = None) -> ADRC:
     """The grey-box ADRC of a flat output.
 
     Parameters
@@ -288,48 +351,27 @@ def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
         Target absolute angles [rad], ``(n,)``; None = zeros (the angles are deviations
         already).  Pass the static angles of the equivalent model, or
         :func:`~flexarm.controllers.uniform_reference` for the paper's single target.
-    order : int
-        Chain order of the reduced model: 2 (the paper's, third-order ESO), 4 (fifth-order ESO,
-        keeps the first flexible mode in the model) or 6 (the whole flat model).
-    known : str
-        ``"measured"`` (default; the paper's) or ``"estimated"``: whether the observer's known term
-        on ``F`` uses the measured ``F`` or its estimate ``z1``.
-    poles : array_like or None
-        ``(n,)`` continuous poles [rad/s] of the nominal loop's law instead of ``-omega_c``
-        ``n`` times (e.g. :func:`flexible_pole_set`).
-    observer_poles : array_like or None
-        ``(n+1,)`` continuous observer poles [rad/s] instead of ``-omega_o`` ``n+1`` times.
-    flex_zeta : float or None
-        Shorthand (order 4, 6): ``poles = flexible_pole_set(flat, order, omega_c, flex_zeta)``: the
-        rigid pair at ``-omega_c``, the flexible modes kept at their frequency with damping ratio
-        ``flex_zeta`` [-].
-    observer_flex_zeta : float or None
-        Likewise for the observer: ``flexible_pole_set(flat, order, omega_o, observer_flex_zeta, n+1)``.
+    options : ADRCOptions, optional
+        Chain order, known term and pole sets (default: the paper's structure, order 2).
     """
     if not (np.isfinite(omega_c) and omega_c > 0):
         raise ConfigError("omega_c", omega_c, "a controller bandwidth > 0 rad/s")
-    if known not in KNOWN_TERMS:
-        raise ConfigError("known", known, f"one of {', '.join(KNOWN_TERMS)}")
+    opts = ADRCOptions() if options is None else options
+    if not isinstance(opts, ADRCOptions):
+        raise ConfigError("options", type(opts).__name__, "an ADRCOptions")
+    order, known = opts.order, opts.known
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, flat.n)
     b0, m = reduced_model_terms(flat, order)
-    if flex_zeta is not None:
-        if poles is not None:
-            raise ConfigError("flex_zeta", flex_zeta, "None when poles are given")
-        poles = flexible_pole_set(flat, order, omega_c, flex_zeta)
-    if observer_flex_zeta is not None:
-        if observer_poles is not None:
-            raise ConfigError("observer_flex_zeta", observer_flex_zeta, "None when observer_poles are given")
+    poles, observer_poles = opts.poles, opts.observer_poles
+    if opts.flex_zeta is not None:
+        poles = flexible_pole_set(flat, order, omega_c, opts.flex_zeta)
+    if opts.observer_flex_zeta is not None:
         if not (np.isfinite(omega_o) and omega_o > 0):
             raise ConfigError("omega_o", omega_o, "an observer bandwidth > 0 rad/s")
-        observer_poles = flexible_pole_set(flat, order, omega_o, observer_flex_zeta, order + 1)
+        observer_poles = flexible_pole_set(flat, order, omega_o, opts.observer_flex_zeta, order + 1)
     q = -m.copy()
     if known == "measured":
         q[0] = 0.0
-    if poles is not None:
-        poles = np.asarray(poles, dtype=complex)
-        if poles.shape != (order,) or not np.all(np.isfinite(poles)) or not np.allclose(
-                np.sort_complex(poles), np.sort_complex(np.conj(poles))):
-            raise ConfigError("poles", poles, f"{order} finite control-law poles closed under conjugation [rad/s]")
     eso = design_eso(omega_o, dt, order, q, observer_poles)
     if omega_o * dt > 0.5:
         log.warning("omega_o dt = %.3g: the sample period is long for this observer bandwidth", omega_o * dt)

@@ -117,7 +117,7 @@ def tune_pid(model: LinearModel, flat: FlatOutput, dt: float, zeta: float | None
     def cost(x):
         kp, ki, kd, tf = np.exp(x)
         tf = max(tf, 2 * dt)
-        ctrl = design_pid(flat, kp, ki, kd, tf, dt).discrete_matrices()
+        ctrl = design_pid(flat, PIDGains(kp, ki, kd, tf), dt).discrete_matrices()
         return max(_max_log_pole(plant, ctrl, g) for g in TUNING_GAIN_BAND)
 
     rng = np.random.default_rng(seed)
@@ -141,5 +141,5 @@ def design_pid_tuned(model: LinearModel, flat: FlatOutput, dt: float, u_limit: f
                      theta_ref=None, zeta: float | None = None, seed: int = 0) -> tuple[PID, PIDGains]:
     """:func:`tune_pid` then :func:`~flexarm.controllers.design_pid`; returns the PID and its gains."""
     gains = tune_pid(model, flat, dt, zeta=zeta, seed=seed)
-    pid = design_pid(flat, gains.kp, gains.ki, gains.kd, gains.tf, dt, u_limit=u_limit, theta_ref=theta_ref)
+    pid = design_pid(flat, gains, dt, u_limit=u_limit, theta_ref=theta_ref)
     return pid, gains

@@ -26,6 +26,8 @@ derivative filter is asymptotically stable: the closed-loop polynomial has
 
 from __future__ import annotations
 
+import dataclasses
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,6 +67,18 @@ class PIDGains:
     kaw: float | None = None
     filter_order: int = 1
 
+    def __post_init__(self):
+        for name in ("kp", "ki", "kd"):
+            v = getattr(self, name)
+            if not (isinstance(v, numbers.Real) and np.isfinite(v) and v >= 0):
+                raise ConfigError(name, v, "a gain >= 0")
+        if not (isinstance(self.tf, numbers.Real) and np.isfinite(self.tf) and self.tf > 0):
+            raise ConfigError("tf", self.tf, "a derivative filter time constant > 0 s")
+        if self.kaw is not None and not (isinstance(self.kaw, numbers.Real) and np.isfinite(self.kaw) and self.kaw >= 0):
+            raise ConfigError("kaw", self.kaw, "a back-calculation gain >= 0 1/s, or None")
+        if isinstance(self.filter_order, bool) or self.filter_order not in (1, 2):
+            raise ConfigError("filter_order", self.filter_order, "1 or 2")
+
 
 #: The paper's gains (Sec. 6.2.3; units not printed, read as N m/rad etc. on F in rad).
 #: The filter constant is not in the paper: 0.02 s (pole at 50 rad/s, above mode 2) is assumed.
@@ -85,10 +99,10 @@ class PID(DiscreteController):
         Last ``F``, ``I``, ``D``, ``u_raw``, ``u``.
     """
 
-    def __init__(self, c, kp, ki, kd, tf, kaw, filter_order, dt, u_limit, theta_ref):
+    def __init__(self, c, gains: PIDGains, dt, u_limit, theta_ref):
         self.c = np.asarray(c, dtype=float)
-        self.kp, self.ki, self.kd, self.tf, self.kaw = map(float, (kp, ki, kd, tf, kaw))
-        self.filter_order = int(filter_order)
+        self.kp, self.ki, self.kd, self.tf, self.kaw = map(float, (gains.kp, gains.ki, gains.kd, gains.tf, gains.kaw))
+        self.filter_order = int(gains.filter_order)
         self.dt = dt
         self.u_limit = u_limit
         self.theta_ref = theta_ref
@@ -154,40 +168,30 @@ class PID(DiscreteController):
                                 states=("I",) + tuple(f"xf{i + 1}" for i in range(N)))
 
 
-def design_pid(flat: FlatOutput, kp: float, ki: float, kd: float, tf: float, dt: float,
-               u_limit: float | None = None, kaw: float | None = None, theta_ref=None,
-               filter_order: int = 1) -> PID:
+def design_pid(flat: FlatOutput, gains: PIDGains, dt: float, u_limit: float | None = None, theta_ref=None) -> PID:
     """A discrete PID on the flat output ``F`` of ``flat``.
 
     Parameters
     ----------
     flat : FlatOutput
-    kp, ki, kd : float
-        Gains on ``F`` [rad]: [N m/rad], [N m/(rad s)], [N m s/rad]; >= 0.
-    tf : float
-        Derivative filter time constant [s], > 0.
+    gains : PIDGains
+        ``kp, ki, kd`` on ``F`` [rad] (>= 0), the derivative filter's ``tf`` [s] and order, the
+        back-calculation gain ``kaw`` [1/s], in ``[0, 2/dt)``; ``kaw = None``: ``sqrt(ki/kd)`` when
+        both are positive (tracking time ``Tt = sqrt(Ti Td)``, Astrom and Hagglund), else ``1/tf``.
+        :data:`PAPER_PID` holds the paper's.
     dt : float
         Sample period [s].
     u_limit : float or None
         Command limit +- [N m]; None = unlimited.
-    kaw : float or None
-        Back-calculation gain [1/s], in ``[0, 2/dt)``.  None = ``sqrt(ki/kd)`` when both are
-        positive (tracking time ``Tt = sqrt(Ti Td)``, Astrom and Hagglund), else ``1/tf``.
     theta_ref : array_like or None
         Target absolute angles [rad]; None = zeros.
-    filter_order : {1, 2}
-        Order of the derivative filter.
     """
-    for name, v in (("kp", kp), ("ki", ki), ("kd", kd)):
-        if not (np.isfinite(v) and v >= 0):
-            raise ConfigError(name, v, "a gain >= 0")
-    if not (np.isfinite(tf) and tf > 0):
-        raise ConfigError("tf", tf, "a derivative filter time constant > 0 s")
-    if filter_order not in (1, 2):
-        raise ConfigError("filter_order", filter_order, "1 or 2")
+    if not isinstance(gains, PIDGains):
+        raise ConfigError("gains", type(gains).__name__, "a PIDGains")
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, flat.n)
+    kaw = gains.kaw
     if kaw is None:
-        kaw = np.sqrt(ki / kd) if ki > 0 and kd > 0 else 1.0 / tf
+        kaw = np.sqrt(gains.ki / gains.kd) if gains.ki > 0 and gains.kd > 0 else 1.0 / gains.tf
     if not (np.isfinite(kaw) and 0 <= kaw * dt < 2):
         raise ConfigError("kaw", kaw, f"a back-calculation gain in [0, {2 / dt:g}) 1/s")
-    return PID(flat.c, kp, ki, kd, tf, kaw, filter_order, dt, u_limit, ref)
+    return PID(flat.c, dataclasses.replace(gains, kaw=float(kaw)), dt, u_limit, ref)

@@ -268,13 +268,13 @@ class FlatADRCSpec(GreyBoxSpec):
                 raise ConfigError(key, getattr(self, key), "no value with order 2 (order 2 has no flexible mode)")
 
     def design(self, context):
-        from .adrc import adrc_options, design_adrc
+        from .adrc import ADRCOptions, design_adrc
         from .damper import damper_options, design_mode_damper
 
         dm = self.model(context)
         table = self.to_table()
         adrc = design_adrc(dm.flat, self.omega_o, self.omega_c, self.sample_period(context), u_limit=context.u_limit,
-                           theta_ref=context.theta_ref, **adrc_options(table))
+                           theta_ref=context.theta_ref, options=ADRCOptions.from_table(table))
         damper = damper_options(table)
         return adrc if damper is None else design_mode_damper(adrc, dm.arm, **damper)
 
@@ -317,10 +317,10 @@ class PIDSpec(GreyBoxSpec):
     tf: float = _param(low=0.0, low_open=True, unit="s", noun="time constant", doc="derivative filter time constant")
 
     def design(self, context):
-        from .pid import design_pid
+        from .pid import PIDGains, design_pid
 
-        return design_pid(self.model(context).flat, self.kp, self.ki, self.kd, self.tf, self.sample_period(context),
-                          u_limit=context.u_limit, theta_ref=context.theta_ref)
+        return design_pid(self.model(context).flat, PIDGains(self.kp, self.ki, self.kd, self.tf),
+                          self.sample_period(context), u_limit=context.u_limit, theta_ref=context.theta_ref)
 
 
 @dataclass(frozen=True, kw_only=True)
