@@ -10,14 +10,14 @@ Run: ``.venv/bin/python benchmarks/bench_bound.py``.
 
 import time
 
-from flexarm.analysis.bounds import settling_lower_bound
+from flexarm.analysis.bounds import BoundOptions, settling_lower_bound
 from flexarm.arm import default_arm
 from flexarm.experiments import Workspace
 
 
 def timed(ws, lp):
     t0 = time.perf_counter()
-    b = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.arm.actuator.torque_limit, lp=lp)
+    b = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.arm.actuator.torque_limit, BoundOptions(lp=lp))
     return time.perf_counter() - t0, b
 
 

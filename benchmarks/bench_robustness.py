@@ -16,7 +16,7 @@ t = 14.9996 s (1.0015 deg at 14.999 s, 0.9977 deg at 15.000 s) in 15, 20 and 30 
 
 import sys
 
-from flexarm.analysis.bounds import settling_lower_bound
+from flexarm.analysis.bounds import BoundOptions, settling_lower_bound
 from flexarm.analysis.metrics import run_metrics
 from flexarm.arm import default_arm
 from flexarm.controllers.registry import CASES
@@ -37,7 +37,7 @@ for i, (p, ws) in enumerate(zip(ctx.points, ctx.workspaces)):
     for name, spec in cases.items():
         row[name] = run_metrics(simulate(ta, ctx.design(spec, i), duration, impact=imp)).settle_1deg_s
     row["lqr (own model)"] = run_metrics(run_case(ws, "lqr", duration)).settle_1deg_s
-    row["bound"] = settling_lower_bound(ta, imp, arm.actuator.torque_limit, input_dt=0.005, horizon=4.0).lower_bound_s
+    row["bound"] = settling_lower_bound(ta, imp, arm.actuator.torque_limit, BoundOptions(input_dt=0.005, horizon=4.0)).lower_bound_s
     rows.append((p.label, row))
     print(f"{p.label} done", file=sys.stderr, flush=True)
 names = list(rows[0][1])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from flexarm.analysis.bounds import settling_lower_bound
+from flexarm.analysis.bounds import BoundOptions, settling_lower_bound
 from flexarm.analysis.metrics import run_metrics
 from flexarm.controllers.lqg import LQGWeights, design_lqg
 from flexarm.errors import ConfigError
@@ -20,7 +20,7 @@ DT = 0.005
 def setup(paper_arm, paper_ws):
     imp = paper_ws.impact
     ta = build_linearised_arm(paper_arm, "torque", elements=8, force_position=imp.position)
-    b = settling_lower_bound(ta, imp, 40.0, input_dt=DT, check_dt=0.02, horizon=3.0)
+    b = settling_lower_bound(ta, imp, 40.0, BoundOptions(input_dt=DT, check_dt=0.02, horizon=3.0))
     return ta, imp, b
 
 
@@ -48,9 +48,9 @@ def test_returned_input_settles_by_independent_simulation(setup):
 
 def test_a_stronger_actuator_never_raises_the_bound(setup):
     ta, imp, b = setup
-    b2 = settling_lower_bound(ta, imp, 80.0, input_dt=DT, check_dt=0.02, horizon=3.0)
+    b2 = settling_lower_bound(ta, imp, 80.0, BoundOptions(input_dt=DT, check_dt=0.02, horizon=3.0))
     assert b2.lower_bound_s <= b.lower_bound_s
-    weak = settling_lower_bound(ta, imp, 2.0, input_dt=DT, check_dt=0.02, horizon=3.0)
+    weak = settling_lower_bound(ta, imp, 2.0, BoundOptions(input_dt=DT, check_dt=0.02, horizon=3.0))
     assert weak.lower_bound_s >= b.lower_bound_s
 
 
@@ -64,7 +64,7 @@ def test_a_controller_at_the_same_hold_period_does_not_beat_it(setup):
 def test_check_period_must_be_a_multiple(setup):
     ta, imp, _ = setup
     with pytest.raises(ConfigError, match="check_dt"):
-        settling_lower_bound(ta, imp, 40.0, input_dt=0.003, check_dt=0.02)
+        settling_lower_bound(ta, imp, 40.0, BoundOptions(input_dt=0.003, check_dt=0.02))
 
 
 def test_block_lps_decide_every_question_as_the_full_lp_does(setup):
@@ -93,7 +93,7 @@ def test_block_lps_decide_every_question_as_the_full_lp_does(setup):
             assert np.max(np.abs(u)) <= 40.0 + 1e-9
             assert np.max(np.abs(F[N:] + H[N:] @ u)) <= bound * (1 + 1e-6)
     assert b.full_lp_solves == 0 and b.reduced_lp_solves >= b.lp_solves
-    full = settling_lower_bound(ta, imp, 40.0, input_dt=DT, check_dt=0.02, horizon=3.0, lp="full")
+    full = settling_lower_bound(ta, imp, 40.0, BoundOptions(input_dt=DT, check_dt=0.02, horizon=3.0, lp="full"))
     assert full.lower_bound_s == b.lower_bound_s and full.full_lp_solves == full.lp_solves == b.lp_solves
     with pytest.raises(ConfigError, match="lp"):
-        settling_lower_bound(ta, imp, 40.0, lp="simplex")
+        settling_lower_bound(ta, imp, 40.0, BoundOptions(lp="simplex"))

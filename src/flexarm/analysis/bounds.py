@@ -49,7 +49,7 @@ from ..errors import ConfigError
 from ..linear import zoh
 from ..signals import settling_time
 
-__all__ = ["SettlingBound", "settling_lower_bound"]
+__all__ = ["BoundOptions", "SettlingBound", "settling_lower_bound"]
 
 log = logging.getLogger(__name__)
 
@@ -185,9 +185,54 @@ def _decide(H, F, step: int, bound: float, u_limit: float, counts: dict, max_rou
     return _full_lp(H, F, bound, u_limit)
 
 
-def settling_lower_bound(test_arm, impact, u_limit: float, bound: float = math.radians(1.0),
-                         input_dt: float | None = None, check_dt: float = 0.02, horizon: float = 4.0,
-                         output_row: int = 2, lp: str = "blocks") -> SettlingBound:
+#: The LPs :func:`settling_lower_bound` decides its questions on.
+LPS = ("blocks", "full")
+
+
+@dataclass(frozen=True)
+class BoundOptions:
+    """How :func:`settling_lower_bound` poses its question (checked once, here).
+
+    Attributes
+    ----------
+    bound : float
+        Settling band [rad] (default 1 deg).
+    input_dt : float, optional
+        Input (hold) period [s]; default the arm's controller period.
+    check_dt : float
+        Check period [s], a whole multiple of ``input_dt``.
+    horizon : float
+        Last check instant [s], at least two check periods.
+    output_row : int
+        Row of ``C_out`` to bound (2: the tip angle).
+    lp : str
+        ``"blocks"`` (default): each question decided on the block-input LP and its dual bound
+        (module text); ``"full"``: every question by the full LP (the reference, slower).
+    """
+
+    bound: float = math.radians(1.0)
+    input_dt: float | None = None
+    check_dt: float = 0.02
+    horizon: float = 4.0
+    output_row: int = 2
+    lp: str = "blocks"
+
+    def __post_init__(self):
+        if self.lp not in LPS:
+            raise ConfigError("lp", self.lp, 'one of "blocks", "full"')
+        for name in ("bound", "input_dt", "check_dt", "horizon"):
+            v = getattr(self, name)
+            if v is None and name == "input_dt":
+                continue
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise ConfigError(name, v, "a finite value > 0")
+        if self.horizon < 2 * self.check_dt:
+            raise ConfigError("horizon", self.horizon, f"at least two check periods ({2 * self.check_dt:g} s)")
+        if isinstance(self.output_row, bool) or not isinstance(self.output_row, int) or self.output_row < 0:
+            raise ConfigError("output_row", self.output_row, "a row index >= 0 of the model's C_out")
+
+
+def settling_lower_bound(test_arm, impact, u_limit: float, options: BoundOptions | None = None) -> SettlingBound:
     """The actuator limit's lower bound on the settling time (see the module text).
 
     Parameters
@@ -198,32 +243,20 @@ def settling_lower_bound(test_arm, impact, u_limit: float, bound: float = math.r
         The known impact (at ``test_arm.force_position``).
     u_limit : float
         Command limit +- [N m].
-    bound : float
-        Settling band [rad] (default 1 deg).
-    input_dt : float, optional
-        Input (hold) period [s]; default the arm's controller period.
-    check_dt : float
-        Check period [s], a whole multiple of ``input_dt``.
-    horizon : float
-        Last check instant [s].
-    output_row : int
-        Row of ``C_out`` to bound (2: the tip angle).
-    lp : str
-        ``"blocks"`` (default): each question decided on the block-input LP and its dual bound
-        (module text); ``"full"``: every question by the full LP (the reference, slower).
+    options : BoundOptions, optional
+        The band, the input and check periods, the horizon, the output and the LP (default: 1 deg,
+        the arm's period, 20 ms, 4 s, the tip angle, ``"blocks"``).
     """
-    if lp not in ("blocks", "full"):
-        raise ConfigError("lp", lp, 'one of "blocks", "full"')
-    input_dt = test_arm.arm.sensors.dt if input_dt is None else float(input_dt)
-    for name, v in (("u_limit", u_limit), ("bound", bound), ("input_dt", input_dt), ("check_dt", check_dt),
-                    ("horizon", horizon)):
-        if not (np.isfinite(v) and v > 0):
-            raise ConfigError(name, v, "a finite value > 0")
+    opts = BoundOptions() if options is None else options
+    if not isinstance(opts, BoundOptions):
+        raise ConfigError("options", type(opts).__name__, "a BoundOptions")
+    bound, check_dt, horizon, output_row, lp = opts.bound, opts.check_dt, opts.horizon, opts.output_row, opts.lp
+    input_dt = test_arm.arm.sensors.dt if opts.input_dt is None else float(opts.input_dt)
+    if not (np.isfinite(u_limit) and u_limit > 0):
+        raise ConfigError("u_limit", u_limit, "a finite value > 0")
     ratio = check_dt / input_dt
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ConfigError("check_dt", check_dt, f"a whole multiple of input_dt = {input_dt:g} s")
-    if horizon < 2 * check_dt:
-        raise ConfigError("horizon", horizon, f"at least two check periods ({2 * check_dt:g} s)")
     step = int(round(ratio))
     n_chk = int(math.floor(horizon / check_dt + 1e-9))
     n_in = n_chk * step

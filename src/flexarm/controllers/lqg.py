@@ -45,7 +45,7 @@ from ..errors import ConfigError
 from ..linear import LinearModel, zoh
 from .base import DiscreteController, DiscreteMatrices, check_common
 
-__all__ = ["LQG", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights", "MeasurementModel"]
+__all__ = ["LQG", "LQGParts", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights", "MeasurementModel"]
 
 log = logging.getLogger(__name__)
 
@@ -147,7 +147,7 @@ class MeasurementModel:
     delay: int = 0
 
 
-def _with_sensors(Phi, G, Cq, T, sensors: MeasurementModel, dt: float, A, Bu, Bd):
+def _with_sensors(T, sensors: MeasurementModel, dt: float, A, Bu, Bd):
     """The discrete model ``[z; xs; delay line]`` with the sensors driven by the plant (reduced
     coordinates ``x = T z``) and the measurement row of the delayed readings."""
     nz, ns, d = A.shape[0], sensors.A.shape[0], int(sensors.delay)
@@ -203,6 +203,33 @@ def _truncate(model: LinearModel, modes: int | None, B_dist):
     return A, Bu, Bd, Cq, Cv, T
 
 
+@dataclass(frozen=True, eq=False)
+class LQGParts:
+    """What :func:`design_lqg` computes for an :class:`LQG`: its discrete model, gains and integral action.
+
+    Attributes
+    ----------
+    Phi, Gam, Cy : numpy.ndarray
+        The controller's discrete model (state, input column, measured rows).
+    K : numpy.ndarray
+        ``(nx,)`` regulator row [N m per state unit].
+    L : numpy.ndarray
+        ``(nx, 3)`` Kalman gain (current-estimator form).
+    Kz : float
+        Gain on the integral state [N m/(rad s)] (0 without integral action).
+    int_weights : numpy.ndarray or None
+        ``(3,)`` the integrated angle combination (None: no integrator state).
+    """
+
+    Phi: np.ndarray
+    Gam: np.ndarray
+    Cy: np.ndarray
+    K: np.ndarray
+    L: np.ndarray
+    Kz: float = 0.0
+    int_weights: np.ndarray | None = None
+
+
 class LQG(DiscreteController):
     """Discrete LQG from the three tilt angles; build it with :func:`design_lqg`.
 
@@ -227,11 +254,12 @@ class LQG(DiscreteController):
         Last ``F`` (tip), ``u_raw``, ``u``.
     """
 
-    def __init__(self, Phi, Gam, Cy, K, L, dt, u_limit, theta_ref, weights, Kz: float = 0.0, int_weights=None):
-        self.Phi, self.Gam, self.Cy = Phi, Gam, Cy
-        self.K, self.L = K, L
-        self.Kz = float(Kz)
-        self.int_weights = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(3)
+    def __init__(self, parts: LQGParts, dt, u_limit, theta_ref, weights):
+        self.Phi, self.Gam, self.Cy = parts.Phi, parts.Gam, parts.Cy
+        self.K, self.L = parts.K, parts.L
+        self.Kz = float(parts.Kz)
+        w = parts.int_weights
+        self.int_weights = None if w is None else np.asarray(w, dtype=float).reshape(3)
         self.dt, self.u_limit, self.theta_ref = dt, u_limit, theta_ref
         self.weights = weights
         self.c = np.array([0.0, 0.0, 1.0])
@@ -365,7 +393,7 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
             K_z = np.linalg.solve(R + Gam_z[None, :] @ P @ Gam_z[:, None], Gam_z[None, :] @ P @ Phi_z)[0]
             K, Kz = K_z[:nx], float(K_z[nx])
         if sensors is not None:       # the observer's model: the arm, the sensors, the latency
-            Phi, G, Cmeas = _with_sensors(Phi, G, Cq, T, sensors, dt, A, Bu, Bd)
+            Phi, G, Cmeas = _with_sensors(T, sensors, dt, A, Bu, Bd)
             Gam, Gam_d = G[:, 0], G[:, 1]
             K = np.concatenate([K, np.zeros(Phi.shape[0] - nx)])
         W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d)
@@ -381,7 +409,7 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cmeas @ Phi)))
     log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
              rho_o)
-    return LQG(Phi, Gam, Cmeas, K, L, dt, u_limit, ref, weights, Kz=Kz, int_weights=w_int)
+    return LQG(LQGParts(Phi, Gam, Cmeas, K, L, Kz, w_int), dt, u_limit, ref, weights)
 
 
 def _with_input_disturbance(Phi, Gam, Cq, K, W, q_d):
