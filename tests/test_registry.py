@@ -189,9 +189,9 @@ def test_tables_round_trip_through_text(tmp_path):
 def test_the_experiment_on_an_arm_that_is_not_the_papers(other_ws):
     """Every case on a 3.6 m arm with 0.3 kg at the tip at 40 deg and 500 Hz sensors: the workspace
     builds its own fit, test arms and impact; the packaged gains run (said aloud by compare)."""
-    from flexarm.experiments import compare
+    from flexarm.experiments import CompareOptions, compare
 
-    res = compare(other_ws, duration=8.0, bound=False)
+    res = compare(other_ws, options=CompareOptions(duration=8.0, bound=False))
     assert res.cases == other_ws.cases()
     assert other_ws.impact.position == pytest.approx(0.5 * 3.6)
     assert res.results["free"].dt == pytest.approx(1 / 500.0)  # the arm's own rate where no table says

@@ -114,10 +114,10 @@ def test_verdicts_on_an_arm_that_is_not_the_papers():
     """The 6 m pruning boom: the paper-tuned order-4 ADRC fails (its unlimited loop is unstable: it
     diverges or sits at the limit), the tuned PID never settles in 100 s (its loop is stable, only
     slow), and compare says so in its verdicts."""
-    from flexarm.experiments import compare
+    from flexarm.experiments import CompareOptions, compare
 
     ws = Workspace(load_arm(BOOM))
-    res = compare(ws, ("adrc4_tuned", "pid_tuned", "lqr"), 100.0, bound=False, offsets=False)
+    res = compare(ws, ("adrc4_tuned", "pid_tuned", "lqr"), CompareOptions(100.0, bound=False, offsets=False))
     v = res.verdicts
     assert v["adrc4_tuned"].failed and v["adrc4_tuned"].growth_rate > 1.0
     assert v["pid_tuned"].outcome == "not settled within the run" and v["pid_tuned"].growth_rate < 0

@@ -45,6 +45,7 @@ _EXPORTS = {
     "build_linearised_arm": "flexarm.plant", "simulate": "flexarm.sim", "SimulationResult": "flexarm.sim",
     # the experiments on one arm
     "Workspace": "flexarm.experiments", "run_case": "flexarm.experiments", "compare": "flexarm.experiments",
+    "CompareOptions": "flexarm.experiments",
     "impact_experiment": "flexarm.experiments",
     "run_metrics": "flexarm.analysis.metrics", "loop_analysis": "flexarm.analysis.frequency",
     "nyquist_response": "flexarm.analysis.nyquist",

@@ -122,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
 
         require_exudyn()
     from ..analysis.metrics import sensor_error_deg
-    from ..experiments import compare
+    from ..experiments import CompareOptions, compare
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
     from ._cases import tuned_for, tuned_label, warn_tuned_elsewhere
@@ -140,8 +140,9 @@ def run(args: argparse.Namespace) -> int:
         else:
             progress(f"[{i + 1}/{n}] {stage:<12} ({time.perf_counter() - started:5.1f} s)")
 
-    res = compare(ws, None, args.duration, dt=args.dt, reference=args.reference, bound=not args.no_bound,
-                  progress=show, plant=args.plant, cross_plant=args.cross_plant, workers=args.workers)
+    options = CompareOptions(args.duration, dt=args.dt, reference=args.reference, bound=not args.no_bound,
+                             plant=args.plant, cross_plant=args.cross_plant, workers=args.workers)
+    res = compare(ws, None, options, progress=show)
     cases, impact, results = res.cases, ws.impact, res.results
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")

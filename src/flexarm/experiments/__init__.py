@@ -9,12 +9,12 @@
   the nonlinear three-rod mechanism).
 """
 
-from .impact import (LOAD_STEP, TIP_LOAD, CompareResult, LoadOffsets, case_verdict, compare, impact_experiment,
-                     load_offsets, run_case)
+from .impact import (LOAD_STEP, TIP_LOAD, CompareOptions, CompareResult, LoadOffsets, case_verdict, compare,
+                     impact_experiment, load_offsets, run_case)
 from .move_schedule import ScheduleStudy, elevation_study
 from .moves import PROFILES, MoveMetrics, MoveResult, run_move
 from .workspace import REFERENCES, Workspace, experiment_impact
 
-__all__ = ["Workspace", "REFERENCES", "experiment_impact", "run_case", "compare", "impact_experiment",
+__all__ = ["Workspace", "REFERENCES", "experiment_impact", "run_case", "compare", "CompareOptions", "impact_experiment",
            "load_offsets", "case_verdict", "CompareResult", "LoadOffsets", "LOAD_STEP", "TIP_LOAD", "run_move",
            "MoveResult", "MoveMetrics", "PROFILES", "elevation_study", "ScheduleStudy"]

@@ -14,6 +14,7 @@ settling time (:func:`flexarm.analysis.bounds.settling_lower_bound`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
@@ -23,7 +24,7 @@ from ..controllers.specs import ControllerSpec
 from ..errors import ConfigError
 from .workspace import Workspace, as_workspace, case_spec
 
-__all__ = ["run_case", "compare", "impact_experiment", "load_offsets", "case_verdict", "CompareResult", "LoadOffsets",
+__all__ = ["run_case", "compare", "CompareOptions", "impact_experiment", "load_offsets", "case_verdict", "CompareResult", "LoadOffsets",
            "LOAD_STEP", "TIP_LOAD"]
 
 #: The unmodelled root torque [N m] whose static effect on the tip :func:`compare` reports.
@@ -186,30 +187,24 @@ def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_ma
     return LoadOffsets(root, tip)
 
 
-def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt: float | None = None,
-            reference="static", bound: bool = True, offsets: bool = True, load_step: float = LOAD_STEP,
-            tip_load: float = TIP_LOAD, gains=None, progress: Callable | None = None, plant: str = "linear",
-            cross_plant: bool = False, workers: int = 1, exudyn_options=None, **kwargs) -> CompareResult:
-    """Run the experiment's cases with one impact, their load offsets and the lower bound.
+@dataclass(frozen=True, eq=False)
+class CompareOptions:
+    """How :func:`compare` runs the experiment (checked once, here).
 
-    Parameters
+    Attributes
     ----------
-    arm : ArmSpec or Workspace
-    cases : sequence of str, optional
-        Default: every case the workspace can run (:meth:`Workspace.cases`).
     duration : float
         Simulated time per case [s].
-    dt, reference, gains, **kwargs
-        As for :func:`run_case`.
+    dt : float, optional
+        Controller sample period [s] (default: each spec's, else the arm's sensor period).
+    reference : str or array_like
+        The controllers' target (:meth:`Workspace.theta_ref`).
     bound : bool
-        Compute the lower bound (a few seconds).
+        Compute the actuator limit's lower bound on the settling time (a few seconds).
     offsets : bool
         Compute the load offsets.
     load_step, tip_load : float
         The root torque [N m] and the tip mass [kg] of the load offsets.
-    progress : callable, optional
-        ``progress(stage, index, count)`` before each case (``stage`` its name) and before the bound
-        (``stage = "bound"``).
     plant : str
         ``"linear"`` (the test arm) or ``"exudyn"`` (:func:`flexarm.experiments.exudyn.impact_experiment_exudyn`,
         with the arm file's damping on both).
@@ -219,45 +214,107 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
         Processes for the Exudyn runs.
     exudyn_options : ExudynOptions, optional
     """
-    from ..analysis.metrics import run_metrics
-    from .exudyn import PLANTS, impact_experiment_exudyn
-    from .exudyn import cross_plant as plant_gaps
 
-    if plant not in PLANTS:
-        raise ConfigError("plant", plant, f"one of {', '.join(PLANTS)}")
+    duration: float = 100.0
+    dt: float | None = None
+    reference: object = "static"
+    bound: bool = True
+    offsets: bool = True
+    load_step: float = LOAD_STEP
+    tip_load: float = TIP_LOAD
+    plant: str = "linear"
+    cross_plant: bool = False
+    workers: int = 1
+    exudyn_options: object = None
+
+    def __post_init__(self):
+        from .exudyn import PLANTS
+
+        if self.plant not in PLANTS:
+            raise ConfigError("plant", self.plant, f"one of {', '.join(PLANTS)}")
+        for name in ("duration", "dt"):
+            v = getattr(self, name)
+            if v is None and name == "dt":
+                continue
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ConfigError(name, v, "a finite time > 0 s")
+        if isinstance(self.load_step, bool) or not (isinstance(self.load_step, (int, float))
+                                                    and math.isfinite(self.load_step)):
+            raise ConfigError("load_step", self.load_step, "a finite root torque [N m]")
+        if isinstance(self.tip_load, bool) or not (isinstance(self.tip_load, (int, float))
+                                                   and math.isfinite(self.tip_load) and self.tip_load >= 0):
+            raise ConfigError("tip_load", self.tip_load, "a tip mass >= 0 kg")
+        if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
+            raise ConfigError("workers", self.workers, "a whole number of processes >= 1")
+        for name in ("bound", "offsets", "cross_plant"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(name, getattr(self, name), "true or false")
+
+
+def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None = None, *, gains=None,
+            progress: Callable | None = None, **run) -> CompareResult:
+    """Run the experiment's cases with one impact, their load offsets and the lower bound.
+
+    Parameters
+    ----------
+    arm : ArmSpec or Workspace
+    cases : sequence of str, optional
+        Default: every case the workspace can run (:meth:`Workspace.cases`).
+    options : CompareOptions, optional
+        The duration, period, target, plant and what to add to the runs (default: 100 s, the
+        linear plant, the bound and the offsets).
+    gains : GainsFile, str or Path, optional
+        As for :func:`run_case`.
+    progress : callable, optional
+        ``progress(stage, index, count)`` before each case (``stage`` its name) and before the bound
+        (``stage = "bound"``).
+    **run
+        Further options of :func:`run_case` on the linear plant (``sensors``, ``actuator``, ...).
+    """
+    from ..analysis.metrics import run_metrics
+    from .exudyn import cross_plant as plant_gaps
+    from .exudyn import impact_experiment_exudyn
+
+    opts = CompareOptions() if options is None else options
+    if not isinstance(opts, CompareOptions):
+        raise ConfigError("options", type(opts).__name__, "a CompareOptions")
+    duration, dt, reference, plant = opts.duration, opts.dt, opts.reference, opts.plant
     ws = as_workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
     ws.design_model()  # a design model that cannot be fitted fails here, before any run
-    both = cross_plant or plant == "exudyn"
+    both = opts.cross_plant or plant == "exudyn"
     linear, exudyn = {}, {}
     for i, case in enumerate(names):
         if progress is not None and plant == "linear":
             progress(case, i, len(names))
-        linear[case] = run_case(ws, case, duration, dt=dt, reference=reference, **kwargs)
+        linear[case] = run_case(ws, case, duration, dt=dt, reference=reference, **run)
     if both:
-        exudyn = impact_experiment_exudyn(ws, names, duration, workers=workers, progress=progress, dt=dt,
-                                          reference=reference, options=exudyn_options)
+        exudyn = impact_experiment_exudyn(ws, names, duration, workers=opts.workers, progress=progress, dt=dt,
+                                          reference=reference, options=opts.exudyn_options)
     results, other = (linear, exudyn) if plant == "linear" else (exudyn, linear)
     metrics, offs, verdicts = {}, {}, {}
     for case in names:
         metrics[case] = run_metrics(results[case])
         spec, _ = case_spec(ws, case, dt)
         controller = ws.controller(spec, reference)
-        verdicts[case] = case_verdict(ws, controller, results[case], sensors=kwargs.get("sensors"),
-                                      actuator=kwargs.get("actuator"), metrics=metrics[case])
-        if offsets:
-            offs[case] = load_offsets(ws, controller, load_step, tip_load)
+        verdicts[case] = case_verdict(ws, controller, results[case], sensors=run.get("sensors"),
+                                      actuator=run.get("actuator"), metrics=metrics[case])
+        if opts.offsets:
+            offs[case] = load_offsets(ws, controller, opts.load_step, opts.tip_load)
     lower = None
-    if bound:
+    if opts.bound:
         from ..analysis.bounds import settling_lower_bound
 
         if progress is not None:
             progress("bound", len(names), len(names))
         lower = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.command_limit)
-    return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, load_step, tip_load, verdicts,
+    return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, opts.load_step,
+                         opts.tip_load, verdicts,
                          plant, other if both else {}, plant_gaps(linear, exudyn) if both else {})
 
 
-def impact_experiment(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, progress=None, **kwargs) -> dict:
+def impact_experiment(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None = None, *, gains=None,
+                      progress=None, **run) -> dict:
     """The runs of :func:`compare` alone: ``{case: SimulationResult}`` (no offsets, no bound)."""
-    return dict(compare(arm, cases, duration, bound=False, offsets=False, progress=progress, **kwargs).results)
+    opts = dataclasses.replace(CompareOptions() if options is None else options, bound=False, offsets=False)
+    return dict(compare(arm, cases, opts, gains=gains, progress=progress, **run).results)
