@@ -158,3 +158,67 @@ def test_the_layer_check_catches_an_upward_or_sideways_import(edge, expected):
 
 def test_the_cycle_check_catches_a_cycle():
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+# ----------------------------------------------------------------------------- parameter lists
+
+#: At most this many parameters per function (``self``/``cls`` not counted, ``*args``/``**kwargs`` counted
+#: one each); more go into a frozen option object checked once.
+MAX_PARAMETERS = 8
+
+#: The functions allowed more, each with its reason (``module:qualified name``).
+PARAMETER_ALLOWLIST = {
+    "flexarm.sim._kernel:_run_loop": "the numba kernel: nopython code takes arrays and scalars, not objects",
+    "flexarm.sim.loop:simulate": "being moved to option objects",
+    "flexarm.sim.loop:_run_compiled": "being moved to option objects (simulate's compiled branch)",
+    "flexarm.sim.loop:_run_reference": "being moved to option objects (simulate's reference branch)",
+    "flexarm.experiments.impact:run_case": "being moved to option objects",
+    "flexarm.experiments.moves:run_move": "being moved to option objects",
+    "flexarm.sim.exudyn_loop:simulate_exudyn": "being moved to option objects (simulate's twin on Exudyn)",
+    "flexarm.experiments.exudyn:run_case_exudyn": "being moved to option objects (run_case's twin on Exudyn)",
+}
+
+
+def _parameter_counts(source: str):
+    """``(qualified name, parameter count)`` of every function in ``source``."""
+    out = []
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                a = child.args
+                names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs if x.arg not in ("self", "cls")]
+                out.append((prefix + child.name, len(names) + (a.vararg is not None) + (a.kwarg is not None)))
+                visit(child, prefix + child.name + ".")
+            elif isinstance(child, ast.ClassDef):
+                visit(child, prefix + child.name + ".")
+            else:
+                visit(child, prefix)
+
+    visit(ast.parse(source), "")
+    return out
+
+
+def _long_parameter_lists():
+    found = {}
+    for name, path in sorted(_modules().items()):
+        for qual, n in _parameter_counts(path.read_text(encoding="utf-8")):
+            if n > MAX_PARAMETERS:
+                found[f"{name}:{qual}"] = n
+    return found
+
+
+def test_no_function_has_more_than_eight_parameters_outside_the_allowlist():
+    found = _long_parameter_lists()
+    bad = [f"{k} ({n} parameters)" for k, n in found.items() if k not in PARAMETER_ALLOWLIST]
+    assert not bad, ("functions with more than eight parameters (put them in a frozen option object, or name them "
+                     "in PARAMETER_ALLOWLIST with the reason):\n" + "\n".join(bad))
+    stale = sorted(set(PARAMETER_ALLOWLIST) - set(found))
+    assert not stale, "allowlisted functions that no longer have more than eight parameters: " + ", ".join(stale)
+    assert all(reason.strip() for reason in PARAMETER_ALLOWLIST.values())
+
+
+def test_the_parameter_count_sees_methods_nested_functions_and_star_arguments():
+    src = ("def f(a, b, *c, d=1, **e):\n    def g(x): pass\n"
+           "class K:\n    def m(self, a, b, c, d, e, f, g, h, i): pass\n    @classmethod\n    def n(cls): pass\n")
+    assert _parameter_counts(src) == [("f", 5), ("f.g", 1), ("K.m", 9), ("K.n", 0)]
