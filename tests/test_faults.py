@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from flexarm.arm import SensorFaultSpec
 from flexarm.controllers import sensor_faults as sf
 from flexarm.controllers.registry import case_names
 from flexarm.errors import ConfigError, InputTypeError
@@ -388,7 +389,8 @@ FAULTS = dict(dropout_rate=4.0, dropout_burst=0.015, nan_frame_rate=10.0, stuck_
 def _with_faults(arm, **changes):
     import dataclasses
 
-    return dataclasses.replace(arm, sensors=dataclasses.replace(arm.sensors, **{**FAULTS, **changes}))
+    return dataclasses.replace(arm, sensors=dataclasses.replace(arm.sensors,
+                                                                faults=SensorFaultSpec(**{**FAULTS, **changes})))
 
 
 def test_arm_file_fault_options_parse_and_are_checked():
@@ -397,7 +399,7 @@ def test_arm_file_fault_options_parse_and_are_checked():
 
     text = default_arm_text().replace("seed = 0", "seed = 0\ndropout_rate = 2.5\ndropout_burst = 0.01\n"
                                       "nan_frame_rate = 1.0\nstuck_sensor = 3\nstuck_at = 1.5\nfaults_until = 4.0", 1)
-    f = faults_from_arm(parse_arm(text))
+    f = faults_from_arm(parse_arm(text)).spec
     assert (f.dropout_rate, f.dropout_burst, f.nan_frame_rate, f.stuck_sensor, f.stuck_at, f.faults_until) == (
         2.5, 0.01, 1.0, 3, 1.5, 4.0)
     for bad, field in (("stuck_sensor = 4", "sensors.stuck_sensor"), ("dropout_rate = -1.0", "sensors.dropout_rate"),
@@ -409,11 +411,12 @@ def test_arm_file_fault_options_parse_and_are_checked():
 def test_fault_plan_is_seeded_and_follows_its_options():
     from flexarm.plant.sensor_faults import DROP, STUCK, SensorFaults
 
-    f = SensorFaults(dropout_rate=5.0, dropout_burst=0.01, nan_frame_rate=20.0, stuck_sensor=3, stuck_at=1.0,
-                     stuck_for=0.5, faults_from=0.5, faults_until=3.0, seed=4)
+    spec = SensorFaultSpec(dropout_rate=5.0, dropout_burst=0.01, nan_frame_rate=20.0, stuck_sensor=3, stuck_at=1.0,
+                           stuck_for=0.5, faults_from=0.5, faults_until=3.0)
+    f = SensorFaults(spec, seed=4)
     p = f.plan(5001, 1e-3)
     np.testing.assert_array_equal(p, f.plan(5001, 1e-3))
-    assert not np.array_equal(p, SensorFaults(**{**f.__dict__, "seed": 5}).plan(5001, 1e-3))
+    assert not np.array_equal(p, SensorFaults(spec, seed=5).plan(5001, 1e-3))
     assert np.all(p[:500] == 0) and np.all(p[3010:, :2] == 0)          # the window (bursts end by 3.0 s)
     assert np.all(p[1000:1500, 2] == STUCK) and not np.any(p[1500:, 2] == STUCK)
     frames = np.all(p == DROP, axis=1).sum()
@@ -474,8 +477,8 @@ def test_stuck_sensor_under_noise_on_a_non_paper_arm(other_arm):
     from flexarm.experiments import Workspace, run_case
 
     arm = dataclasses.replace(other_arm, sensors=dataclasses.replace(
-        other_arm.sensors, noise=math.radians(0.01), quantisation=math.radians(0.001), seed=3, stuck_sensor=1,
-        stuck_at=0.8, stuck_for=0.6))
+        other_arm.sensors, noise=math.radians(0.01), quantisation=math.radians(0.001), seed=3,
+        faults=SensorFaultSpec(stuck_sensor=1, stuck_at=0.8, stuck_for=0.6)))
     ws = Workspace(arm)
     com = run_case(ws, "lqr", 3.0)
     ref = run_case(ws, "lqr", 3.0, method="reference")

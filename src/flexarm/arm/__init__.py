@@ -30,7 +30,8 @@ Variants are made with :func:`dataclasses.replace`, e.g.
 ``replace(arm, elevation=np.radians(45))`` or :meth:`ArmSpec.with_tip_mass`.
 
 The package's modules, one concept each: :mod:`~flexarm.arm.spec` (the frozen specs of the arm and
-its parts), :mod:`~flexarm.arm.drive` (the luffing drive and the chassis),
+its parts), :mod:`~flexarm.arm.drive` (the luffing drive and the chassis), :mod:`~flexarm.arm.sensor_faults`
+(the injected sensor faults' spec),
 :mod:`~flexarm.arm.schema` (the file's tables and keys: required or default, type and range),
 :mod:`~flexarm.arm.plausible` (plausible ranges with the unit slips, the whole arm's checks, the
 drive's strength), :mod:`~flexarm.arm.derived` (the values derived from the arm itself),
@@ -53,6 +54,7 @@ from .plausible import (FIRST_FREQUENCY_HZ as FIRST_FREQUENCY_HZ, MAX_ROOT_TO_BE
 from .reading import default_arm, example_arm, load_arm, parse_arm
 from .schema import (DAMPING_MODELS, DRIVE_SCHEMA as DRIVE_SCHEMA, MAX_ELEMENTS, REQUIRED_TABLES as REQUIRED_TABLES,
                      SCHEMA as SCHEMA, SECTION_KEYS as SECTION_KEYS, Rule as Rule)
+from .sensor_faults import SensorFaultSpec
 from .spec import ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec, RootSpec, Section, SensorSpec
 from .toml_input import MAX_DEPTH, MAX_FILE_BYTES, MAX_STRING, parse_toml, read_toml
 
@@ -64,6 +66,7 @@ __all__ = [
     "CylinderSpec",
     "ActuatorSpec",
     "SensorSpec",
+    "SensorFaultSpec",
     "ImpactSpec",
     "DriveSpec",
     "ChassisSpec",

@@ -16,6 +16,7 @@ from ..errors import ConfigError
 from .derived import DEFAULT_MODAL_RATIO, DERIVED_RULES, _derived_defaults
 from .drive import DRIVE_KEYS, ChassisSpec, DriveSpec
 from .files import default_arm_text, example_arm_text
+from .sensor_faults import FAULT_KEYS, SensorFaultSpec
 from .plausible import PLAUSIBLE, ZERO_OR_AT_LEAST, _check_elevation_unit, _check_plausible_arm, _plausible, check_drive
 from .schema import REQUIRED_TABLES, SCHEMA, SECTION_KEYS
 from .spec import ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec, RootSpec, Section, SensorSpec
@@ -196,8 +197,7 @@ def _build(doc: dict, source: str) -> ArmSpec:
             gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
             misalignment=math.radians(s["misalignment_deg"]),
             accel_gate=s["accel_gate"],
-            **{k: s[k] for k in ("dropout_rate", "dropout_burst", "nan_frame_rate", "stuck_sensor", "stuck_at",
-                                 "stuck_for", "faults_from", "faults_until")},
+            faults=SensorFaultSpec(**{k: s[k] for k in FAULT_KEYS}),
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),
                           imp["peak_force"]),

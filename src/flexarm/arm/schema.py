@@ -12,10 +12,13 @@ from typing import Any, Callable
 
 from ..errors import ConfigError
 from .drive import DRIVE_TYPES, DriveSpec
+from .sensor_faults import SensorFaultSpec
 
 
 #: The beam damping models of ``[damping] model`` (:mod:`flexarm.plant.damping_models`).
 DAMPING_MODELS = ("modal", "kelvin_voigt", "rayleigh")
+
+_FAULTS = SensorFaultSpec()
 
 # A key's rule: (required, default, check).  ``check(field, value)`` returns the SI value.
 Rule = tuple[bool, Any, Callable[[str, Any], Any]]
@@ -166,15 +169,16 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
         "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
         "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
-        # injected sensor faults (flexarm.plant.sensor_faults)
-        "dropout_rate": (False, 0.0, _between(0.0, 1.0e4)),
-        "dropout_burst": (False, 0.0, _between(0.0, 10.0)),
-        "nan_frame_rate": (False, 0.0, _between(0.0, 1.0e4)),
-        "stuck_sensor": (False, 0, lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
-        "stuck_at": (False, 0.0, _between(0.0, 1.0e6)),
-        "stuck_for": (False, 0.0, _between(0.0, 1.0e6)),
-        "faults_from": (False, 0.0, _between(0.0, 1.0e6)),
-        "faults_until": (False, 0.0, _between(0.0, 1.0e6)),
+        # injected sensor faults (flexarm.arm.sensor_faults; their defaults are the spec's)
+        "dropout_rate": (False, _FAULTS.dropout_rate, _between(0.0, 1.0e4)),
+        "dropout_burst": (False, _FAULTS.dropout_burst, _between(0.0, 10.0)),
+        "nan_frame_rate": (False, _FAULTS.nan_frame_rate, _between(0.0, 1.0e4)),
+        "stuck_sensor": (False, _FAULTS.stuck_sensor,
+                         lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
+        "stuck_at": (False, _FAULTS.stuck_at, _between(0.0, 1.0e6)),
+        "stuck_for": (False, _FAULTS.stuck_for, _between(0.0, 1.0e6)),
+        "faults_from": (False, _FAULTS.faults_from, _between(0.0, 1.0e6)),
+        "faults_until": (False, _FAULTS.faults_until, _between(0.0, 1.0e6)),
         "accel_gate": (False, None, _between(0.0, 10.0)),
     },
     "impact": {

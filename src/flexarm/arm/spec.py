@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 
 from ..errors import ConfigError
 from .drive import ChassisSpec, DriveSpec
+from .sensor_faults import SensorFaultSpec
 from .schema import DAMPING_MODELS, _check_range, _nonnegative, _number, _one_of
 
 
@@ -177,11 +178,10 @@ class SensorSpec:
         Mounting misalignment of the sensor frames [rad].
     accel_gate : float or None
         Acceleration rejection of the fusion, a fraction of g (0: off).
-    dropout_rate, dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from, faults_until
-        Sensor faults injected in simulations (:mod:`flexarm.plant.sensor_faults`): dropouts per
-        second per sensor [1/s] and their length [s], whole NaN frames per second [1/s], a stuck
-        sensor (1 rod 1, 2 A2, 3 tip; 0 none) from ``stuck_at`` [s] for ``stuck_for`` [s] (0: to
-        the end), the window of the random faults [s] (``faults_until = 0``: to the end).
+    faults : SensorFaultSpec
+        Sensor faults injected in simulations (:mod:`flexarm.arm.sensor_faults`; the file's keys
+        ``dropout_rate``, ``dropout_burst``, ``nan_frame_rate``, ``stuck_sensor``, ``stuck_at``,
+        ``stuck_for``, ``faults_from``, ``faults_until`` in ``[sensors]``); default none.
     """
 
     rate: float = 1000.0
@@ -198,14 +198,7 @@ class SensorSpec:
     gyro_bias: float | None = None
     misalignment: float = 0.0
     accel_gate: float | None = None
-    dropout_rate: float = 0.0
-    dropout_burst: float = 0.0
-    nan_frame_rate: float = 0.0
-    stuck_sensor: int = 0
-    stuck_at: float = 0.0
-    stuck_for: float = 0.0
-    faults_from: float = 0.0
-    faults_until: float = 0.0
+    faults: SensorFaultSpec = field(default_factory=SensorFaultSpec)
 
     @property
     def dt(self) -> float:

@@ -93,6 +93,11 @@ def _sensors(key: str, scale: float = 1.0, kind=float):
     return lambda arm, v: replace(arm, sensors=replace(arm.sensors, **{key: kind(v * scale)}))
 
 
+def _sensor_faults(key: str, kind=float):
+    return lambda arm, v: replace(arm, sensors=replace(arm.sensors, faults=replace(arm.sensors.faults,
+                                                                                   **{key: kind(v)})))
+
+
 def _impact(key: str, scale: float = 1.0):
     return lambda arm, v: replace(arm, impact=replace(arm.impact, **{key: v * scale}))
 
@@ -131,16 +136,16 @@ DIMENSIONS: dict[str, Dimension] = {d.name: d for d in (
     Dimension("sensors.quantisation_deg", "deg", 0.0, 10.0, _sensors("quantisation", _DEG),
               "tilt sensors' resolution"),
     Dimension(NOISE_SEED, "-", 0, 2**32 - 1, _sensors("seed", 1, int), "seed of the sensor noise", integer=True),
-    Dimension("sensors.dropout_rate", "1/s", 0.0, 1.0e4, _sensors("dropout_rate"),
+    Dimension("sensors.dropout_rate", "1/s", 0.0, 1.0e4, _sensor_faults("dropout_rate"),
               "sensor dropouts (NaN readings) started per second, per sensor"),
-    Dimension("sensors.dropout_burst", "s", 0.0, 10.0, _sensors("dropout_burst"), "length of each dropout"),
-    Dimension("sensors.nan_frame_rate", "1/s", 0.0, 1.0e4, _sensors("nan_frame_rate"),
+    Dimension("sensors.dropout_burst", "s", 0.0, 10.0, _sensor_faults("dropout_burst"), "length of each dropout"),
+    Dimension("sensors.nan_frame_rate", "1/s", 0.0, 1.0e4, _sensor_faults("nan_frame_rate"),
               "whole NaN frames (all three sensors) per second"),
-    Dimension("sensors.stuck_sensor", "-", 0, 3, _sensors("stuck_sensor", 1, int),
+    Dimension("sensors.stuck_sensor", "-", 0, 3, _sensor_faults("stuck_sensor", int),
               "the sensor that sticks (1 rod 1, 2 A2, 3 tip; 0 none)", integer=True),
-    Dimension("sensors.stuck_at", "s", 0.0, 1.0e6, _sensors("stuck_at"), "when it sticks"),
-    Dimension("sensors.stuck_for", "s", 0.0, 1.0e6, _sensors("stuck_for"), "for how long (0: to the end)"),
-    Dimension("sensors.faults_until", "s", 0.0, 1.0e6, _sensors("faults_until"),
+    Dimension("sensors.stuck_at", "s", 0.0, 1.0e6, _sensor_faults("stuck_at"), "when it sticks"),
+    Dimension("sensors.stuck_for", "s", 0.0, 1.0e6, _sensor_faults("stuck_for"), "for how long (0: to the end)"),
+    Dimension("sensors.faults_until", "s", 0.0, 1.0e6, _sensor_faults("faults_until"),
               "dropouts and NaN frames start before this time (0: to the end)"),
     Dimension("actuator.torque_limit", "N m", 0.0, _INF, lambda a, v: replace(a, actuator=replace(a.actuator,
               torque_limit=v)), "the drive's torque limit about the holding torque", low_open=True),
