@@ -44,7 +44,7 @@ from __future__ import annotations
 
 from .derived import (ACTUATOR_LIMIT_FRACTION, CYLINDER_DAMPING_RATIO as CYLINDER_DAMPING_RATIO,
                       CYLINDER_FREQUENCY_MULTIPLE as CYLINDER_FREQUENCY_MULTIPLE,
-                      DEFAULT_MODAL_RATIO as DEFAULT_MODAL_RATIO, DERIVED_RULES as DERIVED_RULES,
+                      DERIVED_RULES as DERIVED_RULES,
                       first_frequency_estimate, holding_torque_estimate, rigid_holding_torque)
 from .drive import DRIVE_KEYS, DRIVE_TYPES, ChassisSpec, DriveSpec
 from .files import EXAMPLES, TEMPLATE_DERIVED as TEMPLATE_DERIVED, arm_template_text, default_arm_text, example_arm_text
@@ -55,7 +55,8 @@ from .reading import default_arm, example_arm, load_arm, parse_arm
 from .schema import (DAMPING_MODELS, DRIVE_SCHEMA as DRIVE_SCHEMA, MAX_ELEMENTS, REQUIRED_TABLES as REQUIRED_TABLES,
                      SCHEMA as SCHEMA, SECTION_KEYS as SECTION_KEYS, Rule as Rule)
 from .sensor_faults import SensorFaultSpec
-from .spec import ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec, RootSpec, Section, SensorSpec
+from .spec import (DEFAULT_MODAL_RATIO as DEFAULT_MODAL_RATIO, ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec,
+                   RootSpec, Section, SensorSpec)
 from .toml_input import MAX_DEPTH, MAX_FILE_BYTES, MAX_STRING, parse_toml, read_toml
 
 __all__ = [

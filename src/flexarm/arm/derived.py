@@ -20,9 +20,6 @@ ACTUATOR_LIMIT_FRACTION = 0.6
 #: frequency, with this damping ratio (the paper arm's assumed 5e4 N m/rad and 50 N m s/rad follow).
 CYLINDER_FREQUENCY_MULTIPLE = 10.0
 CYLINDER_DAMPING_RATIO = 0.025
-#: The default modal damping ratio: light structural damping (the paper arm's calibrated value, an
-#: aluminium tube's free decay).
-DEFAULT_MODAL_RATIO = 0.0033
 
 #: How each derived default is found (printed with the value).
 DERIVED_RULES = {

@@ -13,13 +13,14 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
-from .derived import DEFAULT_MODAL_RATIO, DERIVED_RULES, _derived_defaults
+from .derived import DERIVED_RULES, _derived_defaults
 from .drive import DRIVE_KEYS, ChassisSpec, DriveSpec
 from .files import default_arm_text, example_arm_text
 from .sensor_faults import FAULT_KEYS, SensorFaultSpec
 from .plausible import PLAUSIBLE, ZERO_OR_AT_LEAST, _check_elevation_unit, _check_plausible_arm, _plausible, check_drive
 from .schema import REQUIRED_TABLES, SCHEMA, SECTION_KEYS
-from .spec import ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec, RootSpec, Section, SensorSpec
+from .spec import (DEFAULT_MODAL_RATIO, ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec, RootSpec, Section,
+                   SensorSpec)
 from .toml_input import parse_toml, read_toml
 
 

@@ -17,6 +17,11 @@ from .sensor_faults import SensorFaultSpec
 from .schema import DAMPING_MODELS, _check_range, _nonnegative, _number, _one_of
 
 
+#: The default modal damping ratio: light structural damping (the paper arm's calibrated value, an
+#: aluminium tube's free decay); an arm file without ``[damping] modal_ratio`` is given it.
+DEFAULT_MODAL_RATIO = 0.0033
+
+
 @dataclass(frozen=True)
 class Section:
     """Cross-section of the beam.
@@ -273,7 +278,7 @@ class ArmSpec:
     root: RootSpec
     beam: BeamSpec
     tip_mass: float = 0.0
-    modal_damping: float = 0.0033
+    modal_damping: float = DEFAULT_MODAL_RATIO
     damping_model: str = "modal"
     damping_coefficient: float | None = None
     cylinder: CylinderSpec = field(default_factory=lambda: CylinderSpec(5.0e4, 50.0))
