@@ -46,3 +46,18 @@ def other_arm(paper_arm):
 @pytest.fixture(scope="session")
 def other_ws(other_arm):
     return Workspace(other_arm)
+
+
+@pytest.fixture
+def without_exudyn(monkeypatch):
+    """Python as on a machine without Exudyn: importing ``exudyn`` (or a submodule) fails."""
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_exudyn(name, *args, **kwargs):
+        if name == "exudyn" or name.startswith("exudyn."):
+            raise ImportError("no exudyn")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_exudyn)

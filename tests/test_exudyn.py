@@ -8,7 +8,6 @@ free-decay trace and envelope, and per packaged design the below-1-deg time and 
 with the same (Kelvin-Voigt) damping on both (within 10 % or 0.3 s).
 """
 
-import builtins
 import math
 from dataclasses import replace
 
@@ -200,15 +199,7 @@ def test_bad_input_is_one_line(paper_arm):
         DampingModel("hysteretic", 0.01)
 
 
-def test_missing_exudyn_says_so_in_one_line(monkeypatch):
-    real_import = builtins.__import__
-
-    def no_exudyn(name, *args, **kwargs):
-        if name == "exudyn" or name.startswith("exudyn."):
-            raise ImportError("no exudyn")
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_exudyn)
+def test_missing_exudyn_says_so_in_one_line(without_exudyn):
     with pytest.raises(ConfigError) as err:
         require_exudyn()
     message = str(err.value)

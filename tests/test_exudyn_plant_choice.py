@@ -7,7 +7,6 @@ the linear plant's at small amplitude, and the Exudyn hold against the linear pl
 zero-order hold.
 """
 
-import builtins
 import json
 import math
 from dataclasses import replace
@@ -147,15 +146,7 @@ def test_compare_cross_plant_on_a_non_paper_arm(tmp_path, capsys):
         assert g["exudyn_peak_tip_deg"] == pytest.approx(g["linear_peak_tip_deg"], rel=0.1)
 
 
-def test_missing_exudyn_is_one_line_on_the_cli(monkeypatch, capsys):
-    real_import = builtins.__import__
-
-    def no_exudyn(name, *args, **kwargs):
-        if name == "exudyn" or name.startswith("exudyn."):
-            raise ImportError("no exudyn")
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_exudyn)
+def test_missing_exudyn_is_one_line_on_the_cli(without_exudyn, capsys):
     for argv in (["simulate", "--plant", "exudyn", "--duration", "1"],
                  ["compare", "--cross-plant", "--duration", "1", "--no-bound"]):
         assert main(argv) == 2
