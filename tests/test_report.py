@@ -42,13 +42,11 @@ class _Collect(HTMLParser):
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     """The report of a 3.2 m aluminium arm with two cases and a small sweep of it."""
-    from flexarm.sweep import load_spec, run_sweep
-
     base = tmp_path_factory.mktemp("report")
     (base / "arm.toml").write_text(OTHER_ARM)
     (base / "spec.toml").write_text('arm = "arm.toml"\ncases = ["free", "lqr"]\nsamples = 3\nduration = 1.0\n'
                                     '[vary]\ntip_mass = { uniform = [0.0, 0.4] }\n[pass]\nsettle_3deg_s = 1.0\n')
-    run_sweep(load_spec(base / "spec.toml"), base / "sweep", workers=1)
+    assert main(["sweep", str(base / "spec.toml"), "--out", str(base / "sweep"), "--workers", "1"]) == 0
     out = base / "report.html"
     assert main(["report", str(base / "arm.toml"), "--cases", "free,lqr", "--duration", "3",
                  "--sweep", str(base / "sweep"), "--out", str(out)]) == 0

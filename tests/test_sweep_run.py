@@ -90,8 +90,25 @@ def test_the_folder_holds_the_rows_and_the_summary(reference):
     assert all(r["passed"] == (r["stable"] and r["settle_1deg_s"] <= 0.9) for r in lqr)
     assert 0 < summary["cases"]["lqr"]["passed"] < 12, "the criteria should split this sweep"
     assert summary["cases"]["free"]["passed"] == 0                    # the free decay takes ~30 s
-    assert summary["figures"] == ["pass_rate.png", "settling.png"]
-    assert all((run.folder / f).stat().st_size > 10_000 for f in summary["figures"])
+    assert "figures" not in summary and not list(run.folder.glob("*.png"))   # the library draws, saves nothing
+
+
+def test_the_command_saves_the_figures_the_library_draws(reference, tmp_path):
+    import dataclasses
+    import shutil
+
+    from flexarm.cli.sweep import save_figures
+    from flexarm.sweep.figures import sweep_figures
+
+    spec, run, table = reference
+    run = dataclasses.replace(run, folder=Path(shutil.copytree(run.folder, tmp_path / "copy")))
+    drawn = sweep_figures(spec, table)
+    assert list(drawn) == ["pass_rate.png", "settling.png"]
+    assert all(len(fig.axes) >= len(spec.dimensions) for fig in drawn.values())   # a panel per dimension
+    saved = save_figures(spec, run)
+    assert saved.summary["figures"] == ["pass_rate.png", "settling.png"]
+    assert json.loads((run.folder / "summary.json").read_text())["figures"] == saved.summary["figures"]
+    assert all((run.folder / f).stat().st_size > 10_000 for f in saved.summary["figures"])
 
 
 def test_the_rows_do_not_depend_on_the_workers_nor_on_extending_the_sweep(reference, tmp_path):

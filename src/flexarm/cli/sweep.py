@@ -105,5 +105,25 @@ def run(args: argparse.Namespace) -> int:
     _last_shown[0] = -math.inf
     result = run_sweep(spec, out, args.scheduler, args.workers, progress=show_progress, on_start=started)
     end_progress()
+    result = save_figures(spec, result)
     emit(args, result.summary, _text(result))
     return 0
+
+
+def save_figures(spec, result):
+    """Draw the sweep's figures (:func:`flexarm.sweep.figures.sweep_figures`), save each as a PNG in its
+    folder and name them in its ``summary.json`` (``"figures"``); the run with that summary."""
+    import dataclasses
+
+    from ..sweep.figures import sweep_figures
+    from ..sweep.run import SUMMARY
+    from ..sweep.store import ResultStore, write_json_atomic
+    from ._figures import save_png
+
+    names = []
+    for name, fig in sweep_figures(spec, ResultStore(result.folder, spec).read()).items():
+        save_png(fig, result.folder / name)
+        names.append(name)
+    summary = {**result.summary, "figures": names}
+    write_json_atomic(result.folder / SUMMARY, summary)
+    return dataclasses.replace(result, summary=summary)

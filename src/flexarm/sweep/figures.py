@@ -7,7 +7,7 @@
   value, per case; runs that never settle (or diverge) are drawn as crosses on the top edge.
 
 Drawn as every flexarm figure is (:mod:`flexarm.plots`): ``*_plot(spec, table, ax=None) -> Figure``,
-nothing saved by the drawing; :func:`write_figures` is the sweep folder's writer of them.
+nothing saved by the drawing: ``flexarm sweep`` (:mod:`flexarm.cli.sweep`) saves them in the sweep's folder.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from ..plots.common import arm_label, given_axes, new_figure, wrapped
 from .dimensions import DIMENSIONS
 from .summary import case_columns, pass_rate_ci
 
-__all__ = ["pass_rate_plot", "settling_plot", "sweep_figures", "write_figures", "MAX_LEVELS", "BINS"]
+__all__ = ["pass_rate_plot", "settling_plot", "sweep_figures", "MAX_LEVELS", "BINS"]
 
 MAX_LEVELS = 12
 BINS = 8
@@ -144,12 +144,3 @@ def sweep_figures(spec, table) -> dict:
     if not spec.dimensions or table.num_rows == 0:
         return {}
     return {"pass_rate.png": pass_rate_plot(spec, table), "settling.png": settling_plot(spec, table)}
-
-
-def write_figures(spec, table, folder: Path) -> list[str]:
-    """Save :func:`sweep_figures` into the sweep's ``folder``; their file names."""
-    written = []
-    for name, fig in sweep_figures(spec, table).items():
-        fig.savefig(Path(folder) / name, format="png", dpi=110)
-        written.append(name)
-    return written

@@ -1,10 +1,11 @@
-"""A whole sweep: the folder, the samples still to run, the executor, the summary and its figures.
+"""A whole sweep: the folder, the samples still to run, the executor and the summary.
 
 :func:`run_sweep` checks the folder (:meth:`.store.ResultStore.open`: new, or the same sweep to
 resume), runs the samples whose rows are missing on the :class:`~.executor.Executor` (each worker
 designs the cases once, :func:`.job.build_worker`), writes each finished batch to Parquet as it
 arrives, and then summarises every row of the folder (:func:`.summary.summarise`,
-``summary.json``) with its figures.
+``summary.json``).  It draws and saves no figure: :func:`.figures.sweep_figures` draws them and
+``flexarm sweep`` saves them beside the summary.
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ from pathlib import Path
 from typing import Callable
 
 from .executor import Executor, Progress, WorkerSetup
-from .figures import write_figures
 from .job import build_worker, sample_rows
 from .spec import SweepSpec
 from .store import ResultStore, write_json_atomic
@@ -80,7 +80,6 @@ def run_sweep(spec: SweepSpec, out: str | Path, scheduler: str = "local", worker
 
     table = store.read()
     summary = summarise(spec, table)
-    summary["figures"] = write_figures(spec, table, store.folder)
     summary["wall_time_s"] = time.perf_counter() - started
     summary["ran_now"] = len(todo)
     write_json_atomic(store.folder / SUMMARY, summary)
