@@ -18,6 +18,13 @@ from flexarm.sim import simulate
 DT = 1e-3
 
 
+def _bare(kind, **values):
+    """A sensor of ``kind`` without noise, bias or gating (the physical values a test does not set
+    are otherwise the kind's preset values, :data:`flexarm.plant.sensors.PRESETS`)."""
+    base = dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0)
+    return Sensors(kind=kind, **{**base, **values})
+
+
 @pytest.fixture(scope="module")
 def locked():
     """Not the paper's arm: elevated, a tip mass, motor locked."""
@@ -33,7 +40,7 @@ def _first_mode(ta, amplitude):
 def test_at_rest_every_kind_reads_the_angle_plus_its_misalignment(locked):
     mu = math.radians(0.3)
     for kind in ("static", "dynamic"):
-        r = simulate(locked, None, 0.2, dt=DT, sensors=Sensors(kind=kind, misalignment=mu))
+        r = simulate(locked, None, 0.2, dt=DT, sensors=_bare(kind, misalignment=mu))
         np.testing.assert_allclose(r["meas1"], locked.static_angles[0] + mu, atol=1e-14)
         np.testing.assert_allclose(r["meas3"], locked.static_angles[2] + mu, atol=1e-14)
 
@@ -51,7 +58,7 @@ def test_static_inclinometer_reads_the_modal_acceleration(locked):
     gain = 1.0 - w1**2 * ux / (locked.arm.gravity * 1e-3)
     assert abs(gain - 1.0) > 0.3                                   # the acceleration error is large
     fc = 1000.0                                                     # a filter far above the mode
-    r = simulate(locked, None, 1.0, dt=1e-4, sensors=Sensors(kind="static", filter_hz=fc),
+    r = simulate(locked, None, 1.0, dt=1e-4, sensors=_bare("static", filter_hz=fc),
                  initial_state=x0)
     true = r["dtheta_tip"]
     meas = r["meas3"] - locked.static_angles[2]
@@ -69,15 +76,15 @@ def test_static_inclinometer_reads_the_modal_acceleration(locked):
 def test_dynamic_inclinometer_gyro_bias_offset_and_vibration(locked):
     """A gyro bias b offsets the complementary filter by b T; in vibration well above the
     crossover the fused angle follows the gyro (the acceleration leaks by 1 / |1 + j w1 T|)."""
-    s = Sensors(kind="dynamic", fusion_time=2.0, gyro_bias=math.radians(0.2), seed=5)
+    s = _bare("dynamic", fusion_time=2.0, gyro_bias=math.radians(0.2), seed=5)
     r = simulate(locked, None, 0.5, dt=DT, sensors=s)
     b = gyro_biases(s)
     assert np.all(np.abs(b) > 0)
     np.testing.assert_allclose(r["meas2"] - locked.static_angles[1], b[1] * 2.0, rtol=1e-9)
     x0, w1, _ = _first_mode(locked, 1e-3)
     T = 0.5        # the fused angle starts at the static reading: its transient exp(-t / T) is gone at t > 4 s
-    st = simulate(locked, None, 8.0, dt=DT, sensors=Sensors(kind="static", filter_hz=200.0), initial_state=x0)
-    dy = simulate(locked, None, 8.0, dt=DT, sensors=Sensors(kind="dynamic", filter_hz=200.0, fusion_time=T),
+    st = simulate(locked, None, 8.0, dt=DT, sensors=_bare("static", filter_hz=200.0), initial_state=x0)
+    dy = simulate(locked, None, 8.0, dt=DT, sensors=_bare("dynamic", filter_hz=200.0, fusion_time=T),
                   initial_state=x0)
     late = slice(4000, 8000)
     err_static = np.std(st["meas3"][late] - st["theta_tip"][late])
@@ -115,7 +122,7 @@ def test_arm_file_kind_and_presets():
     with pytest.raises(ConfigError, match=r'sensors\.kind = .*"ideal", "static", "dynamic"'):
         parse_arm(default_arm_text().replace('kind = "ideal"', 'kind = "gyro"'))
     with pytest.raises(ConfigError, match=r"sensors\.fusion_time"):
-        Sensors(kind="dynamic", fusion_time=0.0)
+        _bare("dynamic", fusion_time=0.0)
     assert sensors_from_arm(default_arm()) == Sensors(rate=1000.0)
     assert sensor_dynamics(build_linearised_arm(default_arm(), "torque", elements=6), Sensors()) is None
 
@@ -202,11 +209,11 @@ def test_impact_accelerations_and_the_fusions_acceleration_rejection(locked):
     from flexarm.plant import HalfSineImpact
 
     imp = HalfSineImpact(peak_force=150.0, duration=0.02, start=0.05, position=locked.force_position)
-    static = simulate(locked, None, 2.0, impact=imp, sensors=Sensors(kind="static"))
+    static = simulate(locked, None, 2.0, impact=imp, sensors=_bare("static"))
     err_static = np.abs(static["meas3"] - static["theta_tip"])
     assert np.max(err_static) > math.radians(20.0) and np.all(np.abs(static["meas3"]) <= np.pi)
-    plain = simulate(locked, None, 2.0, impact=imp, sensors=Sensors(kind="dynamic", fusion_time=1.0))
-    gated = simulate(locked, None, 2.0, impact=imp, sensors=Sensors(kind="dynamic", fusion_time=1.0, accel_gate=0.1))
+    plain = simulate(locked, None, 2.0, impact=imp, sensors=_bare("dynamic", fusion_time=1.0))
+    gated = simulate(locked, None, 2.0, impact=imp, sensors=_bare("dynamic", fusion_time=1.0, accel_gate=0.1))
     e_plain = np.max(np.abs(plain["meas3"] - plain["theta_tip"]))
     e_gated = np.max(np.abs(gated["meas3"] - gated["theta_tip"]))
     assert e_gated < 0.5 * e_plain
@@ -223,3 +230,21 @@ def test_an_arm_file_written_back_keeps_its_sensors():
                 "misalignment", "delay", "quantisation"):
         assert getattr(b, key) == pytest.approx(getattr(a, key), rel=1e-9), key
     assert "kind" not in arm_file_text(default_arm())
+
+
+def test_the_runtime_sensors_take_their_defaults_from_the_arm_file_and_the_kind():
+    """Each default is written once: an unset arm-file value and an unset runtime value are the same."""
+    from dataclasses import fields
+
+    from flexarm.arm.spec import SensorSpec
+
+    spec = SensorSpec()
+    for f in fields(Sensors):
+        if f.name != "rate" and getattr(spec, f.name) is not None:
+            assert getattr(Sensors(), f.name) == getattr(spec, f.name), f.name
+    arm = default_arm().with_elevation_deg(20.0)
+    for kind in ("ideal", "static", "dynamic"):
+        from_file = sensors_from_arm(replace(arm, sensors=replace(arm.sensors, kind=kind)))
+        assert from_file == replace(Sensors(kind=kind), rate=arm.sensors.rate)
+    assert Sensors(kind="dynamic").gyro_bias == PRESETS["dynamic"].gyro_bias > 0
+    assert Sensors(kind="dynamic", gyro_bias=0.0).gyro_bias == 0.0

@@ -207,7 +207,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
-    spec = best.spec.replace(design_fit=objective.design_fit)
+    # the equivalent fit a grey-box design was made on (the lqr family is designed on the test arm)
+    spec = best.spec.replace(design_fit=objective.design_fit) if hasattr(best.spec, "design_fit") else best.spec
     params = spec.to_table()
     payload = {
         "arm": arm.source, "controller": args.controller, "case": case, "params": params,

@@ -82,7 +82,8 @@ CASES: dict[str, Case] = {c.name: c for c in (
     Case("lqr", "the reference: LQG on the test arm's own model (full knowledge)", builtin=LQRSpec,
          tables=(LQRSpec,)),
     Case("lqr_sensed", "the reference for real inclinometers: the sensors' filters and latency in its "
-         "observer, a slower observer (sigma_y 0.03 rad)", builtin=_sensed_lqr, tables=(LQRSpec,)),
+         "observer; weights from the gains file (flexarm tune --controller lqr --sensors dynamic), else a slower "
+         "observer (sigma_y 0.03 rad)", builtin=_sensed_lqr, tables=(LQRSpec,), search="lqr"),
 )}
 
 #: Short names the command line also accepts.
@@ -90,7 +91,7 @@ SHORT_NAMES = {"none": "free", "pid": "pid_paper", "adrc": "adrc_paper"}
 
 #: The tuner's searches (``flexarm tune --controller``) and the spec types each one writes.
 SEARCHES: dict[str, tuple[type, ...]] = {"adrc": _ADRC_TABLES, "pid": (PIDSpec,), "lqg": (LQGSpec,),
-                                         "lqi": (LQGSpec,)}
+                                         "lqi": (LQGSpec,), "lqr": (LQRSpec,)}
 
 
 def case_names(controlled: bool = False) -> tuple[str, ...]:
@@ -137,8 +138,13 @@ def table_spec(name: str, table: Any, where: Callable[[str], str] | None = None)
 
 
 def search_case(search: str, case: str | None = None) -> str:
-    """The case a search writes: ``case`` checked against the registry, default ``<search>_tuned``."""
-    name = f"{search}_tuned" if case is None else case
+    """The case a search writes: ``case`` checked against the registry, default ``<search>_tuned`` (or,
+    when there is no such case, the one case the search writes: ``lqr_sensed`` for ``lqr``)."""
+    if case is None:
+        own = [n for n, c in CASES.items() if c.search == search]
+        name = f"{search}_tuned" if f"{search}_tuned" in CASES or not own else own[0]
+    else:
+        name = case
     entry = resolve_case(name, "--case")
     if entry.search != search:
         fits = [n for n, c in CASES.items() if c.search == search]
@@ -172,11 +178,13 @@ class DesignContext:
         ``design_model(fit, tip_mass) -> DesignModel``: the equivalent model of a grey-box spec
         (``fit`` None: the default fit; ``tip_mass`` None: the arm's).
     test_model : callable, optional
-        ``test_model() -> LinearModel``: the torque-driven test arm's model (the ``lqr`` reference).
+        ``test_model(tip_mass=None) -> LinearModel``: the torque-driven test arm's model (the ``lqr``
+        reference; with ``tip_mass`` [kg], of the arm carrying it).
     sensor_model : callable, optional
-        ``sensor_model(dt) -> MeasurementModel or None``: the arm's sensors as linear dynamics of
-        ``test_model()`` at controller period ``dt`` (:class:`flexarm.controllers.lqg.MeasurementModel`;
-        None when they read the true angles).  The ``lqr`` reference, which knows everything, uses it.
+        ``sensor_model(dt, tip_mass=None) -> MeasurementModel or None``: the arm's sensors as linear
+        dynamics of ``test_model(tip_mass)`` at controller period ``dt``
+        (:class:`flexarm.controllers.lqg.MeasurementModel`; None when they read the true angles).
+        The ``lqr`` reference, which knows everything, uses it.
     """
 
     arm: Any

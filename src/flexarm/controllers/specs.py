@@ -362,8 +362,12 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
 @dataclass(frozen=True, kw_only=True)
 class LQRSpec(_LQGWeightFields, ControllerSpec):
     """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
-    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`)."""
+    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`).
+    With ``design_tip_mass`` the model (and its sensors) is the test arm's with that tip mass: one
+    controller designed inside the robustness set, for the arm at whatever it carries."""
 
+    design_tip_mass: float | None = _param(None, unit="kg", low=0.0,
+                                           doc="tip mass of the test arm the design is made on (default: the arm's)")
 
     def design(self, context):
         from .lqg import design_lqg
@@ -371,9 +375,12 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
         if context.test_model is None:
             raise ConfigError("lqr", "no test arm", "a design context with the test arm's model (test_model)")
         dt = self.sample_period(context)
-        sensors = None if context.sensor_model is None else context.sensor_model(dt)
-        return design_lqg(context.test_model(), dt, self.weights(), u_limit=context.u_limit,
-                          theta_ref=context.theta_ref, sensors=sensors)
+        m = self.design_tip_mass
+        model = context.test_model() if m is None else context.test_model(m)
+        sensors = None if context.sensor_model is None else (context.sensor_model(dt) if m is None
+                                                             else context.sensor_model(dt, m))
+        return design_lqg(model, dt, self.weights(), u_limit=context.u_limit, theta_ref=context.theta_ref,
+                          sensors=sensors)
 
 
 #: Every spec type.

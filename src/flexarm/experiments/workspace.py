@@ -213,14 +213,28 @@ class Workspace:
     def context(self, reference="static") -> DesignContext:
         """The :class:`~flexarm.controllers.registry.DesignContext` of this arm aimed at ``reference``."""
         return DesignContext(self.arm, self.theta_ref(reference), self.command_limit,
-                             self.design_model, lambda: self.test_arm("torque").linear, self.measurement_model)
+                             self.design_model, self.test_model, self.measurement_model)
 
-    def measurement_model(self, dt: float):
+    def carrying(self, tip_mass: float | None) -> "Workspace":
+        """The workspace of this arm with ``tip_mass`` [kg] at its tip (None or the arm's own: this one)."""
+        if tip_mass is None or float(tip_mass) == self.arm.tip_mass:
+            return self
+        return self._once(("carrying", float(tip_mass)),
+                          lambda: Workspace(self.arm.with_tip_mass(float(tip_mass)), self.gains))
+
+    def test_model(self, tip_mass: float | None = None):
+        """The torque-driven test arm's linear model (with ``tip_mass`` [kg]: of the arm carrying it)."""
+        return self.carrying(tip_mass).test_arm("torque").linear
+
+    def measurement_model(self, dt: float, tip_mass: float | None = None):
         """The arm file's sensors as linear dynamics of the torque-driven test arm's model, for a
         controller of period ``dt`` [s] (:class:`~flexarm.controllers.lqg.MeasurementModel`; None
-        when they read the true angles)."""
+        when they read the true angles); with ``tip_mass`` [kg], of the arm carrying it."""
         from ..plant import sensors_from_arm
         from ..plant.sensors import sensor_dynamics
+
+        if tip_mass is not None and float(tip_mass) != self.arm.tip_mass:
+            return self.carrying(tip_mass).measurement_model(dt)
 
         def build():
             sensors = sensors_from_arm(self.arm)

@@ -22,9 +22,9 @@ experiment, for the arm file's tip swing with the motor locked):
   margin; ``gain_window_at="all"`` asks it at every point), and the command is limited to the
   actuator's ``+-u_limit`` (the loop clips it; saturation is allowed, as on the machine);
 - *delay margin* (``delay_margin`` s, default :data:`DEFAULT_DELAY_MARGIN`, 0 disables): the same
-  impact run with the tilt sensors delayed by ``delay_margin`` (the arm file's sensors with
-  ``Sensors.delay`` replaced; rounded *up* to whole sample periods, so a 2 ms loop is checked at
-  6 ms, never at 4 ms) must have the verdict ``settled`` (with the delay in the loop's poles: a
+  impact run with the tilt sensors delayed by ``delay_margin`` more than the arm file's sensors
+  (``Sensors.delay`` plus ``delay_margin`` rounded *up* to whole sample periods, so a 2 ms loop
+  with ideal sensors is checked at 6 ms, never at 4 ms; a dynamic inclinometer's 15 ms latency at 20 ms) must have the verdict ``settled`` (with the delay in the loop's poles: a
   delayed loop that grows too slowly to show within the run fails) and settle below 1 deg within
   the run (with ``delay_max_settle``: within that time), at the nominal point (``delay_margin_at="all"``: at
   every point).  A real simulation, not a linear margin: a
@@ -209,10 +209,11 @@ class Context:
         return self.nominal.design_model(self.options.design_fit if fit is None else fit, tip_mass)
 
     def design(self, spec: ControllerSpec, i: int):
-        """``spec`` designed once on the nominal arm, aimed at point ``i``'s readings at rest."""
+        """``spec`` designed once on the nominal arm, aimed at point ``i``'s readings at rest (a design
+        that models its sensors, :class:`~flexarm.controllers.specs.LQRSpec`, models the nominal arm's)."""
         ctx = DesignContext(self.arm, np.array(self.workspaces[i].test_arm("torque").static_angles),
-                            self.nominal.command_limit, self.design_model,
-                            lambda: self.nominal.test_arm("torque").linear)
+                            self.nominal.command_limit, self.design_model, self.nominal.test_model,
+                            self.nominal.measurement_model)
         return design(spec, ctx)
 
 
@@ -302,7 +303,8 @@ def _delayed_run(ws: Workspace, controller, duration: float, delay_margin: float
     """The delayed-sensor run and its sensors (:func:`delay_check`)."""
     from ..plant import sensors_from_arm
 
-    sensors = dataclasses.replace(sensors_from_arm(ws.arm), delay=checked_delay(delay_margin, controller.dt))
+    own = sensors_from_arm(ws.arm)
+    sensors = dataclasses.replace(own, delay=own.delay + checked_delay(delay_margin, controller.dt))
     return _simulate(ws, controller, duration, sensors), sensors
 
 

@@ -11,6 +11,9 @@ kd, tf`` on a grid (``dt`` fixed), then Nelder-Mead on all four.  Grey-box LQG (
 equivalent model): ``r, q_rate, sigma_w`` on a grid at ``dt, 2 dt``, then Nelder-Mead on them
 (``lqi``: the same with integral action on the flat output, ``q_int``); the model-based ADRC
 (``adrc`` with ``structure="model"``) the same plus its extended state's intensity ``sigma_d``.
+The sensor-aware LQG (``lqr``, on the nominal test arm's model, its observer modelling the arm's
+``[sensors]``: run it with ``--sensors dynamic``) ``r, q_rate, sigma_w, sigma_y`` on a grid at ``dt``,
+then Nelder-Mead on them.
 The objective is :func:`flexarm.tuning.objective.evaluate`'s cost (worst ``settle_1deg_s`` over the
 robustness set, infeasible candidates pushed back).  Every process builds its own
 :class:`~flexarm.tuning.objective.Context` once (``multiprocessing`` initializer).
@@ -31,7 +34,7 @@ from scipy.optimize import minimize
 
 from ..arm import ArmSpec
 from ..controllers.registry import SEARCHES
-from ..controllers.specs import ControllerSpec, FlatADRCSpec, LQGSpec, ModelADRCSpec, PIDSpec
+from ..controllers.specs import ControllerSpec, FlatADRCSpec, LQGSpec, LQRSpec, ModelADRCSpec, PIDSpec
 from ..errors import ConfigError
 from .objective import Evaluation, ObjectiveOptions, build_context, evaluate
 
@@ -269,6 +272,11 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
     - LQG weights: ``r = (0.01, 0.03, 0.1, 0.3) / G^2``, ``q_rate = (1.7e-5, 1.7e-3) / w_g^2``,
       ``sigma_w = G x (0.01 .. 1)`` (5); the model-based ADRC's ``sigma_d = G x (1e-4, 3e-4, 1e-3)``;
       ``lqi``: ``r = (0.001, 0.003, 0.01) / G^2``, ``q_int = w_g^2 x (0.6, 3, 12)``.
+    - ``lqr`` (the LQG on the nominal test arm's model whose observer models the arm's sensors,
+      :class:`~flexarm.controllers.specs.LQRSpec`, case ``lqr_sensed``): about the reference's weights,
+      ``r = (0.006, 0.012, 0.024) / G^2``, ``q_rate = (1.7e-5, 1.7e-4) / w_g^2``, ``sigma_w = G x
+      (0.08, 0.15, 0.3)``, ``sigma_y = (0.02, 0.03, 0.05) rad`` (with real sensors the readings'
+      noise is set by the model's errors, not by the datasheet), the slowest 5 modes kept, at ``dt``.
 
     (On the built-in paper arm, ``G = 32.1 N m/rad``, ``w_g = 1.30 rad/s``, ``w_1 = 13.4 rad/s``, the
     ADRC and LQG grids are, to two digits, those its packaged gains were searched on; the PID grid
@@ -315,6 +323,11 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
         return _weights_grid(LQGSpec, dt, tuple(f / G**2 for f in (0.001, 0.003, 0.01)), "q_int",
                              tuple(wg**2 * f for f in (0.6, 3.0, 12.0)), q_rates=tuple(f / wg**2 for f in (1.7e-5, 1.7e-4)),
                              sigma_ws=sigma_ws[:2])
+    if kind == "lqr":  # the LQG on the test arm's model, its observer modelling the arm's sensors
+        return [LQRSpec(r=float(r), q_rate=float(qv), sigma_w=float(sw), sigma_y=float(sy), modes=5, dt=float(dt))
+                for r, qv, sw, sy in itertools.product(tuple(f / G**2 for f in (0.006, 0.012, 0.024)),
+                                                       (1.7e-5 / wg**2, 1.7e-4 / wg**2),
+                                                       tuple(G * f for f in (0.08, 0.15, 0.3)), (0.02, 0.03, 0.05))]
     kps = G * np.geomspace(1.2, 20.0, 5)
     kds = 2.0 * inertia * wg * np.geomspace(0.15, 8.0, 5)
     kis = tuple(G * wg * f for f in (0.0, 0.3, 2.0))
@@ -345,6 +358,8 @@ def refined_keys(spec: ControllerSpec) -> tuple[str, ...]:
     """The continuous parameters Nelder-Mead refines (the ADRC's flexible-mode dampings and the
     mode-2 damper's gain, phase and damping when set; an LQG's extended state and integral weight
     when set)."""
+    if isinstance(spec, LQRSpec):  # the sensor-aware LQG: the measurement noise sets its observer too
+        return ("r", "q_rate", "sigma_w", "sigma_y") + (("sigma_d",) if spec.sigma_d else ())
     if isinstance(spec, (LQGSpec, ModelADRCSpec)):
         return ("r", "q_rate", "sigma_w") + tuple(k for k in ("sigma_d", "q_int") if getattr(spec, k, None))
     if isinstance(spec, PIDSpec):

@@ -1,0 +1,63 @@
+"""How the tilt sensors' values reach the controller: bus latency, output noise, resolution, output rate.
+
+Every sample ``k`` of the loop, sensor ``i``'s value (the true angle, or what it computed on board,
+:mod:`flexarm.plant.sensor_onboard`) is delayed by ``delay_samples`` samples (the bus latency),
+plus white Gaussian noise ``noise``, rounded to the resolution, and held for ``hold_samples`` loop
+samples (an output rate slower than the controller's).  The order is delay, noise, quantisation,
+hold.  :class:`SensorChain` is the reference (pure Python) loop's; the compiled loop runs the same
+steps.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .sensor_onboard import OnBoard
+    from .sensors import Sensors
+
+__all__ = ["SensorChain"]
+
+
+class SensorChain:
+    """Stateful per-sample sensor model for the reference (pure Python) loop.
+
+    Parameters
+    ----------
+    sensors : Sensors
+    dt : float
+        Loop sample period [s].
+    n_samples : int
+        Samples the run will take (for the noise draw).
+    noise : numpy.ndarray, optional
+        ``(n_samples, 3)`` noise on the readings [rad] (default: ``sensors.noise_samples``; the
+        loop passes the same draw as the compiled loop).
+    onboard : OnBoard, optional
+        The sensors' own computation: :meth:`read` is then given what they sense (the rows of
+        the plant's sensor signals) and steps it.
+    """
+
+    def __init__(self, sensors: Sensors, dt: float, n_samples: int, noise: np.ndarray | None = None,
+                 onboard: OnBoard | None = None):
+        self.onboard = onboard
+        self.delay = sensors.delay_samples(dt)
+        self.hold = sensors.hold_samples(dt)
+        self.q = sensors.quantisation
+        self.noise = sensors.noise_samples(n_samples) if noise is None else np.asarray(noise, dtype=float)
+        self.history: list[np.ndarray] = []
+        self.last = np.zeros(3)
+
+    def read(self, k: int, true_angles: np.ndarray) -> np.ndarray:
+        """Readings [rad] at sample ``k`` given what the sensors see at that sample [rad] (the true
+        absolute angles for ``ideal``, the static reading plus the sensor dynamics' output else)."""
+        seen = np.array(true_angles, dtype=float)
+        self.history.append(self.onboard.step(k, seen) if self.onboard is not None else seen)
+        if k % self.hold != 0:
+            return self.last.copy()
+        value = self.history[max(k - self.delay, 0)] + self.noise[k]
+        if self.q > 0.0:
+            value = np.round(value / self.q) * self.q
+        self.last = value
+        return value.copy()

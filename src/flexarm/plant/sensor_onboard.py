@@ -1,0 +1,197 @@
+"""What each tilt sensor does on board: its internal low-pass, ``atan2`` and the gyro fusion, its noise.
+
+The internal low-pass of the accelerometer and the gyro is linear and driven by the test arm's
+linear inertial outputs (:func:`sensor_dynamics`, :mod:`flexarm.plant.inertial`): the simulation
+appends its states to the plant's, discretised exactly with it.  What each sensor computes from the
+filtered values is not linearised (:class:`OnBoard`, run by the compiled loop and the reference
+loop alike): ``atan2`` of the specific force and, for the ``dynamic`` kind, the complementary
+filter on it.  The accelerometers' and gyros' noise (white, given as densities) passes through the
+same low-pass, and the gyro biases add to the rates (:func:`inertial_noise`).  The sensor
+description itself (:class:`~flexarm.plant.sensors.Sensors`) and its presets are in
+:mod:`flexarm.plant.sensors`; what the bus does afterwards in :mod:`flexarm.plant.sensor_bus`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import ConfigError
+
+if TYPE_CHECKING:
+    from .sensors import Sensors
+
+__all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases"]
+
+
+@dataclass(frozen=True, eq=False)
+class SensorDynamics:
+    """The sensors' internal low-pass, driven by the inertial outputs of :mod:`flexarm.plant.inertial`.
+
+    ``xs' = A xs + B y_in`` with ``y_in`` the 9 rows of
+    :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`; ``C xs`` are the 9 filtered deviations the
+    on-board computation reads (:class:`OnBoard`: ``atan2``, the fusion).
+
+    Attributes
+    ----------
+    A, B, C : numpy.ndarray
+        ``(9, 9)`` each.
+    inertial : InertialOutputs
+        The arm's outputs that drive it (``C``, ``D`` on the plant's ``[x, (u, f)]``).
+    static_reading : numpy.ndarray
+        ``(3,)`` readings at rest [rad]: the section angles plus the misalignment.
+    sensors : Sensors
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    inertial: object
+    static_reading: np.ndarray
+    sensors: Sensors
+
+    @property
+    def ns(self) -> int:
+        return self.A.shape[0]
+
+    def linear_reading(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C)``: the whole chain linearised about rest, ``xs' = A xs + B y_in``, the three
+        readings' deviations ``C xs`` [rad]: the low-pass, ``atan2`` linearised at the static
+        specific force ``f0`` (``d theta_a = (f0y d fx - f0x d fy) / |f0|^2``) and, for
+        ``dynamic``, the complementary filter's three states.  What an observer may model."""
+        f0 = np.asarray(self.inertial.static_force)
+        grad = np.zeros((3, 9))
+        for i in range(3):
+            fx, fy = f0[i]
+            grad[i, 3 * i], grad[i, 3 * i + 1] = fy / (fx * fx + fy * fy), -fx / (fx * fx + fy * fy)
+        if self.sensors.kind == "static":
+            return self.A.copy(), self.B.copy(), grad
+        rate_rows = np.zeros((3, 9))
+        rate_rows[np.arange(3), 3 * np.arange(3) + 2] = 1.0
+        T = self.sensors.fusion_time
+        A = np.zeros((12, 12))
+        A[:9, :9] = self.A
+        A[9:, :9] = rate_rows + grad / T        # theta' = w + (theta_a - theta) / T
+        A[9:, 9:] = -np.eye(3) / T
+        B = np.zeros((12, 9))
+        B[:9] = self.B
+        C = np.zeros((3, 12))
+        C[:, 9:] = np.eye(3)
+        return A, B, C
+
+    def onboard_parameters(self, dt: float) -> np.ndarray:
+        """The numbers the on-board computation reads at loop period ``dt`` [s]:
+        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` with ``a = exp(-dt / T)``
+        (``T``, ``a`` 0 for ``static``) and ``band = accel_gate g`` [m/s^2] (0: no gating)."""
+        f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(-1)
+        T = float(self.sensors.fusion_time) if self.sensors.kind == "dynamic" else 0.0
+        g = float(np.hypot(*f0[:2]))
+        return np.concatenate([f0, [np.exp(-dt / T) if T > 0 else 0.0, T, self.sensors.accel_gate * g, g, dt]])
+
+
+#: ``OnBoard`` modes, as the compiled loop reads them.
+ONBOARD_MODES = {"ideal": 0, "static": 1, "dynamic": 2}
+
+
+class OnBoard:
+    """What each sensor computes on board every loop sample, from its filtered specific force and rate.
+
+    ``static``: ``theta_a = atan2(f0x + d fx + n_x, f0y + d fy + n_y)`` (exact, not linearised:
+    during an impact the accelerometers see several g, far from the linear range).  ``dynamic``:
+    the complementary filter ``theta' = w + (theta_a - theta) / T`` stepped exactly for inputs
+    held over the sample, ``theta <- a theta + (1 - a) (theta_a + T w)``, started in its steady
+    state; while the specific force is further than ``accel_gate g`` from the gravity the fused
+    angle expects, ``g (sin theta, cos theta)`` (an acceleration, or a wrong direction), the gyro
+    alone, ``theta <- theta + dt w``.  ``ideal``: the static angle plus the true deviation.  The compiled loop runs the same
+    steps (:mod:`flexarm.sim._kernel`).
+
+    Parameters
+    ----------
+    mode : int
+        :data:`ONBOARD_MODES`.
+    params : numpy.ndarray
+        :meth:`SensorDynamics.onboard_parameters` (unused for ``ideal``).
+    static : numpy.ndarray
+        ``(3,)`` static readings [rad] (``ideal``).
+    inertial_noise : numpy.ndarray
+        ``(n_samples, 9)`` added to the filtered ``fx, fy, rate`` [m/s^2, rad/s].
+    """
+
+    def __init__(self, mode: int, params, static, inertial_noise):
+        self.mode, self.p = int(mode), np.asarray(params, dtype=float)
+        self.static = np.asarray(static, dtype=float)
+        self.noise = np.asarray(inertial_noise, dtype=float)
+        self.fused = np.zeros(3)
+
+    def step(self, k: int, rows: np.ndarray) -> np.ndarray:
+        """The three values at sample ``k`` [rad] from the sensed rows (3 deviations for ``ideal``,
+        else the 9 filtered deviations)."""
+        if self.mode == 0:
+            return self.static + rows
+        f = rows + self.noise[k]
+        out = np.empty(3)
+        a, T, band, g, dt = self.p[6:11]
+        for i in range(3):
+            fx, fy = self.p[2 * i] + f[3 * i], self.p[2 * i + 1] + f[3 * i + 1]
+            ta = np.arctan2(fx, fy)
+            if self.mode == 1:
+                out[i] = ta
+            else:
+                w = f[3 * i + 2]
+                if k == 0:
+                    self.fused[i] = ta + T * w
+                elif band > 0.0 and np.hypot(fx - g * np.sin(self.fused[i]), fy - g * np.cos(self.fused[i])) > band:
+                    self.fused[i] = self.fused[i] + dt * w
+                else:
+                    self.fused[i] = a * self.fused[i] + (1.0 - a) * (ta + T * w)
+                out[i] = self.fused[i]
+        return out
+
+
+def sensor_dynamics(test_arm, sensors: Sensors) -> SensorDynamics | None:
+    """The internal low-pass of ``sensors`` on ``test_arm`` (None for ``kind = "ideal"``; module text)."""
+    if sensors.kind == "ideal":
+        return None
+    if getattr(test_arm, "drive", None) is not None:
+        raise ConfigError("sensors.kind", sensors.kind,
+                          '"ideal" with a cylinder drive or a rocking chassis (their accelerations are not modelled yet)')
+    from .inertial import inertial_outputs
+
+    io = inertial_outputs(test_arm, sensors.misalignment)
+    wc = 2.0 * np.pi * sensors.filter_hz
+    A, B, C = -wc * np.eye(9), wc * np.eye(9), np.eye(9)
+    static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
+    for m in (A, B, C, static):
+        m.setflags(write=False)
+    return SensorDynamics(A, B, C, io, static, sensors)
+
+
+def gyro_biases(sensors: Sensors) -> np.ndarray:
+    """The three gyros' constant biases [rad/s]: normal, standard deviation ``gyro_bias``, from ``seed``."""
+    return np.random.default_rng([int(sensors.seed), 14]).normal(0.0, sensors.gyro_bias, 3)
+
+
+def inertial_noise(sensors: Sensors, dt: float, n_samples: int) -> np.ndarray:
+    """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
+    ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
+    deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
+    (stepped exactly), plus each gyro's constant bias (``dynamic``).  Reproducible from ``seed``."""
+    out = np.zeros((n_samples, 9))
+    if sensors.kind == "ideal":
+        return out
+    if sensors.accel_noise > 0.0 or sensors.gyro_noise > 0.0:
+        from scipy.signal import lfilter
+
+        rng = np.random.default_rng([int(sensors.seed), 13])
+        sd = 1.0 / np.sqrt(2.0 * dt)
+        w = np.zeros((n_samples, 9))
+        w[:, 0::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
+        w[:, 1::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
+        w[:, 2::3] = rng.normal(0.0, sensors.gyro_noise * sd, (n_samples, 3))
+        a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
+        out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
+    if sensors.kind == "dynamic":
+        out[:, 2::3] += gyro_biases(sensors)
+    return out
