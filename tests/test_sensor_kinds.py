@@ -166,7 +166,7 @@ def _closed_loop_growth(ws, sensors, controller) -> float:
                          ids=["paper", "30deg-2kg"])
 def test_an_observer_that_models_the_static_inclinometer_is_stable_where_one_that_does_not_is_not(arm):
     """The LQG with the accelerometer tilt's physics, filter and latency in its observer model
-    (lqr_sensed) stabilises the arm with accelerometer-only inclinometers; the same weights without
+    (lqr_sensed's built-in weights) stabilises the arm with accelerometer-only inclinometers; the same weights without
     that model (designed on the arm with ideal sensors) do not."""
     from flexarm.experiments import Workspace
     from flexarm.plant.sensors import arm_with_sensors
@@ -174,8 +174,11 @@ def test_an_observer_that_models_the_static_inclinometer_is_stable_where_one_tha
     sensors = replace(PRESETS["static"], rate=None)
     ws = Workspace(arm_with_sensors(arm, sensors))
     blind_ws = Workspace(arm)
-    aware = ws.controller("lqr_sensed")
-    blind = blind_ws.controller("lqr_sensed")
+    from flexarm.controllers.registry import builtin_spec
+
+    spec = builtin_spec("lqr_sensed")               # the case's own weights, not a tuned table's
+    aware = ws.controller(spec)
+    blind = blind_ws.controller(spec)
     assert aware.nx > blind.nx + 12                 # the sensors' states and the 10 ms delay line
     assert _closed_loop_growth(ws, sensors, aware) < 0.0
     assert _closed_loop_growth(ws, sensors, blind) > 1.0

@@ -1,15 +1,19 @@
-"""``flexarm tune [ARM] --controller adrc|pid|lqg|lqi [--structure flat|model] [--json] [--out DIR]``.
+"""``flexarm tune [ARM] --controller adrc|pid|lqg|lqi|lqr [--structure flat|model] [--sensors PRESET] [--json] [--out DIR]``.
 
 Searches gains for settling time. ``--structure model`` is the model-based ADRC
 (:mod:`flexarm.controllers.model_adrc`: weights ``r``, ``q_rate``, ``sigma_w`` and the extended
 state's ``sigma_d``); ``lqg`` is the grey-box LQG from the three tilt angles without an extended
 state, ``lqi`` the same with integral action on the flat output F; all are designed on the
 equivalent model like the flat-output ADRC (``--design-tip-mass``: of the arm with that tip mass).
+``lqr`` is the sensor-aware LQG on the nominal test arm's own model (:class:`~flexarm.controllers.specs.LQRSpec`):
+its observer models the arm's ``[sensors]`` (``--sensors dynamic``: the filters, the fusion, the
+latency), and it writes the case ``lqr_sensed``.
 
 Designs once on the nominal arm, tests at every operating point of the robustness set
 (elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to
 a stable loop, an actuator-gain window of at least [0.7, 1.5], the actuator limit and a delay
-margin (stable and settling with the tilt sensors delayed by ``--delay-margin`` s, default 5 ms).  Writes
+margin (stable and settling with the tilt sensors delayed by ``--delay-margin`` s more than their own
+latency, default 5 ms).  Writes
 the winner to ``tuned_gains.toml`` in ``--out`` (default: prints only), as the table of a case of the
 controller registry (``--case``, default ``<controller>_tuned``), usable by ``flexarm compare
 --gains FILE``, ``flexarm simulate --gains FILE``, ``design`` and ``export``.
@@ -49,7 +53,9 @@ def register(sub) -> None:
     add_sensors_option(p)
     p.add_argument("--controller", choices=list(SEARCHES), default="adrc",
                    help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model; "
-                        "lqi = the same with integral action on the flat output F (holds F under any load)")
+                        "lqi = the same with integral action on the flat output F (holds F under any load); "
+                        "lqr = the LQG on the test arm's model whose observer models the arm's sensors (with "
+                        "--sensors dynamic: the case lqr_sensed; --design-tip-mass designs it on the arm carrying it)")
     p.add_argument("--nominal-weight", type=float, default=1.0, metavar="W",
                    help="minimise max(worst, W x nominal point's time): W = 4/3 for targets of 3 s nominal and "
                         "4 s worst (default 1: the worst case alone)")
