@@ -10,13 +10,8 @@ steps.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
-if TYPE_CHECKING:
-    from .sensor_onboard import OnBoard
-    from .sensors import Sensors
 
 __all__ = ["SensorChain"]
 
@@ -39,8 +34,8 @@ class SensorChain:
         the plant's sensor signals) and steps it.
     """
 
-    def __init__(self, sensors: Sensors, dt: float, n_samples: int, noise: np.ndarray | None = None,
-                 onboard: OnBoard | None = None):
+    def __init__(self, sensors: "Sensors", dt: float, n_samples: int, noise: np.ndarray | None = None,
+                 onboard: "OnBoard | None" = None):
         self.onboard = onboard
         self.delay = sensors.delay_samples(dt)
         self.hold = sensors.hold_samples(dt)

@@ -14,14 +14,10 @@ description itself (:class:`~flexarm.plant.sensors.Sensors`) and its presets are
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ..errors import ConfigError
 
-if TYPE_CHECKING:
-    from .sensors import Sensors
 
 __all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases"]
 
@@ -50,7 +46,7 @@ class SensorDynamics:
     C: np.ndarray
     inertial: object
     static_reading: np.ndarray
-    sensors: Sensors
+    sensors: "Sensors"
 
     @property
     def ns(self) -> int:
@@ -150,7 +146,7 @@ class OnBoard:
         return out
 
 
-def sensor_dynamics(test_arm, sensors: Sensors) -> SensorDynamics | None:
+def sensor_dynamics(test_arm, sensors: "Sensors") -> SensorDynamics | None:
     """The internal low-pass of ``sensors`` on ``test_arm`` (None for ``kind = "ideal"``; module text)."""
     if sensors.kind == "ideal":
         return None
@@ -168,12 +164,12 @@ def sensor_dynamics(test_arm, sensors: Sensors) -> SensorDynamics | None:
     return SensorDynamics(A, B, C, io, static, sensors)
 
 
-def gyro_biases(sensors: Sensors) -> np.ndarray:
+def gyro_biases(sensors: "Sensors") -> np.ndarray:
     """The three gyros' constant biases [rad/s]: normal, standard deviation ``gyro_bias``, from ``seed``."""
     return np.random.default_rng([int(sensors.seed), 14]).normal(0.0, sensors.gyro_bias, 3)
 
 
-def inertial_noise(sensors: Sensors, dt: float, n_samples: int) -> np.ndarray:
+def inertial_noise(sensors: "Sensors", dt: float, n_samples: int) -> np.ndarray:
     """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
     ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
     deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
