@@ -389,8 +389,7 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     plant : {"linear", "exudyn"}
         The linearised test arm at the start elevation, or the geometrically exact Exudyn arm
         (:func:`flexarm.sim.exudyn_loop.simulate_exudyn`; the arm really travels the move; its
-        damping the arm file's, except ``"modal"``, a matrix of the linearisation at the start that a
-        large rotation breaks: then the Kelvin-Voigt damping calibrated to the same free decay).
+        damping the arm file's, the modal and Rayleigh matrices turned with rod 1).
     schedule : bool, optional
         Plan along the design mechanism's exact statics over the move (and, for ``flat``, its
         flat parameterisation interpolated over :data:`SCHEDULE_POINTS` elevations) instead of on
@@ -439,13 +438,11 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         res = simulate(plant_ws.test_arm("torque"), ctrl, duration, discrete=plant_ws.discrete("torque", dt, lag),
                        tracking=tracking, name=controller)
     else:
-        from ..plant.build import calibrated_damping
         from ..sim.exudyn_loop import simulate_exudyn
 
-        # "modal" on Exudyn is a damping matrix of the linearisation at the start's sag: it is not
-        # invariant under the move's large rotation (it brakes the rigid motion); the cable's own
-        # Kelvin-Voigt bending damping, calibrated to the same free decay, is
-        damping = calibrated_damping(plant_ws.arm, "kelvin_voigt") if plant_ws.arm.damping_model == "modal" else None
+        # the arm file's damping: "modal" / "rayleigh" on Exudyn turn with rod 1
+        # (flexarm.plant.exudyn.damping), so the move's large rotation is not damped
+        damping = None
         res = simulate_exudyn(plant_ws.arm, ctrl, duration, root="torque", options=exudyn_options, name=controller,
                               tracking=tracking, damping=damping)
     target = np.asarray(plant_ws.theta_ref("static"))[None, :] + plan.angles

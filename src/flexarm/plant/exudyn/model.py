@@ -21,15 +21,11 @@ plant but the arm file.
   there (fixed in direction, as in the linear plant).
 - Damping (:mod:`flexarm.plant.damping_models`, the same three models as the linear plant):
   ``"kelvin_voigt"`` is the cable's own ``bendingDamping = beta EI`` (material, geometrically
-  exact).  ``"modal"`` and ``"rayleigh"`` are a constant damping matrix on all coordinates (an
-  ``ObjectGenericODE2``) built from Exudyn's own linearisation at the static sag with rod 1 held:
-  ``C = M Phi diag(2 zeta_n omega_n) Phi^T M`` over the modes of the constrained system
-  (``zeta_n`` the same on every mode, or Rayleigh's ``alpha / (2 omega_n) + beta omega_n / 2``
-  with equal ratios on modes 1 and 2), acting on the velocities relative to a rigid rotation of
-  the whole arm about O (so that, as on the linear plant, a rigid rotation is not damped).  That
-  matrix is the linearisation's: it does not turn with the arm, which is exact for small
-  deformation and swings (a root swing of 10 deg turns it by 0.17 rad).  Nothing else dissipates
-  but the cylinder and, when asked, the integrator (:attr:`ExudynOptions.spectral_radius`).
+  exact).  ``"modal"`` and ``"rayleigh"`` are a damping matrix on all coordinates built from
+  Exudyn's own linearisation at the static sag and turned with rod 1
+  (:mod:`flexarm.plant.exudyn.damping`), so that neither a rigid rotation nor a large luffing
+  move is damped.  Nothing else dissipates but the drive and, when asked, the integrator
+  (:attr:`ExudynOptions.spectral_radius`).
 
 The static sag is Exudyn's own static solver with rod 1 held at ``theta0`` by a coordinate
 constraint; its reaction is the holding torque ``tau_s``.  The dynamic run starts from that state
@@ -39,7 +35,6 @@ sensor points, rod 1's node angle for sensor 1.
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import math
 from dataclasses import dataclass
@@ -50,84 +45,14 @@ from ...arm import ArmSpec
 from ...beam import beam_modes, sensor_placement
 from ...errors import ConfigError, DivergenceError
 from ..damping_models import DampingModel
+from .damping import CoRotatedDamping
+from .options import ExudynOptions, quiet, require_exudyn
 
-__all__ = ["EXUDYN_VERSION", "ExudynOptions", "ExudynStatics", "require_exudyn", "exudyn_available", "ArmSystem"]
+__all__ = ["ExudynStatics", "ArmSystem", "ROOTS"]
 
 log = logging.getLogger(__name__)
 
-#: The Exudyn release the cross-checks were made with (pinned in pyproject.toml).
-EXUDYN_VERSION = "1.13.6"
-
 ROOTS = ("torque", "locked")
-
-#: ``"modal"`` / ``"rayleigh"`` on Exudyn damp the modes below this [rad/s] (500 Hz: far above what a
-#: 20 ms impact and a 1 kHz loop excite).  The matrix does not turn with the beam, so a stiff,
-#: heavily damped mode (the cable's axial modes, the highest bending modes) would also damp the
-#: bending motion in proportion to the beam's rotation; the linear plant has no axial modes.
-DAMPED_BAND = 2.0 * math.pi * 500.0
-
-
-def require_exudyn():
-    """The ``exudyn`` module, or a one-line :class:`ConfigError` saying it is not installed."""
-    try:
-        import exudyn
-    except ImportError:
-        raise ConfigError("plant", "exudyn", f"the exudyn package (pip install exudyn=={EXUDYN_VERSION}; "
-                                             "without a wheel for this platform only the linear plant runs)") from None
-    return exudyn
-
-
-def exudyn_available() -> bool:
-    """Whether ``exudyn`` can be imported."""
-    try:
-        require_exudyn()
-    except ConfigError:
-        return False
-    return True
-
-
-@dataclass(frozen=True)
-class ExudynOptions:
-    """How the Exudyn arm is discretised and integrated.
-
-    Attributes
-    ----------
-    elements : int or None
-        ANCF cable elements (None: ``arm.beam.elements``).
-    substeps : int
-        Integrator steps per controller sample (1: the step is the sample period).
-    spectral_radius : float
-        Generalized-alpha's spectral radius at infinite frequency: 1 (default) is the trapezoidal
-        rule without numerical damping, lower values damp the highest frequencies.
-    axial_stiffness : float or None
-        ``E A`` [N] (None: the beam's).
-    newton_tolerance : float
-        Relative tolerance of the integrator's Newton iterations.  1e-6 (the default) against 1e-8:
-        12-20 % less CPU, the same settling times and envelope times to 3 ms, tip traces 3e-3 deg
-        apart over 100 s of ``pid_tuned`` (docs/plants.md, "Cost").
-    hold_compensation : bool
-        Hand each held input to Exudyn with the lead that makes the trapezoidal rule's load the
-        zero-order hold's (:mod:`flexarm.plant.exudyn.run`); False: the plain value (half a step late).
-    """
-
-    elements: int | None = None
-    substeps: int = 1
-    spectral_radius: float = 1.0
-    axial_stiffness: float | None = None
-    newton_tolerance: float = 1e-6
-    hold_compensation: bool = True
-
-    def __post_init__(self):
-        if self.elements is not None and not (isinstance(self.elements, int) and 2 <= self.elements <= 400):
-            raise ConfigError("exudyn.elements", self.elements, "a whole number of elements in [2, 400]")
-        if not (isinstance(self.substeps, int) and 1 <= self.substeps <= 100):
-            raise ConfigError("exudyn.substeps", self.substeps, "a whole number of steps per sample in [1, 100]")
-        if not 0.0 <= self.spectral_radius <= 1.0:
-            raise ConfigError("exudyn.spectral_radius", self.spectral_radius, "a number in [0, 1]")
-        if self.axial_stiffness is not None and not self.axial_stiffness > 0.0:
-            raise ConfigError("exudyn.axial_stiffness", self.axial_stiffness, "a stiffness > 0 N")
-        if not 0.0 < self.newton_tolerance < 1e-2:
-            raise ConfigError("exudyn.newton_tolerance", self.newton_tolerance, "a tolerance in (0, 0.01)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,17 +84,6 @@ class ExudynStatics:
     sensor_positions: tuple[float, float]
     force_position: float
     force_direction: np.ndarray
-
-
-@contextlib.contextmanager
-def _quiet(exu):
-    """Exudyn writes its solver banners to the console; the library logs instead."""
-    before = exu.config.printToConsole
-    exu.config.printToConsole = False
-    try:
-        yield
-    finally:
-        exu.config.printToConsole = before
 
 
 class ArmSystem:
@@ -273,11 +187,12 @@ class ArmSystem:
             bodyNumber=self.elements[self.force_element], localPosition=[self.force_local, 0.0, 0.0])),
             loadVector=[0.0, 0.0, 0.0]))
         self.o_damp = None
+        self.damper: CoRotatedDamping | None = None
         if damping is not None and damping.model != "kelvin_voigt" and damping.coefficient > 0.0:
-            self._ode2_nodes = [self.n_rod, *self.nodes] + ([n_tip] if arm.tip_mass > 0.0 else [])
+            self.ode2_nodes = [self.n_rod, *self.nodes] + ([n_tip] if arm.tip_mass > 0.0 else [])
             size = 3 + 4 * (N + 1) + (2 if arm.tip_mass > 0.0 else 0)
             zero = exu.MatrixContainer(np.zeros((size, size)))
-            self.o_damp = mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=self._ode2_nodes, massMatrix=exu.MatrixContainer(),
+            self.o_damp = mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=self.ode2_nodes, massMatrix=exu.MatrixContainer(),
                                                              stiffnessMatrix=exu.MatrixContainer(), dampingMatrix=zero))
         mbs.Assemble()
         self.settings = self._settings()
@@ -368,7 +283,7 @@ class ArmSystem:
     def solve_static(self) -> ExudynStatics:
         """Exudyn's static solver with rod 1 held; the result becomes the initial state of a run."""
         exu = self.exu
-        with _quiet(exu):
+        with quiet(exu):
             try:
                 self.mbs.SolveStatic(self.settings)
             except exu.SolverError as exc:
@@ -390,51 +305,11 @@ class ArmSystem:
         for a in (self.statics.static_angles, self.statics.node_xy, self.statics.force_direction):
             a.setflags(write=False)
         if self.o_damp is not None:
-            self.mbs.SetObjectParameter(self.o_damp, "dampingMatrix", self._linear_damping())
+            self.damper = CoRotatedDamping(self, self.options.co_rotated_damping)
+            self.damper.install()
         log.info("Exudyn arm (%d ANCF elements, %s root): tau_s = %.6g N m, static tip %.5f deg", self.N, self.root,
                  tau_s, math.degrees(self.statics.static_angles[2]))
         return self.statics
-
-    def _linear_damping(self) -> np.ndarray:
-        """The ``"modal"`` / ``"rayleigh"`` damping matrix (module text) in the order of the damper's nodes."""
-        from exudyn.solver import ComputeLinearizedSystem
-        from scipy.linalg import eigh
-
-        mbs, exu = self.mbs, self.exu
-        with _quiet(exu):
-            M = np.asarray(ComputeLinearizedSystem(mbs, self.settings)[0])
-            Mp, Kp, _, _, Nul = ComputeLinearizedSystem(mbs, self.settings, projectIntoConstraintNullspace=True,
-                                                        returnConstraintJacobian=True, returnConstraintNullspace=True)
-        lam, Phi = eigh(np.asarray(Kp), np.asarray(Mp))          # rod 1 held: every mode is the beam's
-        omega = np.sqrt(np.maximum(lam, 0.0))
-        z = self.damping.coefficient
-        if self.damping.model == "modal":
-            zeta = np.full_like(omega, z)
-        else:                                                     # rayleigh: equal ratios on modes 1 and 2
-            w1, w2 = omega[0], omega[1]
-            alpha, beta = 2.0 * z * w1 * w2 / (w1 + w2), 2.0 * z / (w1 + w2)
-            zeta = alpha / (2.0 * np.maximum(omega, 1e-12)) + beta * omega / 2.0
-        keep = omega < DAMPED_BAND
-        omega, zeta, Phi = omega[keep], zeta[keep], Phi[:, keep]
-        MP = M @ (np.asarray(Nul).T @ Phi)                        # Exudyn gives the null space as rows
-        C = (MP * (2.0 * zeta * omega)) @ MP.T
-        # velocities relative to a rigid rotation of the static arm about O: q' - G phi'
-        idx = np.concatenate([mbs.GetNodeODE2Index(n) + np.arange(len(mbs.GetNodeOutput(
-            n, exu.OutputVariableType.Coordinates))) for n in self._ode2_nodes])
-        q = np.asarray(mbs.systemData.GetODE2Coordinates()) + np.asarray(mbs.systemData.GetODE2Coordinates(
-            exu.ConfigurationType.Reference))
-        G = np.zeros(M.shape[0])
-        i_phi = mbs.GetNodeODE2Index(self.n_rod) + 2
-        G[i_phi] = 1.0
-        for n in self._ode2_nodes[1:]:
-            i = mbs.GetNodeODE2Index(n)
-            for j in range(0, len(mbs.GetNodeOutput(n, exu.OutputVariableType.Coordinates)), 2):
-                G[i + j], G[i + j + 1] = -q[i + j + 1], q[i + j]
-        T = np.eye(M.shape[0])
-        T[:, i_phi] -= G
-        C = T.T @ C @ T
-        C = (C + C.T) / 2.0
-        return C[np.ix_(idx, idx)]
 
     def release(self) -> None:
         """From the static solution to the dynamic system: rod 1 free, ``tau_s`` applied at O."""
@@ -458,7 +333,7 @@ class ArmSystem:
         ``-sqrt(-lambda)``, first.
         """
         self.release()
-        with _quiet(self.exu):
+        with quiet(self.exu):
             values, _ = self.mbs.ComputeODE2Eigenvalues(self.settings, useAbsoluteValues=False)
         lam = np.sort(np.real(np.asarray(values)))
         return np.sign(lam) * np.sqrt(np.abs(lam))

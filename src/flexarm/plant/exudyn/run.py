@@ -30,7 +30,8 @@ from typing import Callable
 import numpy as np
 
 from ...errors import ConfigError
-from .model import ArmSystem, ExudynStatics, _quiet
+from .model import ArmSystem, ExudynStatics
+from .options import quiet
 
 __all__ = ["ExudynRun", "run_sampled"]
 
@@ -129,8 +130,13 @@ def run_sampled(system: ArmSystem, duration: float, dt: float, sample: Callable[
         torque[k] = -cyl.stiffness * phi - cyl.damping * rate if locked else (0.0 if u is None else u)
         return u
 
+    damper = system.damper if system.damper is not None and system.damper.co_rotated else None
+    i_phi = system.mbs.GetNodeODE2Index(system.n_rod) + 2
+
     def pre_step(mbs, t: float) -> bool:
         j = int(round(t / h)) - 1             # Exudyn passes the end time of the step it is about to take
+        if damper is not None:
+            damper.update(float(mbs.systemData.GetODE2Coordinates()[i_phi]))
         if j % substeps:
             return True
         k = j // substeps
@@ -152,7 +158,7 @@ def run_sampled(system: ArmSystem, duration: float, dt: float, sample: Callable[
     sims.timeIntegration.numberOfSteps = n * substeps
     sims.timeIntegration.endTime = n * dt
     started = time.perf_counter()
-    with _quiet(exu):
+    with quiet(exu):
         try:
             system.mbs.SolveDynamic(sims, storeSolver=True)
         except exu.SolverError:
