@@ -91,14 +91,14 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     if sensors.kind != "ideal":
         raise ConfigError("sensors.kind", sensors.kind, '"ideal" on the Exudyn plant (it gives the true angles; the '
                                                          "inclinometers' inertial dynamics are the linear plant's)")
-    if arm.drive.is_cylinder or not arm.chassis.rigid:
-        raise ConfigError("drive.type", arm.drive.type, '"torque" with a rigid chassis on the Exudyn plant (the '
-                                                        "cylinder and the rocking chassis are the linear plant's)")
     system = ArmSystem(arm, root, damping, None if impact is None else impact.position, options)
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
     chain = SensorChain(sensors, dt, n + 1)
-    limit = float(arm.actuator.torque_limit)
+    element = system.drive
+    cylinder = element is not None and element.cylinder
+    drive = _DriveLoop(element, dt, n, hold=root == "locked") if element is not None else None
+    limit = 1.0 if cylinder else float(arm.actuator.torque_limit)     # the duty / opening
     lag = float(arm.actuator.lag)
     decay = math.exp(-dt / lag) if lag > 0.0 else 0.0
     mean_share = lag / dt * (1.0 - decay) if lag > 0.0 else 0.0
@@ -133,7 +133,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
             u = float(controller.step(reading - ref_dev[k])) + float(u_ff[k])
             status[k] = _status_word(controller)
         u_cmd[k] = u
-        ua = min(max(u, -limit), limit)
+        ua = drive.step(k, u) if drive is not None else min(max(u, -limit), limit)
         if lag <= 0.0:
             return ua
         tau_k = loop["lag_state"]
@@ -164,6 +164,11 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         "force": np.concatenate([f, [0.0]]),
         "sensor_status": status,
     }
+    if drive is not None:
+        drive.finish(k_div)
+        signals.update(drive.signals())
+        if cylinder:
+            signals["torque"] = drive.rows[:, 5].copy()
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_time = float(t[min(k_div, n)]) if diverged else float("nan")
     u_lim_ctrl = np.inf if controller is None or controller.u_limit is None else float(controller.u_limit)
@@ -190,3 +195,63 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
                             controller=ctrl_name, root=root, holding_torque=statics.holding_torque,
                             static_angles=y_static, u_limit=min(u_lim_ctrl, limit), diverged=diverged,
                             diverged_time=div_time, diverged_signal=signal, method="exudyn", info=info)
+
+
+class _DriveLoop:
+    """The cylinder's per-sample step on the Exudyn arm: reads the strut and the nut
+    (:class:`flexarm.plant.exudyn.drive.DriveElement`), runs the same step as the linear loop
+    (:func:`flexarm.plant.drive_step.drive_step`: duty limit, screw friction, stroke ends; the valve
+    for a hydraulic cylinder) on the nut's one-sample prediction, and logs the drive's signals
+    (:data:`flexarm.plant.drive.DRIVE_SIGNALS`, then the step's)."""
+
+    def __init__(self, element, dt: float, n: int, hold: bool):
+        self.e, self.dt = element, float(dt)
+        self.rows = np.full((n + 1, 6), np.nan)           # dF, s, s', psi, L', tau - tau_s
+        self.log = np.full((n + 1, 4), np.nan)
+        spec = element.spec
+        if element.cylinder:
+            lo, hi = spec.stroke
+            self.par = np.array([element.F_i0, element.F_s, spec.nut_friction, lo - element.L_s, hi - element.L_s,
+                                 0.0, 0.0, 0.0, 1.0, 2.0, 1.0 if hold else 0.0, spec.speed,
+                                 1.0 if spec.hydraulic else 0.0, spec.force_limit, spec.deadband])
+        self.z = np.ones(1)
+        self.g = np.zeros(1)
+
+    def step(self, k: int, u: float) -> float:
+        """The plant input held from sample ``k``: ``u_p`` for a cylinder, the limited torque otherwise."""
+        from ..plant.drive_step import drive_step
+
+        e = self.e
+        row = e.read()
+        self.rows[k] = row
+        if not e.cylinder:
+            self.rows[k, 5] = u
+            return u
+        if not e.has_nut:                  # the motor-locked arm: the nut held by construction
+            self.log[k] = (0.0, 0.0, 0.0, 1.0)
+            return 0.0
+        dF, s, s_t = row[0], row[1], row[2]
+        a, b = e.prediction(dF, s_t, self.dt)
+        self.par[5] = b
+        self.g[0] = a
+        return float(drive_step(u, self.z, 0.0, np.array([dF, s, s_t]), self.par, self.g, self.log[k]))
+
+    def finish(self, k_end: int) -> None:
+        self.rows[k_end:] = np.nan
+        self.log[k_end:] = np.nan
+
+    def signals(self) -> dict:
+        from ..plant.drive import DRIVE_SIGNALS
+
+        out = {key: self.rows[:, i].copy() for i, key in enumerate(DRIVE_SIGNALS)}
+        spec = self.e.spec
+        if not self.e.cylinder:
+            return out
+        if spec.hydraulic:
+            out.update(opening=self.log[:, 0].copy(), flow_factor=self.log[:, 2].copy(),
+                       load_pressure=(self.e.F_s + out["drive_force"]) / spec.piston_area,
+                       nut_stuck=self.log[:, 3].copy())
+        else:
+            out.update(duty=self.log[:, 0].copy(), screw_friction=self.log[:, 1].copy(),
+                       current=self.log[:, 2] * spec.stall_current, nut_stuck=self.log[:, 3].copy())
+        return out

@@ -16,7 +16,9 @@ plant but the arm file.
 - Gravity acts on every body as a mass-proportional load.
 - The drive is a torque on rod 1, ``tau = tau_s + u``; with the motor ``"locked"`` the cylinder is a
   rotational spring-damper at O (``arm.cylinder``) about the static angle, and ``tau_s`` holds the
-  static load.
+  static load.  A cylinder drive (``[drive] type``) and a rocking chassis are a force element with
+  the nut's and the chassis' own coordinates (:mod:`flexarm.plant.exudyn.drive`); the nut held
+  is the motor-locked arm.
 - The impact is a force on the beam at its arc length, along the upward normal of the sagged beam
   there (fixed in direction, as in the linear plant).
 - Damping (:mod:`flexarm.plant.damping_models`, the same three models as the linear plant):
@@ -46,6 +48,7 @@ from ...beam import beam_modes, sensor_placement
 from ...errors import ConfigError, DivergenceError
 from ..damping_models import DampingModel
 from .damping import CoRotatedDamping
+from .drive import DriveElement, needs_drive_element
 from .options import ExudynOptions, quiet, require_exudyn
 
 __all__ = ["ExudynStatics", "ArmSystem", "ROOTS"]
@@ -150,7 +153,8 @@ class ArmSystem:
         self.o_hold = mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[m_ground, m_phi]))
         self.l_torque = mbs.AddLoad(ei.Torque(markerNumber=mbs.AddMarker(
             ei.MarkerBodyRigid(bodyNumber=rod, localPosition=[0.0, 0.0, 0.0])), loadVector=[0.0, 0.0, 0.0]))
-        if root == "locked":
+        self.drive = DriveElement(self, nut_locked=root == "locked") if needs_drive_element(arm) else None
+        if root == "locked" and self.drive is None:
             mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(
                 markerNumbers=[m_ground, m_phi], stiffness=arm.cylinder.stiffness, damping=arm.cylinder.damping))
 
@@ -304,6 +308,8 @@ class ArmSystem:
             force_direction=np.array([-math.sin(th_f), math.cos(th_f)]))
         for a in (self.statics.static_angles, self.statics.node_xy, self.statics.force_direction):
             a.setflags(write=False)
+        if self.drive is not None:
+            self.drive.set_static(tau_s)
         if self.o_damp is not None:
             self.damper = CoRotatedDamping(self, self.options.co_rotated_damping)
             self.damper.install()
@@ -318,10 +324,15 @@ class ArmSystem:
         self.mbs.SetObjectParameter(self.o_hold, "activeConnector", False)
         self.set_inputs(0.0, 0.0)
 
-    def set_inputs(self, torque_increment: float, force: float) -> None:
-        """Torque ``tau_s + torque_increment`` [N m] at O and the impact force [N] along its normal."""
-        self.mbs.SetLoadParameter(self.l_torque, "loadVector",
-                                  [0.0, 0.0, self.statics.holding_torque + float(torque_increment)])
+    def set_inputs(self, command: float, force: float) -> None:
+        """The held inputs: ``command`` is the torque increment at O [N m] (the torque ``tau_s + command``
+        acts on rod 1) or, with a cylinder, its plant input ``u_p`` [-] (:mod:`flexarm.plant.exudyn.drive`);
+        ``force`` the impact force [N] along its normal."""
+        cylinder = self.drive is not None and self.drive.cylinder
+        torque = 0.0 if cylinder else self.statics.holding_torque + float(command)
+        self.mbs.SetLoadParameter(self.l_torque, "loadVector", [0.0, 0.0, torque])
+        if self.drive is not None:
+            self.drive.command = float(command)
         d = self.statics.force_direction
         self.mbs.SetLoadParameter(self.l_force, "loadVector", [float(force) * d[0], float(force) * d[1], 0.0])
 
