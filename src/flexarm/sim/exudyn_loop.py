@@ -88,13 +88,11 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     if n < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
     sensors = sensors_from_arm(arm)
-    if sensors.kind != "ideal":
-        raise ConfigError("sensors.kind", sensors.kind, '"ideal" on the Exudyn plant (it gives the true angles; the '
-                                                         "inclinometers' inertial dynamics are the linear plant's)")
     system = ArmSystem(arm, root, damping, None if impact is None else impact.position, options)
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
-    chain = SensorChain(sensors, dt, n + 1)
+    inertial = _InertialSensors(system, sensors, dt, n, y_static) if sensors.kind != "ideal" else None
+    chain = SensorChain(sensors, dt, n + 1, None, inertial.onboard if inertial is not None else None)
     element = system.drive
     cylinder = element is not None and element.cylinder
     drive = _DriveLoop(element, dt, n, hold=root == "locked") if element is not None else None
@@ -123,7 +121,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
             if not abs(angles[i] - ys[i]) <= DIVERGENCE_ANGLE:      # a NaN fails too
                 loop["diverged"] = (k, ("dtheta1", "dtheta_A2", "dtheta_tip")[i])
                 return None
-        reading = chain.read(k, angles)
+        reading = chain.read(k, angles if inertial is None else inertial.sensed(k))
         meas[k] = reading
         if controller is None:
             u = float(u_ff[k])
@@ -181,7 +179,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
                                                "start": impact.start, "position": impact.position,
                                                "impulse": impact.impulse},
         "actuator": {"torque_limit": limit, "lag": lag},
-        "sensors": {"rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
+        "sensors": {"kind": sensors.kind, "rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
                     "delay": sensors.delay, "seed": sensors.seed},
         "sensor_faults": fault_summary(status[:k_div] if diverged else status, dt),
         "theta_ref": None if controller is None else np.asarray(controller.theta_ref, dtype=float),
@@ -255,3 +253,40 @@ class _DriveLoop:
             out.update(duty=self.log[:, 0].copy(), screw_friction=self.log[:, 1].copy(),
                        current=self.log[:, 2] * spec.stall_current, nut_stuck=self.log[:, 3].copy())
         return out
+
+
+class _InertialSensors:
+    """The ``static`` / ``dynamic`` sensors on the Exudyn arm: the exact specific force and rates at the
+    sensor points (:class:`flexarm.plant.exudyn.inertial.InertialReader`) through the sensors' internal
+    first-order low-pass (stepped exactly for an input linear between samples), then the linear
+    plant's on-board computation (:class:`flexarm.plant.sensors.OnBoard`: ``atan2``, the fusion, the
+    gate, the inertial noise)."""
+
+    def __init__(self, system, sensors, dt: float, n: int, y_static):
+        from ..plant.exudyn.inertial import InertialReader
+        from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorDynamics, inertial_noise
+
+        self.reader = InertialReader(system, sensors.misalignment)
+        io = self.reader.static_outputs()
+        wc = 2.0 * math.pi * sensors.filter_hz
+        eye = np.eye(9)
+        dyn = SensorDynamics(-wc * eye, wc * eye, eye, io, np.asarray(y_static, dtype=float) + io.misalignment,
+                             sensors)
+        self.onboard = OnBoard(ONBOARD_MODES[sensors.kind], dyn.onboard_parameters(dt), dyn.static_reading,
+                               inertial_noise(sensors, dt, n + 1))
+        self.rest = np.zeros(9)
+        self.rest[0::3], self.rest[1::3] = io.static_force[:, 0], io.static_force[:, 1]
+        self.a = math.exp(-wc * dt)
+        self.beta = 1.0 - (1.0 - self.a) / (wc * dt)
+        self.x = np.zeros(9)
+        self.y = np.zeros(9)
+
+    def sensed(self, k: int) -> np.ndarray:
+        """The nine filtered deviations [m/s^2, rad/s] at sample ``k`` (call once per sample, in order)."""
+        y = self.reader.read() - self.rest
+        if k == 0:
+            self.x = y.copy()                   # at rest: the filter's steady state
+        else:
+            self.x = self.a * self.x + (1.0 - self.a) * self.y + self.beta * (y - self.y)
+        self.y = y
+        return self.x
