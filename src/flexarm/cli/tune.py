@@ -12,7 +12,9 @@ a stable loop, an actuator-gain window of at least [0.7, 1.5], the actuator limi
 margin (stable and settling with the tilt sensors delayed by ``--delay-margin`` s, default 5 ms).  Writes
 the winner to ``tuned_gains.toml`` in ``--out`` (default: prints only), as the table of a case of the
 controller registry (``--case``, default ``<controller>_tuned``), usable by ``flexarm compare
---gains FILE``, ``flexarm simulate --gains FILE``, ``design`` and ``export``.
+--gains FILE``, ``flexarm simulate --gains FILE``, ``design`` and ``export``.  ``--check-plant exudyn``
+runs the winner on the nominal arm on both plants and reports its below-1-deg time on each
+(:func:`flexarm.experiments.exudyn.check_on_plants`; ``"check_plant"`` in the JSON).
 
 A feasible point's run has the verdict ``settled`` (:mod:`flexarm.analysis.verdict`); the table
 shows each point's verdict.  When no candidate is feasible at every point the command prints the
@@ -103,6 +105,9 @@ def register(sub) -> None:
     p.add_argument("--keep-other-tables", action="store_true",
                    help="also copy the --gains-in file's other tables (with their provenance: the arm each was tuned "
                         "for) into the written file (default: only the table tuned here)")
+    p.add_argument("--check-plant", choices=["exudyn"], default=None,
+                   help="run the winner on the nominal arm on the linear and the Exudyn plant (--duration each) and "
+                        "report its below-1-deg time on both (pip install exudyn)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     add_json_flag(p)
     add_out_option(p)
@@ -168,6 +173,13 @@ def run(args: argparse.Namespace) -> int:
     case = search_case(args.controller, args.case)
     if args.out:
         check_out_target(args.out)
+    if args.check_plant == "exudyn":
+        from ..plant.exudyn import require_exudyn
+
+        try:
+            require_exudyn()
+        except ConfigError as exc:
+            raise ConfigError("--check-plant", "exudyn", exc.expected) from None
     from ..controllers.gains_file import gains_text, load_gains
     from ..tuning.points import robustness_set, set_around, set_rule_text
     from ..tuning.search import damper_grid, tune
@@ -221,6 +233,14 @@ def run(args: argparse.Namespace) -> int:
         "delay_max_settle_s": args.delay_max_settle, "points": [p.as_dict() for p in best.points],
         "robustness_set": {"elevations_deg": list(elevations), "tip_masses": list(tip_masses), "rule": set_line},
     }
+    check = None
+    if args.check_plant is not None:
+        from ..experiments.exudyn import check_on_plants
+
+        if not args.quiet:
+            print(f"checking the winner on the {args.check_plant} plant ...", file=sys.stderr, flush=True)
+        check = check_on_plants(arm, spec, args.duration)
+        payload["check_plant"] = {"plant": args.check_plant, **check.as_dict()}
     cmd = command_line(sys.argv, args.controller)
     now = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
     payload["provenance"] = {"arm": arm_name(arm), "arm_hash": physical_hash(arm), "produced_by": cmd}
@@ -264,6 +284,13 @@ def run(args: argparse.Namespace) -> int:
                      f"< 1 deg, {args.delay_margin * 1e3:g} ms delay [s]", "peak tip [deg]",
                      "peak u [N m]", "at limit [-]"]),
     ]
+    if check is not None:
+        def cell(m):
+            return f"{m.settle_time:.3f} s (last peak {m.last_peak_ratio:.2f} of the band)" \
+                if math.isfinite(m.settle_time) else "not settled"
+        text += ["", f"the winner on the nominal arm, {args.duration:g} s on each plant: below 1 deg on the linear plant "
+                     f"{cell(check.linear)}, on {args.check_plant} {cell(check.exudyn)}; peak tip "
+                     f"{check.linear_peak_tip_deg:.2f} / {check.exudyn_peak_tip_deg:.2f} deg"]
     emit(args, payload, "\n".join(text))
     if not best.feasible:
         print("flexarm tune: no candidate is feasible at every point" + (f"; {args.out} not written" if args.out else "")
