@@ -1,15 +1,30 @@
 """The sampled closed loop on the Exudyn arm (the experiment's cases on it: :mod:`flexarm.experiments.exudyn`).
 
 The same loop as :func:`flexarm.sim.simulate` on the linear test arm, around the geometrically
-exact Exudyn plant (:mod:`flexarm.plant.exudyn`): at every sample the arm's true tilt angles go
+exact Exudyn plant (:mod:`flexarm.plant.exudyn`): at every sample what the sensors see goes
 through the same sensor model (:class:`flexarm.plant.SensorChain`: delay, noise, quantisation,
 hold, the arm file's ``[sensors]``), the controller's ``reset`` (at ``k = 0``) and ``step`` give
 the command, the actuator limits it (and lags it, ``[actuator] lag``: the lag's exact mean over
-the sample is held), and the torque ``tau_s + u`` acts at O until the next sample.  The result is a
+the sample is held), and the command acts until the next sample.  The result is a
 :class:`SimulationResult` with the linear loop's signal names and units, ``method = "exudyn"`` and
 ``info["plant"] = "exudyn"``, so :func:`flexarm.analysis.run_metrics` and the figures work unchanged.
 Two differences: ``dtheta_*`` are deviations from Exudyn's own static sag, and ``u_raw`` is the
 controller's limited command (the loop sees only ``step``).
+
+- **What the sensors see.**  ``ideal``: the true tilt angles.  ``static`` / ``dynamic``: the exact
+  specific force and section rates at the three sensor points
+  (:class:`flexarm.plant.exudyn.inertial.InertialReader`), through the sensors' internal low-pass
+  (first order, stepped exactly for an input linear between samples; the linear plant integrates
+  the same filter with the arm), then the linear plant's on-board computation
+  (:class:`flexarm.plant.sensors.OnBoard`: ``atan2``, the complementary filter and its gate, the
+  inertial noise), not a copy of it.
+- **The drive.**  The torque source: the torque ``tau_s + u`` at O.  A cylinder
+  (:mod:`flexarm.plant.exudyn.drive`): the command is the duty / opening, and once per sample the
+  linear loop's own drive step (:func:`flexarm.plant.drive_step.drive_step`: the duty limit, the
+  screw's friction, the stroke ends, the valve) turns it into the nut's plant input, given the
+  nut's speed one sample ahead from its own equation with the strut's spring held; the drive's
+  signals (:data:`flexarm.plant.drive.DRIVE_SIGNALS`, ``duty`` / ``opening``, ``nut_stuck`` ...)
+  are logged as on the linear plant, ``torque`` is the strut's torque on rod 1 minus ``tau_s``.
 
 The damping is the arm file's ``[damping]`` model unless one is given
 (:func:`flexarm.plant.build.arm_damping`, as on the linear plant); its line is in ``info["damping"]``.

@@ -1,11 +1,13 @@
-"""A dynamic run of the Exudyn arm, sampled: a callback reads the arm and sets the torque once per sample.
+"""A dynamic run of the Exudyn arm, sampled: a callback reads the arm and sets the command once per sample.
 
 Exudyn integrates the arm (generalized-alpha, fixed step ``dt / substeps``, Newton on the
 nonlinear equations); a pre-step user function runs at every step.  At the start of each sample
 ``k`` (time ``k dt``) it records the arm's signals, asks ``sample(k, angles)`` for the torque
-increment and holds it, with the impact force's mean over that sample, until the next sample
-(zero-order hold, as the linear loop).  The loop around it (sensors, controller, limits) is the
-caller's.
+increment (or, with a cylinder, the nut's plant input: :meth:`ArmSystem.set_inputs`) and holds it,
+with the impact force's mean over that sample, until the next sample (zero-order hold, as the
+linear loop); before every integrator step it turns the co-rotated damping matrix to rod 1's angle
+(:mod:`flexarm.plant.exudyn.damping`).  The loop around it (sensors, controller, limits, the
+drive's step) is the caller's.
 
 The hold and the integrator.  Generalized-alpha at spectral radius 1 is the trapezoidal rule: over a
 step it integrates the mean of the loads at the step's two ends, so a load changed at the start of
