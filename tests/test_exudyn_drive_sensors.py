@@ -19,11 +19,11 @@ from flexarm.plant.sensors import Sensors, arm_with_sensors
 
 pytest.importorskip("exudyn")
 
-from flexarm.analysis.settling_margin import tip_settling_margins  # noqa: E402
-from flexarm.experiments.exudyn import check_on_plants, run_case_exudyn  # noqa: E402
-from flexarm.plant.exudyn import ArmSystem, ExudynOptions  # noqa: E402
-from flexarm.plant.exudyn.damping import CoRotatedDamping  # noqa: E402
-from flexarm.sim.exudyn_loop import simulate_exudyn  # noqa: E402
+from flexarm.analysis.settling_margin import tip_settling_margins
+from flexarm.experiments.exudyn import check_on_plants, run_case_exudyn
+from flexarm.plant.exudyn import ArmSystem, ExudynOptions
+from flexarm.plant.exudyn.damping import CoRotatedDamping
+from flexarm.sim.exudyn_loop import simulate_exudyn
 
 
 def _settle(result) -> float:
