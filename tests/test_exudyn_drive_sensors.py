@@ -63,7 +63,7 @@ def test_packaged_drive_design_agrees_on_both_plants(example):
     ws = Workspace(arm)
     rl = run_case(ws, "lqg_tuned", 3.0)
     re = run_case_exudyn(ws, "lqg_tuned", 3.0)
-    assert not re.diverged and re.info["plant"] == "exudyn"
+    assert not re.diverged and re.info["plant"] == "exudyn" and re.root == rl.root == "drive"
     travel = np.max(np.abs(rl["nut_travel"]))
     assert travel > 1e-3                                      # the nut does move
     assert np.max(np.abs(re["nut_travel"] - rl["nut_travel"])) < 0.02 * travel

@@ -45,6 +45,7 @@ from ..plant.build import arm_damping
 from ..plant.damping_models import DampingModel
 from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
+from ..plant.linearised import DRIVE_ROOT
 from .loop import _status_word, fault_summary
 from .result import SIGNAL_UNITS, SimulationResult
 
@@ -205,7 +206,8 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     log.info("simulated %s on the Exudyn arm (%s): %.4g s in %.3g s wall%s", ctrl_name, root, duration, elapsed,
              f", diverged at {div_time:.3f} s ({signal})" if diverged else "")
     return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
-                            controller=ctrl_name, root=root, holding_torque=statics.holding_torque,
+                            controller=ctrl_name, root=DRIVE_ROOT if cylinder and root == "torque" else root,
+                            holding_torque=statics.holding_torque,
                             static_angles=y_static, u_limit=min(u_lim_ctrl, limit), diverged=diverged,
                             diverged_time=div_time, diverged_signal=signal, method="exudyn", info=info)
 
