@@ -1,15 +1,30 @@
 """The sampled closed loop on the Exudyn arm (the experiment's cases on it: :mod:`flexarm.experiments.exudyn`).
 
 The same loop as :func:`flexarm.sim.simulate` on the linear test arm, around the geometrically
-exact Exudyn plant (:mod:`flexarm.plant.exudyn`): at every sample the arm's true tilt angles go
+exact Exudyn plant (:mod:`flexarm.plant.exudyn`): at every sample what the sensors see goes
 through the same sensor model (:class:`flexarm.plant.SensorChain`: delay, noise, quantisation,
 hold, the arm file's ``[sensors]``), the controller's ``reset`` (at ``k = 0``) and ``step`` give
 the command, the actuator limits it (and lags it, ``[actuator] lag``: the lag's exact mean over
-the sample is held), and the torque ``tau_s + u`` acts at O until the next sample.  The result is a
+the sample is held), and the command acts until the next sample.  The result is a
 :class:`SimulationResult` with the linear loop's signal names and units, ``method = "exudyn"`` and
 ``info["plant"] = "exudyn"``, so :func:`flexarm.analysis.run_metrics` and the figures work unchanged.
 Two differences: ``dtheta_*`` are deviations from Exudyn's own static sag, and ``u_raw`` is the
 controller's limited command (the loop sees only ``step``).
+
+- **What the sensors see.**  ``ideal``: the true tilt angles.  ``static`` / ``dynamic``: the exact
+  specific force and section rates at the three sensor points
+  (:class:`flexarm.plant.exudyn.inertial.InertialReader`), through the sensors' internal low-pass
+  (first order, stepped exactly for an input linear between samples; the linear plant integrates
+  the same filter with the arm), then the linear plant's on-board computation
+  (:class:`flexarm.plant.sensors.OnBoard`: ``atan2``, the complementary filter and its gate, the
+  inertial noise), not a copy of it.
+- **The drive.**  The torque source: the torque ``tau_s + u`` at O.  A cylinder
+  (:mod:`flexarm.plant.exudyn.drive`): the command is the duty / opening, and once per sample the
+  linear loop's own drive step (:func:`flexarm.plant.drive_step.drive_step`: the duty limit, the
+  screw's friction, the stroke ends, the valve) turns it into the nut's plant input, given the
+  nut's speed one sample ahead from its own equation with the strut's spring held; the drive's
+  signals (:data:`flexarm.plant.drive.DRIVE_SIGNALS`, ``duty`` / ``opening``, ``nut_stuck`` ...)
+  are logged as on the linear plant, ``torque`` is the strut's torque on rod 1 minus ``tau_s``.
 
 The damping is the arm file's ``[damping]`` model unless one is given
 (:func:`flexarm.plant.build.arm_damping`, as on the linear plant); its line is in ``info["damping"]``.
@@ -30,6 +45,7 @@ from ..plant.build import arm_damping
 from ..plant.damping_models import DampingModel
 from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
+from ..plant.linearised import DRIVE_ROOT
 from .loop import _status_word, fault_summary
 from .result import SIGNAL_UNITS, SimulationResult
 
@@ -88,17 +104,15 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     if n < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
     sensors = sensors_from_arm(arm)
-    if sensors.kind != "ideal":
-        raise ConfigError("sensors.kind", sensors.kind, '"ideal" on the Exudyn plant (it gives the true angles; the '
-                                                         "inclinometers' inertial dynamics are the linear plant's)")
-    if arm.drive.is_cylinder or not arm.chassis.rigid:
-        raise ConfigError("drive.type", arm.drive.type, '"torque" with a rigid chassis on the Exudyn plant (the '
-                                                        "cylinder and the rocking chassis are the linear plant's)")
     system = ArmSystem(arm, root, damping, None if impact is None else impact.position, options)
     statics = system.solve_static()
     y_static = np.asarray(statics.static_angles)
-    chain = SensorChain(sensors, dt, n + 1)
-    limit = float(arm.actuator.torque_limit)
+    inertial = _InertialSensors(system, sensors, dt, n, y_static) if sensors.kind != "ideal" else None
+    chain = SensorChain(sensors, dt, n + 1, None, inertial.onboard if inertial is not None else None)
+    element = system.drive
+    cylinder = element is not None and element.cylinder
+    drive = _DriveLoop(element, dt, n, hold=root == "locked") if element is not None else None
+    limit = 1.0 if cylinder else float(arm.actuator.torque_limit)     # the duty / opening
     lag = float(arm.actuator.lag)
     decay = math.exp(-dt / lag) if lag > 0.0 else 0.0
     mean_share = lag / dt * (1.0 - decay) if lag > 0.0 else 0.0
@@ -123,7 +137,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
             if not abs(angles[i] - ys[i]) <= DIVERGENCE_ANGLE:      # a NaN fails too
                 loop["diverged"] = (k, ("dtheta1", "dtheta_A2", "dtheta_tip")[i])
                 return None
-        reading = chain.read(k, angles)
+        reading = chain.read(k, angles if inertial is None else inertial.sensed(k))
         meas[k] = reading
         if controller is None:
             u = float(u_ff[k])
@@ -133,7 +147,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
             u = float(controller.step(reading - ref_dev[k])) + float(u_ff[k])
             status[k] = _status_word(controller)
         u_cmd[k] = u
-        ua = min(max(u, -limit), limit)
+        ua = drive.step(k, u) if drive is not None else min(max(u, -limit), limit)
         if lag <= 0.0:
             return ua
         tau_k = loop["lag_state"]
@@ -164,6 +178,11 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         "force": np.concatenate([f, [0.0]]),
         "sensor_status": status,
     }
+    if drive is not None:
+        drive.finish(k_div)
+        signals.update(drive.signals())
+        if cylinder:
+            signals["torque"] = drive.rows[:, 5].copy()
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_time = float(t[min(k_div, n)]) if diverged else float("nan")
     u_lim_ctrl = np.inf if controller is None or controller.u_limit is None else float(controller.u_limit)
@@ -176,7 +195,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
                                                "start": impact.start, "position": impact.position,
                                                "impulse": impact.impulse},
         "actuator": {"torque_limit": limit, "lag": lag},
-        "sensors": {"rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
+        "sensors": {"kind": sensors.kind, "rate": sensors.rate, "noise": sensors.noise, "quantisation": sensors.quantisation,
                     "delay": sensors.delay, "seed": sensors.seed},
         "sensor_faults": fault_summary(status[:k_div] if diverged else status, dt),
         "theta_ref": None if controller is None else np.asarray(controller.theta_ref, dtype=float),
@@ -187,6 +206,104 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     log.info("simulated %s on the Exudyn arm (%s): %.4g s in %.3g s wall%s", ctrl_name, root, duration, elapsed,
              f", diverged at {div_time:.3f} s ({signal})" if diverged else "")
     return SimulationResult(t=t, signals=signals, units={k: SIGNAL_UNITS[k] for k in signals}, dt=dt,
-                            controller=ctrl_name, root=root, holding_torque=statics.holding_torque,
+                            controller=ctrl_name, root=DRIVE_ROOT if cylinder and root == "torque" else root,
+                            holding_torque=statics.holding_torque,
                             static_angles=y_static, u_limit=min(u_lim_ctrl, limit), diverged=diverged,
                             diverged_time=div_time, diverged_signal=signal, method="exudyn", info=info)
+
+
+class _DriveLoop:
+    """The cylinder's per-sample step on the Exudyn arm: reads the strut and the nut
+    (:class:`flexarm.plant.exudyn.drive.DriveElement`), runs the same step as the linear loop
+    (:func:`flexarm.plant.drive_step.drive_step`: duty limit, screw friction, stroke ends; the valve
+    for a hydraulic cylinder) on the nut's one-sample prediction, and logs the drive's signals
+    (:data:`flexarm.plant.drive.DRIVE_SIGNALS`, then the step's)."""
+
+    def __init__(self, element, dt: float, n: int, hold: bool):
+        self.e, self.dt = element, float(dt)
+        self.rows = np.full((n + 1, 6), np.nan)           # dF, s, s', psi, L', tau - tau_s
+        self.log = np.full((n + 1, 4), np.nan)
+        spec = element.spec
+        if element.cylinder:
+            lo, hi = spec.stroke
+            self.par = np.array([element.F_i0, element.F_s, spec.nut_friction, lo - element.L_s, hi - element.L_s,
+                                 0.0, 0.0, 0.0, 1.0, 2.0, 1.0 if hold else 0.0, spec.speed,
+                                 1.0 if spec.hydraulic else 0.0, spec.force_limit, spec.deadband])
+        self.z = np.ones(1)
+        self.g = np.zeros(1)
+
+    def step(self, k: int, u: float) -> float:
+        """The plant input held from sample ``k``: ``u_p`` for a cylinder, the limited torque otherwise."""
+        from ..plant.drive_step import drive_step
+
+        e = self.e
+        row = e.read()
+        self.rows[k] = row
+        if not e.cylinder:
+            self.rows[k, 5] = u
+            return u
+        if not e.has_nut:                  # the motor-locked arm: the nut held by construction
+            self.log[k] = (0.0, 0.0, 0.0, 1.0)
+            return 0.0
+        dF, s, s_t = row[0], row[1], row[2]
+        a, b = e.prediction(dF, s_t, self.dt)
+        self.par[5] = b
+        self.g[0] = a
+        return float(drive_step(u, self.z, 0.0, np.array([dF, s, s_t]), self.par, self.g, self.log[k]))
+
+    def finish(self, k_end: int) -> None:
+        self.rows[k_end:] = np.nan
+        self.log[k_end:] = np.nan
+
+    def signals(self) -> dict:
+        from ..plant.drive import DRIVE_SIGNALS
+
+        out = {key: self.rows[:, i].copy() for i, key in enumerate(DRIVE_SIGNALS)}
+        spec = self.e.spec
+        if not self.e.cylinder:
+            return out
+        if spec.hydraulic:
+            out.update(opening=self.log[:, 0].copy(), flow_factor=self.log[:, 2].copy(),
+                       load_pressure=(self.e.F_s + out["drive_force"]) / spec.piston_area,
+                       nut_stuck=self.log[:, 3].copy())
+        else:
+            out.update(duty=self.log[:, 0].copy(), screw_friction=self.log[:, 1].copy(),
+                       current=self.log[:, 2] * spec.stall_current, nut_stuck=self.log[:, 3].copy())
+        return out
+
+
+class _InertialSensors:
+    """The ``static`` / ``dynamic`` sensors on the Exudyn arm: the exact specific force and rates at the
+    sensor points (:class:`flexarm.plant.exudyn.inertial.InertialReader`) through the sensors' internal
+    first-order low-pass (stepped exactly for an input linear between samples), then the linear
+    plant's on-board computation (:class:`flexarm.plant.sensors.OnBoard`: ``atan2``, the fusion, the
+    gate, the inertial noise)."""
+
+    def __init__(self, system, sensors, dt: float, n: int, y_static):
+        from ..plant.exudyn.inertial import InertialReader
+        from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorDynamics, inertial_noise
+
+        self.reader = InertialReader(system, sensors.misalignment)
+        io = self.reader.static_outputs()
+        wc = 2.0 * math.pi * sensors.filter_hz
+        eye = np.eye(9)
+        dyn = SensorDynamics(-wc * eye, wc * eye, eye, io, np.asarray(y_static, dtype=float) + io.misalignment,
+                             sensors)
+        self.onboard = OnBoard(ONBOARD_MODES[sensors.kind], dyn.onboard_parameters(dt), dyn.static_reading,
+                               inertial_noise(sensors, dt, n + 1))
+        self.rest = np.zeros(9)
+        self.rest[0::3], self.rest[1::3] = io.static_force[:, 0], io.static_force[:, 1]
+        self.a = math.exp(-wc * dt)
+        self.beta = 1.0 - (1.0 - self.a) / (wc * dt)
+        self.x = np.zeros(9)
+        self.y = np.zeros(9)
+
+    def sensed(self, k: int) -> np.ndarray:
+        """The nine filtered deviations [m/s^2, rad/s] at sample ``k`` (call once per sample, in order)."""
+        y = self.reader.read() - self.rest
+        if k == 0:
+            self.x = y.copy()                   # at rest: the filter's steady state
+        else:
+            self.x = self.a * self.x + (1.0 - self.a) * self.y + self.beta * (y - self.y)
+        self.y = y
+        return self.x
