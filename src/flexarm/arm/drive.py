@@ -18,9 +18,9 @@ DRIVE_TYPES = ("torque", "electric_cylinder", "hydraulic_cylinder")
 #: mounts (``axial_stiffness``, ``axial_damping``).
 DRIVE_KEYS = {
     "electric_cylinder": ("no_load_speed", "stall_force", "efficiency", "lead", "rotor_inertia", "voltage",
-                          "stall_current", "rated_force", "duty_rating"),
+                          "stall_current", "rated_force", "duty_rating", "backlash"),
     "hydraulic_cylinder": ("piston_area", "supply_pressure", "tank_pressure", "flow_gain", "valve_time_constant",
-                           "deadband", "bulk_modulus", "dead_volume", "leakage"),
+                           "deadband", "bulk_modulus", "dead_volume", "leakage", "rod_area"),
 }
 
 
@@ -36,7 +36,8 @@ class DriveSpec:
     screw's friction is a Coulomb force ``(1/efficiency - 1) |F|`` (so that the load cannot drive
     it back when ``efficiency < 0.5``: self-locking), the rotor and screw inertia reflect to the
     nut as ``rotor_inertia (2 pi / lead)^2`` and the screw, mounts and chassis points are one
-    axial spring and damper.
+    axial spring and damper, behind a play of ``backlash`` between the screw's nut and the spring
+    (a dead zone: while it is open the cylinder carries no force and the motor runs unloaded).
 
     Attributes
     ----------
@@ -70,8 +71,13 @@ class DriveSpec:
         The catalogue's rated thrust [N] for the thermal duty (None: half the stall force).
     duty_rating : float
         The catalogue's thermal duty cycle at rated thrust [-].
+    backlash : float
+        The play of the screw and nut (and the mounts' pins) along the cylinder [m]; 0: none.
     piston_area : float
-        Hydraulic: the piston's effective area, the same both ways (a symmetric cylinder) [m^2].
+        Hydraulic: the piston's area, the cap side's [m^2].
+    rod_area : float
+        Hydraulic: the rod's cross-section [m^2]; the rod side's annulus is ``piston_area -
+        rod_area`` (0: a double-rod, symmetric cylinder, one area both ways).
     supply_pressure, tank_pressure : float
         Hydraulic: [Pa].
     flow_gain : float
@@ -91,7 +97,13 @@ class DriveSpec:
     displaced volume over the piston area, driven at ``flow_gain / piston_area`` per unit opening
     with the leakage as its damping (``piston_area^2 / leakage``) and the valve's lag as its
     inertia; the oil column (:meth:`oil_stiffness`) is a spring in series with the mounts; the
-    flow falls with the load pressure as ``sqrt(1 - sign(x) p_L / (p_s - p_t))`` (the loop's step).
+    flow falls with the load as ``sqrt(1 - F / F_push)`` extending and ``sqrt(1 + F / F_pull)``
+    retracting (:meth:`flow_factor`, the loop's step).  With unequal areas (``rod_area > 0``) the
+    nut is the cap side's: ``flow_gain`` is the flow into the cap side at full opening without load,
+    ``F_push = p_s A - p_t A_r`` and ``F_pull = p_s A_r - p_t A`` (:attr:`force_limit`,
+    :attr:`pull_force_limit`), and a symmetric valve (one flow coefficient on every edge) retracts
+    at ``sqrt(F_pull / F_push)`` of the extending speed (:attr:`retract_speed_ratio`: the cap
+    side's larger outflow meters through the same edge).
     """
 
     type: str = "torque"
@@ -109,6 +121,7 @@ class DriveSpec:
     stall_current: float = 40.0
     rated_force: float | None = None
     duty_rating: float = 0.2
+    backlash: float = 0.0
     piston_area: float = 1.26e-3
     supply_pressure: float = 1.6e7
     tank_pressure: float = 0.0
@@ -118,6 +131,7 @@ class DriveSpec:
     bulk_modulus: float = 7.0e8
     dead_volume: float = 1.0e-4
     leakage: float = 2.0e-12
+    rod_area: float = 0.0
 
     @property
     def is_cylinder(self) -> bool:
@@ -176,19 +190,59 @@ class DriveSpec:
         return 0.0 if self.hydraulic else self.friction_ratio
 
     @property
+    def annulus_area(self) -> float:
+        """Hydraulic: the rod side's area ``piston_area - rod_area`` [m^2]."""
+        return self.piston_area - self.rod_area
+
+    @property
     def force_limit(self) -> float:
-        """The thrust at full command and zero speed [N]: the stall force, or ``(p_s - p_t) A``."""
+        """The thrust at full command and zero speed, extending [N]: the stall force, or
+        ``p_s A - p_t A_r`` (``(p_s - p_t) A`` for the symmetric cylinder)."""
         if self.hydraulic:
-            return (self.supply_pressure - self.tank_pressure) * self.piston_area
+            return self.supply_pressure * self.piston_area - self.tank_pressure * self.annulus_area
         return self.stall_force
+
+    @property
+    def pull_force_limit(self) -> float:
+        """The pull at full command and zero speed, retracting [N]: the stall force, or
+        ``p_s A_r - p_t A``."""
+        if self.hydraulic:
+            return self.supply_pressure * self.annulus_area - self.tank_pressure * self.piston_area
+        return self.stall_force
+
+    @property
+    def retract_speed_ratio(self) -> float:
+        """The no-load retracting speed over the extending one at the same opening [-]:
+        ``sqrt(F_pull / F_push)`` for the hydraulic cylinder on a symmetric valve, 1 otherwise."""
+        if not self.hydraulic or self.rod_area == 0.0:
+            return 1.0
+        return math.sqrt(self.pull_force_limit / self.force_limit)
+
+    def flow_factor(self, command: float, force: float) -> float:
+        """The nut's speed at ``command`` in [-1, 1] against the axial ``force`` [N] (compression
+        > 0), over the no-load speed at full command (:attr:`speed`) [-], in steady state: the
+        hydraulic valve's deadband, orifice law per direction and area ratio (class text); the
+        electric cylinder's frictionless motor line ``d - F / F_i0``.  The loop's step applies the
+        same law per sample; a plain function for other plants."""
+        d = min(max(float(command), -1.0), 1.0)
+        if not self.hydraulic:
+            return d - force / self.motor_stall_force
+        x = abs(d)
+        x = 0.0 if x <= self.deadband else (x - self.deadband) / (1.0 - self.deadband)
+        if d >= 0.0:
+            return x * math.sqrt(max(0.0, 1.0 - force / self.force_limit))
+        return -x * math.sqrt(max(0.0, 1.0 + force / self.pull_force_limit)) * self.retract_speed_ratio
 
     def oil_stiffness(self, length: float) -> float:
         """The oil column's stiffness at pin-to-pin ``length`` [N/m]:
-        ``beta A^2 (1/V_A + 1/V_B)``, ``V_A = V_0 + A (L - L_min)``, ``V_B = V_0 + A (L_max - L)``."""
-        A, lo, hi = self.piston_area, self.stroke[0], self.stroke[1]
+        ``beta (A^2 / V_A + A_r^2 / V_B)``, ``V_A = V_0 + A (L - L_min)``, ``V_B = V_0 + A_r (L_max - L)``
+        (``A_r = A`` for the symmetric cylinder)."""
+        A, Ar, lo, hi = self.piston_area, self.annulus_area, self.stroke[0], self.stroke[1]
         va = self.dead_volume + A * (length - lo)
-        vb = self.dead_volume + A * (hi - length)
-        return self.bulk_modulus * A * A * (1.0 / va + 1.0 / vb)
+        vb = self.dead_volume + Ar * (hi - length)
+        if Ar == A:
+            return self.bulk_modulus * A * A * (1.0 / va + 1.0 / vb)
+        return self.bulk_modulus * (A * A / va + Ar * Ar / vb)
 
     def series_stiffness(self, length: float) -> float:
         """The nut-to-pin stiffness [N/m]: the mounts, and for hydraulics the oil column in series."""

@@ -131,15 +131,19 @@ def check_drive(arm: "ArmSpec") -> None:
         raise ConfigError("drive.stroke", list(d.stroke),
                           f"a stroke that reaches the static elevation {math.degrees(th):g} deg (pin-to-pin "
                           f"{length:.4g} m there, with anchor {list(d.anchor)} and attach {a:g} m)")
+    if d.hydraulic and not d.rod_area < d.piston_area:
+        raise ConfigError("drive.rod_area", d.rod_area, f"a rod thinner than the piston's {d.piston_area:g} m^2")
     hold = rigid_holding_torque(arm)
-    reach = d.force_limit * abs(d.moment_arm(th, arm.root.length))
+    pushes = hold * d.moment_arm(th, arm.root.length) >= 0.0   # the static thrust is a compression
+    reach = (d.force_limit if pushes else d.pull_force_limit) * abs(d.moment_arm(th, arm.root.length))
     if reach <= abs(hold):
         need = abs(hold) / abs(d.moment_arm(th, arm.root.length))
         why = f"(holding torque {abs(hold):.4g} N m, moment arm {d.moment_arm(th, arm.root.length):.4g} m)"
         if d.hydraulic:
             raise ConfigError("drive.supply_pressure", d.supply_pressure,
-                              f"a pressure that holds the arm: above {need / d.piston_area + d.tank_pressure:.4g} Pa "
-                              f"on the {d.piston_area:g} m^2 piston {why}")
+                              f"a pressure that holds the arm: above "
+                              f"{(need + d.tank_pressure * (d.annulus_area if pushes else d.piston_area)) / (d.piston_area if pushes else d.annulus_area):.4g} Pa "
+                              f"on the {d.piston_area if pushes else d.annulus_area:g} m^2 {'piston' if pushes else 'annulus'} {why}")
         raise ConfigError("drive.stall_force", d.stall_force, f"a thrust that holds the arm: above {need:.4g} N {why}")
     if d.hydraulic and not d.supply_pressure > d.tank_pressure:
         raise ConfigError("drive.tank_pressure", d.tank_pressure, f"a pressure below the supply's {d.supply_pressure:g} Pa")

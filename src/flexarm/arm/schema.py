@@ -226,6 +226,7 @@ DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
         "stall_current": (False, _DRIVE_DEFAULTS.stall_current, _positive),
         "rated_force": (False, None, _positive),
         "duty_rating": (False, _DRIVE_DEFAULTS.duty_rating, _fraction_open),
+        "backlash": (False, _DRIVE_DEFAULTS.backlash, _between(0.0, 0.01)),
         "piston_area": (False, _DRIVE_DEFAULTS.piston_area, _positive),
         "supply_pressure": (False, _DRIVE_DEFAULTS.supply_pressure, _positive),
         "tank_pressure": (False, _DRIVE_DEFAULTS.tank_pressure, _nonnegative),
@@ -235,6 +236,7 @@ DRIVE_SCHEMA: dict[str, dict[str, Rule]] = {
         "bulk_modulus": (False, _DRIVE_DEFAULTS.bulk_modulus, _positive),
         "dead_volume": (False, _DRIVE_DEFAULTS.dead_volume, _positive),
         "leakage": (False, _DRIVE_DEFAULTS.leakage, _positive),
+        "rod_area": (False, _DRIVE_DEFAULTS.rod_area, _nonnegative),
     },
     "chassis": {
         "stiffness": (False, None, _positive),

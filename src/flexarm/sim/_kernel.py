@@ -209,7 +209,7 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # here, which invalidates the cache.
 GUARD_SOURCE_SHA256 = "668b6a360a11f09f96d8b39d618fd23a106d12e48f95025954cc1ab232699735"
 # DRIVE_SOURCE_SHA256 does the same for plant.drive_step.drive_step (tests/test_drive.py checks it).
-DRIVE_SOURCE_SHA256 = "20494aac94aee3432a6bb62337e5af80dacfa60ed784f8cd4bc5fd212e8d32c7"
+DRIVE_SOURCE_SHA256 = "7a8678058e7ee73bdfc4daa213442492cde7d95de17ec2e5891a772fdb9600d8"
 
 _compiled = {}
 

@@ -175,23 +175,15 @@ def plant_signals(test_arm: LinearisedArm) -> tuple[str, ...]:
 
 
 def drive_parameters(plant: "DiscretePlant") -> tuple[np.ndarray, np.ndarray] | None:
-    """The drive step's parameters and its row ``g`` (:mod:`flexarm.plant.drive_step`) for a plant
-    driven by an electric cylinder; None for the others."""
+    """The drive step's parameters and its rows ``g`` (:func:`flexarm.plant.drive_step.step_parameters`)
+    for a plant driven by a cylinder; None for the others."""
     arm = plant.test_arm
     if arm.root != DRIVE_ROOT:
         return None
-    dl, drive = arm.drive, arm.arm.drive
-    names = plant_signals(arm)
-    i_v = names.index("nut_speed")
-    c_v = plant.Cs[i_v]
+    from ..plant.drive_step import step_parameters
+
     V = plant.V if plant.modal else np.eye(plant.nx)
-    g = c_v @ plant.Ad @ V
-    b, h = float(c_v @ plant.Bd[:, 0]), float(c_v @ plant.Bd[:, 1])
-    lo, hi = drive.stroke
-    par = np.array([dl.motor_stall_force, dl.static_force, drive.nut_friction, lo - dl.static_length,
-                    hi - dl.static_length, b, h, names.index("drive_force"), names.index("nut_travel"), i_v, 0.0,
-                    drive.speed, 1.0 if drive.hydraulic else 0.0, drive.force_limit, drive.deadband])
-    return par, np.ascontiguousarray(g)
+    return step_parameters(arm, plant_signals(arm), plant.Ad, plant.Bd, plant.Cs, V, plant.dt)
 
 
 def discretise(test_arm: LinearisedArm, dt: float, lag: float = 0.0, sensors: Sensors | None = None) -> DiscretePlant:

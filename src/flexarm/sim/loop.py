@@ -219,6 +219,8 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         signals["screw_friction"] = DLOG[:, 1]
         signals["current"] = DLOG[:, 2] * test_arm.arm.drive.stall_current
         signals["nut_stuck"] = DLOG[:, 3]
+        if test_arm.arm.drive.backlash > 0.0:
+            signals["backlash_gap"] = DLOG[:, 4]     # [m]: 0 on the pushing flank, the play on the pulling one
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_signal = PLANT_SIGNALS[i_div] if diverged else None
     div_time = float(t[k_div]) if diverged else float("nan")
@@ -315,7 +317,9 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
     if drive is not None:
         from ..plant.drive_step import drive_step
 
-        g_x = drive[1] @ plant.V_inv if plant.modal else drive[1]   # the row in the original coordinates
+        g_x = drive[1]
+        if plant.modal:                     # the rows (nut speed, axial force) in the original coordinates
+            g_x = (drive[1].reshape(2, -1) @ plant.V_inv).ravel()
     S = np.full((n_steps + 1, ns), np.nan)
     MEAS = np.full((n_steps + 1, 3), np.nan)
     URAW = np.full(n_steps + 1, np.nan)

@@ -35,6 +35,7 @@ SIGNAL_UNITS = {
     "screw_friction": "N",    # the screw's friction (and end-stop) force on the nut
     "current": "A",           # the motor current
     "nut_stuck": "-",         # 1 when the screw sticks (self-locking) or the nut is at an end
+    "backlash_gap": "m",      # the screw's play open between the flanks (0: pushing flank, backlash: pulling)
     "opening": "-",           # hydraulic: the valve's command in [-1, 1]
     "flow_factor": "-",       # hydraulic: the flow's fall with the load pressure, sqrt(1 - p_L / p_s)
     "load_pressure": "Pa",    # hydraulic: the axial force over the piston area
