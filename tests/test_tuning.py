@@ -132,13 +132,14 @@ def test_multi_start_never_returns_worse_than_its_best_start(paper_arm):
 
 from flexarm.analysis.frequency import loop_analysis  # noqa: E402
 from flexarm.experiments import run_case  # noqa: E402
-from flexarm.tuning.search import default_grid, refined_keys  # noqa: E402
+from flexarm.tuning.grids import default_grid  # noqa: E402
+from flexarm.tuning.search import refined_keys  # noqa: E402
 
 
 def _scales(arm=None):
     from flexarm.arm import default_arm
     from flexarm.experiments import Workspace
-    from flexarm.tuning.search import GridScales
+    from flexarm.tuning.grids import GridScales
 
     return GridScales.from_design(Workspace(arm or default_arm()).design_model())
 
@@ -317,7 +318,7 @@ def test_packaged_adrc_tuned_survives_a_5ms_sensor_delay(paper_arm, paper_ws):
 
 
 def test_damper_grid_and_refined_keys():
-    from flexarm.tuning.search import damper_grid
+    from flexarm.tuning.grids import damper_grid
 
     base = FlatADRCSpec(omega_o=12.0, omega_c=1.1, dt=0.001, order=4, flex_zeta=0.7, observer_flex_zeta=0.19,
                         design_fit="static-w1")
@@ -373,7 +374,7 @@ def _empty_gains_file(folder):
 
 
 def test_lqg_grid_and_refined_keys():
-    from flexarm.tuning.search import default_grid
+    from flexarm.tuning.grids import default_grid
 
     grid = default_grid("lqg", 0.001, scales=_scales())
     assert {type(c) for c in grid} == {LQGSpec}

@@ -14,7 +14,7 @@ from flexarm.controllers.gains_file import load_gains
 from flexarm.controllers.specs import PIDSpec
 from flexarm.experiments import Workspace
 from flexarm.tuning.points import default_set, robustness_set, set_around
-from flexarm.tuning.search import GridScales, default_grid
+from flexarm.tuning.grids import GridScales, default_grid
 
 BOOM = "tests/data/pruning_boom.toml"
 

@@ -188,7 +188,8 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError("--check-plant", "exudyn", exc.expected) from None
     from ..controllers.gains_file import gains_text, load_gains
     from ..tuning.points import robustness_set, set_around, set_rule_text
-    from ..tuning.search import damper_grid, tune
+    from ..tuning.grids import damper_grid
+    from ..tuning.search import tune
     from ..arm_identity import arm_name, physical_hash
     from ._common import arm_from_args, jsonable, output_dir
 
