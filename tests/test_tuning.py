@@ -356,10 +356,10 @@ def test_lqg_tuned_is_designed_on_the_equivalent_model_not_the_test_arm(paper_ar
     assert grey.nx == 2 * paper_ws.fit.linear.n == 6
     assert ref.nx == 20
     # its model is the equivalent model's, exactly: the same discrete poles
-    from flexarm.controllers.lqg import _truncate
+    from flexarm.controllers.lqg_model import first_order_model
     from flexarm.linear import zoh
 
-    A, Bu, *_ = _truncate(paper_ws.fit.linear, None, None)
+    A, Bu, *_ = first_order_model(paper_ws.fit.linear, None, None)
     Phi, _ = zoh(A, Bu, 0.001)
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(grey.Phi)), np.sort_complex(np.linalg.eigvals(Phi)),
                                rtol=1e-10)

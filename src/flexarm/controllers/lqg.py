@@ -39,13 +39,14 @@ import logging
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.linalg import eig, solve_discrete_are
+from scipy.linalg import solve_discrete_are
 
 from ..errors import ConfigError
 from ..linear import LinearModel, zoh
 from .base import DiscreteController, DiscreteMatrices, check_common
+from .lqg_model import MeasurementModel, first_order_model, with_input_disturbance, with_sensors
 
-__all__ = ["LQG", "LQGParts", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights", "MeasurementModel"]
+__all__ = ["LQG", "LQGParts", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights"]
 
 log = logging.getLogger(__name__)
 
@@ -115,92 +116,6 @@ def lqg_weights(params: dict) -> LQGWeights:
     if params.get("modes"):
         changes["modes"] = int(params["modes"])
     return replace(w, **changes)
-
-
-@dataclass(frozen=True, eq=False)
-class MeasurementModel:
-    """The sensors as an observer may model them: linear dynamics driven by outputs of the plant model.
-
-    ``xs' = A xs + B (Cx x + Du u + Df f)`` with ``x = [q, q']`` of the design model, the readings'
-    deviations ``C xs`` [rad], taken ``delay`` loop samples late (latency, plus half the hold of a
-    slower output rate).  Built from a sensor description by the caller (the experiments'
-    workspace from :func:`flexarm.plant.sensors.sensor_dynamics`).
-
-    Attributes
-    ----------
-    A, B, C : numpy.ndarray
-        ``(ns, ns)``, ``(ns, p)``, ``(3, ns)``.
-    Cx, Du, Df : numpy.ndarray
-        ``(p, 2n)``, ``(p,)``, ``(p,)``: the plant outputs that drive the sensors (specific
-        forces [m/s^2] and rates [rad/s]) and their feedthrough of the command [N m] and of the
-        disturbance force [N].
-    delay : int
-        Samples between the sensors' reading and the controller's.
-    """
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    Cx: np.ndarray
-    Du: np.ndarray
-    Df: np.ndarray
-    delay: int = 0
-
-
-def _with_sensors(T, sensors: MeasurementModel, dt: float, A, Bu, Bd):
-    """The discrete model ``[z; xs; delay line]`` with the sensors driven by the plant (reduced
-    coordinates ``x = T z``) and the measurement row of the delayed readings."""
-    nz, ns, d = A.shape[0], sensors.A.shape[0], int(sensors.delay)
-    Bs = sensors.B
-    Ac = np.block([[A, np.zeros((nz, ns))], [Bs @ sensors.Cx @ T, sensors.A]])
-    Bc = np.column_stack([np.concatenate([Bu, Bs @ sensors.Du]), np.concatenate([Bd, Bs @ sensors.Df])])
-    Pa, Ga = zoh(Ac, Bc, dt)
-    nxa = nz + ns
-    Cm = np.hstack([np.zeros((3, nz)), sensors.C])
-    if d == 0:
-        return Pa, Ga, Cm
-    N = nxa + 3 * d
-    Phi_d = np.zeros((N, N))
-    Phi_d[:nxa, :nxa] = Pa
-    Phi_d[nxa:nxa + 3, :nxa] = Cm                                  # w1+ = y now
-    for j in range(1, d):
-        Phi_d[nxa + 3 * j:nxa + 3 * j + 3, nxa + 3 * (j - 1):nxa + 3 * j] = np.eye(3)
-    G_d = np.vstack([Ga, np.zeros((3 * d, 2))])
-    C_d = np.zeros((3, N))
-    C_d[:, N - 3:] = np.eye(3)                                     # the reading d samples old
-    return Phi_d, G_d, C_d
-
-
-def _truncate(model: LinearModel, modes: int | None, B_dist):
-    """``(A, Bu, Bd, Cy, Cv, T)`` of the first-order model, optionally in the slowest ``modes``
-    modes; ``x = [q, q'] = T z`` maps the model's state to the full one."""
-    n = model.n
-    Cy = np.asarray(model.C_out[:3], dtype=float)
-    Bdist = np.zeros(n) if B_dist is None else np.asarray(B_dist, dtype=float).reshape(n)
-    if modes is None or modes >= n:
-        A, Bs, _, _ = model.state_space()
-        Minv = np.linalg.inv(model.M)
-        Bd = np.concatenate([np.zeros(n), Minv @ Bdist])
-        Cq = np.hstack([Cy, np.zeros_like(Cy)])
-        Cv = np.hstack([np.zeros_like(Cy), Cy])
-        return A, Bs[:, 0], Bd, Cq, Cv, np.eye(2 * n)
-    if modes < 1:
-        raise ConfigError("modes", modes, "a number of modes >= 1, or None")
-    lam, V = eig(model.K, model.M)
-    lam = lam.real
-    order = np.argsort(lam)
-    V = np.real(V[:, order[:modes]])
-    V = V / np.sqrt(np.einsum("ij,ik,kj->j", V, model.M, V))   # mass-normalised: V^T M V = I
-    Kr = V.T @ model.K @ V
-    Cr = V.T @ model.C @ V
-    m = modes
-    A = np.block([[np.zeros((m, m)), np.eye(m)], [-Kr, -Cr]])
-    Bu = np.concatenate([np.zeros(m), V.T @ model.B])
-    Bd = np.concatenate([np.zeros(m), V.T @ Bdist])
-    Cq = np.hstack([Cy @ V, np.zeros((3, m))])
-    Cv = np.hstack([np.zeros((3, m)), Cy @ V])
-    T = np.block([[V, np.zeros_like(V)], [np.zeros_like(V), V]])
-    return A, Bu, Bd, Cq, Cv, T
 
 
 @dataclass(frozen=True, eq=False)
@@ -373,7 +288,7 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         w_int = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(-1)
         if w_int is None or w_int.shape != (3,) or not np.all(np.isfinite(w_int)) or not np.any(w_int):
             raise ConfigError("int_weights", int_weights, "three finite angle weights, not all 0 (q_int > 0)")
-    A, Bu, Bd, Cq, Cv, T = _truncate(model, weights.modes, B_dist)
+    A, Bu, Bd, Cq, Cv, T = first_order_model(model, weights.modes, B_dist)
     Phi, G = zoh(A, np.column_stack([Bu, Bd]), dt)
     Gam, Gam_d = G[:, 0], G[:, 1]
     nx = Phi.shape[0]
@@ -393,12 +308,12 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
             K_z = np.linalg.solve(R + Gam_z[None, :] @ P @ Gam_z[:, None], Gam_z[None, :] @ P @ Phi_z)[0]
             K, Kz = K_z[:nx], float(K_z[nx])
         if sensors is not None:       # the observer's model: the arm, the sensors, the latency
-            Phi, G, Cmeas = _with_sensors(T, sensors, dt, A, Bu, Bd)
+            Phi, G, Cmeas = with_sensors(T, sensors, dt, A, Bu, Bd)
             Gam, Gam_d = G[:, 0], G[:, 1]
             K = np.concatenate([K, np.zeros(Phi.shape[0] - nx)])
         W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d)
         if weights.sigma_d > 0:  # the extended state d at the input: estimated, then cancelled
-            Phi, Gam, Cmeas, K, W = _with_input_disturbance(Phi, Gam, Cmeas, K, W, weights.sigma_d**2 * dt)
+            Phi, Gam, Cmeas, K, W = with_input_disturbance(Phi, Gam, Cmeas, K, W, weights.sigma_d**2 * dt)
         W = W + 1e-12 * np.eye(Phi.shape[0])
         V = weights.sigma_y**2 * np.eye(3)
         S = solve_discrete_are(Phi.T, Cmeas.T, W, V)       # a-priori error covariance
@@ -410,13 +325,3 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
              rho_o)
     return LQG(LQGParts(Phi, Gam, Cmeas, K, L, Kz, w_int), dt, u_limit, ref, weights)
-
-
-def _with_input_disturbance(Phi, Gam, Cq, K, W, q_d):
-    """The model with an input-disturbance state appended (``d+ = d``, acting like ``u``), the law
-    that cancels it (``K_a = [K, 1]``) and its process noise ``q_d`` [(N m)^2] per sample."""
-    nx = Phi.shape[0]
-    Phi_a = np.block([[Phi, Gam[:, None]], [np.zeros((1, nx)), np.ones((1, 1))]])
-    W_a = np.zeros((nx + 1, nx + 1))
-    W_a[:nx, :nx], W_a[nx, nx] = W, q_d
-    return Phi_a, np.append(Gam, 0.0), np.hstack([Cq, np.zeros((Cq.shape[0], 1))]), np.append(K, 1.0), W_a

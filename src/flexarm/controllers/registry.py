@@ -183,7 +183,7 @@ class DesignContext:
     sensor_model : callable, optional
         ``sensor_model(dt, tip_mass=None) -> MeasurementModel or None``: the arm's sensors as linear
         dynamics of ``test_model(tip_mass)`` at controller period ``dt``
-        (:class:`flexarm.controllers.lqg.MeasurementModel`; None when they read the true angles).
+        (:class:`flexarm.controllers.lqg_model.MeasurementModel`; None when they read the true angles).
         The ``lqr`` reference, which knows everything, uses it.
     """
 

@@ -362,7 +362,7 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
 @dataclass(frozen=True, kw_only=True)
 class LQRSpec(_LQGWeightFields, ControllerSpec):
     """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
-    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`).
+    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg_model.MeasurementModel`).
     With ``design_tip_mass`` the model (and its sensors) is the test arm's with that tip mass: one
     controller designed inside the robustness set, for the arm at whatever it carries."""
 

@@ -228,7 +228,7 @@ class Workspace:
 
     def measurement_model(self, dt: float, tip_mass: float | None = None):
         """The arm file's sensors as linear dynamics of the torque-driven test arm's model, for a
-        controller of period ``dt`` [s] (:class:`~flexarm.controllers.lqg.MeasurementModel`; None
+        controller of period ``dt`` [s] (:class:`~flexarm.controllers.lqg_model.MeasurementModel`; None
         when they read the true angles); with ``tip_mass`` [kg], of the arm carrying it."""
         from ..plant import sensors_from_arm
         from ..plant.sensors import sensor_dynamics
@@ -241,7 +241,7 @@ class Workspace:
             dyn = sensor_dynamics(self.test_arm("torque"), sensors)
             if dyn is None:
                 return None
-            from ..controllers.lqg import MeasurementModel
+            from ..controllers.lqg_model import MeasurementModel
 
             io = dyn.inertial
             delay = sensors.delay_samples(dt) + (sensors.hold_samples(dt) - 1) // 2
