@@ -46,7 +46,7 @@ from ..plant.damping_models import DampingModel
 from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
 from ..plant.linearised import DRIVE_ROOT
-from .loop import _status_word, fault_summary
+from .protocol import fault_summary, python_command
 from .result import SIGNAL_UNITS, SimulationResult
 
 __all__ = ["simulate_exudyn", "DIVERGENCE_ANGLE"]
@@ -139,13 +139,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
                 return None
         reading = chain.read(k, angles if inertial is None else inertial.sensed(k))
         meas[k] = reading
-        if controller is None:
-            u = float(u_ff[k])
-        else:
-            if k == 0:
-                controller.reset(reading, 0.0)
-            u = float(controller.step(reading - ref_dev[k])) + float(u_ff[k])
-            status[k] = _status_word(controller)
+        u, status[k] = python_command(controller, k, reading, ref_dev[k], u_ff[k])
         u_cmd[k] = u
         ua = drive.step(k, u) if drive is not None else min(max(u, -limit), limit)
         if lag <= 0.0:

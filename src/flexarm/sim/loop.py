@@ -27,7 +27,7 @@ from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
 from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorChain, Sensors, inertial_noise, sensors_from_arm
 from .discrete import (_TORQUE, PLANT_SIGNALS, SENSED_SIGNALS as SENSED_SIGNALS, DiscretePlant,
                        continuous_plant as continuous_plant, discretise, drive_parameters, plant_signals)
-from .protocol import SplitForm as SplitForm, _status_word, controller_guard, controller_split_form, fault_summary
+from .protocol import SplitForm as SplitForm, controller_guard, controller_split_form, fault_summary, python_command
 from .result import SIGNAL_UNITS, SimulationResult
 from .tracking import Tracking
 
@@ -341,13 +341,7 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
         if plan is not None:
             inject(plan[k], meas, held)
         MEAS[k] = meas
-        if controller is None:
-            u = float(u_ff[k])
-        else:
-            if k == 0:
-                controller.reset(meas, 0.0)
-            u = float(controller.step(meas - ref_dev[k])) + float(u_ff[k])
-            STATUS[k] = _status_word(controller)
+        u, STATUS[k] = python_command(controller, k, meas, ref_dev[k], u_ff[k])
         if drive is not None:
             ua = float(drive_step(u, x, f[k] if k < n_steps else 0.0, s, drive[0], g_x, DLOG[k]))
         else:

@@ -101,6 +101,18 @@ def _status_word(controller) -> int:
     return int(getattr(status, "word", 0) or 0)
 
 
+def python_command(controller, k: int, reading: np.ndarray, ref_dev: np.ndarray, u_ff: float) -> tuple[float, int]:
+    """Sample ``k``'s command [N m] and the guard's status word, as the loops that step a controller in
+    Python (the reference loop, the Exudyn loop) take them: the feedforward ``u_ff`` alone without a
+    controller; else the controller reset on the first ``reading`` (the safe command ``u = 0`` in
+    force), its step on ``reading - ref_dev`` [rad] plus ``u_ff``."""
+    if controller is None:
+        return float(u_ff), 0
+    if k == 0:
+        controller.reset(reading, 0.0)
+    return float(controller.step(reading - ref_dev)) + float(u_ff), _status_word(controller)
+
+
 def fault_summary(status: np.ndarray, dt: float) -> dict:
     """What the sensor-fault guard did in a run: ``faulty_samples`` (a reading rejected or a sensor
     stuck), ``safe_samples``, ``safe_time`` [s], ``recoveries``."""
