@@ -26,21 +26,11 @@ from flexarm.experiments import Workspace, run_case
 from flexarm.plant.sensors import PRESETS, Sensors, arm_with_sensors
 from flexarm.tuning.points import default_set
 
+from _runs import cell, settle
+
 args = [a for a in sys.argv[1:] if not a.startswith("--")]
 duration = float(args[0]) if args else 20.0
 KINDS = tuple(PRESETS)
-
-
-def cell(m) -> str:
-    if not m.stable:
-        return "unstable"
-    if math.isinf(m.settle_1deg_s):
-        return "inf"
-    return f"{m.settle_1deg_s:.2f}/{m.peak_command:.0f}"
-
-
-def settle(m) -> float:
-    return m.settle_1deg_s if m.stable else math.inf
 
 
 arm = default_arm()

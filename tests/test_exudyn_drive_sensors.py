@@ -184,19 +184,9 @@ def test_check_on_plants_reports_one_design_on_both():
     assert set(gap.as_dict()) >= {"linear", "exudyn", "gap_s", "linear_peak_tip_deg", "exudyn_peak_tip_deg"}
 
 
-def test_tune_check_plant_is_an_option_checked_before_work(monkeypatch, capsys):
-    import builtins
-
+def test_tune_check_plant_is_an_option_checked_before_work(without_exudyn, capsys):
     from flexarm.cli import main
 
-    real_import = builtins.__import__
-
-    def no_exudyn(name, *args, **kwargs):
-        if name == "exudyn" or name.startswith("exudyn."):
-            raise ImportError("no exudyn")
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_exudyn)
     assert main(["tune", "--controller", "pid", "--check-plant", "exudyn", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "--check-plant" in err and "exudyn==" in err and "Traceback" not in err
