@@ -32,7 +32,8 @@ Variants are made with :func:`dataclasses.replace`, e.g.
 The package's modules, one concept each: :mod:`~flexarm.arm.spec` (the frozen specs of the arm and
 its parts), :mod:`~flexarm.arm.drive` (the luffing drive and the chassis), :mod:`~flexarm.arm.sensor_faults`
 (the injected sensor faults' spec),
-:mod:`~flexarm.arm.schema` (the file's tables and keys: required or default, type and range),
+:mod:`~flexarm.arm.checks` (one value's checks), :mod:`~flexarm.arm.schema` (the file's tables and
+keys: required or default, type and range; the defaults are the specs'),
 :mod:`~flexarm.arm.plausible` (plausible ranges with the unit slips, the whole arm's checks, the
 drive's strength), :mod:`~flexarm.arm.derived` (the values derived from the arm itself),
 :mod:`~flexarm.arm.toml_input` (bounded reading of any TOML input), :mod:`~flexarm.arm.reading`

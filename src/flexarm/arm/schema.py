@@ -7,59 +7,32 @@ the arm's tables and, from :data:`DRIVE_SCHEMA`, the drive's and the chassis'.
 
 from __future__ import annotations
 
-import math
+from dataclasses import fields
+from math import degrees
 from typing import Any, Callable
 
 from ..errors import ConfigError
+from .checks import (DAMPING_MODELS, _between, _check_range, _nonnegative, _number, _one_of,
+                     _positive)
 from .drive import DRIVE_TYPES, DriveSpec
 from .sensor_faults import SensorFaultSpec
+from .spec import ActuatorSpec, ArmSpec, BeamSpec, ImpactSpec, SensorSpec
 
-
-#: The beam damping models of ``[damping] model`` (:mod:`flexarm.plant.damping_models`).
-DAMPING_MODELS = ("modal", "kelvin_voigt", "rayleigh")
-
+# The defaults of the keys are the specs' (the one place defaults live), in the file's units.
 _FAULTS = SensorFaultSpec()
+_SENSORS = SensorSpec()
+_IMPACT = ImpactSpec()
+_ARM = {f.name: f.default for f in fields(ArmSpec)}
+_BEAM = {f.name: f.default for f in fields(BeamSpec)}
+_ACTUATOR = {f.name: f.default for f in fields(ActuatorSpec)}
 
 # A key's rule: (required, default, check).  ``check(field, value)`` returns the SI value.
 Rule = tuple[bool, Any, Callable[[str, Any], Any]]
 
 
-def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(name, value, "a finite number")
-    try:
-        v = float(value)
-    except OverflowError:  # an integer beyond the float range
-        raise ConfigError(name, value, "a finite number (this integer is beyond the float range)") from None
-    if not math.isfinite(v):
-        raise ConfigError(name, value, "a finite number")
-    return v
 
 
-def _positive(name: str, value: Any) -> float:
-    v = _number(name, value)
-    if v <= 0.0:
-        raise ConfigError(name, value, "a number > 0")
-    return v
 
-
-def _nonnegative(name: str, value: Any) -> float:
-    v = _number(name, value)
-    if v < 0.0:
-        raise ConfigError(name, value, "a number >= 0")
-    return v
-
-
-def _check_range(name: str, value: Any, low: float, high: float) -> float:
-    v = _number(name, value)
-    if not low <= v <= high:
-        raise ConfigError(name, value, f"a number in [{low:g}, {high:g}]")
-    return v
-
-
-def _between(low: float, high: float) -> Callable[[str, Any], float]:
-    """A rule for a number in the closed range [low, high]."""
-    return lambda name, value: _check_range(name, value, low, high)
 
 
 def _elevation(name: str, value: Any) -> float:
@@ -103,11 +76,6 @@ def _sensor_kind(name: str, value: Any) -> str:
     return value
 
 
-def _one_of(name: str, value: Any, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise ConfigError(name, value, "one of " + ", ".join(f'"{c}"' for c in choices))
-    return value
-
 
 def _shape(name: str, value: Any) -> str:
     if value not in ("rect_tube", "custom"):
@@ -118,7 +86,7 @@ def _shape(name: str, value: Any) -> str:
 SCHEMA: dict[str, dict[str, Rule]] = {
     "arm": {
         "elevation_deg": (True, None, _elevation),
-        "gravity": (False, 9.81, _positive),
+        "gravity": (False, _ARM["gravity"], _positive),
     },
     "root": {
         "length": (True, None, _positive),
@@ -130,7 +98,7 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "length": (True, None, _positive),
         "youngs_modulus": (True, None, _positive),
         "density": (True, None, _positive),
-        "elements": (False, 20, _elements),
+        "elements": (False, _BEAM["elements"], _elements),
     },
     "beam.section": {
         "shape": (True, None, _shape),
@@ -140,9 +108,9 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "area": (False, None, _positive),
         "second_moment": (False, None, _positive),
     },
-    "tip": {"mass": (False, 0.0, _nonnegative)},
+    "tip": {"mass": (False, _ARM["tip_mass"], _nonnegative)},
     "damping": {
-        "model": (False, "modal", lambda name, value: _one_of(name, value, DAMPING_MODELS)),
+        "model": (False, _ARM["damping_model"], lambda name, value: _one_of(name, value, DAMPING_MODELS)),
         "modal_ratio": (False, None, _damping_ratio),
         "coefficient": (False, None, _nonnegative),
     },
@@ -153,14 +121,14 @@ SCHEMA: dict[str, dict[str, Rule]] = {
     "actuator": {
         "torque_limit": (False, None, _positive),
         "max_torque": (False, None, _positive),
-        "lag": (False, 0.0, _between(0.0, 10.0)),
+        "lag": (False, _ACTUATOR["lag"], _between(0.0, 10.0)),
     },
     "sensors": {
-        "rate": (False, 1000.0, _between(10.0, 1.0e5)),
-        "noise_deg": (False, 0.0, _between(0.0, 10.0)),
-        "quantisation_deg": (False, 0.0, _between(0.0, 10.0)),
-        "delay": (False, 0.0, _between(0.0, 1.0)),
-        "seed": (False, 0, _seed),
+        "rate": (False, _SENSORS.rate, _between(10.0, 1.0e5)),
+        "noise_deg": (False, degrees(_SENSORS.noise), _between(0.0, 10.0)),
+        "quantisation_deg": (False, degrees(_SENSORS.quantisation), _between(0.0, 10.0)),
+        "delay": (False, _SENSORS.delay, _between(0.0, 1.0)),
+        "seed": (False, _SENSORS.seed, _seed),
         "kind": (False, "ideal", _sensor_kind),
         "output_rate": (False, None, _between(0.1, 1.0e5)),
         "filter_hz": (False, None, _between(0.01, 1.0e4)),
@@ -182,9 +150,9 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "accel_gate": (False, None, _between(0.0, 10.0)),
     },
     "impact": {
-        "position_fraction": (False, 0.5, _fraction_open),
-        "duration": (False, 0.02, _between(1e-4, 1.0)),
-        "tip_swing_deg": (False, 9.0, _between(0.01, 45.0)),
+        "position_fraction": (False, _IMPACT.position_fraction, _fraction_open),
+        "duration": (False, _IMPACT.duration, _between(1e-4, 1.0)),
+        "tip_swing_deg": (False, degrees(_IMPACT.tip_swing), _between(0.01, 45.0)),
         "peak_force": (False, None, _positive),
     },
 }

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from ..errors import ConfigError
 from .drive import ChassisSpec, DriveSpec
 from .sensor_faults import SensorFaultSpec
-from .schema import DAMPING_MODELS, _check_range, _nonnegative, _number, _one_of
+from .checks import DAMPING_MODELS, _check_range, _nonnegative, _number, _one_of
 
 
 #: The default modal damping ratio: light structural damping (the paper arm's calibrated value, an
