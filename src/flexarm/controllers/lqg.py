@@ -100,8 +100,9 @@ class LQGWeights:
 DEFAULT_LQG = LQGWeights()
 
 #: Keys of a gains table that set :class:`LQGWeights` (``q_rate`` = the tip-rate weight
-#: ``q_rates[2]``); a missing key keeps :data:`DEFAULT_LQG`'s value.
-LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes", "sigma_d", "q_int")
+#: ``q_rates[2]``, ``q_root`` = the root-angle weight ``q_angles[0]``); a missing key keeps
+#: :data:`DEFAULT_LQG`'s value.
+LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes", "sigma_d", "q_int", "q_root")
 
 
 def lqg_weights(params: dict) -> LQGWeights:
@@ -112,6 +113,8 @@ def lqg_weights(params: dict) -> LQGWeights:
                if params.get(k) is not None}
     if params.get("q_rate") is not None:
         changes["q_rates"] = (0.0, 0.0, float(params["q_rate"]))
+    if params.get("q_root") is not None:
+        changes["q_angles"] = (float(params["q_root"]),) + tuple(w.q_angles[1:])
     if params.get("modes"):
         changes["modes"] = int(params["modes"])
     return replace(w, **changes)

@@ -368,6 +368,8 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
 
     design_tip_mass: float | None = _param(None, unit="kg", low=0.0,
                                            doc="tip mass of the test arm the design is made on (default: the arm's)")
+    q_root: float | None = _param(None, low=0.0, unit="1/rad^2",
+                                  doc="LQR weight on the root angle (the tip angle's is 1; default 0)")
 
     def design(self, context):
         from .lqg import design_lqg

@@ -274,10 +274,11 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
       ``lqi``: ``r = (0.001, 0.003, 0.01) / G^2``, ``q_int = w_g^2 x (0.6, 3, 12)``.
     - ``lqr`` (the LQG on the nominal test arm's model whose observer models the arm's sensors,
       :class:`~flexarm.controllers.specs.LQRSpec`, case ``lqr_sensed``): about the reference's weights,
-      ``r = (0.006, 0.012) / G^2``, ``q_rate = 1.7e-5 / w_g^2``, ``sigma_w = G x (0.08, 0.15, 0.3)``,
-      ``sigma_y = (0.02, 0.03, 0.05) rad`` (with real sensors the readings' noise is set by the
-      model's errors, not by the datasheet) and an input-disturbance state (the model-based ADRC's
-      extended state) ``sigma_d = G x (0.003, 0.01)``, the slowest 5 modes kept, at ``dt``.
+      ``r = (0.006, 0.012) / G^2``, ``q_rate = 1.7e-5 / w_g^2``, ``sigma_w = G x (0.08, 0.15)``,
+      ``sigma_y = (0.024, 0.04) rad`` (with real sensors the readings' noise is set by the model's
+      errors, not by the datasheet), an input-disturbance state (the model-based ADRC's extended
+      state) ``sigma_d = G x (0.003, 0.01)`` and a root-angle weight ``q_root = (0.3, 1, 3)`` beside
+      the tip's 1, the slowest 5 modes kept, at ``dt``.
 
     (On the built-in paper arm, ``G = 32.1 N m/rad``, ``w_g = 1.30 rad/s``, ``w_1 = 13.4 rad/s``, the
     ADRC and LQG grids are, to two digits, those its packaged gains were searched on; the PID grid
@@ -326,10 +327,10 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
                              sigma_ws=sigma_ws[:2])
     if kind == "lqr":  # the LQG on the test arm's model, its observer modelling the arm's sensors
         return [LQRSpec(r=float(r), q_rate=1.7e-5 / wg**2, sigma_w=float(sw), sigma_y=float(sy), sigma_d=float(sd),
-                        modes=5, dt=float(dt))
-                for r, sw, sy, sd in itertools.product(tuple(f / G**2 for f in (0.006, 0.012)),
-                                                       tuple(G * f for f in (0.08, 0.15, 0.3)), (0.02, 0.03, 0.05),
-                                                       tuple(G * f for f in (0.003, 0.01)))]
+                        q_root=float(qr), modes=5, dt=float(dt))
+                for r, sw, sy, sd, qr in itertools.product(tuple(f / G**2 for f in (0.006, 0.012)),
+                                                           tuple(G * f for f in (0.08, 0.15)), (0.024, 0.04),
+                                                           tuple(G * f for f in (0.003, 0.01)), (0.3, 1.0, 3.0))]
     kps = G * np.geomspace(1.2, 20.0, 5)
     kds = 2.0 * inertia * wg * np.geomspace(0.15, 8.0, 5)
     kis = tuple(G * wg * f for f in (0.0, 0.3, 2.0))
@@ -361,7 +362,7 @@ def refined_keys(spec: ControllerSpec) -> tuple[str, ...]:
     mode-2 damper's gain, phase and damping when set; an LQG's extended state and integral weight
     when set)."""
     if isinstance(spec, LQRSpec):  # the sensor-aware LQG: the measurement noise sets its observer too
-        return ("r", "q_rate", "sigma_w", "sigma_y") + (("sigma_d",) if spec.sigma_d else ())
+        return ("r", "q_rate", "sigma_w", "sigma_y") + tuple(k for k in ("sigma_d", "q_root") if getattr(spec, k))
     if isinstance(spec, (LQGSpec, ModelADRCSpec)):
         return ("r", "q_rate", "sigma_w") + tuple(k for k in ("sigma_d", "q_int") if getattr(spec, k, None))
     if isinstance(spec, PIDSpec):
