@@ -181,7 +181,7 @@ def refined_keys(spec: ControllerSpec) -> tuple[str, ...]:
     mode-2 damper's gain, phase and damping when set; an LQG's extended state and integral weight
     when set)."""
     if isinstance(spec, LQRSpec):  # the sensor-aware LQG: the measurement noise sets its observer too
-        return ("r", "q_rate", "sigma_w", "sigma_y") + (("sigma_d",) if spec.sigma_d else ())
+        return ("r", "q_rate", "sigma_w", "sigma_y") + tuple(k for k in ("sigma_d", "q_root") if getattr(spec, k))
     if isinstance(spec, (LQGSpec, ModelADRCSpec)):
         return ("r", "q_rate", "sigma_w") + tuple(k for k in ("sigma_d", "q_int") if getattr(spec, k, None))
     if isinstance(spec, PIDSpec):
