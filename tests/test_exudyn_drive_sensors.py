@@ -20,7 +20,8 @@ from flexarm.plant.sensors import Sensors, arm_with_sensors
 pytest.importorskip("exudyn")
 
 from flexarm.analysis.settling_margin import tip_settling_margins
-from flexarm.experiments.exudyn import check_on_plants, run_case_exudyn
+from flexarm.experiments.exudyn import run_case_exudyn
+from flexarm.tuning.plant_check import check_on_plants
 from flexarm.plant.exudyn import ArmSystem, ExudynOptions
 from flexarm.plant.exudyn.damping import CoRotatedDamping
 from flexarm.sim.exudyn_loop import simulate_exudyn

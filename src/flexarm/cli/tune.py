@@ -14,7 +14,7 @@ the winner to ``tuned_gains.toml`` in ``--out`` (default: prints only), as the t
 controller registry (``--case``, default ``<controller>_tuned``), usable by ``flexarm compare
 --gains FILE``, ``flexarm simulate --gains FILE``, ``design`` and ``export``.  ``--check-plant exudyn``
 runs the winner on the nominal arm on both plants and reports its below-1-deg time on each
-(:func:`flexarm.experiments.exudyn.check_on_plants`; ``"check_plant"`` in the JSON).
+(:func:`flexarm.tuning.plant_check.check_on_plants`; ``"check_plant"`` in the JSON).
 
 A feasible point's run has the verdict ``settled`` (:mod:`flexarm.analysis.verdict`); the table
 shows each point's verdict.  When no candidate is feasible at every point the command prints the
@@ -235,7 +235,7 @@ def run(args: argparse.Namespace) -> int:
     }
     check = None
     if args.check_plant is not None:
-        from ..experiments.exudyn import check_on_plants
+        from ..tuning.plant_check import check_on_plants
 
         if not args.quiet:
             print(f"checking the winner on the {args.check_plant} plant ...", file=sys.stderr, flush=True)

@@ -6,8 +6,8 @@ linear test arm), aimed at the linear test arm's static readings as on the linea
 the motor-locked arm.  The loop is :func:`flexarm.sim.exudyn_loop.simulate_exudyn`; its damping is the
 arm file's ``[damping]`` model (:attr:`Workspace.damping`, the same as the linear plant's) unless
 one is given.  :func:`cross_plant` puts each case's below-1-deg time on both plants side by side with
-how close each was (:func:`flexarm.analysis.settling_margin.settling_margin`); :func:`check_on_plants`
-does it for one design (``flexarm tune --check-plant exudyn``: the winner).
+how close each was (:func:`flexarm.analysis.settling_margin.settling_margin`); for one design it is
+:func:`flexarm.tuning.plant_check.check_on_plants` (``flexarm tune --check-plant exudyn``: the winner).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from .workspace import Workspace, as_workspace, case_spec
 
-__all__ = ["PLANTS", "run_case_exudyn", "impact_experiment_exudyn", "PlantGap", "cross_plant", "check_on_plants"]
+__all__ = ["PLANTS", "run_case_exudyn", "impact_experiment_exudyn", "PlantGap", "cross_plant"]
 
 #: The plants a case runs on: the linear test arm and the Exudyn arm.
 PLANTS = ("linear", "exudyn")
@@ -166,14 +166,3 @@ def cross_plant(linear: dict, exudyn: dict, bound_deg: float = 1.0) -> dict:
 
 
 
-
-def check_on_plants(arm: ArmSpec | Workspace, spec, duration: float = 20.0, *, bound_deg: float = 1.0, gains=None,
-                    options=None) -> PlantGap:
-    """One design (a :class:`~flexarm.controllers.specs.ControllerSpec`, designed on the nominal arm)
-    on both plants: the same impact, the same damping, ``duration`` [s] each; its :class:`PlantGap`."""
-    from .impact import run_case
-
-    ws = as_workspace(arm, gains)
-    linear = run_case(ws, spec, duration)
-    exudyn = run_case_exudyn(ws, spec, duration, options=options)
-    return cross_plant({"design": linear}, {"design": exudyn}, bound_deg)["design"]
