@@ -19,9 +19,10 @@ __all__ = ["EXUDYN_VERSION", "ExudynOptions", "require_exudyn", "exudyn_availabl
 EXUDYN_VERSION = "1.13.6"
 
 #: ``"modal"`` / ``"rayleigh"`` on Exudyn damp the modes below this [rad/s] (500 Hz: far above what a
-#: 20 ms impact and a 1 kHz loop excite).  The matrix does not turn with the beam, so a stiff,
-#: heavily damped mode (the cable's axial modes, the highest bending modes) would also damp the
-#: bending motion in proportion to the beam's rotation; the linear plant has no axial modes.
+#: 20 ms impact and a 1 kHz loop excite).  The matrix turns with rod 1, not with the beam's own
+#: deflection, so a stiff, heavily damped mode (the cable's axial modes, the highest bending modes)
+#: would also damp the bending motion in proportion to the beam's rotation relative to rod 1; the
+#: linear plant has no axial modes.
 DAMPED_BAND = 2.0 * math.pi * 500.0
 
 
