@@ -29,11 +29,28 @@ that cannot decide, the full LP does.  On the built-in arm every question is dec
 LP of 200 blocks instead of an LP of 4000 inputs (the same answers; ``benchmarks/bench_bound.py``
 times both).
 
+**Speed and rate constraints** (optional, linear in the inputs like the tip): a signal row of the
+state (``speed_row``, e.g. the cylinder's nut speed) is held within ``+-speed_limit`` at every
+``speed_check_dt`` over the whole horizon (from ``t = 0``, not only after ``N``), and the command's
+change per input sample within ``rate_limit * input_dt`` (``u`` at rest before the impact).  Checking
+the speed at instants only relaxes the problem, so the bound stays a lower bound.  With them each
+question is decided the same way: the block-input LP carries the extra rows (those of the rate limit
+only at the block edges: inside a block the input does not change), its multipliers on every row
+give the full problem's dual bound ``-c^T y - g^T z - u_limit sum_j |H_j^T w + G_j^T z|`` (``z >= 0``
+on the extra rows ``G u <= g``), and the full LP decides what the blocks cannot.  Without them the LPs
+are exactly those above.
+
 Every controller's settling time ``t_s`` satisfies ``t_s > (N_min - 1) check_dt``: a controller
 settled at ``t_s`` makes the LP feasible at ``N = ceil(t_s / check_dt)``.  That is the bound
-reported.  Assumptions: the linear model (no large-angle effects), the actuator limit only
-(no rate limit or lag), perfect knowledge of the impact and of the state; so it is optimistic,
+reported.  Assumptions: the linear model (no large-angle effects), the actuator limit (and the speed and rate
+limits when given; no lag), perfect knowledge of the impact and of the state; so it is optimistic,
 and real controllers sit above it.
+
+:func:`drive_speed_limit` gives a drive's speed row and limit: the nut's no-load speed for a
+self-locking electric cylinder (its friction always opposes the motion, so the nut never runs
+faster than ``v0 |d|``), ``sqrt(2)`` times the no-load flow's speed for the hydraulic cylinder (the
+orifice law with the load assisting as hard as the supply, either direction); none for the torque
+source and for a screw that the load can drive back.
 """
 
 from __future__ import annotations
@@ -43,13 +60,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linprog
 
 from ..errors import ConfigError
 from ..linear import zoh
 from ..signals import settling_time
 
-__all__ = ["SettlingBound", "settling_lower_bound"]
+__all__ = ["SettlingBound", "settling_lower_bound", "drive_speed_limit"]
 
 log = logging.getLogger(__name__)
 
@@ -69,7 +87,7 @@ class SettlingBound:
     bound_deg : float
         The settling band [deg].
     u_limit : float
-        Command limit [N m].
+        Command limit [N m] (or the drive's duty).
     input_dt, check_dt, horizon : float
         Input period, check period and horizon [s].
     free_settle_s : float
@@ -82,6 +100,10 @@ class SettlingBound:
         Block-input LPs solved to decide them.
     full_lp_solves : int
         Full LPs solved where the block-input LP could not decide.
+    speed_limit : float or None
+        The speed constraint's limit [unit of the speed row] (None: none).
+    rate_limit : float or None
+        The command's rate limit [command/s] (None: none).
     """
 
     lower_bound_s: float
@@ -96,22 +118,30 @@ class SettlingBound:
     lp_solves: int
     reduced_lp_solves: int = 0
     full_lp_solves: int = 0
+    speed_limit: float | None = None
+    rate_limit: float | None = None
 
     def summary(self) -> dict:
-        return {"lower_bound_s": self.lower_bound_s, "feasible_from_s": self.feasible_from_s,
-                "bound_deg": self.bound_deg, "u_limit": self.u_limit, "input_dt": self.input_dt,
-                "check_dt": self.check_dt, "horizon": self.horizon, "lp_solves": self.lp_solves,
-                "reduced_lp_solves": self.reduced_lp_solves, "full_lp_solves": self.full_lp_solves,
-                "peak_u": float(np.max(np.abs(self.u))) if self.u.size else math.nan}
+        out = {"lower_bound_s": self.lower_bound_s, "feasible_from_s": self.feasible_from_s,
+               "bound_deg": self.bound_deg, "u_limit": self.u_limit, "input_dt": self.input_dt,
+               "check_dt": self.check_dt, "horizon": self.horizon, "lp_solves": self.lp_solves,
+               "reduced_lp_solves": self.reduced_lp_solves, "full_lp_solves": self.full_lp_solves,
+               "peak_u": float(np.max(np.abs(self.u))) if self.u.size else math.nan}
+        if self.speed_limit is not None:
+            out["speed_limit"] = self.speed_limit
+        if self.rate_limit is not None:
+            out["rate_limit"] = self.rate_limit
+        return out
 
 
-def _responses(test_arm, impact, input_dt: float, n_in: int, output_row: int):
-    """``(free, h)``: tip response to the impact with ``u = 0`` and to a unit held input, per input sample."""
+def _responses(test_arm, impact, input_dt: float, n_in: int, output_row, row=None):
+    """``(free, h)``: tip response (or that of the state row ``row``) to the impact with ``u = 0`` and
+    to a unit held input, per input sample."""
     A, B, C = test_arm.state_space()
     nx = A.shape[0]
     Phi, G = zoh(A, B, input_dt)
     gu, gf = G[:, 0], G[:, 1]
-    c = C[output_row]
+    c = C[output_row] if row is None else np.asarray(row, dtype=float)
     f = impact.sample_means(input_dt, n_in)
     free = np.empty(n_in + 1)
     h = np.empty(n_in + 1)   # h[m] = tip at sample m after a unit input held over sample 0
@@ -130,49 +160,94 @@ def _responses(test_arm, impact, input_dt: float, n_in: int, output_row: int):
 _LP_TOL = 1e-7
 
 
-def _full_lp(H, F, bound: float, u_limit: float):
-    """The full feasibility LP (zero cost): a feasible input, or None."""
+def _stack(extra):
+    """The rows ``G u <= g`` of ``extra`` (a list of ``(G, g)``, G dense or sparse) as one sparse
+    matrix and one vector."""
+    return (sparse.vstack([sparse.csr_matrix(G) for G, _ in extra], format="csr"), np.concatenate([g for _, g in extra]))
+
+
+def _full_lp(H, F, bound: float, u_limit: float, extra=None):
+    """The full feasibility LP (zero cost): a feasible input, or None.  ``extra``: a list of
+    ``(G, g)``, the rows ``G u <= g`` besides the tip's (speed and rate limits; G dense or sparse)."""
     n_in = H.shape[1]
-    res = linprog(np.zeros(n_in), A_ub=np.vstack([H, -H]), b_ub=np.concatenate([bound - F, bound + F]),
-                  bounds=[(-u_limit, u_limit)] * n_in, method="highs")
+    if not extra:
+        A_ub, b_ub = np.vstack([H, -H]), np.concatenate([bound - F, bound + F])
+    else:
+        G, g = _stack(extra)
+        A_ub = sparse.vstack([sparse.csr_matrix(H), sparse.csr_matrix(-H), G], format="csr")
+        b_ub = np.concatenate([bound - F, bound + F, g])
+    res = linprog(np.zeros(n_in), A_ub=A_ub, b_ub=b_ub, bounds=[(-u_limit, u_limit)] * n_in, method="highs")
     return res.x if res.status == 0 else None
 
 
-def _block_lp(H, F, edges, bound: float, u_limit: float):
-    """``min t`` over inputs held on ``[edges[k], edges[k+1])``: ``(t, u, y)`` or None on failure."""
+def _held(G, edges):
+    """``G`` acting on inputs held on ``[edges[k], edges[k+1])``: the block columns."""
+    if sparse.issparse(G):
+        n_in, nb = G.shape[1], len(edges) - 1
+        E = sparse.csr_matrix((np.ones(n_in), (np.arange(n_in), np.repeat(np.arange(nb), np.diff(edges)))),
+                              shape=(n_in, nb))
+        return (G @ E).toarray()
+    cums = np.hstack([np.zeros((G.shape[0], 1)), np.cumsum(G, axis=1)])
+    return cums[:, edges[1:]] - cums[:, edges[:-1]]
+
+
+def _block_lp(H, F, edges, bound: float, u_limit: float, extra=None):
+    """``min t`` over inputs held on ``[edges[k], edges[k+1])``: ``(t, u, y)`` or None on failure
+    (``y``: the multipliers of the tip's rows, then of ``extra``'s rows in order, zero where a row
+    is void for held inputs)."""
     m = H.shape[0]
-    cums = np.hstack([np.zeros((m, 1)), np.cumsum(H, axis=1)])
-    Hb = cums[:, edges[1:]] - cums[:, edges[:-1]]
+    Hb = _held(H, edges)
     ones = np.ones((m, 1))
     nb = Hb.shape[1]
     cost = np.zeros(nb + 1)
     cost[-1] = 1.0
-    res = linprog(cost, A_ub=np.vstack([np.hstack([Hb, -ones]), np.hstack([-Hb, -ones])]),
-                  b_ub=np.concatenate([bound - F, bound + F]), bounds=[(-u_limit, u_limit)] * nb + [(None, None)],
-                  method="highs")
+    A_parts = [np.hstack([Hb, -ones]), np.hstack([-Hb, -ones])]
+    b_parts = [bound - F, bound + F]
+    keeps = []
+    for G, g in (extra or ()):
+        Gb = _held(G, edges)
+        keep = np.flatnonzero(np.abs(Gb).sum(axis=1) > 0.0)   # rows that bind held inputs
+        keeps.append((keep, len(g)))
+        A_parts.append(np.hstack([Gb[keep], np.zeros((len(keep), 1))]))
+        b_parts.append(g[keep])
+    res = linprog(cost, A_ub=np.vstack(A_parts), b_ub=np.concatenate(b_parts),
+                  bounds=[(-u_limit, u_limit)] * nb + [(None, None)], method="highs")
     if res.status != 0:
         return None
-    return float(res.x[-1]), np.repeat(res.x[:-1], np.diff(edges)), -np.asarray(res.ineqlin.marginals)
+    y = -np.asarray(res.ineqlin.marginals)
+    out, at = [y[:2 * m]], 2 * m
+    for keep, n in keeps:
+        z = np.zeros(n)
+        z[keep] = y[at:at + len(keep)]
+        at += len(keep)
+        out.append(z)
+    return float(res.x[-1]), np.repeat(res.x[:-1], np.diff(edges)), np.concatenate(out)
 
 
-def _decide(H, F, step: int, bound: float, u_limit: float, counts: dict, max_rounds: int = 20):
-    """A feasible input of ``|F + H u| <= bound``, ``|u| <= u_limit``, or None (module text)."""
+def _decide(H, F, step: int, bound: float, u_limit: float, counts: dict, max_rounds: int = 20, extra=None):
+    """A feasible input of ``|F + H u| <= bound``, ``|u| <= u_limit`` (and ``G u <= g``, ``extra``),
+    or None (module text)."""
     n_in = H.shape[1]
-    c = np.concatenate([bound - F, bound + F])
+    m = len(F)
+    c = np.concatenate([bound - F, bound + F] + [g for _, g in (extra or ())])
     edges = np.unique(np.append(np.arange(0, n_in, step), n_in))
     for _ in range(max_rounds):
         counts["reduced"] += 1
-        out = _block_lp(H, F, edges, bound, u_limit)
+        out = _block_lp(H, F, edges, bound, u_limit, extra)
         if out is None:
             break
         t, u, y = out
         if t <= 0.0:
             return u
         y = np.clip(y, 0.0, None)
-        if not y.sum() > 0.0:
+        if not y[:2 * m].sum() > 0.0:
             break
-        y = y / y.sum()
-        switching = H.T @ (y[:len(F)] - y[len(F):])
+        y = y / y[:2 * m].sum()            # the tip rows' multipliers sum to 1 (t's coefficient)
+        switching = H.T @ (y[:m] - y[m:2 * m])
+        at = 2 * m
+        for G, g in (extra or ()):
+            switching = switching + G.T @ y[at:at + len(g)]
+            at += len(g)
         if -(c @ y) - u_limit * np.sum(np.abs(switching)) > _LP_TOL:
             return None  # the dual bound certifies: no input settles from this check on
         scale = np.max(np.abs(switching))
@@ -182,12 +257,27 @@ def _decide(H, F, step: int, bound: float, u_limit: float, counts: dict, max_rou
             break
         edges = refined
     counts["full"] += 1
-    return _full_lp(H, F, bound, u_limit)
+    return _full_lp(H, F, bound, u_limit, extra)
+
+
+def drive_speed_limit(test_arm) -> tuple[np.ndarray, float] | None:
+    """The speed constraint of ``test_arm``'s drive for :func:`settling_lower_bound`: ``(row, limit)``
+    with ``row`` the nut speed's row on ``x = [dq, dq']`` [m/s] (module text); None without one."""
+    dl = getattr(test_arm, "drive", None)
+    if dl is None or dl.i_nut is None:
+        return None
+    spec = test_arm.arm.drive
+    if spec.hydraulic:
+        return np.asarray(dl.rows[2], dtype=float), math.sqrt(2.0) * spec.speed
+    if not spec.self_locking:
+        return None
+    return np.asarray(dl.rows[2], dtype=float), float(spec.no_load_speed)
 
 
 def settling_lower_bound(test_arm, impact, u_limit: float, bound: float = math.radians(1.0),
                          input_dt: float | None = None, check_dt: float = 0.02, horizon: float = 4.0,
-                         output_row: int = 2, lp: str = "blocks") -> SettlingBound:
+                         output_row: int = 2, lp: str = "blocks", speed_row=None, speed_limit: float | None = None,
+                         speed_check_dt: float | None = None, rate_limit: float | None = None) -> SettlingBound:
     """The actuator limit's lower bound on the settling time (see the module text).
 
     Parameters
@@ -211,6 +301,15 @@ def settling_lower_bound(test_arm, impact, u_limit: float, bound: float = math.r
     lp : str
         ``"blocks"`` (default): each question decided on the block-input LP and its dual bound
         (module text); ``"full"``: every question by the full LP (the reference, slower).
+    speed_row : array_like, optional
+        A row on the test arm's state ``x = [dq, dq']`` (e.g. :func:`drive_speed_limit`'s) held
+        within ``+-speed_limit`` over the horizon; with ``speed_limit``.
+    speed_limit : float, optional
+        [unit of the row].
+    speed_check_dt : float, optional
+        Period of the speed's checks [s], a whole multiple of ``input_dt`` (default ``check_dt``).
+    rate_limit : float, optional
+        The command's rate limit [command/s]: ``|u_j - u_{j-1}| <= rate_limit input_dt``, ``u_{-1} = 0``.
     """
     if lp not in ("blocks", "full"):
         raise ConfigError("lp", lp, 'one of "blocks", "full"')
@@ -224,10 +323,37 @@ def settling_lower_bound(test_arm, impact, u_limit: float, bound: float = math.r
         raise ConfigError("check_dt", check_dt, f"a whole multiple of input_dt = {input_dt:g} s")
     if horizon < 2 * check_dt:
         raise ConfigError("horizon", horizon, f"at least two check periods ({2 * check_dt:g} s)")
+    if (speed_row is None) != (speed_limit is None):
+        raise ConfigError("speed_limit", speed_limit, "a speed row and its limit together (or neither)")
+    for name, v in (("speed_limit", speed_limit), ("rate_limit", rate_limit)):
+        if v is not None and not (np.isfinite(v) and v > 0):
+            raise ConfigError(name, v, "a finite value > 0")
     step = int(round(ratio))
     n_chk = int(math.floor(horizon / check_dt + 1e-9))
     n_in = n_chk * step
     free, h = _responses(test_arm, impact, input_dt, n_in, output_row)
+    extra_rows = []
+    if speed_row is not None:
+        if speed_check_dt is None:
+            speed_check_dt = check_dt
+        vr = speed_check_dt / input_dt
+        if abs(vr - round(vr)) > 1e-9 or round(vr) < 1:
+            raise ConfigError("speed_check_dt", speed_check_dt, f"a whole multiple of input_dt = {input_dt:g} s")
+        fv, hv = _responses(test_arm, impact, input_dt, n_in, output_row, row=speed_row)
+        vidx = np.arange(0, n_in + 1, int(round(vr)))
+        vlag = vidx[:, None] - np.arange(n_in)[None, :]
+        Hv = np.where(vlag >= 1, hv[np.clip(vlag, 0, n_in)], 0.0)
+        extra_rows.append((np.vstack([Hv, -Hv]), np.concatenate([speed_limit - fv[vidx], speed_limit + fv[vidx]])))
+    if rate_limit is not None:
+        D = sparse.eye(n_in, format="csr") - sparse.eye(n_in, k=-1, format="csr")
+        du = rate_limit * input_dt * np.ones(n_in)
+        extra_rows.append((sparse.vstack([D, -D], format="csr"), np.concatenate([du, du])))
+    extra = extra_rows or None
+    if extra is not None:
+        if any(np.any(g < -_LP_TOL) for _, g in extra):   # the impact alone breaks the speed limit: no input helps
+            return SettlingBound(math.inf, math.inf, math.degrees(bound), float(u_limit), input_dt, check_dt, horizon,
+                                 settling_time(np.arange(n_chk + 1) * check_dt, free[np.arange(n_chk + 1) * step], bound),
+                                 np.zeros(0), 0, 0, 0, speed_limit, rate_limit)
     # check i (time i check_dt, sample m = i step) depends on u_0..u_{m-1}: tip_m = free_m + sum_j h[m-j] u_j
     idx = np.arange(n_chk + 1) * step
     j = np.arange(n_in)
@@ -237,34 +363,61 @@ def settling_lower_bound(test_arm, impact, u_limit: float, bound: float = math.r
     solves = 0
     counts = {"reduced": 0, "full": 0}
 
-    def feasible(N: int):
+    def feasible(N: int, rows=None):
         nonlocal solves
         solves += 1
         if lp == "full":
             counts["full"] += 1
-            u = _full_lp(H[N:], F[N:], bound, u_limit)
+            u = _full_lp(H[N:], F[N:], bound, u_limit, rows)
         else:
-            u = _decide(H[N:], F[N:], step, bound, u_limit, counts)
+            u = _decide(H[N:], F[N:], step, bound, u_limit, counts, extra=rows)
         log.info("bound: N = %d (%.3f s) %s", N, N * check_dt, "feasible" if u is not None else "infeasible")
         return u
 
+    def result(hi, u_hi, lo_feasible=False):
+        if u_hi is None:
+            return SettlingBound(math.inf, math.inf, math.degrees(bound), float(u_limit), input_dt, check_dt,
+                                 horizon, free_settle, np.zeros(0), solves, counts["reduced"], counts["full"],
+                                 speed_limit, rate_limit)
+        t = 0.0 if lo_feasible else (hi - 1) * check_dt
+        return SettlingBound(t, hi * check_dt if not lo_feasible else 0.0, math.degrees(bound), float(u_limit),
+                             input_dt, check_dt, horizon, free_settle, u_hi, solves, counts["reduced"], counts["full"],
+                             speed_limit, rate_limit)
+
+    def search(lo, hi, u_hi, rows):
+        """Bisection on ``(lo, hi]``: ``lo`` infeasible, ``hi`` feasible with ``u_hi``."""
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            u_mid = feasible(mid, rows)
+            if u_mid is None:
+                lo = mid
+            else:
+                hi, u_hi = mid, u_mid
+        return hi, u_hi
+
     free_settle = settling_time(np.arange(n_chk + 1) * check_dt, F, bound)
     hi_u = feasible(n_chk)
-    if hi_u is None:
-        return SettlingBound(math.inf, math.inf, math.degrees(bound), float(u_limit), input_dt, check_dt,
-                             horizon, free_settle, np.zeros(0), solves, counts["reduced"], counts["full"])
-    lo, hi = 0, n_chk          # invariant: hi feasible; lo infeasible or 0 untested
-    u_hi = hi_u
+    if hi_u is None:          # no input settles even without the extra limits
+        return result(n_chk, None)
     u0 = feasible(0)
-    if u0 is not None:
-        return SettlingBound(0.0, 0.0, math.degrees(bound), float(u_limit), input_dt, check_dt, horizon,
-                             free_settle, u0, solves, counts["reduced"], counts["full"])
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        u_mid = feasible(mid)
-        if u_mid is None:
-            lo = mid
-        else:
-            hi, u_hi = mid, u_mid
-    return SettlingBound((hi - 1) * check_dt, hi * check_dt, math.degrees(bound), float(u_limit), input_dt,
-                         check_dt, horizon, free_settle, u_hi, solves, counts["reduced"], counts["full"])
+    if u0 is not None and extra is None:
+        return result(0, u0, lo_feasible=True)
+    hi, u_hi = (0, u0) if u0 is not None else search(0, n_chk, hi_u, None)
+    if extra is None:
+        return result(hi, u_hi)
+    # The extra limits only remove inputs: the plain answer's N - 1 stays infeasible.  Its input
+    # may already keep them (then the answer is the same); otherwise search upward from there.
+    G, g = _stack(extra)
+    if np.all(G @ u_hi <= g + _LP_TOL):
+        return result(hi, u_hi, lo_feasible=hi == 0)
+    lo, step_up = hi - 1, 1
+    while True:                  # exponential steps up from the plain answer, then bisection
+        u_try = feasible(hi, extra)
+        if u_try is not None:
+            if hi == 0:
+                return result(0, u_try, lo_feasible=True)
+            return result(*search(lo, hi, u_try, extra))
+        if hi == n_chk:
+            return result(n_chk, None)
+        lo, hi = hi, min(hi + step_up, n_chk)
+        step_up *= 2

@@ -205,7 +205,9 @@ def run(args: argparse.Namespace) -> int:
               ["case"] + [h for _, h in METRIC_COLUMNS]
               + [f"tip offset, {res.load_step:g} N m at root [deg]", f"tip offset, {res.tip_load:g} kg at tip [deg]"]),
         ("lower bound: not computed (--no-bound)" if bound is None else
-         "lower bound (actuator limit, LP on the linear test arm): no controller stays below 1 deg before "
+         "lower bound (actuator limit" + (f" and nut speed within {bound['speed_limit'] * 1e3:.3g} mm/s"
+                                          if "speed_limit" in bound else "")
+         + ", LP on the linear test arm): no controller stays below 1 deg before "
          f"{bound['lower_bound_s']:.3g} s"),
         "",
         (f"drive: {drive.type}, no-load speed {drive.speed * 1e3:.3g} mm/s, stall force {drive.force_limit:.4g} N, "

@@ -249,11 +249,14 @@ def compare(arm: ArmSpec | Workspace, cases=None, duration: float = 100.0, *, dt
             offs[case] = load_offsets(ws, controller, load_step, tip_load)
     lower = None
     if bound:
-        from ..analysis.bounds import settling_lower_bound
+        from ..analysis.bounds import drive_speed_limit, settling_lower_bound
 
         if progress is not None:
             progress("bound", len(names), len(names))
-        lower = settling_lower_bound(ws.test_arm("torque"), ws.impact, ws.command_limit)
+        driven = ws.test_arm("torque")
+        speed = drive_speed_limit(driven)      # a cylinder's nut speed limit (None: the torque source)
+        lower = settling_lower_bound(driven, ws.impact, ws.command_limit,
+                                     **({} if speed is None else {"speed_row": speed[0], "speed_limit": speed[1]}))
     return CompareResult(ws, float(duration), reference, results, metrics, offs, lower, load_step, tip_load, verdicts,
                          plant, other if both else {}, plant_gaps(linear, exudyn) if both else {})
 
