@@ -214,3 +214,18 @@ def test_rod_area_is_checked():
     text = example_arm_text("cylinder").replace("[drive]", "[drive]\nrod_area = 1e-4", 1)
     with pytest.raises(ConfigError, match="drive.rod_area"):
         parse_arm(text)
+
+
+def test_the_hydraulic_example_has_its_own_packaged_gains():
+    from flexarm.analysis.metrics import run_metrics
+    from flexarm.controllers.gains_file import PACKAGED_HYDRAULIC
+    from flexarm.experiments.impact import run_case
+
+    arm = example_arm("hydraulic")
+    ws = Workspace(arm)
+    assert ws.gains.source == PACKAGED_HYDRAULIC
+    for case in ("adrc_tuned", "lqg_tuned"):
+        assert ws.gains.provenance(case).matches(arm) is True
+        m = run_metrics(run_case(ws, case, 6.0))
+        assert m.stable and m.settle_1deg_s <= 1.6      # tuned for it: 1.50 s (1.59 / 1.82 s before)
+    assert Workspace(example_arm("cylinder")).gains.source != PACKAGED_HYDRAULIC

@@ -44,7 +44,7 @@ from ..flatness import FlatOutput
 from .base import DiscreteController, DiscreteMatrices, check_common
 from .eso import ESO_ORDERS, ExtendedStateObserver, continuous_eso, design_eso
 
-__all__ = ["ADRC", "ADRCGains", "design_adrc", "PAPER_ADRC", "KNOWN_TERMS", "reduced_model_terms",
+__all__ = ["ADRC", "ADRCGains", "design_adrc", "PAPER_ADRC", "KNOWN_TERMS", "reduced_model_terms", "reduced_damping",
            "flexible_pole_set", "ADRC_OPTIONS", "adrc_options"]
 
 #: Optional keyword parameters of :func:`design_adrc` that a gains file may carry (with their types).
@@ -138,7 +138,8 @@ class ADRC(DiscreteController):
     """
 
     def __init__(self, flat: FlatOutput, eso: ExtendedStateObserver, omega_c: float, dt: float,
-                 u_limit: float | None, theta_ref: np.ndarray, known: str = "measured", poles=None):
+                 u_limit: float | None, theta_ref: np.ndarray, known: str = "measured", poles=None,
+                 damping: float = 0.0):
         self.flat = flat
         self.c = np.asarray(flat.c, dtype=float)
         self.eso = eso
@@ -150,10 +151,14 @@ class ADRC(DiscreteController):
         self.omega_o = eso.omega_o
         self.omega_c = float(omega_c)
         self.b0, self.model_terms = reduced_model_terms(flat, self.order)
+        self.damping = float(damping)
+        if self.damping:
+            self.model_terms = self.model_terms.copy()
+            self.model_terms[1] = self.damping
         self.model_term = float(self.model_terms[0])
         wc, m = self.omega_c, self.model_term
         self.poles = None if poles is None else np.asarray(poles, dtype=complex)
-        if self.order == 2 and poles is None:
+        if self.order == 2 and poles is None and not self.damping:
             self.Kz = np.array([-wc**2 + m, -2.0 * wc, -1.0]) / self.b0
         else:
             roots = np.full(self.order, -wc) if poles is None else self.poles
@@ -171,7 +176,7 @@ class ADRC(DiscreteController):
         (``z_{n+1} = (m0 - kc0) F - b0 u``); the observer then converges at ``-wo``.
         """
         F = self.F(angles)
-        if self.order == 2 and self.poles is None:
+        if self.order == 2 and self.poles is None and not self.damping:
             zf = (self.model_term - self.omega_c**2) * F - self.b0 * float(u)
         else:
             zf = self.b0 * self.Kz[0] * F - self.b0 * float(u)
@@ -271,7 +276,7 @@ def flexible_pole_set(flat: FlatOutput, order: int, omega: float, zeta: float, c
 def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
                 u_limit: float | None = None, theta_ref=None, order: int = 2, known: str = "measured",
                 poles=None, observer_poles=None, flex_zeta: float | None = None,
-                observer_flex_zeta: float | None = None) -> ADRC:
+                observer_flex_zeta: float | None = None, damping: float | None = None) -> ADRC:
     """The grey-box ADRC of a flat output.
 
     Parameters
@@ -305,6 +310,12 @@ def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
         ``flex_zeta`` [-].
     observer_flex_zeta : float or None
         Likewise for the observer: ``flexible_pole_set(flat, order, omega_o, observer_flex_zeta, n+1)``.
+    damping : float or None
+        Order 2: a known damping term ``m_1`` [1/s] of the reduced model, ``F'' = -m_0 F - m_1 F' +
+        b0 u + f`` (the flat output neglects damping; a drive that is mostly damping gives it from
+        its linearisation, :func:`reduced_damping`).  The observer carries it as a known term, and
+        the law keeps its pole: ``poles = (-omega_c, -m_1)`` unless ``poles`` are given (the law
+        does not cancel the drive's own damping, it places the other pole).  None or 0: none.
     """
     if not (np.isfinite(omega_c) and omega_c > 0):
         raise ConfigError("omega_c", omega_c, "a controller bandwidth > 0 rad/s")
@@ -312,6 +323,16 @@ def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
         raise ConfigError("known", known, f"one of {', '.join(KNOWN_TERMS)}")
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, flat.n)
     b0, m = reduced_model_terms(flat, order)
+    damping = 0.0 if damping is None else float(damping)
+    if damping:
+        if order != 2:
+            raise ConfigError("damping", damping, "None for a chain order other than 2")
+        if not (np.isfinite(damping) and damping > 0):
+            raise ConfigError("damping", damping, "a known damping term > 0 1/s")
+        m = m.copy()
+        m[1] = damping
+        if poles is None:
+            poles = np.array([-float(omega_c), -damping])
     if flex_zeta is not None:
         if poles is not None:
             raise ConfigError("flex_zeta", flex_zeta, "None when poles are given")
@@ -333,4 +354,13 @@ def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
     eso = design_eso(omega_o, dt, order, q, observer_poles)
     if omega_o * dt > 0.5:
         log.warning("omega_o dt = %.3g: the sample period is long for this observer bandwidth", omega_o * dt)
-    return ADRC(flat, eso, omega_c, dt, u_limit, ref, known, poles)
+    return ADRC(flat, eso, omega_c, dt, u_limit, ref, known, poles, damping)
+
+
+def reduced_damping(linear, flat: FlatOutput) -> float:
+    """The damping term ``m_1`` [1/s] of the order-2 reduced model of ``linear`` (``M q'' + C q' +
+    K q = B u``, coordinates the rods' angles): the damping of the rigid rotation over its input
+    gain, ``b0 (1^T C 1) / (1^T B)`` (``b0 = 1/a2`` of ``flat``: the reduced model's ``F'' = b0 u``
+    is that rotation's ``(1^T M 1) F'' = (1^T B) u`` with the flat output's inertia)."""
+    one = np.ones(linear.n)
+    return float(flat.b0 * (one @ np.asarray(linear.C) @ one) / (one @ np.asarray(linear.B)))

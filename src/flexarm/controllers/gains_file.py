@@ -44,12 +44,14 @@ from .registry import CASES, resolve_case, table_spec
 from .specs import ControllerSpec
 
 __all__ = ["GainsFile", "Provenance", "default_gains_path", "drive_gains_path", "load_gains", "parse_gains", "gains_text",
-           "write_gains", "PACKAGED", "PACKAGED_DRIVE"]
+           "write_gains", "PACKAGED", "PACKAGED_DRIVE", "PACKAGED_HYDRAULIC"]
 
 #: The source name of the packaged gains file.
 PACKAGED = "<packaged gains>"
 #: The source name of the gains packaged for an electric-cylinder arm.
 PACKAGED_DRIVE = "<packaged drive gains>"
+#: The source name of the gains packaged for a hydraulic-cylinder arm.
+PACKAGED_HYDRAULIC = "<packaged hydraulic drive gains>"
 
 
 @dataclass(frozen=True)
@@ -145,10 +147,12 @@ def default_gains_path() -> Path:
     return Path(str(resources.files("flexarm") / "data" / "tuned_gains.toml"))
 
 
-def drive_gains_path() -> Path:
-    """The gains file packaged for arms driven by an electric cylinder (tuned on the packaged
-    ``cylinder`` example arm)."""
-    return Path(str(resources.files("flexarm") / "data" / "drive_gains.toml"))
+def drive_gains_path(drive_type: str = "electric_cylinder") -> Path:
+    """The gains file packaged for arms driven by a cylinder of ``drive_type``: tuned on the
+    packaged ``cylinder`` example arm (``"electric_cylinder"``) or on the ``hydraulic`` one
+    (``"hydraulic_cylinder"``)."""
+    name = "drive_gains_hydraulic.toml" if drive_type == "hydraulic_cylinder" else "drive_gains.toml"
+    return Path(str(resources.files("flexarm") / "data" / name))
 
 
 def parse_gains(doc: dict, source: str = "<gains>") -> GainsFile:
@@ -193,7 +197,8 @@ def load_gains(path: str | Path | None = None, field: str = "gains file") -> Gai
         unknown table or key, a missing key, a wrong type or a value out of range.
     """
     p = default_gains_path() if path is None else Path(path)
-    source = PACKAGED if path is None else (PACKAGED_DRIVE if p == drive_gains_path() else str(p))
+    source = PACKAGED if path is None else (PACKAGED_DRIVE if p == drive_gains_path() else
+                                            PACKAGED_HYDRAULIC if p == drive_gains_path("hydraulic_cylinder") else str(p))
     if path is None and not p.exists():
         return GainsFile(PACKAGED)
     doc = read_toml(p, field, "gains file")  # a regular file, bounded in size, nesting and string length

@@ -247,7 +247,9 @@ _ZETA = dict(low=0.0, high=1.0, low_open=True, noun="damping ratio")
 @dataclass(frozen=True, kw_only=True)
 class FlatADRCSpec(GreyBoxSpec):
     """The grey-box ADRC on the flat output (:func:`flexarm.controllers.design_adrc`), with the
-    mode-2 damper (:func:`flexarm.controllers.design_mode_damper`) when ``damper_gain`` is set."""
+    mode-2 damper (:func:`flexarm.controllers.design_mode_damper`) when ``damper_gain`` is set.
+    On an arm luffed by a cylinder, order 2 carries the design model's damping as a known term
+    (:func:`flexarm.controllers.adrc.reduced_damping`: the drive's speed-load line at O)."""
 
     STRUCTURE: ClassVar[str | None] = None
 
@@ -271,10 +273,16 @@ class FlatADRCSpec(GreyBoxSpec):
         from .adrc import adrc_options, design_adrc
         from .damper import damper_options, design_mode_damper
 
+        from .adrc import reduced_damping
+
         dm = self.model(context)
         table = self.to_table()
+        options = adrc_options(table)
+        if getattr(dm.arm.drive, "is_cylinder", False) and options.get("order", 2) == 2:
+            # a cylinder's design model is mostly damping (its speed-load line at O): a known term
+            options["damping"] = reduced_damping(dm.linear, dm.flat)
         adrc = design_adrc(dm.flat, self.omega_o, self.omega_c, self.sample_period(context), u_limit=context.u_limit,
-                           theta_ref=context.theta_ref, **adrc_options(table))
+                           theta_ref=context.theta_ref, **options)
         damper = damper_options(table)
         return adrc if damper is None else design_mode_damper(adrc, dm.arm, **damper)
 

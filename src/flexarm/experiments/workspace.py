@@ -61,7 +61,7 @@ class Workspace:
     arm : ArmSpec
     gains : GainsFile, str, Path or None
         The gains file of the tuned cases (None: the packaged one, for an arm driven by an electric
-        cylinder the one packaged for it, :func:`flexarm.controllers.gains_file.drive_gains_path`;
+        or hydraulic cylinder the one packaged for its type, :func:`flexarm.controllers.gains_file.drive_gains_path`;
         a path is loaded here).
     peak_force : float, optional
         The impact's peak force [N] (default: the file's, else sized for its tip swing).
@@ -78,7 +78,7 @@ class Workspace:
         if self.gains is None and self.arm.drive.is_cylinder:   # the designs tuned for the drive's duty
             from ..controllers.gains_file import drive_gains_path
 
-            object.__setattr__(self, "gains", load_gains(drive_gains_path()))
+            object.__setattr__(self, "gains", load_gains(drive_gains_path(self.arm.drive.type)))
         if not isinstance(self.gains, GainsFile):
             object.__setattr__(self, "gains", load_gains(self.gains))
         if self.peak_force is not None and not (math.isfinite(self.peak_force) and self.peak_force > 0):
