@@ -6,7 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from flexarm.analysis.bounds import drive_speed_limit, settling_lower_bound
+from flexarm.analysis.bounds import BoundOptions, drive_speed_limit, settling_lower_bound
 
 BAND = math.radians(1.0)
 
@@ -58,13 +58,13 @@ def test_a_pure_speed_limit_gives_distance_over_speed():
     plant = Plant(A, B, C, dt)
     row = np.array([0.0, 0.0, 0.0, 1.0])
     exact = (D - BAND) / v
-    b = settling_lower_bound(plant, pulse, 100.0, input_dt=dt, check_dt=dt, horizon=3.0, speed_row=row,
-                             speed_limit=v, speed_check_dt=dt)
+    opts = BoundOptions(input_dt=dt, check_dt=dt, horizon=3.0)
+    b = settling_lower_bound(plant, pulse, 100.0, opts, speed_row=row, speed_limit=v, speed_check_dt=dt)
     assert exact - 2 * dt - 1e-9 <= b.lower_bound_s <= exact + 1e-9
-    free = settling_lower_bound(plant, pulse, 100.0, input_dt=dt, check_dt=dt, horizon=3.0)
+    free = settling_lower_bound(plant, pulse, 100.0, opts)
     assert free.lower_bound_s <= 2 * dt
-    full = settling_lower_bound(plant, pulse, 100.0, input_dt=dt, check_dt=dt, horizon=3.0, speed_row=row,
-                                speed_limit=v, speed_check_dt=dt, lp="full")
+    full = settling_lower_bound(plant, pulse, 100.0, BoundOptions(input_dt=dt, check_dt=dt, horizon=3.0, lp="full"),
+                                speed_row=row, speed_limit=v, speed_check_dt=dt)
     assert full.lower_bound_s == b.lower_bound_s
     assert b.summary()["speed_limit"] == v
 
@@ -77,10 +77,11 @@ def test_a_rate_limit_gives_the_bang_bang_time():
     A, B, C, pulse = _offset_plus([[0.0]], [1.0], [1.0], D=D)
     plant = Plant(A, B, C, dt)
     exact = 2.0 * (math.sqrt(D + BAND) - math.sqrt(BAND)) / math.sqrt(a)
-    b = settling_lower_bound(plant, pulse, 10.0, input_dt=dt, check_dt=0.02, horizon=2.0, rate_limit=a)
+    opts = BoundOptions(input_dt=dt, check_dt=0.02, horizon=2.0)
+    b = settling_lower_bound(plant, pulse, 10.0, opts, rate_limit=a)
     assert exact - 0.05 <= b.lower_bound_s <= exact + 0.005
     assert b.u.size and np.all(np.abs(np.diff(np.concatenate([[0.0], b.u]))) <= a * dt * (1 + 1e-6))
-    no_rate = settling_lower_bound(plant, pulse, 10.0, input_dt=dt, check_dt=0.02, horizon=2.0)
+    no_rate = settling_lower_bound(plant, pulse, 10.0, opts)
     assert no_rate.lower_bound_s < 0.1
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from flexarm.arm import example_arm
-from flexarm.controllers.adrc import design_adrc, reduced_damping, reduced_model_terms
+from flexarm.controllers.adrc import ADRCOptions, design_adrc, reduced_damping, reduced_model_terms
 from flexarm.errors import ConfigError
 from flexarm.experiments.workspace import Workspace
 
@@ -36,7 +36,7 @@ def test_the_damped_reduced_model_loop_has_the_designed_poles(dm):
     b0, m = reduced_model_terms(dm.flat, 2)
     m1 = reduced_damping(dm.linear, dm.flat)
     wo, wc = 7.0, 2.0
-    c = design_adrc(dm.flat, wo, wc, 1e-3, damping=m1)
+    c = design_adrc(dm.flat, wo, wc, 1e-3, options=ADRCOptions(damping=m1))
     plant = ct.ss([[0.0, 1.0], [-m[0], -m1]], [[0.0], [b0]], np.outer(np.ones(3), [1.0, 0.0]), 0)
     loop = ct.feedback(plant, c.continuous_system(), sign=1)
     got = np.sort_complex(np.linalg.eigvals(loop.A))
@@ -44,7 +44,7 @@ def test_the_damped_reduced_model_loop_has_the_designed_poles(dm):
     assert np.allclose(got.real, want.real, rtol=1e-3, atol=1e-2 * wo)
     assert np.max(np.abs(got.imag)) < 0.05 * wo
     with pytest.raises(ConfigError, match="damping"):
-        design_adrc(dm.flat, wo, wc, 1e-3, order=4, damping=m1)
+        ADRCOptions(order=4, damping=m1)
 
 
 def test_the_paper_case_on_a_cylinder_carries_the_drive_damping():

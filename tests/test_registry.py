@@ -189,9 +189,9 @@ def test_tables_round_trip_through_text(tmp_path):
 def test_the_experiment_on_an_arm_that_is_not_the_papers(other_ws):
     """Every case on a 3.6 m arm with 0.3 kg at the tip at 40 deg and 500 Hz sensors: the workspace
     builds its own fit, test arms and impact; the packaged gains run (said aloud by compare)."""
-    from flexarm.experiments import compare
+    from flexarm.experiments import CompareOptions, compare
 
-    res = compare(other_ws, duration=8.0, bound=False)
+    res = compare(other_ws, options=CompareOptions(duration=8.0, bound=False))
     assert res.cases == other_ws.cases()
     assert other_ws.impact.position == pytest.approx(0.5 * 3.6)
     assert res.results["free"].dt == pytest.approx(1 / 500.0)  # the arm's own rate where no table says
@@ -224,7 +224,8 @@ def test_the_packaged_pid_is_a_local_optimum_of_its_criterion(paper_ws):
     so): the slowest closed-loop pole of the design model, worst over actuator gains 0.7, 1, 1.4.
     That criterion, written out here, is no better at any +-2 % step of one gain than at the
     packaged gains (the search itself is not re-run: nothing searches at run time)."""
-    from flexarm.controllers import TUNED_PID_ZETA, closed_loop_poles, design_pid, sample_plant, with_modal_damping
+    from flexarm.controllers import (TUNED_PID_ZETA, PIDGains, closed_loop_poles, design_pid, sample_plant,
+                                     with_modal_damping)
     from flexarm.controllers.design import TUNING_GAIN_BAND
 
     spec = PACKAGED.spec("pid_tuned")
@@ -234,7 +235,7 @@ def test_the_packaged_pid_is_a_local_optimum_of_its_criterion(paper_ws):
     plant = sample_plant(model, spec.dt)
 
     def slowest(kp, ki, kd, tf):
-        m = design_pid(flat, kp, ki, kd, tf, spec.dt).discrete_matrices()
+        m = design_pid(flat, PIDGains(kp, ki, kd, tf), spec.dt).discrete_matrices()
         return max(np.max(np.log(np.abs(closed_loop_poles(plant, m, g)))) / spec.dt for g in TUNING_GAIN_BAND)
 
     gains = np.array([spec.kp, spec.ki, spec.kd, spec.tf])

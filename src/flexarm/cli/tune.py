@@ -1,18 +1,24 @@
-"""``flexarm tune [ARM] --controller adrc|pid|lqg|lqi [--structure flat|model] [--json] [--out DIR]``.
+"""``flexarm tune [ARM] --controller adrc|pid|lqg|lqi|lqr [--structure flat|model] [--sensors PRESET] [--json] [--out DIR]``.
 
 Searches gains for settling time. ``--structure model`` is the model-based ADRC
 (:mod:`flexarm.controllers.model_adrc`: weights ``r``, ``q_rate``, ``sigma_w`` and the extended
 state's ``sigma_d``); ``lqg`` is the grey-box LQG from the three tilt angles without an extended
 state, ``lqi`` the same with integral action on the flat output F; all are designed on the
 equivalent model like the flat-output ADRC (``--design-tip-mass``: of the arm with that tip mass).
+``lqr`` is the sensor-aware LQG on the nominal test arm's own model (:class:`~flexarm.controllers.specs.LQRSpec`):
+its observer models the arm's ``[sensors]`` (``--sensors dynamic``: the filters, the fusion, the
+latency), and it writes the case ``lqr_sensed``.
 
 Designs once on the nominal arm, tests at every operating point of the robustness set
 (elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to
 a stable loop, an actuator-gain window of at least [0.7, 1.5], the actuator limit and a delay
-margin (stable and settling with the tilt sensors delayed by ``--delay-margin`` s, default 5 ms).  Writes
+margin (stable and settling with the tilt sensors delayed by ``--delay-margin`` s more than their own
+latency, default 5 ms).  Writes
 the winner to ``tuned_gains.toml`` in ``--out`` (default: prints only), as the table of a case of the
 controller registry (``--case``, default ``<controller>_tuned``), usable by ``flexarm compare
---gains FILE``, ``flexarm simulate --gains FILE``, ``design`` and ``export``.
+--gains FILE``, ``flexarm simulate --gains FILE``, ``design`` and ``export``.  ``--check-plant exudyn``
+runs the winner on the nominal arm on both plants and reports its below-1-deg time on each
+(:func:`flexarm.experiments.plant_check.check_on_plants`; ``"check_plant"`` in the JSON).
 
 A feasible point's run has the verdict ``settled`` (:mod:`flexarm.analysis.verdict`); the table
 shows each point's verdict.  When no candidate is feasible at every point the command prints the
@@ -49,7 +55,9 @@ def register(sub) -> None:
     add_sensors_option(p)
     p.add_argument("--controller", choices=list(SEARCHES), default="adrc",
                    help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model; "
-                        "lqi = the same with integral action on the flat output F (holds F under any load)")
+                        "lqi = the same with integral action on the flat output F (holds F under any load); "
+                        "lqr = the LQG on the test arm's model whose observer models the arm's sensors (with "
+                        "--sensors dynamic: the case lqr_sensed; --design-tip-mass designs it on the arm carrying it)")
     p.add_argument("--nominal-weight", type=float, default=1.0, metavar="W",
                    help="minimise max(worst, W x nominal point's time): W = 4/3 for targets of 3 s nominal and "
                         "4 s worst (default 1: the worst case alone)")
@@ -103,6 +111,9 @@ def register(sub) -> None:
     p.add_argument("--keep-other-tables", action="store_true",
                    help="also copy the --gains-in file's other tables (with their provenance: the arm each was tuned "
                         "for) into the written file (default: only the table tuned here)")
+    p.add_argument("--check-plant", choices=["exudyn"], default=None,
+                   help="run the winner on the nominal arm on the linear and the Exudyn plant (--duration each) and "
+                        "report its below-1-deg time on both (pip install exudyn)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     add_json_flag(p)
     add_out_option(p)
@@ -168,6 +179,13 @@ def run(args: argparse.Namespace) -> int:
     case = search_case(args.controller, args.case)
     if args.out:
         check_out_target(args.out)
+    if args.check_plant == "exudyn":
+        from ..plant.exudyn import require_exudyn
+
+        try:
+            require_exudyn()
+        except ConfigError as exc:
+            raise ConfigError("--check-plant", "exudyn", exc.expected) from None
     from ..controllers.gains_file import gains_text, load_gains
     from ..tuning.points import robustness_set, set_around, set_rule_text
     from ..tuning.search import damper_grid, tune
@@ -207,7 +225,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
-    spec = best.spec.replace(design_fit=objective.design_fit)
+    # the equivalent fit a grey-box design was made on (the lqr family is designed on the test arm)
+    spec = best.spec.replace(design_fit=objective.design_fit) if hasattr(best.spec, "design_fit") else best.spec
     params = spec.to_table()
     payload = {
         "arm": arm.source, "controller": args.controller, "case": case, "params": params,
@@ -221,6 +240,14 @@ def run(args: argparse.Namespace) -> int:
         "delay_max_settle_s": args.delay_max_settle, "points": [p.as_dict() for p in best.points],
         "robustness_set": {"elevations_deg": list(elevations), "tip_masses": list(tip_masses), "rule": set_line},
     }
+    check = None
+    if args.check_plant is not None:
+        from ..experiments.plant_check import check_on_plants
+
+        if not args.quiet:
+            print(f"checking the winner on the {args.check_plant} plant ...", file=sys.stderr, flush=True)
+        check = check_on_plants(arm, spec, args.duration)
+        payload["check_plant"] = {"plant": args.check_plant, **check.as_dict()}
     cmd = command_line(sys.argv, args.controller)
     now = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
     payload["provenance"] = {"arm": arm_name(arm), "arm_hash": physical_hash(arm), "produced_by": cmd}
@@ -264,6 +291,13 @@ def run(args: argparse.Namespace) -> int:
                      f"< 1 deg, {args.delay_margin * 1e3:g} ms delay [s]", "peak tip [deg]",
                      "peak u [N m]", "at limit [-]"]),
     ]
+    if check is not None:
+        def cell(m):
+            return f"{m.settle_time:.3f} s (last peak {m.last_peak_ratio:.2f} of the band)" \
+                if math.isfinite(m.settle_time) else "not settled"
+        text += ["", f"the winner on the nominal arm, {args.duration:g} s on each plant: below 1 deg on the linear plant "
+                     f"{cell(check.linear)}, on {args.check_plant} {cell(check.exudyn)}; peak tip "
+                     f"{check.linear_peak_tip_deg:.2f} / {check.exudyn_peak_tip_deg:.2f} deg"]
     emit(args, payload, "\n".join(text))
     if not best.feasible:
         print("flexarm tune: no candidate is feasible at every point" + (f"; {args.out} not written" if args.out else "")

@@ -270,19 +270,19 @@ class FlatADRCSpec(GreyBoxSpec):
                 raise ConfigError(key, getattr(self, key), "no value with order 2 (order 2 has no flexible mode)")
 
     def design(self, context):
-        from .adrc import adrc_options, design_adrc
-        from .damper import damper_options, design_mode_damper
+        from dataclasses import replace as _replace
 
-        from .adrc import reduced_damping
+        from .adrc import ADRCOptions, design_adrc, reduced_damping
+        from .damper import damper_options, design_mode_damper
 
         dm = self.model(context)
         table = self.to_table()
-        options = adrc_options(table)
-        if getattr(dm.arm.drive, "is_cylinder", False) and options.get("order", 2) == 2:
+        options = ADRCOptions.from_table(table)
+        if getattr(dm.arm.drive, "is_cylinder", False) and options.order == 2:
             # a cylinder's design model is mostly damping (its speed-load line at O): a known term
-            options["damping"] = reduced_damping(dm.linear, dm.flat)
+            options = _replace(options, damping=reduced_damping(dm.linear, dm.flat))
         adrc = design_adrc(dm.flat, self.omega_o, self.omega_c, self.sample_period(context), u_limit=context.u_limit,
-                           theta_ref=context.theta_ref, **options)
+                           theta_ref=context.theta_ref, options=options)
         damper = damper_options(table)
         return adrc if damper is None else design_mode_damper(adrc, dm.arm, **damper)
 
@@ -325,10 +325,10 @@ class PIDSpec(GreyBoxSpec):
     tf: float = _param(low=0.0, low_open=True, unit="s", noun="time constant", doc="derivative filter time constant")
 
     def design(self, context):
-        from .pid import design_pid
+        from .pid import PIDGains, design_pid
 
-        return design_pid(self.model(context).flat, self.kp, self.ki, self.kd, self.tf, self.sample_period(context),
-                          u_limit=context.u_limit, theta_ref=context.theta_ref)
+        return design_pid(self.model(context).flat, PIDGains(self.kp, self.ki, self.kd, self.tf),
+                          self.sample_period(context), u_limit=context.u_limit, theta_ref=context.theta_ref)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -370,8 +370,12 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
 @dataclass(frozen=True, kw_only=True)
 class LQRSpec(_LQGWeightFields, ControllerSpec):
     """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
-    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`)."""
+    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`).
+    With ``design_tip_mass`` the model (and its sensors) is the test arm's with that tip mass: one
+    controller designed inside the robustness set, for the arm at whatever it carries."""
 
+    design_tip_mass: float | None = _param(None, unit="kg", low=0.0,
+                                           doc="tip mass of the test arm the design is made on (default: the arm's)")
 
     def design(self, context):
         from .lqg import design_lqg
@@ -379,9 +383,12 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
         if context.test_model is None:
             raise ConfigError("lqr", "no test arm", "a design context with the test arm's model (test_model)")
         dt = self.sample_period(context)
-        sensors = None if context.sensor_model is None else context.sensor_model(dt)
-        return design_lqg(context.test_model(), dt, self.weights(), u_limit=context.u_limit,
-                          theta_ref=context.theta_ref, sensors=sensors)
+        m = self.design_tip_mass
+        model = context.test_model() if m is None else context.test_model(m)
+        sensors = None if context.sensor_model is None else (context.sensor_model(dt) if m is None
+                                                             else context.sensor_model(dt, m))
+        return design_lqg(model, dt, self.weights(), u_limit=context.u_limit, theta_ref=context.theta_ref,
+                          sensors=sensors)
 
 
 #: Every spec type.

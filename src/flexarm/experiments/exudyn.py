@@ -6,7 +6,8 @@ linear test arm), aimed at the linear test arm's static readings as on the linea
 the motor-locked arm.  The loop is :func:`flexarm.sim.exudyn_loop.simulate_exudyn`; its damping is the
 arm file's ``[damping]`` model (:attr:`Workspace.damping`, the same as the linear plant's) unless
 one is given.  :func:`cross_plant` puts each case's below-1-deg time on both plants side by side with
-how close each was (:func:`flexarm.analysis.settling_margin.settling_margin`).
+how close each was (:func:`flexarm.analysis.settling_margin.settling_margin`); :func:`flexarm.experiments.plant_check.check_on_plants`
+does it for one design (``flexarm tune --check-plant exudyn``: the winner).
 """
 
 from __future__ import annotations
@@ -162,5 +163,3 @@ def cross_plant(linear: dict, exudyn: dict, bound_deg: float = 1.0) -> dict:
                              tip_settling_margins(re, (bound_deg,))[float(bound_deg)], _peak(rl), _peak(re),
                              bool(rl.diverged), bool(re.diverged))
     return out
-
-

@@ -1,11 +1,13 @@
-"""A dynamic run of the Exudyn arm, sampled: a callback reads the arm and sets the torque once per sample.
+"""A dynamic run of the Exudyn arm, sampled: a callback reads the arm and sets the command once per sample.
 
 Exudyn integrates the arm (generalized-alpha, fixed step ``dt / substeps``, Newton on the
 nonlinear equations); a pre-step user function runs at every step.  At the start of each sample
 ``k`` (time ``k dt``) it records the arm's signals, asks ``sample(k, angles)`` for the torque
-increment and holds it, with the impact force's mean over that sample, until the next sample
-(zero-order hold, as the linear loop).  The loop around it (sensors, controller, limits) is the
-caller's.
+increment (or, with a cylinder, the nut's plant input: :meth:`ArmSystem.set_inputs`) and holds it,
+with the impact force's mean over that sample, until the next sample (zero-order hold, as the
+linear loop); before every integrator step it turns the co-rotated damping matrix to rod 1's angle
+(:mod:`flexarm.plant.exudyn.damping`).  The loop around it (sensors, controller, limits, the
+drive's step) is the caller's.
 
 The hold and the integrator.  Generalized-alpha at spectral radius 1 is the trapezoidal rule: over a
 step it integrates the mean of the loads at the step's two ends, so a load changed at the start of
@@ -30,7 +32,8 @@ from typing import Callable
 import numpy as np
 
 from ...errors import ConfigError
-from .model import ArmSystem, ExudynStatics, _quiet
+from .model import ArmSystem, ExudynStatics
+from .options import quiet
 
 __all__ = ["ExudynRun", "run_sampled"]
 
@@ -129,8 +132,13 @@ def run_sampled(system: ArmSystem, duration: float, dt: float, sample: Callable[
         torque[k] = -cyl.stiffness * phi - cyl.damping * rate if locked else (0.0 if u is None else u)
         return u
 
+    damper = system.damper if system.damper is not None and system.damper.co_rotated else None
+    i_phi = system.mbs.GetNodeODE2Index(system.n_rod) + 2
+
     def pre_step(mbs, t: float) -> bool:
         j = int(round(t / h)) - 1             # Exudyn passes the end time of the step it is about to take
+        if damper is not None:
+            damper.update(float(mbs.systemData.GetODE2Coordinates()[i_phi]))
         if j % substeps:
             return True
         k = j // substeps
@@ -152,7 +160,7 @@ def run_sampled(system: ArmSystem, duration: float, dt: float, sample: Callable[
     sims.timeIntegration.numberOfSteps = n * substeps
     sims.timeIntegration.endTime = n * dt
     started = time.perf_counter()
-    with _quiet(exu):
+    with quiet(exu):
         try:
             system.mbs.SolveDynamic(sims, storeSolver=True)
         except exu.SolverError:
