@@ -45,6 +45,7 @@ from .base import DiscreteController, DiscreteMatrices, check_common
 from .eso import ESO_ORDERS, ExtendedStateObserver, continuous_eso, design_eso
 
 __all__ = ["ADRC", "ADRCGains", "ADRCOptions", "design_adrc", "PAPER_ADRC", "KNOWN_TERMS", "reduced_model_terms",
+           "reduced_damping",
            "flexible_pole_set"]
 
 log = logging.getLogger(__name__)
@@ -88,6 +89,13 @@ class ADRCOptions:
         ``flex_zeta`` [-].
     observer_flex_zeta : float or None
         Likewise for the observer: ``flexible_pole_set(flat, order, omega_o, observer_flex_zeta, order+1)``.
+    damping : float or None
+        Order 2: a known damping term ``m_1`` [1/s] of the reduced model, ``F'' = -m_0 F - m_1 F' +
+        b0 u + f`` (the flat output neglects damping; a drive that is mostly damping gives it from
+        its linearisation, :func:`reduced_damping`).  The observer carries it as a known term, and
+        the law keeps its pole: ``poles = (-omega_c, -m_1)`` unless ``poles`` are given (the law
+        does not cancel the drive's own damping, it places the other pole).  None or 0: none.
+        Not a gains-file key: the design sets it from the design model.
     """
 
     #: The fields a gains-file table may carry (with their types), read by :meth:`from_table`.
@@ -99,6 +107,7 @@ class ADRCOptions:
     observer_poles: np.ndarray | None = None
     flex_zeta: float | None = None
     observer_flex_zeta: float | None = None
+    damping: float | None = None
 
     def __post_init__(self):
         if isinstance(self.order, bool) or self.order not in ESO_ORDERS:
@@ -115,6 +124,11 @@ class ADRCOptions:
                 raise ConfigError(key, zeta, "a damping ratio (zeta) in (0, 1]")
             if getattr(self, poles) is not None:
                 raise ConfigError(key, zeta, f"None when {poles} are given")
+        if self.damping is not None and self.damping != 0.0:
+            if self.order != 2:
+                raise ConfigError("damping", self.damping, "None for a chain order other than 2")
+            if not (isinstance(self.damping, (int, float)) and np.isfinite(self.damping) and self.damping > 0):
+                raise ConfigError("damping", self.damping, "a known damping term > 0 1/s")
         object.__setattr__(self, "poles", _pole_array("poles", self.poles, self.order, "control-law"))
         object.__setattr__(self, "observer_poles",
                            _pole_array("observer_poles", self.observer_poles, self.order + 1, "observer"))
@@ -215,10 +229,15 @@ class ADRC(DiscreteController):
         self.omega_o = eso.omega_o
         self.omega_c = float(omega_c)
         self.b0, self.model_terms = reduced_model_terms(flat, self.order)
+        # a known damping term of the order-2 reduced model rides in the observer's known terms
+        self.damping = float(-eso.q[1]) if self.order == 2 and eso.q is not None else 0.0
+        if self.damping:
+            self.model_terms = self.model_terms.copy()
+            self.model_terms[1] = self.damping
         self.model_term = float(self.model_terms[0])
         wc, m = self.omega_c, self.model_term
         self.poles = None if poles is None else np.asarray(poles, dtype=complex)
-        if self.order == 2 and poles is None:
+        if self.order == 2 and poles is None and not self.damping:
             self.Kz = np.array([-wc**2 + m, -2.0 * wc, -1.0]) / self.b0
         else:
             roots = np.full(self.order, -wc) if poles is None else self.poles
@@ -236,7 +255,7 @@ class ADRC(DiscreteController):
         (``z_{n+1} = (m0 - kc0) F - b0 u``); the observer then converges at ``-wo``.
         """
         F = self.F(angles)
-        if self.order == 2 and self.poles is None:
+        if self.order == 2 and self.poles is None and not self.damping:
             zf = (self.model_term - self.omega_c**2) * F - self.b0 * float(u)
         else:
             zf = self.b0 * self.Kz[0] * F - self.b0 * float(u)
@@ -363,6 +382,12 @@ def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, flat.n)
     b0, m = reduced_model_terms(flat, order)
     poles, observer_poles = opts.poles, opts.observer_poles
+    damping = float(opts.damping or 0.0)
+    if damping:
+        m = m.copy()
+        m[1] = damping
+        if poles is None:
+            poles = np.array([-float(omega_c), -damping], dtype=complex)
     if opts.flex_zeta is not None:
         poles = flexible_pole_set(flat, order, omega_c, opts.flex_zeta)
     if opts.observer_flex_zeta is not None:
@@ -376,3 +401,12 @@ def design_adrc(flat: FlatOutput, omega_o: float, omega_c: float, dt: float,
     if omega_o * dt > 0.5:
         log.warning("omega_o dt = %.3g: the sample period is long for this observer bandwidth", omega_o * dt)
     return ADRC(flat, eso, omega_c, dt, u_limit, ref, known, poles)
+
+
+def reduced_damping(linear, flat: FlatOutput) -> float:
+    """The damping term ``m_1`` [1/s] of the order-2 reduced model of ``linear`` (``M q'' + C q' +
+    K q = B u``, coordinates the rods' angles): the damping of the rigid rotation over its input
+    gain, ``b0 (1^T C 1) / (1^T B)`` (``b0 = 1/a2`` of ``flat``: the reduced model's ``F'' = b0 u``
+    is that rotation's ``(1^T M 1) F'' = (1^T B) u`` with the flat output's inertia)."""
+    one = np.ones(linear.n)
+    return float(flat.b0 * (one @ np.asarray(linear.C) @ one) / (one @ np.asarray(linear.B)))

@@ -247,7 +247,9 @@ _ZETA = dict(low=0.0, high=1.0, low_open=True, noun="damping ratio")
 @dataclass(frozen=True, kw_only=True)
 class FlatADRCSpec(GreyBoxSpec):
     """The grey-box ADRC on the flat output (:func:`flexarm.controllers.design_adrc`), with the
-    mode-2 damper (:func:`flexarm.controllers.design_mode_damper`) when ``damper_gain`` is set."""
+    mode-2 damper (:func:`flexarm.controllers.design_mode_damper`) when ``damper_gain`` is set.
+    On an arm luffed by a cylinder, order 2 carries the design model's damping as a known term
+    (:func:`flexarm.controllers.adrc.reduced_damping`: the drive's speed-load line at O)."""
 
     STRUCTURE: ClassVar[str | None] = None
 
@@ -268,13 +270,19 @@ class FlatADRCSpec(GreyBoxSpec):
                 raise ConfigError(key, getattr(self, key), "no value with order 2 (order 2 has no flexible mode)")
 
     def design(self, context):
-        from .adrc import ADRCOptions, design_adrc
+        from dataclasses import replace as _replace
+
+        from .adrc import ADRCOptions, design_adrc, reduced_damping
         from .damper import damper_options, design_mode_damper
 
         dm = self.model(context)
         table = self.to_table()
+        options = ADRCOptions.from_table(table)
+        if getattr(dm.arm.drive, "is_cylinder", False) and options.order == 2:
+            # a cylinder's design model is mostly damping (its speed-load line at O): a known term
+            options = _replace(options, damping=reduced_damping(dm.linear, dm.flat))
         adrc = design_adrc(dm.flat, self.omega_o, self.omega_c, self.sample_period(context), u_limit=context.u_limit,
-                           theta_ref=context.theta_ref, options=ADRCOptions.from_table(table))
+                           theta_ref=context.theta_ref, options=options)
         damper = damper_options(table)
         return adrc if damper is None else design_mode_damper(adrc, dm.arm, **damper)
 
