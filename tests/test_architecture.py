@@ -173,8 +173,6 @@ PARAMETER_ALLOWLIST = {
     "flexarm.sim.loop:_run_compiled": "being moved to option objects (simulate's compiled branch)",
     "flexarm.sim.loop:_run_reference": "being moved to option objects (simulate's reference branch)",
     "flexarm.experiments.impact:run_case": "being moved to option objects",
-    "flexarm.experiments.move_plans:move_plan": "being moved to option objects (the planned move's schedule and its "
-                                                "root change go together; landed with the moves, which own it)",
     "flexarm.sim.exudyn_loop:simulate_exudyn": "being moved to option objects (simulate's twin on Exudyn)",
     "flexarm.experiments.exudyn:run_case_exudyn": "being moved to option objects (run_case's twin on Exudyn)",
 }

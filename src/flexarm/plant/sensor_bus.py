@@ -34,8 +34,7 @@ class SensorChain:
         the plant's sensor signals) and steps it.
     """
 
-    def __init__(self, sensors: "Sensors", dt: float, n_samples: int, noise: np.ndarray | None = None,
-                 onboard: "OnBoard | None" = None):
+    def __init__(self, sensors, dt: float, n_samples: int, noise: np.ndarray | None = None, onboard=None):
         self.onboard = onboard
         self.delay = sensors.delay_samples(dt)
         self.hold = sensors.hold_samples(dt)

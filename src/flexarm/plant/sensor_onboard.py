@@ -46,7 +46,7 @@ class SensorDynamics:
     C: np.ndarray
     inertial: object
     static_reading: np.ndarray
-    sensors: "Sensors"
+    sensors: object  # a flexarm.plant.sensors.Sensors (which imports this module)
 
     @property
     def ns(self) -> int:
@@ -146,7 +146,7 @@ class OnBoard:
         return out
 
 
-def sensor_dynamics(test_arm, sensors: "Sensors") -> SensorDynamics | None:
+def sensor_dynamics(test_arm, sensors) -> SensorDynamics | None:
     """The internal low-pass of ``sensors`` on ``test_arm`` (None for ``kind = "ideal"``; module text)."""
     if sensors.kind == "ideal":
         return None
@@ -164,12 +164,12 @@ def sensor_dynamics(test_arm, sensors: "Sensors") -> SensorDynamics | None:
     return SensorDynamics(A, B, C, io, static, sensors)
 
 
-def gyro_biases(sensors: "Sensors") -> np.ndarray:
+def gyro_biases(sensors) -> np.ndarray:
     """The three gyros' constant biases [rad/s]: normal, standard deviation ``gyro_bias``, from ``seed``."""
     return np.random.default_rng([int(sensors.seed), 14]).normal(0.0, sensors.gyro_bias, 3)
 
 
-def inertial_noise(sensors: "Sensors", dt: float, n_samples: int) -> np.ndarray:
+def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
     """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
     ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
     deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
