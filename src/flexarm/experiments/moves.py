@@ -79,9 +79,8 @@ class MoveOptions:
     plant : {"linear", "exudyn"}
         The linearised test arm at the start elevation, or the geometrically exact Exudyn arm
         (:func:`flexarm.sim.exudyn_loop.simulate_exudyn`; the arm really travels the move; its
-        damping the arm file's, except ``"modal"``, a matrix of the linearisation at the start that a
-        large rotation breaks: then the Kelvin-Voigt damping calibrated to the same free decay).
-        The Exudyn arm has no cylinder.
+        damping the arm file's; the modal and Rayleigh matrices turned with rod 1, so the move's
+        large rotation is not damped).
     schedule : bool, optional
         Plan along the design mechanism's exact statics over the move (and, for ``flat``, its
         flat parameterisation interpolated over the elevations; on a cylinder its exact geometry)
@@ -322,16 +321,13 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         res = simulate(test_arm, setup.controller, duration, discrete=pw.discrete("torque", dt, lag),
                        tracking=tracking, name=options.controller)
     else:
-        from ..plant.build import calibrated_damping
         from ..sim.exudyn_loop import simulate_exudyn
 
-        # "modal" on Exudyn is a damping matrix of the linearisation at the start's sag: it is not
-        # invariant under the move's large rotation (it brakes the rigid motion); the cable's own
-        # Kelvin-Voigt bending damping, calibrated to the same free decay, is
+        # the arm file's damping: "modal" / "rayleigh" on Exudyn turn with rod 1
+        # (flexarm.plant.exudyn.damping), so the move's large rotation is not damped
         test_arm = None
-        damping = calibrated_damping(pw.arm, "kelvin_voigt") if pw.arm.damping_model == "modal" else None
         res = simulate_exudyn(pw.arm, setup.controller, duration, root="torque", options=options.exudyn_options,
-                              name=options.controller, tracking=tracking, damping=damping)
+                              name=options.controller, tracking=tracking)
     target = np.asarray(pw.theta_ref("static"))[None, :] + plan.angles
     metrics = move_metrics(res, target, time, setup.u_limit, test_arm if setup.cylinder else None)
     return MoveResult(profile, float(from_deg), float(to_deg), float(time), options.plant, options.controller,
