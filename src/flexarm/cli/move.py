@@ -113,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
                               schedule=schedule, transition=args.transition,
                               load_estimate=args.load_estimate)
         if ws.arm.drive.is_cylinder and args.plant == "exudyn":
-            raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (the Exudyn arm has no cylinder)')
+            raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (a move on the '
+                                                 'Exudyn arm\'s cylinder is not built)')
         shortest = shortest_move_time(ws, args.from_deg, args.to_deg, options)
         if time == "min":
             if not math.isfinite(shortest):

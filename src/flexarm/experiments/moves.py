@@ -278,7 +278,8 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     setup = move_setup(arm, from_deg, to_deg, options.controller, float(options.tip_mass), options.gains,
                        options.load_estimate)
     if setup.cylinder and options.plant == "exudyn":
-        raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (the Exudyn arm has no cylinder)')
+        raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (a move on the Exudyn '
+                                             'arm\'s cylinder is not built)')
     dt = float(setup.controller.dt)
     n = int(round(time / dt)) + 1
     if n < 11:
