@@ -66,6 +66,16 @@ def exudyn_tables(ws):
         rows["flat (linear)"] = run_move(ws, 20.0, 45.0, 3.0, MoveOptions("flat", tip_mass=tip, plant="exudyn",
                                                                           schedule=False)).metrics
         table(rows, rows["flat"].residual_peak_deg)
+    exudyn_estimate_table(ws)
+
+
+def exudyn_estimate_table(ws):
+    print("\npaper, Exudyn plant: 20 -> 45 deg in 3 s, adrc_tuned, 0.5 kg estimated from the holding command")
+    print(HEAD)
+    rows = {p: run_move(ws, 20.0, 45.0, 3.0, MoveOptions(p, tip_mass=0.5, plant="exudyn",
+                                                         load_estimate="holding")).metrics
+            for p in ("flat", "zvd", "ei")}
+    table(rows, rows["flat"].residual_peak_deg)
 
 
 def cylinder_tables():

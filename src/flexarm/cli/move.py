@@ -39,7 +39,7 @@ def register(sub) -> None:
     p.add_argument("--from", dest="from_deg", type=float, required=True, metavar="DEG", help="start elevation [deg]")
     p.add_argument("--to", dest="to_deg", type=float, required=True, metavar="DEG", help="target elevation [deg]")
     p.add_argument("--time", required=True, metavar="S",
-                   help="move time [s], or 'min': the shortest flat move within the command limit")
+                   help="move time [s], or 'min': the shortest flat move within the drive's limits")
     p.add_argument("--profile", choices=PROFILE_CHOICES, default="flat",
                    help="flat (default), trapezoid (= ramp), zv, zvd, ei, or all of them")
     p.add_argument("--controller", choices=CASE_CHOICES, default="adrc_tuned", metavar="CASE",
