@@ -34,7 +34,7 @@ from flexarm.plant import build_linearised_arm
 from flexarm.plant.damping import calibrate_damping
 from flexarm.plant.damping_models import with_damping
 from flexarm.plant.exudyn import ArmSystem, ExudynOptions
-from flexarm.sim import simulate
+from flexarm.sim import SimOptions, simulate
 from flexarm.experiments import Workspace
 from flexarm.experiments.exudyn import impact_experiment_exudyn
 from flexarm.sim.exudyn_loop import simulate_exudyn
@@ -54,7 +54,7 @@ def linear_case(arm, case, duration, impact, damping=None, method="compiled"):
     ws = Workspace(arm)
     plant = build_linearised_arm(arm, ws.spec(case).ROOT, force_position=impact.position)
     plant = plant if damping is None else with_damping(plant, damping)
-    return simulate(plant, ws.controller(case), duration, impact=impact, name=case, method=method)
+    return simulate(plant, ws.controller(case), duration, impact=impact, options=SimOptions(name=case, method=method))
 
 
 def speed(arm, impact, kv):

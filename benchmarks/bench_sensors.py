@@ -24,6 +24,7 @@ from flexarm.analysis.metrics import run_metrics
 from flexarm.arm import default_arm
 from flexarm.experiments import Workspace, run_case
 from flexarm.plant.sensors import PRESETS, Sensors, arm_with_sensors
+from flexarm.sim import SimOptions
 from flexarm.tuning.points import default_set
 
 from _runs import cell, settle
@@ -74,6 +75,6 @@ if "--imperfections" in sys.argv:
     for name, sensors in IMPERFECTIONS.items():
         cells = []
         for c in cases:
-            m = run_metrics(run_case(ws, c, duration, sensors=sensors))
+            m = run_metrics(run_case(ws, c, duration, options=SimOptions(sensors=sensors)))
             cells.append("unstable" if not m.stable else "inf" if math.isinf(m.settle_1deg_s) else f"{m.settle_1deg_s:.2f}")
         print(f"{name:>{width}}  " + "  ".join(f"{v:>11}" for v in cells))

@@ -36,10 +36,10 @@ def best_rate(run, duration, repeats=5):
 
 
 def ours(ws, duration=100.0):
-    plant, controller, impact = ws.test_arm("torque"), ws.controller("adrc_paper"), ws.impact
+    controller, impact = ws.controller("adrc_paper"), ws.impact
     discrete = ws.discrete("torque", controller.dt, ws.arm.actuator.lag)
-    simulate(plant, controller, 1.0, impact=impact, discrete=discrete)  # JIT load / compile
-    return best_rate(lambda: simulate(plant, controller, duration, impact=impact, discrete=discrete), duration)
+    simulate(discrete, controller, 1.0, impact=impact)  # JIT load / compile
+    return best_rate(lambda: simulate(discrete, controller, duration, impact=impact), duration)
 
 
 def numpy_zoh(ws, duration=100.0):

@@ -168,11 +168,7 @@ MAX_PARAMETERS = 8
 
 #: The functions allowed more, each with its reason (``module:qualified name``).
 PARAMETER_ALLOWLIST = {
-    "flexarm.sim._kernel:_run_loop": "the numba kernel: nopython code takes arrays and scalars, not objects",
-    "flexarm.sim.loop:simulate": "being moved to option objects",
-    "flexarm.sim.loop:_run_compiled": "being moved to option objects (simulate's compiled branch)",
-    "flexarm.sim.loop:_run_reference": "being moved to option objects (simulate's reference branch)",
-    "flexarm.experiments.impact:run_case": "being moved to option objects",
+    "flexarm.sim._kernel:_make_loop._run_loop": "the numba kernel: nopython code takes arrays and scalars, not objects",
     "flexarm.sim.exudyn_loop:simulate_exudyn": "being moved to option objects (simulate's twin on Exudyn)",
     "flexarm.experiments.exudyn:run_case_exudyn": "being moved to option objects (run_case's twin on Exudyn)",
 }

@@ -400,9 +400,20 @@ def test_adrc_options_are_checked_once_when_built(hand):
         design_adrc(hand[2], 2.0, 1.5, 1e-3, options={"order": 4})
 
 
-def test_adrc_options_from_a_gains_table():
-    o = ADRCOptions.from_table({"omega_o": 1.0, "order": 4, "flex_zeta": 0.5, "known": None})
+def test_the_adrc_keywords_of_a_gains_table_are_the_specs():
+    """The spec is the one list of the ADRC's optional keys (its group "adrc"), typed by its rules."""
+    import dataclasses
+
+    from flexarm.controllers.specs import FlatADRCSpec
+
+    spec = FlatADRCSpec.from_table({"omega_o": 1.0, "omega_c": 1.0, "order": 4.0, "flex_zeta": 0.5})
+    assert spec.group("adrc") == {"order": 4, "flex_zeta": 0.5} and isinstance(spec.group("adrc")["order"], int)
+    assert set(FlatADRCSpec.params()) - {"dt", "design_fit", "design_tip_mass", "omega_o", "omega_c"} == {
+        name for name, p in FlatADRCSpec.params().items() if p.group in ("adrc", "damper")}
+    keywords = {name for name, p in FlatADRCSpec.params().items() if p.group == "adrc"}
+    assert keywords <= {f.name for f in dataclasses.fields(ADRCOptions)}
+    o = ADRCOptions(**spec.group("adrc"))
     assert (o.order, o.flex_zeta, o.known, o.observer_flex_zeta) == (4, 0.5, "measured", None)
     with pytest.raises(ConfigError, match="order"):
-        ADRCOptions.from_table({"order": 4.5})
+        FlatADRCSpec.from_table({"omega_o": 1.0, "omega_c": 1.0, "order": 4.5})
     assert ESO_ORDERS == (2, 4, 6)

@@ -7,8 +7,9 @@ import pytest
 from scipy.linalg import expm
 
 from flexarm.controllers import ADRCOptions, ModeDamper, design_adrc, design_mode_damper
-from flexarm.controllers.damper import DamperFilter, damper_options, modal_weights
+from flexarm.controllers.damper import DamperFilter, modal_weights
 from flexarm.controllers.sensor_faults import SensorFaultPolicy
+from flexarm.controllers.specs import FlatADRCSpec
 from flexarm.errors import ConfigError
 
 
@@ -44,13 +45,14 @@ def test_split_form_reproduces_step(damped):
 
 
 def test_linear_system_and_compiled_loop(damped, paper_ws):
+    from flexarm.sim import SimOptions
     from flexarm.sim.loop import simulate
 
     sys = damped.linear_system()
     assert sys.nstates == damped.adrc.order + 3 and sys.ninputs == 3
     imp, ta = paper_ws.impact, paper_ws.test_arm("torque")
-    a = simulate(ta, damped, 1.0, impact=imp, method="compiled")
-    b = simulate(ta, damped, 1.0, impact=imp, method="reference")
+    a = simulate(ta, damped, 1.0, impact=imp, options=SimOptions(method="compiled"))
+    b = simulate(ta, damped, 1.0, impact=imp, options=SimOptions(method="reference"))
     assert not a.diverged
     np.testing.assert_allclose(a.signals["u"], b.signals["u"], atol=1e-6)
 
@@ -106,10 +108,16 @@ def test_damper_alone_damps_the_targeted_mode_of_a_toy():
     assert np.max(np.abs(np.linalg.eigvals(cl))) < 1.0
 
 
-def test_damper_options():
-    assert damper_options({"omega_o": 1.0}) is None
-    assert damper_options({"damper_gain": 0.0}) is None
-    assert damper_options({"damper_gain": 3.0}) == {"gain": 3.0, "phase": 0.0, "zeta": 0.2}
+def test_the_damper_keys_are_the_specs():
+    """The spec is the one list of the damper's keys: its group "damper", the design's keywords."""
+    import inspect
+
+    assert FlatADRCSpec(omega_o=1.0, omega_c=1.0).damper() is None
+    assert FlatADRCSpec(omega_o=1.0, omega_c=1.0, damper_gain=0.0, damper_zeta=0.3).damper() is None
+    assert FlatADRCSpec(omega_o=1.0, omega_c=1.0, damper_gain=3.0).damper() == {"gain": 3.0}
+    spec = FlatADRCSpec(omega_o=1.0, omega_c=1.0, damper_gain=-2.0, damper_phase=0.5, damper_zeta=0.3)
+    assert spec.damper() == {"gain": -2.0, "phase": 0.5, "zeta": 0.3}
+    assert set(spec.damper()) <= set(inspect.signature(design_mode_damper).parameters)
     with pytest.raises(ConfigError):
         DamperFilter(40.0, 1.5, 1.0, 0.0, 0.001)
 

@@ -12,7 +12,7 @@ from flexarm.arm import DriveSpec, example_arm, example_arm_text, parse_arm
 from flexarm.controllers.gains_file import PACKAGED_DRIVE
 from flexarm.errors import ConfigError
 from flexarm.experiments.workspace import Workspace
-from flexarm.sim import simulate
+from flexarm.sim import SimOptions, simulate
 
 
 class ConstantDuty:
@@ -141,7 +141,7 @@ def test_nut_free_of_its_motor_carries_no_stiffness(cyl):
 
 
 def _steady(ws, duty, seconds=1.5):
-    r = simulate(ws.test_arm("torque"), ConstantDuty(duty), seconds, discrete=ws.discrete("torque", 1e-3))
+    r = simulate(ws.discrete("torque", 1e-3), ConstantDuty(duty), seconds)
     tail = slice(-200, None)
     F = ws.test_arm("torque").drive.static_force + r["drive_force"][tail]
     return r, float(np.mean(r["nut_speed"][tail])), float(np.mean(F))
@@ -179,8 +179,7 @@ def test_a_backdrivable_screw_sinks_at_zero_duty():
 
 def test_holding_the_drive_is_the_locked_arm(cyl):
     """The nut held by the drive step (each sample) against the nut removed from the model."""
-    held = simulate(cyl.test_arm("torque"), None, 3.0, impact=cyl.impact, discrete=cyl.discrete("torque", 1e-3),
-                    hold_drive=True)
+    held = simulate(cyl.discrete("torque", 1e-3), None, 3.0, impact=cyl.impact, options=SimOptions(hold_drive=True))
     locked = simulate(cyl.test_arm("locked"), None, 3.0, impact=cyl.impact)
     a, b = held["dtheta_tip"], locked["dtheta_tip"]
     assert np.max(np.abs(held["nut_speed"])) < 1e-12
@@ -189,9 +188,9 @@ def test_holding_the_drive_is_the_locked_arm(cyl):
 
 def test_compiled_and_reference_loops_agree_on_the_drive(cyl):
     c1 = cyl.controller("lqr")
-    kw = dict(impact=cyl.impact, discrete=cyl.discrete("torque", c1.dt))
-    r1 = simulate(cyl.test_arm("torque"), c1, 1.0, **kw)
-    r2 = simulate(cyl.test_arm("torque"), cyl.controller("lqr"), 1.0, method="reference", **kw)
+    plant = cyl.discrete("torque", c1.dt)
+    r1 = simulate(plant, c1, 1.0, impact=cyl.impact)
+    r2 = simulate(plant, cyl.controller("lqr"), 1.0, impact=cyl.impact, options=SimOptions(method="reference"))
     for key in ("dtheta_tip", "duty", "nut_speed", "screw_friction"):
         scale = max(np.max(np.abs(r1[key])), 1e-12)
         assert np.max(np.abs(r1[key] - r2[key])) < 1e-7 * scale, key
@@ -227,7 +226,7 @@ def test_stroke_end_stops_the_nut():
     L_s = ws0.test_arm("torque").drive.static_length
     arm = replace(arm, drive=replace(arm.drive, stroke=(arm.drive.stroke[0], L_s + 0.01)))
     ws = Workspace(arm)
-    r = simulate(ws.test_arm("torque"), ConstantDuty(1.0), 2.0, discrete=ws.discrete("torque", 1e-3))
+    r = simulate(ws.discrete("torque", 1e-3), ConstantDuty(1.0), 2.0)
     assert np.max(r["nut_travel"]) <= 0.01 + arm.drive.no_load_speed * 1e-3
     assert np.max(r["nut_travel"]) > 0.0099
     assert np.all(np.abs(r["nut_speed"][-500:]) < 1e-12)

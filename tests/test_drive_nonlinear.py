@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 from flexarm.arm import example_arm, example_arm_text, parse_arm
 from flexarm.errors import ConfigError
 from flexarm.experiments.workspace import Workspace
-from flexarm.sim import simulate
+from flexarm.sim import SimOptions, simulate
 
 from test_drive import ConstantDuty
 
@@ -27,8 +27,8 @@ def loose():
     """The cylinder example with a non-paper tip mass and 0.3 mm of backlash, and its lqg_tuned run."""
     ws = Workspace(_with(example_arm("cylinder").with_tip_mass(0.3), backlash=3e-4))
     c = ws.controller("lqg_tuned")
-    kw = dict(impact=ws.impact, discrete=ws.discrete("torque", c.dt))
-    return ws, kw, simulate(ws.test_arm("torque"), c, 2.0, **kw)
+    kw = dict(impact=ws.impact)
+    return ws, kw, simulate(ws.discrete("torque", c.dt), c, 2.0, **kw)
 
 
 def test_backlash_opens_and_obeys_its_dead_zone(loose):
@@ -50,7 +50,8 @@ def test_backlash_opens_and_obeys_its_dead_zone(loose):
 
 def test_compiled_and_reference_loops_agree_with_backlash(loose):
     ws, kw, r1 = loose
-    r2 = simulate(ws.test_arm("torque"), ws.controller("lqg_tuned"), 2.0, method="reference", **kw)
+    c = ws.controller("lqg_tuned")
+    r2 = simulate(ws.discrete("torque", c.dt), c, 2.0, options=SimOptions(method="reference"), **kw)
     for key in ("dtheta_tip", "duty", "nut_speed", "screw_friction", "backlash_gap", "drive_force", "current"):
         scale = max(np.max(np.abs(r1[key])), 1e-12)
         assert np.max(np.abs(r1[key] - r2[key])) < 1e-7 * scale, key
@@ -62,7 +63,7 @@ def test_a_vanishing_backlash_is_no_backlash():
     for play in (0.0, 1e-8):
         ws = Workspace(_with(arm, backlash=play))
         c = ws.controller("lqg_tuned")
-        runs.append(simulate(ws.test_arm("torque"), c, 2.0, impact=ws.impact, discrete=ws.discrete("torque", c.dt)))
+        runs.append(simulate(ws.discrete("torque", c.dt), c, 2.0, impact=ws.impact))
     a, b = runs[0]["dtheta_tip"], runs[1]["dtheta_tip"]
     assert np.max(np.abs(a - b)) < 1e-3 * np.max(np.abs(a))
 
@@ -191,16 +192,16 @@ def test_unequal_areas_in_the_loop(rod_arm):
     F_s = ws.test_arm("torque").drive.static_force
     speeds = {}
     for opening in (0.6, -0.6):
-        r = simulate(ws.test_arm("torque"), ConstantDuty(opening), 1.0, discrete=ws.discrete("torque", 1e-3))
+        r = simulate(ws.discrete("torque", 1e-3), ConstantDuty(opening), 1.0)
         v = float(np.mean(r["nut_speed"][-200:]))
         F = F_s + float(np.mean(r["drive_force"][-200:]))
         assert v == pytest.approx(d.speed * d.flow_factor(opening, F) - (F - F_s) / d.nut_damping, rel=2e-3)
         speeds[opening] = v
     assert abs(speeds[-0.6]) < 0.9 * speeds[0.6]
     c = ws.controller("lqg_tuned")
-    kw = dict(impact=ws.impact, discrete=ws.discrete("torque", c.dt))
-    r1 = simulate(ws.test_arm("torque"), c, 1.0, **kw)
-    r2 = simulate(ws.test_arm("torque"), ws.controller("lqg_tuned"), 1.0, method="reference", **kw)
+    plant = ws.discrete("torque", c.dt)
+    r1 = simulate(plant, c, 1.0, impact=ws.impact)
+    r2 = simulate(plant, ws.controller("lqg_tuned"), 1.0, impact=ws.impact, options=SimOptions(method="reference"))
     for key in ("dtheta_tip", "opening", "nut_speed", "flow_factor"):
         scale = max(np.max(np.abs(r1[key])), 1e-12)
         assert np.max(np.abs(r1[key] - r2[key])) < 1e-7 * scale, key

@@ -19,7 +19,7 @@ from flexarm.errors import ConfigError
 from flexarm.plant import build_linearised_arm
 from flexarm.plant.damping import calibrate_damping
 from flexarm.plant.damping_models import DampingModel, with_damping
-from flexarm.sim import simulate
+from flexarm.sim import SimOptions, simulate
 from flexarm.experiments import Workspace
 
 exudyn = pytest.importorskip("exudyn")
@@ -108,7 +108,7 @@ def _linear_case(arm, case, duration, impact, damping):
     ws = Workspace(arm)
     root = ws.spec(case).ROOT
     plant = with_damping(build_linearised_arm(arm, root, force_position=impact.position), damping)
-    return simulate(plant, ws.controller(case), duration, impact=impact, name=case)
+    return simulate(plant, ws.controller(case), duration, impact=impact, options=SimOptions(name=case))
 
 
 #: the fast designs, with a run long enough to settle on either plant [s]

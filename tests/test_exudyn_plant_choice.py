@@ -23,7 +23,7 @@ from flexarm.plant.build import arm_damping, modal_arm
 from flexarm.plant.damping import calibrate_damping, free_decay
 from flexarm.plant.damping_models import DampingModel, with_damping
 from flexarm.signals import settling_time
-from flexarm.sim import simulate
+from flexarm.sim import SimOptions, simulate
 
 exudyn = pytest.importorskip("exudyn")
 
@@ -108,7 +108,7 @@ def test_exudyn_hold_is_the_zero_order_hold(paper_arm):
     the linear plant's exact zero-order hold; without it, it lags by half a sample."""
     kv = DampingModel("kelvin_voigt", 1.3e-3)
     lin = with_damping(build_linearised_arm(paper_arm, "torque"), kv)
-    rl = simulate(lin, _Constant(2.0), 0.03, method="reference")
+    rl = simulate(lin, _Constant(2.0), 0.03, options=SimOptions(method="reference"))
     errs = {}
     for comp in (True, False):
         re = simulate_exudyn(paper_arm, _Constant(2.0), 0.03, damping=kv, root="torque",

@@ -18,6 +18,7 @@ from flexarm.arm import SensorFaultSpec
 from flexarm.controllers import sensor_faults as sf
 from flexarm.controllers.registry import case_names
 from flexarm.errors import ConfigError, InputTypeError
+from flexarm.sim import SimOptions
 
 CONTROLLED = case_names(controlled=True)
 
@@ -430,8 +431,8 @@ def test_injected_faults_are_the_same_in_the_compiled_and_the_reference_loop(pap
     from flexarm.experiments import Workspace, run_case
 
     ws = Workspace(_with_faults(paper_arm))
-    ref = run_case(ws, case, 2.5, method="reference")
-    com = run_case(ws, case, 2.5, method="compiled")
+    ref = run_case(ws, case, 2.5, options=SimOptions(method="reference"))
+    com = run_case(ws, case, 2.5, options=SimOptions(method="compiled"))
     assert com.info["sensor_faults"]["faulty_samples"] > 50
     np.testing.assert_array_equal(np.isnan(com["meas2"]), np.isnan(ref["meas2"]))
     assert np.isnan(com["meas1"]).sum() > 10 and np.all(np.isfinite(com["u"][~np.isnan(com["dtheta1"])]))
@@ -481,7 +482,7 @@ def test_stuck_sensor_under_noise_on_a_non_paper_arm(other_arm):
         faults=SensorFaultSpec(stuck_sensor=1, stuck_at=0.8, stuck_for=0.6)))
     ws = Workspace(arm)
     com = run_case(ws, "lqr", 3.0)
-    ref = run_case(ws, "lqr", 3.0, method="reference")
+    ref = run_case(ws, "lqr", 3.0, options=SimOptions(method="reference"))
     w = com["sensor_status"].astype(int)
     k_stuck = int(0.8 / com.dt)
     first = int(np.argmax((w & sf.STUCK) != 0))
@@ -523,11 +524,20 @@ def test_a_failing_cache_write_falls_back_to_an_uncached_compile(monkeypatch):
     def cached_loop(*args):
         raise OSError(30, "Read-only file system")
 
-    monkeypatch.setattr(_kernel, "_compiled", {"loop": cached_loop, "cached": True})
-    monkeypatch.setattr(_kernel, "_build", lambda cache: (lambda *args: ("uncached", cache, args)))
+    features = _kernel.Features(5, False, 0, False, False, False, True, False)
+    other = features._replace(signals=14, faults=True)
+    monkeypatch.setattr(_kernel, "_compiled", {("signals", 5): cached_loop, ("signals", 14): cached_loop,
+                                               "cached": True})
+    monkeypatch.setattr(_kernel, "_build", lambda cache, feats: (lambda *args: ("uncached", cache, feats, args[-2:])))
     with pytest.warns(RuntimeWarning, match="no writable numba cache"):
-        assert _kernel.run_loop(1, 2) == ("uncached", False, (1, 2))
+        assert _kernel.run_loop(features, 1, 2) == ("uncached", False, features, (1, 2))
     assert _kernel.cache_in_use() is False
+    # the other loop compiled for the cache is built again without one, with no second warning
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _kernel.run_loop(other, 3, 4) == ("uncached", False, other, (3, 4))
 
 
 def test_cli_simulate_reports_the_injected_faults(tmp_path, capsys):

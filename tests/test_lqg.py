@@ -83,6 +83,23 @@ def test_lqg_weights_from_a_gains_table():
         design_lqg(_pendulum_beam(), 0.01, lqg_weights({"r": -1.0}))
 
 
+def test_every_weight_of_an_lqg_spec_reaches_the_design():
+    """The specs are the one list of an LQG's keys (their group "lqg"): each one set changes the
+    weights the design gets, and none of the others is read."""
+    from flexarm.controllers.lqg import DEFAULT_LQG
+    from flexarm.controllers.specs import LQGSpec, LQRSpec
+
+    values = {"r": 2e-5, "q_rate": 0.5, "sigma_w": 3.0, "sigma_f": 2.0, "sigma_y": 2e-3, "modes": 4, "sigma_d": 1.5,
+              "q_int": 7.0}
+    keys = {name for name, p in LQGSpec.params().items() if p.group == "lqg"}
+    assert keys == set(values)
+    assert {name for name, p in LQRSpec.params().items() if p.group == "lqg"} == keys - {"q_int"} | {"q_root"}
+    for key in keys:
+        assert LQGSpec(**{key: values[key]}).weights() != DEFAULT_LQG, key
+    assert LQRSpec(q_root=0.3).weights().q_angles[0] == 0.3
+    assert LQGSpec(dt=0.002, design_fit="static-w1").weights() == DEFAULT_LQG
+
+
 def _hold_against_a_constant_input_disturbance(ctl, d0=0.3, steps=4000):
     """Closed loop on the sampled pendulum model with ``u + d0`` acting: final angles, last state."""
     from flexarm.controllers.design import sample_plant

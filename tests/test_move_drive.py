@@ -76,14 +76,14 @@ def test_root_path_keeps_the_cylinder_on_its_planned_length(arm, cylinder):
 def test_the_duty_feedforward_alone_moves_the_drive_test_arm(cylinder):
     """Open loop (no controller): the planned duty through the drive's compiled step (friction, duty
     limit, stroke) and its linear test arm follows the plan, which its own model of the cylinder made."""
-    from flexarm.sim import Tracking, simulate
+    from flexarm.sim import SimOptions, Tracking, simulate
 
     s = move_setup(cylinder, 20.0, 45.0, "adrc_tuned", 0.0, None)
     T = 8.0
     t = np.arange(8001) * 1e-3
     plan, ff, ramp = cylinder_flat_plan(s, 45.0, T, t, None, "cruise")
     assert 0.0 < ramp <= 0.5 * T
-    res = simulate(s.plant.test_arm("torque"), None, T + 2.0, dt=1e-3, tracking=Tracking(plan.angles, ff.duty))
+    res = simulate(s.plant.test_arm("torque"), None, T + 2.0, tracking=Tracking(plan.angles, ff.duty), options=SimOptions(dt=1e-3))
     m = len(t)
     assert np.max(np.abs(res.signals["dtheta1"][:m] - plan.angles[:, 0])) < math.radians(0.05)
     assert math.degrees(res.signals["dtheta1"][-1]) == pytest.approx(25.0, abs=0.05)

@@ -16,7 +16,7 @@ from flexarm.linear import LinearModel
 from flexarm.flatness import flat_output
 from flexarm.planning import (design_mode, design_shaper, plan_flat, plan_quasi_static, polynomial_transition,
                               residual_vibration, shaped, trapezoid_transition)
-from flexarm.sim import Tracking, simulate
+from flexarm.sim import SimOptions, Tracking, simulate
 
 
 @pytest.fixture(scope="module")
@@ -167,16 +167,15 @@ def test_zero_tracking_changes_nothing_and_loops_agree(heavy):
     """A zero Tracking leaves the loop bit for bit; a planned move runs alike compiled and in Python."""
     ws = heavy
     ctrl = ws.controller("adrc_paper")
-    arm = ws.test_arm("torque")
     disc = ws.discrete("torque", ctrl.dt, 0.0)
-    base = simulate(arm, ctrl, 1.0, impact=ws.impact, discrete=disc)
-    zero = simulate(arm, ctrl, 1.0, impact=ws.impact, discrete=disc, tracking=Tracking(np.zeros((1, 3)), np.zeros(1)))
+    base = simulate(disc, ctrl, 1.0, impact=ws.impact)
+    zero = simulate(disc, ctrl, 1.0, impact=ws.impact, tracking=Tracking(np.zeros((1, 3)), np.zeros(1)))
     assert np.array_equal(base.signals["dtheta_tip"], zero.signals["dtheta_tip"])
     ts = np.arange(1501) * ctrl.dt
     plan = plan_flat(ws.flat, math.radians(5.0), 1.5, ts)
     tr = Tracking(plan.angles, plan.u_ff)
-    a = simulate(arm, ctrl, 2.0, discrete=disc, tracking=tr)
-    b = simulate(arm, ctrl, 2.0, discrete=disc, tracking=tr, method="reference")
+    a = simulate(disc, ctrl, 2.0, tracking=tr)
+    b = simulate(disc, ctrl, 2.0, tracking=tr, options=SimOptions(method="reference"))
     assert np.max(np.abs(a.signals["u"])) < ctrl.u_limit  # no limit reached: the two are the same law
     assert np.allclose(a.signals["dtheta_tip"], b.signals["dtheta_tip"], atol=1e-9)
     assert abs(a.signals["dtheta1"][-1] - math.radians(5.0)) < math.radians(1.0)

@@ -13,7 +13,7 @@ from flexarm.errors import ConfigError
 from flexarm.plant import build_linearised_arm
 from flexarm.plant.build import FORMULATIONS
 from flexarm.plant.sensors import PRESETS, Sensors, gyro_biases, sensor_dynamics, sensors_from_arm
-from flexarm.sim import simulate
+from flexarm.sim import SimOptions, simulate
 
 DT = 1e-3
 
@@ -40,7 +40,7 @@ def _first_mode(ta, amplitude):
 def test_at_rest_every_kind_reads_the_angle_plus_its_misalignment(locked):
     mu = math.radians(0.3)
     for kind in ("static", "dynamic"):
-        r = simulate(locked, None, 0.2, dt=DT, sensors=_bare(kind, misalignment=mu))
+        r = simulate(locked, None, 0.2, options=SimOptions(dt=DT, sensors=_bare(kind, misalignment=mu)))
         np.testing.assert_allclose(r["meas1"], locked.static_angles[0] + mu, atol=1e-14)
         np.testing.assert_allclose(r["meas3"], locked.static_angles[2] + mu, atol=1e-14)
 
@@ -58,8 +58,7 @@ def test_static_inclinometer_reads_the_modal_acceleration(locked):
     gain = 1.0 - w1**2 * ux / (locked.arm.gravity * 1e-3)
     assert abs(gain - 1.0) > 0.3                                   # the acceleration error is large
     fc = 1000.0                                                     # a filter far above the mode
-    r = simulate(locked, None, 1.0, dt=1e-4, sensors=_bare("static", filter_hz=fc),
-                 initial_state=x0)
+    r = simulate(locked, None, 1.0, initial_state=x0, options=SimOptions(dt=1e-4, sensors=_bare("static", filter_hz=fc)))
     true = r["dtheta_tip"]
     meas = r["meas3"] - locked.static_angles[2]
     lag = 1.0 / (2 * np.pi * fc)                                    # the filter's delay at low frequency
@@ -69,7 +68,7 @@ def test_static_inclinometer_reads_the_modal_acceleration(locked):
     m, tr = m - m.mean(), tr - tr.mean()      # atan2's second-order terms (at 0 and 2 omega1) out
     fit = np.dot(m, tr) / np.dot(tr, tr)
     assert fit == pytest.approx(gain, rel=3e-3)
-    ideal = simulate(locked, None, 1.0, dt=1e-4, initial_state=x0)
+    ideal = simulate(locked, None, 1.0, initial_state=x0, options=SimOptions(dt=1e-4))
     np.testing.assert_allclose(ideal["theta_tip"], r["theta_tip"], rtol=0, atol=1e-10)   # the plant is not touched
 
 
@@ -77,15 +76,14 @@ def test_dynamic_inclinometer_gyro_bias_offset_and_vibration(locked):
     """A gyro bias b offsets the complementary filter by b T; in vibration well above the
     crossover the fused angle follows the gyro (the acceleration leaks by 1 / |1 + j w1 T|)."""
     s = _bare("dynamic", fusion_time=2.0, gyro_bias=math.radians(0.2), seed=5)
-    r = simulate(locked, None, 0.5, dt=DT, sensors=s)
+    r = simulate(locked, None, 0.5, options=SimOptions(dt=DT, sensors=s))
     b = gyro_biases(s)
     assert np.all(np.abs(b) > 0)
     np.testing.assert_allclose(r["meas2"] - locked.static_angles[1], b[1] * 2.0, rtol=1e-9)
     x0, w1, _ = _first_mode(locked, 1e-3)
     T = 0.5        # the fused angle starts at the static reading: its transient exp(-t / T) is gone at t > 4 s
-    st = simulate(locked, None, 8.0, dt=DT, sensors=_bare("static", filter_hz=200.0), initial_state=x0)
-    dy = simulate(locked, None, 8.0, dt=DT, sensors=_bare("dynamic", filter_hz=200.0, fusion_time=T),
-                  initial_state=x0)
+    st = simulate(locked, None, 8.0, initial_state=x0, options=SimOptions(dt=DT, sensors=_bare("static", filter_hz=200.0)))
+    dy = simulate(locked, None, 8.0, initial_state=x0, options=SimOptions(dt=DT, sensors=_bare("dynamic", filter_hz=200.0, fusion_time=T)))
     late = slice(4000, 8000)
     err_static = np.std(st["meas3"][late] - st["theta_tip"][late])
     err_dynamic = np.std(dy["meas3"][late] - dy["theta_tip"][late])
@@ -100,14 +98,14 @@ def test_compiled_equals_reference_and_is_deterministic(locked, kind):
     from flexarm.plant import HalfSineImpact
 
     imp = HalfSineImpact(peak_force=100.0, duration=0.02, start=0.05, position=ta.force_position)
-    a = simulate(ta, ctl, 1.0, impact=imp, sensors=sensors)
-    b = simulate(ta, ctl, 1.0, impact=imp, sensors=sensors)
-    ref = simulate(ta, ctl, 1.0, impact=imp, sensors=sensors, method="reference")
+    a = simulate(ta, ctl, 1.0, impact=imp, options=SimOptions(sensors=sensors))
+    b = simulate(ta, ctl, 1.0, impact=imp, options=SimOptions(sensors=sensors))
+    ref = simulate(ta, ctl, 1.0, impact=imp, options=SimOptions(sensors=sensors, method="reference"))
     for key in ("meas1", "meas3", "u", "theta_tip"):
         assert np.array_equal(a[key], b[key])
         np.testing.assert_allclose(a[key], ref[key], rtol=1e-6, atol=1e-8)   # modal vs dense round-off
     assert np.max(np.abs(a["meas3"] - a["theta_tip"])) > math.radians(0.05)   # the sensor really differs
-    c = simulate(ta, ctl, 1.0, impact=imp, sensors=replace(sensors, seed=4))
+    c = simulate(ta, ctl, 1.0, impact=imp, options=SimOptions(sensors=replace(sensors, seed=4)))
     assert not np.array_equal(a["meas1"], c["meas1"])
 
 
@@ -212,11 +210,11 @@ def test_impact_accelerations_and_the_fusions_acceleration_rejection(locked):
     from flexarm.plant import HalfSineImpact
 
     imp = HalfSineImpact(peak_force=150.0, duration=0.02, start=0.05, position=locked.force_position)
-    static = simulate(locked, None, 2.0, impact=imp, sensors=_bare("static"))
+    static = simulate(locked, None, 2.0, impact=imp, options=SimOptions(sensors=_bare("static")))
     err_static = np.abs(static["meas3"] - static["theta_tip"])
     assert np.max(err_static) > math.radians(20.0) and np.all(np.abs(static["meas3"]) <= np.pi)
-    plain = simulate(locked, None, 2.0, impact=imp, sensors=_bare("dynamic", fusion_time=1.0))
-    gated = simulate(locked, None, 2.0, impact=imp, sensors=_bare("dynamic", fusion_time=1.0, accel_gate=0.1))
+    plain = simulate(locked, None, 2.0, impact=imp, options=SimOptions(sensors=_bare("dynamic", fusion_time=1.0)))
+    gated = simulate(locked, None, 2.0, impact=imp, options=SimOptions(sensors=_bare("dynamic", fusion_time=1.0, accel_gate=0.1)))
     e_plain = np.max(np.abs(plain["meas3"] - plain["theta_tip"]))
     e_gated = np.max(np.abs(gated["meas3"] - gated["theta_tip"]))
     assert e_gated < 0.5 * e_plain

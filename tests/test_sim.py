@@ -11,6 +11,7 @@ from scipy import signal
 from flexarm.arm import ActuatorSpec
 from flexarm.errors import ConfigError, DivergenceError
 from flexarm.plant import HalfSineImpact, Sensors, build_linearised_arm, impact_response
+from flexarm.sim import SimOptions
 from flexarm.sim.loop import PLANT_SIGNALS, continuous_plant, discretise, simulate
 
 
@@ -95,7 +96,7 @@ def test_impact_momentum_matches_the_force_integral(paper_arm):
     arm = replace(paper_arm, gravity=1e-12)
     plant = build_linearised_arm(arm, "torque")
     imp = HalfSineImpact(50.0, 0.02, 0.003, plant.force_position)
-    result = simulate(plant, None, 0.05, impact=imp, actuator=ActuatorSpec(math.inf))
+    result = simulate(plant, None, 0.05, impact=imp, options=SimOptions(actuator=ActuatorSpec(math.inf)))
     x = result.info["final_state"]
     n = plant.n
     momentum = (plant.linear.M @ x[n:2 * n])[0]
@@ -115,9 +116,8 @@ def test_compiled_loop_matches_the_reference_loop(torque, impact, sensors, actua
     only by 1..7 ulps of M the difference spreads over 8e-10 .. 3e-8 (so 1e-8 would test roundoff)."""
     duration = 3.0
     ctl = RootPD(torque.static_angles)
-    fast = simulate(torque, ctl, duration, impact=impact, sensors=sensors, actuator=actuator)
-    slow = simulate(torque, RootPD(torque.static_angles), duration, impact=impact, sensors=sensors, actuator=actuator,
-                    method="reference")
+    fast = simulate(torque, ctl, duration, impact=impact, options=SimOptions(sensors=sensors, actuator=actuator))
+    slow = simulate(torque, RootPD(torque.static_angles), duration, impact=impact, options=SimOptions(sensors=sensors, actuator=actuator, method="reference"))
     assert not fast.diverged and np.max(np.abs(fast["u"])) > 1.0
     plant = discretise(torque, ctl.dt, actuator.lag)
     assert plant.modal
@@ -132,14 +132,38 @@ def test_compiled_loop_matches_the_reference_loop(torque, impact, sensors, actua
 def test_paper_controllers_compiled_match_reference(paper_ws, torque, impact):
     for kind in ("adrc_paper", "pid_paper"):
         fast = simulate(torque, paper_ws.controller(kind), 1.5, impact=impact)
-        slow = simulate(torque, paper_ws.controller(kind), 1.5, impact=impact, method="reference")
+        slow = simulate(torque, paper_ws.controller(kind), 1.5, impact=impact, options=SimOptions(method="reference"))
         assert np.max(np.abs(fast["u"] - slow["u"])) <= 1e-8 * max(np.max(np.abs(slow["u"])), 1.0), kind
         assert np.max(np.abs(fast["dtheta_tip"] - slow["dtheta_tip"])) <= 1e-9, kind
 
 
+@pytest.mark.parametrize("arm_ws", ["paper_ws", "other_ws"])
+def test_the_loop_specialised_on_a_run_computes_what_the_general_one_does(arm_ws, request):
+    """The compiled loop leaves out the code of what a run does not use (a move, injected faults);
+    the same run with a move of zeros and with faults planned after its end goes through that code
+    and gives every signal equal, bit for bit."""
+    from flexarm.arm import SensorFaultSpec
+    from flexarm.plant.sensor_faults import SensorFaults
+    from flexarm.sim import Tracking
+
+    ws = request.getfixturevalue(arm_ws)
+    plant, duration = ws.test_arm("torque"), 2.0
+    late = SensorFaults(SensorFaultSpec(dropout_rate=5.0, faults_from=10.0 * duration, stuck_sensor=2,
+                                        stuck_at=10.0 * duration), 0)
+    still = Tracking(np.zeros((1, 3)), np.zeros(1))
+    sensors = Sensors(noise=math.radians(0.02), seed=3)
+    plain = simulate(plant, ws.controller("adrc_paper"), duration, impact=ws.impact, options=SimOptions(sensors=sensors))
+    general = simulate(plant, ws.controller("adrc_paper"), duration, impact=ws.impact, tracking=still, options=SimOptions(sensors=sensors, sensor_faults=late))
+    assert np.max(np.abs(plain["u"])) > 1.0 and general.info["sensor_faults"]["injected"] != "none"
+    assert plain.signals.keys() == general.signals.keys()
+    for name, values in plain.signals.items():
+        assert values.tobytes() == general[name].tobytes(), name
+    assert plain.info["final_state"].tobytes() == general.info["final_state"].tobytes()
+
+
 def test_saturation_holds_the_limit(torque, impact):
     ctl = RootPD(torque.static_angles, kp=3000.0, kd=400.0, u_limit=None)
-    result = simulate(torque, ctl, 2.0, impact=impact, actuator=ActuatorSpec(5.0))
+    result = simulate(torque, ctl, 2.0, impact=impact, options=SimOptions(actuator=ActuatorSpec(5.0)))
     assert np.max(np.abs(result["torque"])) <= 5.0 + 1e-12
     assert np.max(np.abs(result["u"])) > 5.0          # the command asked for more
     assert np.any(np.abs(result["torque"]) == 5.0)
@@ -147,27 +171,27 @@ def test_saturation_holds_the_limit(torque, impact):
 
 def test_actuator_lag_is_first_order(torque):
     lag, u0 = 0.05, 2.0
-    result = simulate(torque, ConstantCommand(u0), 0.3, actuator=ActuatorSpec(40.0, lag=lag))
+    result = simulate(torque, ConstantCommand(u0), 0.3, options=SimOptions(actuator=ActuatorSpec(40.0, lag=lag)))
     assert np.allclose(result["torque"], u0 * (1.0 - np.exp(-result.t / lag)), atol=1e-12)
 
 
 def test_sensor_delay_quantisation_and_noise(locked, impact):
     dt = 1e-3
-    ideal = simulate(locked, None, 1.0, impact=impact, sensors=Sensors())
-    delayed = simulate(locked, None, 1.0, impact=impact, sensors=Sensors(delay=0.005))
+    ideal = simulate(locked, None, 1.0, impact=impact, options=SimOptions(sensors=Sensors()))
+    delayed = simulate(locked, None, 1.0, impact=impact, options=SimOptions(sensors=Sensors(delay=0.005)))
     assert np.array_equal(delayed["meas3"][5:], ideal["theta_tip"][:-5])
     q = math.radians(0.1)
-    quant = simulate(locked, None, 1.0, impact=impact, sensors=Sensors(quantisation=q))
+    quant = simulate(locked, None, 1.0, impact=impact, options=SimOptions(sensors=Sensors(quantisation=q)))
     assert np.allclose(np.round(quant["meas2"] / q) * q, quant["meas2"], atol=1e-15, rtol=0)
     assert np.max(np.abs(quant["meas2"] - ideal["theta_A2"])) <= q / 2 + 1e-12
     sigma = math.radians(0.2)
-    a = simulate(locked, None, 2.0, sensors=Sensors(noise=sigma, seed=11))
-    b = simulate(locked, None, 2.0, sensors=Sensors(noise=sigma, seed=11))
-    c = simulate(locked, None, 2.0, sensors=Sensors(noise=sigma, seed=12))
+    a = simulate(locked, None, 2.0, options=SimOptions(sensors=Sensors(noise=sigma, seed=11)))
+    b = simulate(locked, None, 2.0, options=SimOptions(sensors=Sensors(noise=sigma, seed=11)))
+    c = simulate(locked, None, 2.0, options=SimOptions(sensors=Sensors(noise=sigma, seed=12)))
     err = a["meas1"] - a["theta1"]
     assert np.std(err) == pytest.approx(sigma, rel=0.05)
     assert np.array_equal(a["meas1"], b["meas1"]) and not np.array_equal(a["meas1"], c["meas1"])
-    held = simulate(locked, None, 0.1, impact=impact, sensors=Sensors(rate=100.0))
+    held = simulate(locked, None, 0.1, impact=impact, options=SimOptions(sensors=Sensors(rate=100.0)))
     assert np.all(held["meas3"][1:10] == held["meas3"][0]) and held["meas3"][10] == held["theta_tip"][10]
     assert dt == ideal.dt
 
@@ -182,7 +206,7 @@ def test_divergence_is_reported_not_overflowed(torque, impact):
     k = int(round(result.diverged_time / result.dt))
     assert np.isnan(result["dtheta_tip"][k]) and np.isfinite(result["dtheta_tip"][k - 1])
     with pytest.raises(DivergenceError, match=r"diverged at t = \d+\.\d+ s: dtheta"):
-        simulate(torque, None, 30.0, impact=impact, raise_on_divergence=True)
+        simulate(torque, None, 30.0, impact=impact, options=SimOptions(raise_on_divergence=True))
 
 
 def test_discretisation_is_exact_and_the_workspace_keeps_it(paper_ws, locked):
@@ -201,14 +225,10 @@ def test_discretisation_is_exact_and_the_workspace_keeps_it(paper_ws, locked):
 
 @pytest.mark.parametrize("kwargs,message", [
     ({"duration": -1.0}, r"duration = -1\.0: expected a duration > 0"),
-    ({"method": "euler"}, r"method = 'euler': expected one of"),
     ({"force": np.zeros(3)}, r"force = \(3,\): expected 1000 finite samples"),
     ({"initial_state": np.zeros(2)}, r"initial_state = \(2,\): expected shape"),
     ({"impact": HalfSineImpact(1.0, 0.02, 0.0, 1.0)}, r"impact\.position = 1\.0: expected the test arm's force"),
-    ({"actuator": ActuatorSpec(-1.0)}, r"actuator\.torque_limit = -1\.0: expected a limit > 0"),
-    ({"actuator": ActuatorSpec(40.0, lag=-0.1)}, r"actuator\.lag = -0\.1: expected a time constant >= 0"),
-    ({"actuator": ActuatorSpec(40.0, lag=math.nan)}, r"actuator\.lag = nan"),
-    ({"actuator": (40.0, 0.0)}, r"actuator = 'tuple': expected an ActuatorSpec"),
+    ({"options": {"method": "euler"}}, r"options = 'dict': expected a flexarm\.sim\.SimOptions"),
 ])
 def test_simulate_rejects_bad_input(locked, kwargs, message):
     args = {"duration": 1.0, **kwargs}
@@ -216,9 +236,25 @@ def test_simulate_rejects_bad_input(locked, kwargs, message):
         simulate(locked, None, **args)
 
 
+@pytest.mark.parametrize("fields,message", [
+    ({"method": "euler"}, r"method = 'euler': expected one of"),
+    ({"dt": -1e-3}, r"dt = -0\.001: expected a sample period > 0 s"),
+    ({"divergence_angle": 0.0}, r"divergence_angle = 0\.0: expected an angle > 0 rad"),
+    ({"sensors": "ideal"}, r"sensors = 'str': expected a flexarm\.plant\.Sensors"),
+    ({"hold_drive": 1}, r"hold_drive = 1: expected True or False"),
+    ({"actuator": ActuatorSpec(-1.0)}, r"actuator\.torque_limit = -1\.0: expected a limit > 0"),
+    ({"actuator": ActuatorSpec(40.0, lag=-0.1)}, r"actuator\.lag = -0\.1: expected a time constant >= 0"),
+    ({"actuator": ActuatorSpec(40.0, lag=math.nan)}, r"actuator\.lag = nan"),
+    ({"actuator": (40.0, 0.0)}, r"actuator = 'tuple': expected an ActuatorSpec"),
+])
+def test_sim_options_are_checked_when_built(fields, message):
+    with pytest.raises(ConfigError, match=message):
+        SimOptions(**fields)
+
+
 def test_controller_sample_period_must_match(torque):
     with pytest.raises(ConfigError, match=r"dt = 0\.002: expected the controller's sample period 0\.001"):
-        simulate(torque, RootPD(torque.static_angles), 1.0, dt=2e-3)
+        simulate(torque, RootPD(torque.static_angles), 1.0, options=SimOptions(dt=2e-3))
 
 
 def test_free_decay_through_the_loop_takes_about_ninety_seconds(paper_ws):
@@ -234,6 +270,7 @@ def test_free_decay_through_the_loop_takes_about_ninety_seconds(paper_ws):
 
 def test_simulate_refuses_a_plant_discretised_otherwise(paper_ws, torque):
     with pytest.raises(ConfigError, match="discrete"):
-        simulate(torque, RootPD(torque.static_angles), 1.0, discrete=paper_ws.discrete("torque", 2e-3))
-    with pytest.raises(ConfigError, match="discrete"):
-        simulate(torque, RootPD(torque.static_angles), 1.0, discrete=paper_ws.discrete("locked", 1e-3))
+        simulate(paper_ws.discrete("torque", 2e-3), RootPD(torque.static_angles), 1.0)
+    with pytest.raises(ConfigError, match=r"discrete plant = 'dt 0\.001 s, lag 0 s': expected .* lag 0\.02 s"):
+        simulate(paper_ws.discrete("torque", 1e-3, 0.0), RootPD(torque.static_angles), 1.0,
+                 options=SimOptions(actuator=ActuatorSpec(40.0, lag=0.02)))

@@ -53,8 +53,8 @@ def test_an_aimed_controller_is_the_one_designed_for_that_target(paper_arm):
     assert np.max(np.abs(a["dtheta_tip"] - b["dtheta_tip"])) < 1e-12
     assert np.max(np.abs(a["u"] - b["u"])) < 1e-9
     # the same through the python reference loop (step, not the split form)
-    c = flexarm.simulate(plant, aimed(nominal_design, ref), 1.0, impact=impact, method="reference")
-    d = flexarm.simulate(plant, direct, 1.0, impact=impact, method="reference")
+    c = flexarm.simulate(plant, aimed(nominal_design, ref), 1.0, impact=impact, options=flexarm.SimOptions(method="reference"))
+    d = flexarm.simulate(plant, direct, 1.0, impact=impact, options=flexarm.SimOptions(method="reference"))
     assert np.max(np.abs(c["dtheta_tip"] - d["dtheta_tip"])) < 1e-12
 
 

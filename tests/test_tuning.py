@@ -11,6 +11,7 @@ from flexarm.controllers.design import sample_plant
 from flexarm.controllers.gains_file import gains_text, load_gains, parse_gains, write_gains
 from flexarm.controllers.specs import FlatADRCSpec, LQGSpec, LQRSpec, ModelADRCSpec, PIDSpec
 from flexarm.errors import ConfigError
+from flexarm.sim import SimOptions
 from flexarm.sim.loop import simulate
 from flexarm.tuning.objective import build_context, evaluate
 from flexarm.tuning.points import OperatingPoint, robustness_set
@@ -272,7 +273,7 @@ def test_delay_margin_agrees_with_a_brute_force_delayed_simulation(nominal_ctx):
         cand = FlatADRCSpec(**params)
         ev = evaluate(c, cand, check_gain=False, stop_early=False)
         ctl = c.design(cand, 0)
-        brute = run_metrics(simulate(ta, ctl, 20.0, impact=imp, sensors=Sensors(delay=0.005)))
+        brute = run_metrics(simulate(ta, ctl, 20.0, impact=imp, options=SimOptions(sensors=Sensors(delay=0.005))))
         ok = bool(brute.stable) and math.isfinite(brute.settle_1deg_s)
         assert ev.points[0].delay_ok == ok
         if ok:
@@ -308,12 +309,12 @@ def test_packaged_adrc_tuned_survives_a_5ms_sensor_delay(paper_arm, paper_ws):
     res = PACKAGED.results["adrc_tuned"]
     assert res["delay_margin_s"] >= 0.005
     nominal = res["points"].index(f"{paper_arm.elevation_deg:g}deg/{paper_arm.tip_mass:g}kg")
-    m5 = run_metrics(run_case(paper_ws, "adrc_tuned", 20.0, sensors=Sensors(delay=0.005)))
+    m5 = run_metrics(run_case(paper_ws, "adrc_tuned", 20.0, options=SimOptions(sensors=Sensors(delay=0.005))))
     assert m5.stable and math.isfinite(m5.settle_1deg_s)
-    m = run_metrics(run_case(paper_ws, "adrc_tuned", 20.0, sensors=Sensors(delay=res["delay_margin_s"])))
+    m = run_metrics(run_case(paper_ws, "adrc_tuned", 20.0, options=SimOptions(sensors=Sensors(delay=res["delay_margin_s"]))))
     assert m.stable and math.isfinite(m.settle_1deg_s)
     assert m.settle_1deg_s == pytest.approx(res["delay_settle_1deg_s"][nominal], abs=1.5e-3)
-    m2 = run_metrics(run_case(paper_ws, "adrc2_tuned", 20.0, sensors=Sensors(delay=0.005)))
+    m2 = run_metrics(run_case(paper_ws, "adrc2_tuned", 20.0, options=SimOptions(sensors=Sensors(delay=0.005))))
     assert m2.stable and math.isfinite(m2.settle_1deg_s)
 
 

@@ -13,6 +13,7 @@ from flexarm.arm import load_arm
 from flexarm.cli import main
 from flexarm.controllers.specs import FlatADRCSpec
 from flexarm.experiments import Workspace, case_verdict, run_case
+from flexarm.sim import SimOptions
 from flexarm.plant import sensors_from_arm
 from flexarm.sim.result import SimulationResult
 
@@ -104,7 +105,7 @@ def test_loop_poles_with_a_sensor_delay_agree_with_the_delayed_run(paper_arm):
     rate0 = float(np.max(np.log(np.abs(loop_poles(plant, ctrl))))) / ctrl.dt
     rate = float(np.max(np.log(np.abs(loop_poles(plant, ctrl, d))))) / ctrl.dt
     assert rate0 < 0 < rate
-    r = run_case(ws, "adrc_tuned", 20.0, sensors=s)
+    r = run_case(ws, "adrc_tuned", 20.0, options=SimOptions(sensors=s))
     end = r.diverged_time - 0.5 if r.diverged else 20.0
     assert _growth_of_run(r, end - 6.0, end, "dtheta_tip") == pytest.approx(rate, rel=0.15)
     assert case_verdict(ws, ctrl, r, sensors=s).outcome == "diverged"

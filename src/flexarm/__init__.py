@@ -43,6 +43,7 @@ _EXPORTS = {
     "PAPER_PID": "flexarm.controllers",
     # test arm, simulation, analysis
     "build_linearised_arm": "flexarm.plant", "simulate": "flexarm.sim", "SimulationResult": "flexarm.sim",
+    "SimOptions": "flexarm.sim",
     # the experiments on one arm
     "Workspace": "flexarm.experiments", "run_case": "flexarm.experiments", "compare": "flexarm.experiments",
     "CompareOptions": "flexarm.experiments",

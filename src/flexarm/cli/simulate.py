@@ -71,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
     from ..controllers.registry import resolve_case
     from ..analysis.verdict import run_verdict
     from ..experiments import case_verdict, run_case
+    from ..sim import SimOptions
     from ._cases import tuned_for, tuned_label, warn_tuned_elsewhere, workspace_from_args
     from ._common import jsonable, output_dir
 
@@ -107,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
         run_spec = spec if args.dt is None else spec.replace(dt=args.dt)
         verdict = case_verdict(ws, ws.controller(run_spec, args.reference), result, metrics=m)
     else:
-        result = run_case(ws, spec, args.duration, dt=args.dt, reference=args.reference, name=name)
+        result = run_case(ws, spec, args.duration, reference=args.reference, options=SimOptions(dt=args.dt, name=name))
         m = run_metrics(result)
         run_spec = spec if args.dt is None else spec.replace(dt=args.dt)
         verdict = case_verdict(ws, ws.controller(run_spec, args.reference), result, metrics=m)

@@ -17,7 +17,7 @@ _EXPORTS = {
     **dict.fromkeys(("ADRC", "ADRCGains", "ADRCOptions", "PAPER_ADRC", "design_adrc",
                      "flexible_pole_set", "reduced_model_terms"), ".adrc"),
     **dict.fromkeys(("DiscreteController", "DiscreteMatrices", "uniform_reference"), ".base"),
-    **dict.fromkeys(("DAMPER_OPTIONS", "ModeDamper", "damper_options", "design_mode_damper"), ".damper"),
+    **dict.fromkeys(("ModeDamper", "design_mode_damper"), ".damper"),
     **dict.fromkeys(("MODEL_ADRC_KEYS", "design_model_adrc"), ".model_adrc"),
     **dict.fromkeys(("TUNED_PID_ZETA", "SampledPlant", "closed_loop_matrix", "closed_loop_poles", "design_pid_tuned",
                      "sample_plant", "tune_pid", "with_modal_damping"), ".design"),

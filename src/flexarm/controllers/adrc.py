@@ -95,11 +95,9 @@ class ADRCOptions:
         its linearisation, :func:`reduced_damping`).  The observer carries it as a known term, and
         the law keeps its pole: ``poles = (-omega_c, -m_1)`` unless ``poles`` are given (the law
         does not cancel the drive's own damping, it places the other pole).  None or 0: none.
-        Not a gains-file key: the design sets it from the design model.
+        Not a gains-file key (not a field of :class:`~flexarm.controllers.specs.FlatADRCSpec`): the
+        design sets it from the design model.
     """
-
-    #: The fields a gains-file table may carry (with their types), read by :meth:`from_table`.
-    TABLE_KEYS = {"order": int, "known": str, "flex_zeta": float, "observer_flex_zeta": float}
 
     order: int = 2
     known: str = "measured"
@@ -132,20 +130,6 @@ class ADRCOptions:
         object.__setattr__(self, "poles", _pole_array("poles", self.poles, self.order, "control-law"))
         object.__setattr__(self, "observer_poles",
                            _pole_array("observer_poles", self.observer_poles, self.order + 1, "observer"))
-
-    @classmethod
-    def from_table(cls, params: dict) -> "ADRCOptions":
-        """The options of the :attr:`TABLE_KEYS` present (and not None) in ``params`` (e.g. a gains-file
-        table), typed; the others at their defaults."""
-        out = {}
-        for k, typ in cls.TABLE_KEYS.items():
-            v = params.get(k)
-            if v is None:
-                continue
-            if typ is int and (isinstance(v, bool) or not float(v).is_integer()):
-                raise ConfigError(k, v, "a whole number")
-            out[k] = typ(v)
-        return cls(**out)
 
 
 @dataclass(frozen=True)

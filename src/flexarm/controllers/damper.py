@@ -38,23 +38,7 @@ from ..linear import zoh
 from .adrc import ADRC
 from .base import DiscreteController, DiscreteMatrices
 
-__all__ = ["ModeDamper", "DamperFilter", "modal_weights", "design_mode_damper", "DAMPER_OPTIONS", "damper_options"]
-
-#: Optional keys of a gains table that add the damper (gain [N m/rad], phase [rad], zeta [-]).
-DAMPER_OPTIONS = ("damper_gain", "damper_phase", "damper_zeta")
-
-
-def damper_options(params: dict) -> dict | None:
-    """``{"gain", "phase", "zeta"}`` from ``params``' :data:`DAMPER_OPTIONS`; None without a gain
-    (or with gain 0).  Defaults: ``phase = 0``, ``zeta = 0.2``."""
-    g = params.get("damper_gain")
-    if g is None or float(g) == 0.0:
-        return None
-    out = {"gain": float(g), "phase": float(params.get("damper_phase") or 0.0),
-           "zeta": float(params.get("damper_zeta") or 0.2)}
-    if not all(math.isfinite(v) for v in out.values()):
-        raise ConfigError("damper", out, "finite damper_gain, damper_phase, damper_zeta")
-    return out
+__all__ = ["ModeDamper", "DamperFilter", "modal_weights", "design_mode_damper"]
 
 
 class DamperFilter:

@@ -46,7 +46,7 @@ from ..linear import LinearModel, zoh
 from .base import DiscreteController, DiscreteMatrices, check_common
 from .lqg_model import MeasurementModel, first_order_model, with_input_disturbance, with_sensors
 
-__all__ = ["LQG", "LQGParts", "LQGWeights", "design_lqg", "DEFAULT_LQG", "LQG_OPTIONS", "lqg_weights"]
+__all__ = ["LQG", "LQGParts", "LQGWeights", "design_lqg", "DEFAULT_LQG", "lqg_weights"]
 
 log = logging.getLogger(__name__)
 
@@ -100,15 +100,14 @@ class LQGWeights:
 #: The default reference design (weights picked once by hand on the built-in arm, see docs/tuning.md).
 DEFAULT_LQG = LQGWeights()
 
-#: Keys of a gains table that set :class:`LQGWeights` (``q_rate`` = the tip-rate weight
-#: ``q_rates[2]``, ``q_root`` = the root-angle weight ``q_angles[0]``); a missing key keeps
-#: :data:`DEFAULT_LQG`'s value.
-LQG_OPTIONS = ("r", "q_rate", "sigma_w", "sigma_f", "sigma_y", "modes", "sigma_d", "q_int", "q_root")
-
 
 def lqg_weights(params: dict) -> LQGWeights:
-    """:class:`LQGWeights` from a gains table's :data:`LQG_OPTIONS` (``modes = 0`` or absent in
-    ``params`` keeps the default truncation; the equivalent model has fewer modes anyway)."""
+    """:class:`LQGWeights` from a spec's weights (``r``, ``q_rate`` the tip-rate weight ``q_rates[2]``,
+    ``sigma_w``, ``sigma_f``, ``sigma_y``, ``modes``, ``sigma_d``, ``q_int``, ``q_root`` the
+    root-angle weight ``q_angles[0]``: the fields of the LQG specs' group ``"lqg"``,
+    :mod:`flexarm.controllers.specs`); other keys are not read, a missing key keeps
+    :data:`DEFAULT_LQG`'s value (``modes = 0`` the default truncation; the equivalent model has
+    fewer modes anyway)."""
     w = DEFAULT_LQG
     changes = {k: float(params[k]) for k in ("r", "sigma_w", "sigma_f", "sigma_y", "sigma_d", "q_int")
                if params.get(k) is not None}

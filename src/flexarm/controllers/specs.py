@@ -55,6 +55,10 @@ class Param:
         What a value is, in the message (``"number"``, ``"gain"``, ``"sample period"``, ...).
     doc : str
         One line for the documentation and ``--help``.
+    group : str
+        The design keywords the field is one of (``"adrc"``, ``"damper"``, ``"lqg"``; ``""``: none):
+        :meth:`ControllerSpec.group` gives a design those that are set, so the spec is the one list
+        of which keys a design takes.
     """
 
     kind: type = float
@@ -65,6 +69,7 @@ class Param:
     choices: tuple | Callable[[], tuple] | None = None
     noun: str = "number"
     doc: str = ""
+    group: str = ""
 
     def allowed(self) -> tuple | None:
         return self.choices() if callable(self.choices) else self.choices
@@ -204,6 +209,11 @@ class ControllerSpec:
         out.update({f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None})
         return out
 
+    def group(self, name: str) -> dict[str, Any]:
+        """``{field: value}`` of the fields of group ``name`` (:attr:`Param.group`) that are set."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.metadata["param"].group == name and getattr(self, f.name) is not None}
+
     def replace(self, **changes) -> "ControllerSpec":
         """A copy with ``changes`` (checked like any spec)."""
         return dataclasses.replace(self, **changes)
@@ -255,42 +265,52 @@ class FlatADRCSpec(GreyBoxSpec):
 
     omega_o: float = _param(unit="rad/s", low=0.0, low_open=True, noun="gain", doc="observer bandwidth")
     omega_c: float = _param(unit="rad/s", low=0.0, low_open=True, noun="gain", doc="controller bandwidth")
-    order: int | None = _param(None, kind=int, choices=_orders, doc="chain order (2 = the paper's; default 2)")
-    known: str | None = _param(None, kind=str, choices=_known_terms,
+    order: int | None = _param(None, kind=int, choices=_orders, group="adrc",
+                               doc="chain order (2 = the paper's; default 2)")
+    known: str | None = _param(None, kind=str, choices=_known_terms, group="adrc",
                                doc="the observer's known term on F from the measured F or its estimate")
-    flex_zeta: float | None = _param(None, **_ZETA, doc="order 4/6: flexible-mode damping of the law")
-    observer_flex_zeta: float | None = _param(None, **_ZETA, doc="order 4/6: flexible-mode damping of the observer")
-    damper_gain: float | None = _param(None, unit="N m/rad", noun="gain", doc="mode-2 damper gain (0 or unset: none)")
-    damper_phase: float | None = _param(None, unit="rad", doc="mode-2 damper phase at its frequency (default 0)")
-    damper_zeta: float | None = _param(None, **_ZETA, doc="mode-2 damper filter damping (default 0.2)")
+    flex_zeta: float | None = _param(None, **_ZETA, group="adrc", doc="order 4/6: flexible-mode damping of the law")
+    observer_flex_zeta: float | None = _param(None, **_ZETA, group="adrc",
+                                              doc="order 4/6: flexible-mode damping of the observer")
+    damper_gain: float | None = _param(None, unit="N m/rad", noun="gain", group="damper",
+                                       doc="mode-2 damper gain (0 or unset: none)")
+    damper_phase: float | None = _param(None, unit="rad", group="damper",
+                                        doc="mode-2 damper phase at its frequency (default 0)")
+    damper_zeta: float | None = _param(None, **_ZETA, group="damper", doc="mode-2 damper filter damping (default 0.2)")
 
     def _check(self) -> None:
         for key in ("flex_zeta", "observer_flex_zeta"):
             if getattr(self, key) is not None and (self.order or 2) == 2:
                 raise ConfigError(key, getattr(self, key), "no value with order 2 (order 2 has no flexible mode)")
 
+    def damper(self) -> dict[str, float] | None:
+        """The mode-2 damper's keywords of :func:`flexarm.controllers.design_mode_damper` (``gain``, and
+        ``phase``, ``zeta`` when set); None without a gain (or with gain 0)."""
+        if not self.damper_gain:
+            return None
+        return {name.removeprefix("damper_"): value for name, value in self.group("damper").items()}
+
     def design(self, context):
         from dataclasses import replace as _replace
 
         from .adrc import ADRCOptions, design_adrc, reduced_damping
-        from .damper import damper_options, design_mode_damper
+        from .damper import design_mode_damper
 
         dm = self.model(context)
-        table = self.to_table()
-        options = ADRCOptions.from_table(table)
+        options = ADRCOptions(**self.group("adrc"))
         if getattr(dm.arm.drive, "is_cylinder", False) and options.order == 2:
             # a cylinder's design model is mostly damping (its speed-load line at O): a known term
             options = _replace(options, damping=reduced_damping(dm.linear, dm.flat))
         adrc = design_adrc(dm.flat, self.omega_o, self.omega_c, self.sample_period(context), u_limit=context.u_limit,
                            theta_ref=context.theta_ref, options=options)
-        damper = damper_options(table)
+        damper = self.damper()
         return adrc if damper is None else design_mode_damper(adrc, dm.arm, **damper)
 
 
-_R = dict(low=0.0, low_open=True, unit="1/(N m)^2", doc="LQR weight on the command")
-_Q_RATE = dict(low=0.0, unit="1/(rad/s)^2", doc="LQR weight on the tip-angle rate")
-_SIGMA_W = dict(low=0.0, low_open=True, unit="N m", doc="Kalman: input noise")
-_SIGMA_Y = dict(low=0.0, low_open=True, unit="rad", doc="Kalman: angle noise")
+_R = dict(low=0.0, low_open=True, unit="1/(N m)^2", group="lqg", doc="LQR weight on the command")
+_Q_RATE = dict(low=0.0, unit="1/(rad/s)^2", group="lqg", doc="LQR weight on the tip-angle rate")
+_SIGMA_W = dict(low=0.0, low_open=True, unit="N m", group="lqg", doc="Kalman: input noise")
+_SIGMA_Y = dict(low=0.0, low_open=True, unit="rad", group="lqg", doc="Kalman: angle noise")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -300,7 +320,7 @@ class ModelADRCSpec(GreyBoxSpec):
 
     STRUCTURE: ClassVar[str | None] = "model"
 
-    sigma_d: float = _param(low=0.0, low_open=True, unit="N m/sqrt(s)",
+    sigma_d: float = _param(low=0.0, low_open=True, unit="N m/sqrt(s)", group="lqg",
                             doc="intensity of the extended state (the total disturbance at the input)")
     r: float | None = _param(None, **_R)
     q_rate: float | None = _param(None, **_Q_RATE)
@@ -338,17 +358,18 @@ class _LQGWeightFields:
     r: float | None = _param(None, **_R)
     q_rate: float | None = _param(None, **_Q_RATE)
     sigma_w: float | None = _param(None, **_SIGMA_W)
-    sigma_f: float | None = _param(None, low=0.0, unit="N", doc="Kalman: disturbance-force noise")
+    sigma_f: float | None = _param(None, low=0.0, unit="N", group="lqg", doc="Kalman: disturbance-force noise")
     sigma_y: float | None = _param(None, **_SIGMA_Y)
-    modes: int | None = _param(None, kind=int, low=0, doc="modes kept by the controller (0 or unset: the default)")
-    sigma_d: float | None = _param(None, low=0.0, unit="N m/sqrt(s)", doc="input-disturbance state (0: none)")
+    modes: int | None = _param(None, kind=int, low=0, group="lqg",
+                               doc="modes kept by the controller (0 or unset: the default)")
+    sigma_d: float | None = _param(None, low=0.0, unit="N m/sqrt(s)", group="lqg",
+                                   doc="input-disturbance state (0: none)")
 
     def weights(self):
         """:class:`flexarm.controllers.lqg.LQGWeights` of the weights set (:func:`~flexarm.controllers.lqg.lqg_weights`)."""
-        from .lqg import LQG_OPTIONS, lqg_weights
+        from .lqg import lqg_weights
 
-        table = self.to_table()
-        return lqg_weights({k: table[k] for k in LQG_OPTIONS if k in table})
+        return lqg_weights(self.group("lqg"))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -357,7 +378,8 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
     with ``q_int > 0`` the law also feeds back the integral of the flat output F (LQI)."""
 
 
-    q_int: float | None = _param(None, low=0.0, unit="1/(rad s)^2", doc="weight on the integral of F (0: none)")
+    q_int: float | None = _param(None, low=0.0, unit="1/(rad s)^2", group="lqg",
+                                 doc="weight on the integral of F (0: none)")
 
     def design(self, context):
         from .lqg import design_lqg
@@ -376,7 +398,7 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
 
     design_tip_mass: float | None = _param(None, unit="kg", low=0.0,
                                            doc="tip mass of the test arm the design is made on (default: the arm's)")
-    q_root: float | None = _param(None, low=0.0, unit="1/rad^2",
+    q_root: float | None = _param(None, low=0.0, unit="1/rad^2", group="lqg",
                                   doc="LQR weight on the root angle (the tip angle's is 1; default 0)")
 
     def design(self, context):

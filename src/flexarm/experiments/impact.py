@@ -33,9 +33,8 @@ LOAD_STEP = 10.0
 TIP_LOAD = 0.5
 
 
-def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: float = 100.0, *, dt: float | None = None,
-             impact=None, method: str = "compiled", reference="static", gains=None, name: str | None = None,
-             design: ArmSpec | Workspace | None = None, **kwargs):
+def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: float = 100.0, *, impact=None,
+             reference="static", gains=None, design: ArmSpec | Workspace | None = None, options=None):
     """Run one case of the impact experiment on the test arm.
 
     Parameters
@@ -46,39 +45,42 @@ def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: flo
         A case of :data:`flexarm.controllers.registry.CASES`, or a spec.
     duration : float
         [s].
-    design : ArmSpec or Workspace, optional
-        The arm the controller is designed on, when it is not the plant's: "designed on the file we
-        believe, run on the machine we have" (an ``ArmSpec`` gets a workspace with the plant's gains
-        file).  Its case table, design model and actuator limit are used; the target is still the
-        plant's ``reference`` (the readings a machine takes at rest).
-    dt : float, optional
-        Controller sample period [s] (default: the spec's, else the arm's sensor period).
     impact : HalfSineImpact, optional
         Default: the workspace's.
     reference : str or array_like
         The controllers' target (:meth:`Workspace.theta_ref`).
     gains : GainsFile, str or Path, optional
         The gains file of the tuned cases (default: the packaged one; only with an ``ArmSpec``).
-    name : str, optional
-        The result's controller name (default: the case's).
-    **kwargs
-        Passed to :func:`flexarm.sim.simulate` (``sensors``, ``actuator``, ...).
+    design : ArmSpec or Workspace, optional
+        The arm the controller is designed on, when it is not the plant's: "designed on the file we
+        believe, run on the machine we have" (an ``ArmSpec`` gets a workspace with the plant's gains
+        file).  Its case table, design model and actuator limit are used; the target is still the
+        plant's ``reference`` (the readings a machine takes at rest).
+    options : flexarm.sim.SimOptions, optional
+        How the run is made, as for :func:`flexarm.sim.simulate`; its ``dt`` is the controller's
+        sample period (default: the spec's, else the arm's sensor period), its ``name`` the
+        result's controller name (default: the case's).
 
     Returns
     -------
     SimulationResult
     """
-    from ..sim import simulate
+    from dataclasses import replace
 
+    from ..sim import SimOptions, simulate
+
+    opt = SimOptions() if options is None else options
+    if not isinstance(opt, SimOptions):
+        raise ConfigError("options", type(opt).__name__, "a flexarm.sim.SimOptions")
     ws = as_workspace(arm, gains)
     dws = ws if design is None else (design if isinstance(design, Workspace) else Workspace(design, ws.gains))
-    spec, label = case_spec(dws, case, dt)
+    spec, label = case_spec(dws, case, opt.dt)
     impact = ws.impact if impact is None else impact
     controller = dws.controller(spec, reference if dws is ws else ws.theta_ref(reference))
     period = spec.sample_period(ws) if controller is None else controller.dt
-    lag = (kwargs.get("actuator") or ws.arm.actuator).lag  # the loop's plant is discretised with it
-    return simulate(ws.test_arm(spec.ROOT), controller, duration, dt=period, impact=impact, method=method,
-                    name=label if name is None else name, discrete=ws.discrete(spec.ROOT, period, lag, kwargs.get("sensors")), **kwargs)
+    lag = (opt.actuator or ws.arm.actuator).lag  # the loop's plant is discretised with it
+    run = replace(opt, dt=period, name=label if opt.name is None else opt.name)
+    return simulate(ws.discrete(spec.ROOT, period, lag, opt.sensors), controller, duration, impact=impact, options=run)
 
 
 @dataclass(frozen=True)
@@ -269,9 +271,10 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
         ``progress(stage, index, count)`` before each case (``stage`` its name) and before the bound
         (``stage = "bound"``).
     **run
-        Further options of :func:`run_case` on the linear plant (``sensors``, ``actuator``, ...).
+        Fields of the linear runs' :class:`flexarm.sim.SimOptions` (``sensors``, ``actuator``, ...).
     """
     from ..analysis.metrics import run_metrics
+    from ..sim import SimOptions
     from .exudyn import cross_plant as plant_gaps
     from .exudyn import impact_experiment_exudyn
 
@@ -287,7 +290,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
     for i, case in enumerate(names):
         if progress is not None and plant == "linear":
             progress(case, i, len(names))
-        linear[case] = run_case(ws, case, duration, dt=dt, reference=reference, **run)
+        linear[case] = run_case(ws, case, duration, reference=reference, options=SimOptions(dt=dt, **run))
     if both:
         exudyn = impact_experiment_exudyn(ws, names, duration, workers=opts.workers, progress=progress, dt=dt,
                                           reference=reference, options=opts.exudyn_options)

@@ -270,7 +270,7 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     -------
     MoveResult
     """
-    from ..sim import Tracking, simulate
+    from ..sim import SimOptions, Tracking, simulate
 
     options = _options(options)
     _elevations(from_deg, to_deg, time)
@@ -314,8 +314,8 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     if options.plant == "linear":
         lag = setup.arm.actuator.lag
         test_arm = pw.test_arm("torque")
-        res = simulate(test_arm, setup.controller, duration, discrete=pw.discrete("torque", dt, lag),
-                       tracking=tracking, name=options.controller)
+        res = simulate(pw.discrete("torque", dt, lag), setup.controller, duration, tracking=tracking,
+                       options=SimOptions(name=options.controller))
     else:
         from ..sim.exudyn_loop import simulate_exudyn
 

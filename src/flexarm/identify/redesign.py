@@ -51,7 +51,8 @@ def settling_on_plant(plant_arm: ArmSpec, design_arm: ArmSpec, case: str = "adrc
     """
     from ..analysis.metrics import run_metrics
     from ..experiments import run_case
+    from ..sim import SimOptions
 
-    result = run_case(plant_arm, case, duration, gains=gains_file, design=design_arm, name=case)
+    result = run_case(plant_arm, case, duration, gains=gains_file, design=design_arm, options=SimOptions(name=case))
     m = run_metrics(result)
     return LoopCheck(case, design_arm.source, m.settle_1deg_s, m.settle_3deg_s, m.peak_tip_deg, m.stable)

@@ -17,7 +17,7 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from ..plant import Sensors, build_linearised_arm
 from ..experiments import run_case
-from ..sim import SimulationResult, simulate
+from ..sim import SimOptions, SimulationResult, simulate
 
 __all__ = ["synthetic_log", "KINDS"]
 
@@ -50,8 +50,8 @@ def synthetic_log(arm: ArmSpec, duration: float = 60.0, rate: float = 100.0, noi
     dt = 1.0 / rate
     sensors = Sensors(None, math.radians(noise_deg), 0.0, 0.0, seed)
     if kind == "free decay":
-        return run_case(arm, "free", duration, dt=dt, sensors=sensors)
+        return run_case(arm, "free", duration, options=SimOptions(dt=dt, sensors=sensors))
     plant = build_linearised_arm(arm, "locked")
     steps = int(round(duration / dt))
     force = np.random.default_rng(seed + 1).normal(0.0, force_std, steps)
-    return simulate(plant, None, duration, dt=dt, force=force, sensors=sensors, name="ambient")
+    return simulate(plant, None, duration, force=force, options=SimOptions(dt=dt, sensors=sensors, name="ambient"))

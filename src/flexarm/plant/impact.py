@@ -70,9 +70,17 @@ class HalfSineImpact:
         return self.peak_force * self.duration / np.pi * (1.0 - np.cos(np.pi * tau))
 
     def sample_means(self, dt: float, n_samples: int) -> np.ndarray:
-        """Mean force over each sample ``[k dt, (k+1) dt)`` for ``k = 0..n_samples-1`` [N]."""
-        edges = np.arange(n_samples + 1) * dt
-        return np.diff(self._primitive(edges)) / dt
+        """Mean force over each sample ``[k dt, (k+1) dt)`` for ``k = 0..n_samples-1`` [N].
+
+        Only the samples about the pulse are evaluated: before and after it the primitive is
+        constant, so the others are exactly 0 (the same numbers as evaluating every sample)."""
+        out = np.zeros(n_samples)
+        k0 = min(max(int(np.floor(self.start / dt)) - 1, 0), n_samples)
+        k1 = min(int(np.ceil((self.start + self.duration) / dt)) + 1, n_samples)
+        if k1 > k0:
+            edges = np.arange(k0, k1 + 1) * dt
+            out[k0:k1] = np.diff(self._primitive(edges)) / dt
+        return out
 
     def scaled(self, peak_force: float) -> "HalfSineImpact":
         """The same pulse with another peak force [N]."""

@@ -1,10 +1,11 @@
 """The fixed-step sampled-data closed loop on the test arm.
 
-:func:`simulate` takes the discretised plant (``discrete=``, for example a workspace's,
-:mod:`flexarm.experiments.workspace`) or discretises it (:func:`~flexarm.sim.discrete.discretise`:
-exact zero-order hold, real modal form).  The whole per-sample loop (plant, sensors, controller in
+:func:`simulate` takes the test arm discretised (a :class:`DiscretePlant`, for example a
+workspace's, :mod:`flexarm.experiments.workspace`) or discretises it
+(:func:`~flexarm.sim.discrete.discretise`: exact zero-order hold, real modal form); how the run is
+made (sample period, actuator, sensors, faults, ...) is a :class:`~flexarm.sim.options.SimOptions`.  The whole per-sample loop (plant, sensors, controller in
 its split form, saturation, actuator) runs compiled (:mod:`flexarm.sim._kernel`, numba).  The
-reference loop (``method="reference"``) does the same in Python with the dense matrices and
+reference loop (``SimOptions(method="reference")``) does the same in Python with the dense matrices and
 ``controller.step()``; the tests hold the two together.  The controller protocol is
 :mod:`flexarm.sim.protocol`'s; the discrete plant's and the protocol's names are importable from
 here too.
@@ -14,24 +15,25 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..arm import ActuatorSpec
 from ..errors import ConfigError, DivergenceError
 from ..plant import LinearisedArm, checked_actuator
 from ..plant.drive import DRIVE_SIGNALS
 from ..plant.drive_step import LOG as DRIVE_LOG
 from ..plant.impact import HalfSineImpact
-from ..plant.sensor_faults import SensorFaults, faults_from_arm, inject
-from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorChain, Sensors, inertial_noise, sensors_from_arm
+from ..plant.sensor_faults import faults_from_arm, inject
+from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorChain, inertial_noise, sensors_from_arm
 from .discrete import (_TORQUE, PLANT_SIGNALS, SENSED_SIGNALS as SENSED_SIGNALS, DiscretePlant,
                        continuous_plant as continuous_plant, discretise, drive_parameters, plant_signals)
+from .options import SimOptions
 from .protocol import SplitForm as SplitForm, controller_guard, controller_split_form, fault_summary, python_command
 from .result import SIGNAL_UNITS, SimulationResult
 from .tracking import Tracking
 
-__all__ = ["DiscretePlant", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS", "plant_signals",
+__all__ = ["DiscretePlant", "SimOptions", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS", "plant_signals",
            "drive_parameters"]
 
 
@@ -56,56 +58,36 @@ def _force_samples(impact, force, dt: float, n_steps: int) -> np.ndarray:
     return f
 
 
-def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *, dt: float | None = None,
+def simulate(test_arm: LinearisedArm | DiscretePlant, controller=None, duration: float = 10.0, *,
              impact: HalfSineImpact | None = None, force: np.ndarray | None = None,
-             actuator: ActuatorSpec | None = None, sensors: Sensors | None = None,
-             initial_state: np.ndarray | None = None, divergence_angle: float = np.radians(45.0),
-             method: str = "compiled", raise_on_divergence: bool = False, name: str | None = None,
-             impact_position_check: bool = True, discrete: DiscretePlant | None = None,
-             hold_drive: bool = False, tracking: Tracking | None = None,
-             sensor_faults: SensorFaults | None = None) -> SimulationResult:
+             initial_state: np.ndarray | None = None, tracking: Tracking | None = None,
+             options: SimOptions | None = None) -> SimulationResult:
     """Run the sampled closed loop from the static state (or ``initial_state``).
 
     Parameters
     ----------
-    test_arm : LinearisedArm
-        The plant (its ``root`` decides torque-driven or motor-locked).
+    test_arm : LinearisedArm or DiscretePlant
+        The plant (its ``root`` decides torque-driven or motor-locked), or the plant already
+        discretised (for example a workspace's, :meth:`flexarm.experiments.Workspace.discrete`): at the
+        run's ``dt`` and with the actuator's lag, else refused; discretised here otherwise
+        (:func:`discretise`), and again when its sensors' dynamics are not the run's.
     controller : object or None
         A controller following the protocol of :mod:`flexarm.sim.protocol`; None runs with ``u = 0``.
     duration : float
         Simulated time [s].
-    dt : float, optional
-        Sample period [s]; defaults to ``controller.dt``, else the arm's sensor rate.
     impact : HalfSineImpact, optional
         The impact force (its ``position`` must be the test arm's ``force_position``).
     force : numpy.ndarray, optional
         Instead of ``impact``: the mean force of each sample [N], ``(n_steps,)``.
-    actuator : flexarm.arm.ActuatorSpec, optional
-        Default: the arm file's (limit and lag).
-    sensors : Sensors, optional
-        Default: the arm file's.
-    sensor_faults : SensorFaults, optional
-        Faults injected into the readings (:mod:`flexarm.plant.sensor_faults`); default: the arm
-        file's ``[sensors]`` fault options.  ``info["sensor_faults"]`` reports what the controller's
-        guard did (faulty samples, time in safe mode).
     initial_state : numpy.ndarray, optional
         ``x(0) = [dq, dq']`` (``(2n,)``) deviation from the static state.
-    divergence_angle : float
-        A tilt-angle deviation beyond this [rad] (or a non-finite value) ends the run as diverged.
-    method : str
-        ``"compiled"`` (numba, default) or ``"reference"`` (Python, calls ``controller.step``).
-    raise_on_divergence : bool
-        Raise :class:`DivergenceError` instead of flagging the result.
-    name : str, optional
-        Controller name in the result.
-    discrete : DiscretePlant, optional
-        ``test_arm`` already discretised at ``dt`` with the actuator's lag (default: :func:`discretise` here).
-    hold_drive : bool
-        With an electric cylinder (root ``"drive"``): hold its nut still whatever the command and
-        the load (the motor locked, as a brake would).
     tracking : Tracking, optional
         A planned move: the target's deviation from ``controller.theta_ref`` and the feedforward per
         sample (:mod:`flexarm.sim.tracking`); default: the constant target, no feedforward.
+    options : SimOptions, optional
+        How the run is made (sample period, actuator, sensors, injected faults, divergence angle,
+        compiled or reference loop, name, ...); default: ``SimOptions()``.  ``info["sensor_faults"]``
+        reports what the controller's guard did (faulty samples, time in safe mode).
 
     Returns
     -------
@@ -113,37 +95,38 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         ``info["final_state"]`` holds the plant state (``[dq, dq']``, plus the lag state) at the
         last sample (or at the divergence).
     """
-    if method not in ("compiled", "reference"):
-        raise ConfigError("method", method, 'one of "compiled", "reference"')
+    opt = SimOptions() if options is None else options
+    if not isinstance(opt, SimOptions):
+        raise ConfigError("options", type(opt).__name__, "a flexarm.sim.SimOptions")
+    discrete = test_arm if isinstance(test_arm, DiscretePlant) else None
+    if discrete is not None:
+        test_arm = discrete.test_arm
+    method, divergence_angle = opt.method, opt.divergence_angle
+    dt = opt.dt
     if controller is not None:
         cdt = float(controller.dt)
         if dt is not None and abs(dt - cdt) > 1e-12 * cdt:
             raise ConfigError("dt", dt, f"the controller's sample period {cdt:g} s")
         dt = cdt
     elif dt is None:
-        dt = test_arm.arm.sensors.dt
+        dt = test_arm.arm.sensors.dt if discrete is None else discrete.dt
     if not (np.isfinite(duration) and duration > 0.0):
         raise ConfigError("duration", duration, "a duration > 0 s")
-    if not divergence_angle > 0.0:
-        raise ConfigError("divergence_angle", divergence_angle, "an angle > 0 rad")
-    if impact is not None and impact_position_check and abs(impact.position - test_arm.force_position) > 1e-9:
+    if impact is not None and opt.impact_position_check and abs(impact.position - test_arm.force_position) > 1e-9:
         raise ConfigError("impact.position", impact.position,
                           f"the test arm's force position {test_arm.force_position:g} m (build it with that point)")
-    actuator = checked_actuator(test_arm.arm.actuator if actuator is None else actuator)
-    sensors = sensors_from_arm(test_arm.arm) if sensors is None else sensors
-    faults = faults_from_arm(test_arm.arm) if sensor_faults is None else sensor_faults
-    if not isinstance(faults, SensorFaults):
-        raise ConfigError("sensor_faults", type(faults).__name__, "a SensorFaults (flexarm.plant.sensor_faults)")
+    actuator = checked_actuator(test_arm.arm.actuator if opt.actuator is None else opt.actuator)
+    sensors = sensors_from_arm(test_arm.arm) if opt.sensors is None else opt.sensors
+    faults = faults_from_arm(test_arm.arm) if opt.sensor_faults is None else opt.sensor_faults
     n_steps = int(round(min(duration / dt, 2.0 * MAX_SAMPLES)))  # 1e308 s: beyond the cap, not an overflow
     if n_steps < 10:
         raise ConfigError("duration", duration, f"at least 10 sample periods ({10 * dt:g} s at dt = {dt:g} s)")
     if n_steps > MAX_SAMPLES:
         raise ConfigError("duration / dt", f"{duration:g} s / {dt:g} s",
                           f"at most {MAX_SAMPLES:.0e} samples in one run (shorten the run or lower the rate)")
-    if discrete is not None and (discrete.test_arm is not test_arm or abs(discrete.dt - dt) > 1e-12 * dt
-                                 or discrete.lag != actuator.lag):
-        raise ConfigError("discrete", f"dt {discrete.dt:g} s, lag {discrete.lag:g} s",
-                          f"test_arm discretised at dt = {dt:g} s with the actuator lag {actuator.lag:g} s")
+    if discrete is not None and (abs(discrete.dt - dt) > 1e-12 * dt or discrete.lag != actuator.lag):
+        raise ConfigError("discrete plant", f"dt {discrete.dt:g} s, lag {discrete.lag:g} s",
+                          f"the test arm discretised at dt = {dt:g} s with the actuator lag {actuator.lag:g} s")
     have = () if discrete is None or discrete.sensors is None else discrete.sensors.sensors.dynamics
     if discrete is None or have != sensors.dynamics:
         # the sensors' dynamics are part of the discrete plant: one without them (or with others) is rebuilt
@@ -169,23 +152,18 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
     u_lim_act = float(actuator.torque_limit)
     if tracking is not None and not isinstance(tracking, Tracking):
         raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
-    ref_dev, u_ff = (np.zeros((n_steps + 1, 3)), np.zeros(n_steps + 1)) if tracking is None \
-        else tracking.padded(n_steps + 1)
+    ref_dev, u_ff = (None, None) if tracking is None else tracking.padded(n_steps + 1)
     drive = drive_parameters(plant)
     if drive is not None:
         u_lim_act = 1.0                  # the duty
-        drive[0][10] = 1.0 if hold_drive else 0.0
+        drive[0][10] = 1.0 if opt.hold_drive else 0.0
     DLOG = np.zeros((n_steps + 1, len(DRIVE_LOG) if drive is not None else 1))
 
+    run = _Run(plant, x0, f, n_steps, theta_ref, u_lim_ctrl, u_lim_act, sensors, noise, divergence_angle, drive,
+               DLOG, ref_dev, u_ff, faults)
     started = time.perf_counter()
-    if method == "compiled":
-        S, MEAS, URAW, UC, STATUS, status = _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl,
-                                                           u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                           ref_dev, u_ff, faults)
-    else:
-        S, MEAS, URAW, UC, STATUS, status = _run_reference(plant, controller, x0, f, n_steps, theta_ref,
-                                                            u_lim_act, sensors, noise, divergence_angle, drive, DLOG,
-                                                            ref_dev, u_ff, faults)
+    loop = _run_compiled if method == "compiled" else _run_reference
+    S, MEAS, URAW, UC, STATUS, status = loop(run, controller)
     elapsed = time.perf_counter() - started
     (code, k_div, i_div), final_state = status
     t = np.arange(n_steps + 1) * dt
@@ -221,12 +199,12 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
         signals["nut_stuck"] = DLOG[:, 3]
         if test_arm.arm.drive.backlash > 0.0:
             signals["backlash_gap"] = DLOG[:, 4]     # [m]: 0 on the pushing flank, the play on the pulling one
-    ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
+    ctrl_name = opt.name if opt.name is not None else ("none" if controller is None else type(controller).__name__)
     div_signal = PLANT_SIGNALS[i_div] if diverged else None
     div_time = float(t[k_div]) if diverged else float("nan")
     log.info("simulated %s on %s arm: %.4g s in %.3g s wall (%s)%s", ctrl_name, test_arm.root, duration,
              elapsed, method, f", diverged at {div_time:.3f} s ({div_signal})" if diverged else "")
-    if diverged and raise_on_divergence:
+    if diverged and opt.raise_on_divergence:
         raise DivergenceError(f"simulation with controller {ctrl_name} diverged at t = {div_time:.3f} s: "
                               f"{div_signal} beyond {np.degrees(divergence_angle):.3g} deg")
     info = {
@@ -249,9 +227,45 @@ def simulate(test_arm: LinearisedArm, controller=None, duration: float = 10.0, *
                             diverged_time=div_time, diverged_signal=div_signal, method=method, info=info)
 
 
-def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_lim_act, sensors, noise,
-                  divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
-    from ._kernel import run_loop
+def _kernel_array(a) -> np.ndarray:
+    """``a`` as the compiled loop takes it: float64, C-ordered, writable (one compiled signature);
+    copied only when it is not already so."""
+    a = np.asarray(a)
+    if a.dtype == np.float64 and a.flags.c_contiguous and a.flags.writeable:
+        return a
+    return np.array(a, dtype=np.float64, order="C", copy=True)
+
+
+@dataclass(frozen=True, eq=False)
+class _Run:
+    """One run as :func:`simulate` prepared it for either loop (the discrete plant, the initial
+    kernel-independent state, the force and noise samples, the limits, the drive's parameters and
+    log, the move's arrays or None, the faults)."""
+
+    plant: DiscretePlant
+    x0: np.ndarray
+    f: np.ndarray
+    n_steps: int
+    theta_ref: np.ndarray
+    u_lim_ctrl: float
+    u_lim_act: float
+    sensors: object
+    noise: np.ndarray
+    divergence_angle: float
+    drive: tuple | None
+    DLOG: np.ndarray
+    ref_dev: np.ndarray | None
+    u_ff: np.ndarray | None
+    faults: object
+
+
+def _run_compiled(run: _Run, controller):
+    from ._kernel import Features, run_loop
+
+    plant, x0, f, n_steps, theta_ref = run.plant, run.x0, run.f, run.n_steps, run.theta_ref
+    sensors, noise, drive, DLOG, ref_dev, u_ff, faults = (run.sensors, run.noise, run.drive, run.DLOG, run.ref_dev,
+                                                          run.u_ff, run.faults)
+    u_lim_ctrl, u_lim_act, divergence_angle = run.u_lim_ctrl, run.u_lim_act, run.divergence_angle
 
     ns = plant.Cm.shape[0]
     S = np.empty((n_steps + 1, ns))
@@ -271,35 +285,39 @@ def _run_compiled(plant, controller, x0, f, n_steps, theta_ref, u_lim_ctrl, u_li
         Cp = None if rows is None else rows()
         prediction = (False, np.zeros((3, split.x0.shape[0]))) if Cp is None else (
             True, np.asarray(Cp, dtype=float).reshape(3, split.x0.shape[0]))
-        ctrl = (True, split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
+        ctrl = (split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
     else:
         z1 = np.zeros(1)
-        ctrl = (False, np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
+        ctrl = (np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
         guard = controller_guard(None, None)
         prediction = (False, np.zeros((3, 1)))
-    SH = np.zeros((n_steps + 1, 3))
+    tracking = ref_dev is not None
+    if not tracking:             # not read by a loop without a move
+        ref_dev, u_ff = np.zeros((1, 3)), np.zeros(1)
+    features = Features(signals=ns, dense=not plant.modal, sensors=int(onboard.mode), faults=not faults.none,
+                        tracking=tracking, drive=drive is not None, control=controller is not None,
+                        predict=prediction[0])
+    SH = np.empty((n_steps + 1, 3))
     z0 = plant.to_kernel(x0)
-    # fresh, writable, C-ordered float arrays everywhere: one compiled signature only
-    arr = lambda a: np.array(a, dtype=np.float64, order="C", copy=True)  # noqa: E731
-    status = run_loop(bool(plant.modal), arr(plant.d0), arr(plant.dsup), arr(plant.dsub), arr(plant.Ad),
-                      arr(plant.Bm[:, 0]), arr(plant.Bm[:, 1]), arr(plant.Cm), arr(plant.Ds), arr(z0), arr(f),
-                      int(n_steps), ctrl[0], *(arr(a) for a in ctrl[1:]), float(u_lim_ctrl), float(u_lim_act),
-                      arr(plant.sensor_static), arr(theta_ref), arr(ref_dev), arr(u_ff), arr(noise),
+    a = _kernel_array
+    status = run_loop(features, a(plant.d0), a(plant.dsup), a(plant.dsub), a(plant.Ad),
+                      a(plant.Bm[:, 0]), a(plant.Bm[:, 1]), a(plant.Cm), a(plant.Ds), a(z0), a(f),
+                      int(n_steps), *(a(m) for m in ctrl), float(u_lim_ctrl), float(u_lim_act),
+                      a(plant.sensor_static), a(theta_ref), a(ref_dev), a(u_ff), a(noise),
                       float(sensors.quantisation),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
-                      float(divergence_angle), *(arr(a) for a in guard), S, MEAS, URAW, UC, STATUS, ZF,
-                      np.ascontiguousarray(plant.sensor_rows, dtype=np.int64), drive is not None,
-                      *((arr(drive[0]), arr(drive[1])) if drive is not None else (np.zeros(15), np.zeros(1))), DLOG,
-                      not faults.none, arr(plan), int(onboard.mode), arr(onboard.p), arr(onboard.noise), SH,
-                      prediction[0], arr(prediction[1]))
+                      float(divergence_angle), *(a(m) for m in guard), S, MEAS, URAW, UC, STATUS, ZF,
+                      np.ascontiguousarray(plant.sensor_rows, dtype=np.int64),
+                      *((a(drive[0]), a(drive[1])) if drive is not None else (np.zeros(15), np.zeros(1))), DLOG,
+                      a(plan), a(onboard.p), a(onboard.noise), SH, a(prediction[1]))
     final = plant.V @ ZF if plant.modal else ZF
     return S, MEAS, URAW, UC, STATUS, (status, final)
 
 
 def _onboard(plant, sensors, n_samples) -> OnBoard:
     """The sensors' on-board computation for a run of ``n_samples``."""
-    if plant.sensors is None:
-        return OnBoard(0, np.zeros(11), plant.sensor_static, np.zeros((n_samples, 9)))
+    if plant.sensors is None:        # ideal: no inertial noise read
+        return OnBoard(0, np.zeros(11), plant.sensor_static, np.zeros((1, 9)))
     return OnBoard(ONBOARD_MODES[sensors.kind], plant.sensors.onboard_parameters(plant.dt), plant.sensor_static,
                    inertial_noise(sensors, plant.dt, n_samples))
 
@@ -311,8 +329,11 @@ def _initial_reading(plant, x0, noise0, sensors, onboard) -> np.ndarray:
     return np.round(v / q) * q if q > 0.0 else v
 
 
-def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sensors, noise,
-                   divergence_angle, drive, DLOG, ref_dev, u_ff, faults):
+def _run_reference(run: _Run, controller):
+    plant, x0, f, n_steps = run.plant, run.x0, run.f, run.n_steps
+    sensors, noise, drive, DLOG, ref_dev, u_ff, faults = (run.sensors, run.noise, run.drive, run.DLOG, run.ref_dev,
+                                                          run.u_ff, run.faults)
+    u_lim_act, divergence_angle = run.u_lim_act, run.divergence_angle
     ns = plant.Cs.shape[0]
     if drive is not None:
         from ..plant.drive_step import drive_step
@@ -325,6 +346,8 @@ def _run_reference(plant, controller, x0, f, n_steps, theta_ref, u_lim_act, sens
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
+    if ref_dev is None:
+        ref_dev, u_ff = np.zeros((n_steps + 1, 3)), np.zeros(n_steps + 1)
     chain = SensorChain(sensors, plant.dt, n_steps + 1, noise, _onboard(plant, sensors, n_steps + 1))
     plan = None if faults.none else faults.plan(n_steps + 1, plant.dt)
     held = np.full(3, np.nan)

@@ -118,6 +118,8 @@ def fault_summary(status: np.ndarray, dt: float) -> dict:
     stuck), ``safe_samples``, ``safe_time`` [s], ``recoveries``."""
     from ..controllers import sensor_faults as sf
 
+    if not np.any(status):        # the usual run: nothing to count
+        return {"faulty_samples": 0, "safe_samples": 0, "safe_time": 0.0, "recoveries": 0, "command_faults": 0}
     w = np.asarray(status, dtype=np.int64)
     faulty = (w & (sf.FAULT_1 | sf.FAULT_2 | sf.FAULT_3 | sf.STUCK)) != 0
     safe = (w & sf.SAFE) != 0

@@ -147,7 +147,7 @@ def run_sample(designs: Designs, arm: ArmSpec, duration: float, names=None) -> d
     the sample (its workspace) and shared by its cases.
     """
     from ..experiments import Workspace
-    from ..sim import simulate
+    from ..sim import SimOptions, simulate
 
     names = list(designs.controllers) if names is None else list(names)
     ws = Workspace(arm)
@@ -159,8 +159,7 @@ def run_sample(designs: Designs, arm: ArmSpec, duration: float, names=None) -> d
         dt = arm.sensors.dt if controller is None else controller.dt
         if controller is not None:
             controller = aimed(controller, np.array(plant.static_angles))
-        out[name] = simulate(plant, controller, duration, impact=ws.impact, name=name,
-                             discrete=ws.discrete(root, dt, arm.actuator.lag))
+        out[name] = simulate(ws.discrete(root, dt, arm.actuator.lag), controller, duration, impact=ws.impact, options=SimOptions(name=name))
     return out
 
 

@@ -245,10 +245,9 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
 
 def _simulate(ws: Workspace, controller, duration: float, sensors=None):
     """The impact run of ``controller`` on ``ws``'s torque-driven test arm."""
-    from ..sim import simulate
+    from ..sim import SimOptions, simulate
 
-    return simulate(ws.test_arm("torque"), controller, duration, impact=ws.impact, sensors=sensors,
-                    discrete=ws.discrete("torque", controller.dt, ws.arm.actuator.lag))
+    return simulate(ws.discrete("torque", controller.dt, ws.arm.actuator.lag), controller, duration, impact=ws.impact, options=SimOptions(sensors=sensors))
 
 
 def _gain_ok(ws: Workspace, controller) -> bool:
