@@ -247,7 +247,9 @@ _ZETA = dict(low=0.0, high=1.0, low_open=True, noun="damping ratio")
 @dataclass(frozen=True, kw_only=True)
 class FlatADRCSpec(GreyBoxSpec):
     """The grey-box ADRC on the flat output (:func:`flexarm.controllers.design_adrc`), with the
-    mode-2 damper (:func:`flexarm.controllers.design_mode_damper`) when ``damper_gain`` is set."""
+    mode-2 damper (:func:`flexarm.controllers.design_mode_damper`) when ``damper_gain`` is set.
+    On an arm luffed by a cylinder, order 2 carries the design model's damping as a known term
+    (:func:`flexarm.controllers.adrc.reduced_damping`: the drive's speed-load line at O)."""
 
     STRUCTURE: ClassVar[str | None] = None
 
@@ -268,13 +270,19 @@ class FlatADRCSpec(GreyBoxSpec):
                 raise ConfigError(key, getattr(self, key), "no value with order 2 (order 2 has no flexible mode)")
 
     def design(self, context):
-        from .adrc import adrc_options, design_adrc
+        from dataclasses import replace as _replace
+
+        from .adrc import ADRCOptions, design_adrc, reduced_damping
         from .damper import damper_options, design_mode_damper
 
         dm = self.model(context)
         table = self.to_table()
+        options = ADRCOptions.from_table(table)
+        if getattr(dm.arm.drive, "is_cylinder", False) and options.order == 2:
+            # a cylinder's design model is mostly damping (its speed-load line at O): a known term
+            options = _replace(options, damping=reduced_damping(dm.linear, dm.flat))
         adrc = design_adrc(dm.flat, self.omega_o, self.omega_c, self.sample_period(context), u_limit=context.u_limit,
-                           theta_ref=context.theta_ref, **adrc_options(table))
+                           theta_ref=context.theta_ref, options=options)
         damper = damper_options(table)
         return adrc if damper is None else design_mode_damper(adrc, dm.arm, **damper)
 
@@ -317,10 +325,10 @@ class PIDSpec(GreyBoxSpec):
     tf: float = _param(low=0.0, low_open=True, unit="s", noun="time constant", doc="derivative filter time constant")
 
     def design(self, context):
-        from .pid import design_pid
+        from .pid import PIDGains, design_pid
 
-        return design_pid(self.model(context).flat, self.kp, self.ki, self.kd, self.tf, self.sample_period(context),
-                          u_limit=context.u_limit, theta_ref=context.theta_ref)
+        return design_pid(self.model(context).flat, PIDGains(self.kp, self.ki, self.kd, self.tf),
+                          self.sample_period(context), u_limit=context.u_limit, theta_ref=context.theta_ref)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -362,7 +370,7 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
 @dataclass(frozen=True, kw_only=True)
 class LQRSpec(_LQGWeightFields, ControllerSpec):
     """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
-    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`).
+    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg_model.MeasurementModel`).
     With ``design_tip_mass`` the model (and its sensors) is the test arm's with that tip mass: one
     controller designed inside the robustness set, for the arm at whatever it carries."""
 
