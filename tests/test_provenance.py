@@ -43,16 +43,22 @@ def test_physical_hash_is_the_arms_physics_not_its_wording(tmp_path):
 
 
 def test_packaged_tables_record_the_paper_arm_and_no_machine_path():
+    from flexarm.plant.sensors import arm_with_sensors
+
     g = load_gains()
     h = physical_hash(default_arm())
+    sensed = arm_with_sensors(default_arm(), "dynamic")     # lqr_sensed: tuned with the dynamic inclinometers
     for case in g.specs:
         p = g.provenance(case)
-        assert p.arm == "<built-in paper arm>" and p.arm_hash == h and p.matches(default_arm()), case
+        arm = sensed if case == "lqr_sensed" else default_arm()
+        assert p.arm == "<built-in paper arm>" and p.arm_hash == physical_hash(arm) and p.matches(arm), case
         assert p.produced_by
+    assert physical_hash(sensed) != h and "--sensors dynamic" in g.provenance("lqr_sensed").produced_by
     text = default_gains_path().read_text()
     assert not re.search(r"""(^|[\s"'=])(/|[A-Za-z]:\\)[^\s"]""", text, re.M), "an absolute path in the packaged file"
     assert set(g.tuned_elsewhere(load_arm(BOOM))) == set(g.specs)
-    assert g.tuned_elsewhere(default_arm()) == {}
+    assert set(g.tuned_elsewhere(default_arm())) == {"lqr_sensed"}
+    assert g.tuned_elsewhere(sensed) == {n: g.provenance(n) for n in g.specs if n != "lqr_sensed"}
 
 
 def test_a_bad_arm_hash_is_refused_naming_the_field():
