@@ -76,15 +76,22 @@ def test_packaged_drive_design_agrees_on_both_plants(example):
         assert key in re.signals and re.units[key] == rl.units[key]
 
 
+def _chassis_arm(drive):
+    if drive == "cylinder":
+        return example_arm("chassis").with_elevation_deg(35.0)
+    return replace(example_arm("paper").with_tip_mass(0.2), chassis=example_arm("chassis").chassis)
+
+
 @pytest.mark.slow
-def test_rocking_chassis_agrees_on_both_plants():
-    """The chassis example (its rocking mode near 3 Hz) motor-locked after the impact: the chassis
-    angle's peak and the root sensor's excursion within 10 % of the linear arm's."""
-    arm = example_arm("chassis").with_elevation_deg(35.0)
-    ws = Workspace(arm)
+@pytest.mark.parametrize("drive", ["cylinder", "torque"])
+def test_rocking_chassis_agrees_on_both_plants(drive):
+    """The chassis example's chassis (its rocking mode near 3 Hz) under the electric cylinder at 35 deg,
+    and under the torque source on the paper arm with 0.2 kg, motor locked after the impact: the
+    chassis angle's, the root's and the drive torque's peaks within 10 % of the linear arm's."""
+    ws = Workspace(_chassis_arm(drive))
     rl = run_case(ws, "free", 1.5)
     re = run_case_exudyn(ws, "free", 1.5)
-    for key in ("chassis_angle", "dtheta1"):
+    for key in ("chassis_angle", "dtheta1", "torque"):
         peak_l, peak_e = np.max(np.abs(rl[key])), np.max(np.abs(re[key]))
         assert peak_l > 1e-5
         assert peak_e == pytest.approx(peak_l, rel=0.1)

@@ -181,7 +181,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     if drive is not None:
         drive.finish(k_div)
         signals.update(drive.signals())
-        if cylinder:
+        if cylinder or element.torque_locked:
             signals["torque"] = drive.rows[:, 5].copy()
     ctrl_name = name if name is not None else ("none" if controller is None else type(controller).__name__)
     div_time = float(t[min(k_div, n)]) if diverged else float("nan")
@@ -240,7 +240,8 @@ class _DriveLoop:
         row = e.read()
         self.rows[k] = row
         if not e.cylinder:
-            self.rows[k, 5] = u
+            if not e.torque_locked:
+                self.rows[k, 5] = u
             return u
         if not e.has_nut:                  # the motor-locked arm: the nut held by construction
             self.log[k] = (0.0, 0.0, 0.0, 1.0)

@@ -190,7 +190,8 @@ class DriveElement:
     def read(self) -> tuple[float, float, float, float, float, float]:
         """``(dF, s, s', psi, L', tau - tau_s)``: the axial force's deviation [N], the nut travel [m] and
         speed [m/s], the chassis angle [rad], the cylinder's speed [m/s] and the drive's torque on rod 1
-        minus the holding torque [N m], current state."""
+        minus the holding torque [N m] (the torque source: NaN, or with the motor locked ``arm.cylinder``'s
+        torque between rod 1 and the chassis), current state."""
         mbs = self.system.mbs
         sd = mbs.systemData
         q, q_t = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()
@@ -200,7 +201,10 @@ class DriveElement:
         psi = float(q[i0]) if self.has_psi else 0.0
         psi_t = float(q_t[i0]) if self.has_psi else 0.0
         if not self.cylinder:
-            return 0.0, 0.0, 0.0, psi, 0.0, math.nan
+            if not self.torque_locked:
+                return 0.0, 0.0, 0.0, psi, 0.0, math.nan
+            cyl = self.system.arm.cylinder
+            return 0.0, 0.0, 0.0, psi, 0.0, -cyl.stiffness * (dth - psi) - cyl.damping * (dth_t - psi_t)
         j = i0 + int(self.has_psi)
         s = float(q[j]) if self.has_nut else 0.0
         s_t = float(q_t[j]) if self.has_nut else 0.0
