@@ -20,8 +20,8 @@ turned back by rod 1's rotation from the sag ``phi``, damped by ``C0``, and the 
 forward again, ``C(phi) = R(phi) C0 R(phi)^T`` (``R`` block-diagonal, the identity on rod 1's own
 coordinates).  Because ``R(phi)^T G(phi) = G0``, the rigid rotation about O stays undamped at any
 angle.  :meth:`CoRotatedDamping.update` re-sets the matrix before an integrator step when ``phi``
-has moved by more than :data:`ROTATION_STEP` since the last one (a matrix per step on a large move,
-none during the impact's small swings), so the damping is exact to that angle.
+has moved by more than :data:`ROTATION_STEP` since the last one (a new matrix every few steps of a
+large move), so the damping is exact to that angle.
 """
 
 from __future__ import annotations
@@ -34,9 +34,9 @@ from .options import DAMPED_BAND, quiet
 
 __all__ = ["CoRotatedDamping", "ROTATION_STEP", "DAMPED_BAND"]
 
-#: A change of rod 1's angle [rad] after which the damping matrix is turned again (1e-4 rad: the
-#: matrix then lags the arm by at most 0.006 deg).
-ROTATION_STEP = 1e-4
+#: A change of rod 1's angle [rad] after which the damping matrix is turned again (5e-4 rad: the
+#: matrix then lags the arm by at most 0.03 deg; the damping forces' direction is off by that).
+ROTATION_STEP = 5e-4
 
 
 class CoRotatedDamping:
@@ -58,6 +58,7 @@ class CoRotatedDamping:
         self.pairs = (n - 3) // 2            # after rod 1's 3 coordinates, planar pairs
         self.phi = 0.0
         self.updates = 0
+        self._terms = None
 
     def _matrix_at_sag(self) -> np.ndarray:
         from exudyn.solver import ComputeLinearizedSystem
@@ -101,21 +102,29 @@ class CoRotatedDamping:
         C = (C + C.T) / 2.0
         return C[np.ix_(idx, idx)]
 
+    def _expansion(self) -> tuple[np.ndarray, ...]:
+        """``(M0, M1, M2, M3, M4, M5)`` with ``R C0 R^T = M0 + c M1 + s M2 + c^2 M3 + s^2 M4 + c s M5``
+        (``c, s`` of the angle): ``R = P_rod + c P_pairs + s J``, ``J`` the quarter turn of every pair."""
+        n = self.C0.shape[0]
+        Pr = np.zeros((n, n))
+        Pr[:3, :3] = np.eye(3)
+        Pp = np.eye(n) - Pr
+        J = np.zeros((n, n))
+        for j in range(3, n, 2):
+            J[j, j + 1], J[j + 1, j] = -1.0, 1.0
+        C = self.C0
+        return (Pr @ C @ Pr, Pr @ C @ Pp + Pp @ C @ Pr, Pr @ C @ J.T + J @ C @ Pr, Pp @ C @ Pp, J @ C @ J.T,
+                Pp @ C @ J.T + J @ C @ Pp)
+
     def matrix(self, phi: float) -> np.ndarray:
         """``R(phi) C0 R(phi)^T`` [N s/m, ...] for rod 1 turned by ``phi`` [rad] from the sag."""
         if not self.co_rotated or phi == 0.0:
             return self.C0
+        if self._terms is None:
+            self._terms = self._expansion()
         c, s_ = math.cos(phi), math.sin(phi)
-        R = np.array([[c, -s_], [s_, c]])
-        n, p = self.C0.shape[0], self.pairs
-        out = np.empty_like(self.C0)
-        # rows: rod 1's 3 untouched, the pairs turned; the same for the columns
-        B = self.C0[3:, 3:].reshape(p, 2, p, 2)
-        out[3:, 3:] = np.einsum("ij,ajbk,lk->aibl", R, B, R).reshape(n - 3, n - 3)
-        out[:3, 3:] = np.einsum("raj,ij->rai", self.C0[:3, 3:].reshape(3, p, 2), R).reshape(3, n - 3)
-        out[3:, :3] = out[:3, 3:].T
-        out[:3, :3] = self.C0[:3, :3]
-        return out
+        M0, M1, M2, M3, M4, M5 = self._terms
+        return M0 + c * M1 + s_ * M2 + (c * c) * M3 + (s_ * s_) * M4 + (c * s_) * M5
 
     def install(self) -> None:
         """Set the matrix at the sag on the damper object."""
