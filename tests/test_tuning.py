@@ -132,13 +132,14 @@ def test_multi_start_never_returns_worse_than_its_best_start(paper_arm):
 
 from flexarm.analysis.frequency import loop_analysis  # noqa: E402
 from flexarm.experiments import run_case  # noqa: E402
-from flexarm.tuning.search import default_grid, refined_keys  # noqa: E402
+from flexarm.tuning.grids import default_grid  # noqa: E402
+from flexarm.tuning.search import refined_keys  # noqa: E402
 
 
 def _scales(arm=None):
     from flexarm.arm import default_arm
     from flexarm.experiments import Workspace
-    from flexarm.tuning.search import GridScales
+    from flexarm.tuning.grids import GridScales
 
     return GridScales.from_design(Workspace(arm or default_arm()).design_model())
 
@@ -199,7 +200,7 @@ def test_packaged_model_adrc_meets_the_issue_targets_over_the_whole_set(paper_ar
     the compiled loop, designed once on the nominal arm's equivalent model): adrc_tuned below 1 deg
     within 3 s at the nominal point and within 4 s at every point, feasible (gain window, 10 ms
     delay margin), and holding the pose under an unknown load (no static offset)."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
 
     spec, res = PACKAGED.spec("adrc_tuned"), PACKAGED.results["adrc_tuned"]
     ctx9 = build_context(paper_arm, duration=20.0, delay_margin=res["delay_margin_s"], design_fit=spec.design_fit)
@@ -317,7 +318,7 @@ def test_packaged_adrc_tuned_survives_a_5ms_sensor_delay(paper_arm, paper_ws):
 
 
 def test_damper_grid_and_refined_keys():
-    from flexarm.tuning.search import damper_grid
+    from flexarm.tuning.grids import damper_grid
 
     base = FlatADRCSpec(omega_o=12.0, omega_c=1.1, dt=0.001, order=4, flex_zeta=0.7, observer_flex_zeta=0.19,
                         design_fit="static-w1")
@@ -355,10 +356,10 @@ def test_lqg_tuned_is_designed_on_the_equivalent_model_not_the_test_arm(paper_ar
     assert grey.nx == 2 * paper_ws.fit.linear.n == 6
     assert ref.nx == 20
     # its model is the equivalent model's, exactly: the same discrete poles
-    from flexarm.controllers.lqg import _truncate
+    from flexarm.controllers.lqg_model import first_order_model
     from flexarm.linear import zoh
 
-    A, Bu, *_ = _truncate(paper_ws.fit.linear, None, None)
+    A, Bu, *_ = first_order_model(paper_ws.fit.linear, None, None)
     Phi, _ = zoh(A, Bu, 0.001)
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(grey.Phi)), np.sort_complex(np.linalg.eigvals(Phi)),
                                rtol=1e-10)
@@ -373,7 +374,7 @@ def _empty_gains_file(folder):
 
 
 def test_lqg_grid_and_refined_keys():
-    from flexarm.tuning.search import default_grid
+    from flexarm.tuning.grids import default_grid
 
     grid = default_grid("lqg", 0.001, scales=_scales())
     assert {type(c) for c in grid} == {LQGSpec}
@@ -500,7 +501,7 @@ def test_packaged_lqi_tuned_meets_the_targets_and_holds_F_under_a_tip_load(paper
     """The grey-box LQG with integral action on F: its result table re-measured over the set (the
     tuner's objective), the settling targets, F held at rest under an unknown 0.5 kg at the tip; and
     the 10 ms delay margin its record claims, which the verdict does not grant."""
-    from flexarm.analysis.frequency import load_offset
+    from flexarm.analysis.load_offset import load_offset
 
     from flexarm.analysis.verdict import loop_poles
 

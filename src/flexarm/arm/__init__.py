@@ -30,8 +30,10 @@ Variants are made with :func:`dataclasses.replace`, e.g.
 ``replace(arm, elevation=np.radians(45))`` or :meth:`ArmSpec.with_tip_mass`.
 
 The package's modules, one concept each: :mod:`~flexarm.arm.spec` (the frozen specs of the arm and
-its parts), :mod:`~flexarm.arm.drive` (the luffing drive and the chassis),
-:mod:`~flexarm.arm.schema` (the file's tables and keys: required or default, type and range),
+its parts), :mod:`~flexarm.arm.drive` (the luffing drive and the chassis), :mod:`~flexarm.arm.sensor_faults`
+(the injected sensor faults' spec),
+:mod:`~flexarm.arm.checks` (one value's checks), :mod:`~flexarm.arm.schema` (the file's tables and
+keys: required or default, type and range; the defaults are the specs'),
 :mod:`~flexarm.arm.plausible` (plausible ranges with the unit slips, the whole arm's checks, the
 drive's strength), :mod:`~flexarm.arm.derived` (the values derived from the arm itself),
 :mod:`~flexarm.arm.toml_input` (bounded reading of any TOML input), :mod:`~flexarm.arm.reading`
@@ -43,7 +45,7 @@ from __future__ import annotations
 
 from .derived import (ACTUATOR_LIMIT_FRACTION, CYLINDER_DAMPING_RATIO as CYLINDER_DAMPING_RATIO,
                       CYLINDER_FREQUENCY_MULTIPLE as CYLINDER_FREQUENCY_MULTIPLE,
-                      DEFAULT_MODAL_RATIO as DEFAULT_MODAL_RATIO, DERIVED_RULES as DERIVED_RULES,
+                      DERIVED_RULES as DERIVED_RULES,
                       first_frequency_estimate, holding_torque_estimate, rigid_holding_torque)
 from .drive import DRIVE_KEYS, DRIVE_TYPES, ChassisSpec, DriveSpec
 from .files import EXAMPLES, TEMPLATE_DERIVED as TEMPLATE_DERIVED, arm_template_text, default_arm_text, example_arm_text
@@ -53,7 +55,9 @@ from .plausible import (FIRST_FREQUENCY_HZ as FIRST_FREQUENCY_HZ, MAX_ROOT_TO_BE
 from .reading import default_arm, example_arm, load_arm, parse_arm
 from .schema import (DAMPING_MODELS, DRIVE_SCHEMA as DRIVE_SCHEMA, MAX_ELEMENTS, REQUIRED_TABLES as REQUIRED_TABLES,
                      SCHEMA as SCHEMA, SECTION_KEYS as SECTION_KEYS, Rule as Rule)
-from .spec import ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec, RootSpec, Section, SensorSpec
+from .sensor_faults import SensorFaultSpec
+from .spec import (DEFAULT_MODAL_RATIO as DEFAULT_MODAL_RATIO, ActuatorSpec, ArmSpec, BeamSpec, CylinderSpec, ImpactSpec,
+                   RootSpec, Section, SensorSpec)
 from .toml_input import MAX_DEPTH, MAX_FILE_BYTES, MAX_STRING, parse_toml, read_toml
 
 __all__ = [
@@ -64,6 +68,7 @@ __all__ = [
     "CylinderSpec",
     "ActuatorSpec",
     "SensorSpec",
+    "SensorFaultSpec",
     "ImpactSpec",
     "DriveSpec",
     "ChassisSpec",

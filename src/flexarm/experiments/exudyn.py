@@ -163,6 +163,3 @@ def cross_plant(linear: dict, exudyn: dict, bound_deg: float = 1.0) -> dict:
                              tip_settling_margins(re, (bound_deg,))[float(bound_deg)], _peak(rl), _peak(re),
                              bool(rl.diverged), bool(re.diverged))
     return out
-
-
-
