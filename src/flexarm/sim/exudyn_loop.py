@@ -216,15 +216,23 @@ class _DriveLoop:
     def __init__(self, element, dt: float, n: int, hold: bool):
         self.e, self.dt = element, float(dt)
         self.rows = np.full((n + 1, 6), np.nan)           # dF, s, s', psi, L', tau - tau_s
-        self.log = np.full((n + 1, 4), np.nan)
+        self.log = np.full((n + 1, 5), np.nan)
         spec = element.spec
         if element.cylinder:
+            from ..plant.drive_step import PAR
+
             lo, hi = spec.stroke
+            play = 0.0 if spec.hydraulic else float(spec.backlash)
+            gap0 = 0.0 if element.F_s >= 0.0 else play     # the flank the static thrust bears on
             self.par = np.array([element.F_i0, element.F_s, spec.nut_friction, lo - element.L_s, hi - element.L_s,
                                  0.0, 0.0, 0.0, 1.0, 2.0, 1.0 if hold else 0.0, spec.speed,
-                                 1.0 if spec.hydraulic else 0.0, spec.force_limit, spec.deadband])
+                                 1.0 if spec.hydraulic else 0.0, spec.force_limit, spec.deadband,
+                                 spec.pull_force_limit, spec.retract_speed_ratio, play,
+                                 spec.nut_mass * spec.speed / element.F_i0, self.dt, 0.0, 0.0,
+                                 gap0, 0.0, -gap0, 0.0])
+            assert len(self.par) == len(PAR)
         self.z = np.ones(1)
-        self.g = np.zeros(1)
+        self.g = np.zeros(2)
 
     def step(self, k: int, u: float) -> float:
         """The plant input held from sample ``k``: ``u_p`` for a cylinder, the limited torque otherwise."""
@@ -238,12 +246,13 @@ class _DriveLoop:
                 self.rows[k, 5] = u
             return u
         if not e.has_nut:                  # the motor-locked arm: the nut held by construction
-            self.log[k] = (0.0, 0.0, 0.0, 1.0)
+            self.log[k] = (0.0, 0.0, 0.0, 1.0, 0.0)
             return 0.0
-        dF, s, s_t = row[0], row[1], row[2]
+        dF, s, s_t, L_t = row[0], row[1], row[2], row[4]
         a, b = e.prediction(dF, s_t, self.dt)
-        self.par[5] = b
-        self.g[0] = a
+        a_F, b_F = e.force_prediction(dF, s_t, L_t, a, b, self.dt)
+        self.par[5], self.par[20] = b, b_F
+        self.g[0], self.g[1] = a, a_F
         return float(drive_step(u, self.z, 0.0, np.array([dF, s, s_t]), self.par, self.g, self.log[k]))
 
     def finish(self, k_end: int) -> None:
@@ -264,6 +273,8 @@ class _DriveLoop:
         else:
             out.update(duty=self.log[:, 0].copy(), screw_friction=self.log[:, 1].copy(),
                        current=self.log[:, 2] * spec.stall_current, nut_stuck=self.log[:, 3].copy())
+            if spec.backlash > 0.0:
+                out["backlash_gap"] = self.log[:, 4].copy()
         return out
 
 

@@ -220,3 +220,11 @@ class DriveElement:
         e = math.exp(-c * dt / m)
         held = dF - self.c_a * s_t                  # the part of dF that does not follow the nut's speed
         return s_t * e - (1.0 - e) * held / c, (1.0 - e) * self.F_i0 / c
+
+    def force_prediction(self, dF: float, s_t: float, L_t: float, a: float, b: float, dt: float) -> tuple[float, float]:
+        """``(a_F, b_F)`` of the axial force's deviation one sample ``dt`` [s] ahead, ``dF = a_F + b_F u_p``,
+        given the nut speed's prediction ``a + b u_p`` (:meth:`prediction`): the nut's travel at the
+        mean of its two speeds, the cylinder's length at its present speed ``L_t`` [m/s] (what the
+        step's backlash needs to know when a flank would pull)."""
+        k, c = self.k_a, self.c_a
+        return (dF + k * dt * (0.5 * (s_t + a) - L_t) + c * (a - s_t), b * (0.5 * k * dt + c))
