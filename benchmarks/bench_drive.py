@@ -62,8 +62,9 @@ def rocking_hz(locked) -> float:
 
 
 def settle(ws, case, design=None):
-    m = run_metrics(run_case(ws, case, DURATION, **({} if design is None else {"design": design})))
-    return m.settle_1deg_s if m.stable else math.inf
+    """Time below 1 deg [s] (inf: not within the run, or diverged)."""
+    r = run_case(ws, case, DURATION, **({} if design is None else {"design": design}))
+    return math.inf if r.diverged else run_metrics(r).settle_1deg_s
 
 
 def nine(arm, case, gains=None):

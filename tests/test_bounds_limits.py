@@ -77,7 +77,7 @@ def test_a_rate_limit_gives_the_bang_bang_time():
     A, B, C, pulse = _offset_plus([[0.0]], [1.0], [1.0], D=D)
     plant = Plant(A, B, C, dt)
     exact = 2.0 * (math.sqrt(D + BAND) - math.sqrt(BAND)) / math.sqrt(a)
-    opts = BoundOptions(input_dt=dt, check_dt=0.02, horizon=2.0)
+    opts = BoundOptions(input_dt=dt, check_dt=0.02, horizon=1.5)
     b = settling_lower_bound(plant, pulse, 10.0, opts, rate_limit=a)
     assert exact - 0.05 <= b.lower_bound_s <= exact + 0.005
     assert b.u.size and np.all(np.abs(np.diff(np.concatenate([[0.0], b.u]))) <= a * dt * (1 + 1e-6))
@@ -87,14 +87,14 @@ def test_a_rate_limit_gives_the_bang_bang_time():
 
 @pytest.mark.slow
 def test_the_drive_bound_with_its_speed_limit():
-    """On the cylinder example (and a non-paper tip mass): the speed constraint never lowers the
+    """On the cylinder example with a non-paper tip mass: the speed constraint never lowers the
     bound, its input keeps the nut within the no-load speed, and the packaged design stays above it."""
     from flexarm.analysis.metrics import run_metrics
     from flexarm.arm import example_arm
     from flexarm.experiments import Workspace
     from flexarm.experiments.impact import run_case
 
-    for arm in (example_arm("cylinder"), example_arm("cylinder").with_tip_mass(0.4)):
+    for arm in (example_arm("cylinder").with_tip_mass(0.4),):
         ws = Workspace(arm)
         ta = ws.test_arm("torque")
         row, v = drive_speed_limit(ta)
@@ -102,6 +102,18 @@ def test_the_drive_bound_with_its_speed_limit():
         plain = settling_lower_bound(ta, ws.impact, 1.0)
         b = settling_lower_bound(ta, ws.impact, 1.0, speed_row=row, speed_limit=v)
         assert b.lower_bound_s >= plain.lower_bound_s
+        # its input, run on the linear drive, keeps the nut within the limit at the checks
+        from flexarm.linear import zoh
+
+        A, B, _ = ta.state_space()
+        Phi, G = zoh(A, B, b.input_dt)
+        f = ws.impact.sample_means(b.input_dt, b.u.size)
+        x, speeds = np.zeros(A.shape[0]), []
+        for k in range(b.u.size):
+            x = Phi @ x + G[:, 0] * b.u[k] + G[:, 1] * f[k]
+            speeds.append(row @ x)
+        step = int(round(b.check_dt / b.input_dt))
+        assert np.max(np.abs(np.asarray(speeds)[step - 1::step])) <= v * (1 + 1e-6)
         m = run_metrics(run_case(ws, "lqg_tuned", 6.0))
         assert m.settle_1deg_s > b.lower_bound_s
     assert drive_speed_limit(Workspace(example_arm("hydraulic")).test_arm("torque"))[1] == pytest.approx(

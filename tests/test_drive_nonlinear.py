@@ -85,7 +85,7 @@ def test_the_motor_runs_free_across_the_play_on_its_own_line(loose):
         while k + 1 < len(gap) and inside[k + 1]:
             h = r.dt / 50
             travel = 0.0
-            f = lambda v: F0 * (duty[k] - v / v0) / m  # noqa: E731
+            f = lambda v, d=duty[k]: F0 * (d - v / v0) / m  # noqa: E731
             for _ in range(50):
                 k1 = f(v); k2 = f(v + h / 2 * k1); k3 = f(v + h / 2 * k2); k4 = f(v + h * k3)  # noqa: E702
                 v_new = v + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
