@@ -18,8 +18,10 @@ to the torque-driven test arm (:func:`drive_test_arm`):
 
 The input ``u`` of the resulting linear model is the duty, relative to the duty that would hold
 the arm without screw friction; the loop's drive step (:mod:`flexarm.plant.drive_step`) adds the
-screw's Coulomb friction (self-locking), the duty limit and the stroke ends per sample, and feeds
-the model ``u = d + (w - F_s) / F_i0`` (``w`` the friction and end-stop force on the nut).  With
+screw's Coulomb friction (self-locking), the duty limit, the backlash (a dead zone between the
+motor's nut and the axial spring, with its own state), the valve's deadband and per-direction flow
+law (unequal piston areas) and the stroke ends per sample, and feeds the model
+``u = d + (w - F_s) / F_i0`` (``w`` the friction and end-stop force on the nut).  With
 the nut locked (``s = 0``) the cylinder is a spring ``k_a r^2 - F_s r'`` and damper ``c_a r^2``
 about O, between rod 1 and the chassis: the motor-locked test arm, ``u`` an extra torque.
 
