@@ -370,12 +370,14 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
 @dataclass(frozen=True, kw_only=True)
 class LQRSpec(_LQGWeightFields, ControllerSpec):
     """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
-    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg.MeasurementModel`).
+    also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg_model.MeasurementModel`).
     With ``design_tip_mass`` the model (and its sensors) is the test arm's with that tip mass: one
     controller designed inside the robustness set, for the arm at whatever it carries."""
 
     design_tip_mass: float | None = _param(None, unit="kg", low=0.0,
                                            doc="tip mass of the test arm the design is made on (default: the arm's)")
+    q_root: float | None = _param(None, low=0.0, unit="1/rad^2",
+                                  doc="LQR weight on the root angle (the tip angle's is 1; default 0)")
 
     def design(self, context):
         from .lqg import design_lqg
