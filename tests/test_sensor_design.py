@@ -16,7 +16,7 @@ from flexarm.controllers.specs import LQRSpec
 from flexarm.plant.sensors import arm_with_sensors
 from flexarm.tuning.objective import build_context, evaluate
 from flexarm.tuning.points import default_set
-from flexarm.tuning.search import default_grid, GridScales
+from flexarm.tuning.grids import GridScales, default_grid
 
 #: The issue's targets with the dynamic preset [s]: nominal point, and the worst of the nine.
 NOMINAL_TARGET, WORST_TARGET = 3.5, 5.0
