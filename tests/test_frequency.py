@@ -141,7 +141,7 @@ def test_cli_design_json_and_figures(paper_ws, tmp_path, capsys):
     assert main(["design", "--json"]) == 0
     every = json.loads(capsys.readouterr().out)
     cases = [c for c in paper_ws.cases() if c != "free"]
-    assert sorted(every["closed_loop"]) == sorted(cases) and len(cases) == 10  # with lqr_sensed
+    assert sorted(every["closed_loop"]) == sorted(cases) and len(cases) == 11  # with lqr_sensed, lqr_tuned
     assert every["closed_loop"]["adrc_tuned"]["stable"] and every["specs"]["adrc_tuned"]["type"] == "ModelADRCSpec"
     out = tmp_path / "figs"
     assert main(["design", "--json", "--out", str(out), "--controller", "adrc_paper", "pid_paper", "pid_tuned"]) == 0

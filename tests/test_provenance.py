@@ -47,18 +47,18 @@ def test_packaged_tables_record_the_paper_arm_and_no_machine_path():
 
     g = load_gains()
     h = physical_hash(default_arm())
-    sensed = arm_with_sensors(default_arm(), "dynamic")     # lqr_sensed: tuned with the dynamic inclinometers
+    sensed = arm_with_sensors(default_arm(), "dynamic")     # lqr_tuned: tuned with the dynamic inclinometers
     for case in g.specs:
         p = g.provenance(case)
-        arm = sensed if case == "lqr_sensed" else default_arm()
+        arm = sensed if case == "lqr_tuned" else default_arm()
         assert p.arm == "<built-in paper arm>" and p.arm_hash == physical_hash(arm) and p.matches(arm), case
         assert p.produced_by
-    assert physical_hash(sensed) != h and "--sensors dynamic" in g.provenance("lqr_sensed").produced_by
+    assert physical_hash(sensed) != h and "--sensors dynamic" in g.provenance("lqr_tuned").produced_by
     text = default_gains_path().read_text()
     assert not re.search(r"""(^|[\s"'=])(/|[A-Za-z]:\\)[^\s"]""", text, re.M), "an absolute path in the packaged file"
     assert set(g.tuned_elsewhere(load_arm(BOOM))) == set(g.specs)
-    assert set(g.tuned_elsewhere(default_arm())) == {"lqr_sensed"}
-    assert g.tuned_elsewhere(sensed) == {n: g.provenance(n) for n in g.specs if n != "lqr_sensed"}
+    assert set(g.tuned_elsewhere(default_arm())) == {"lqr_tuned"}
+    assert g.tuned_elsewhere(sensed) == {n: g.provenance(n) for n in g.specs if n != "lqr_tuned"}
 
 
 def test_a_bad_arm_hash_is_refused_naming_the_field():

@@ -49,11 +49,7 @@ def test_the_command_line_reads_the_registry():
 
 
 def test_the_gains_file_holds_a_table_for_each_case_that_takes_one():
-    needed = {n for n, c in CASES.items() if c.tables and c.builtin is None}
-    # every case that needs a table has one; a case with a built-in spec may have a tuned one too
-    # (lqr_sensed: tuned with the dynamic inclinometers)
-    assert needed <= set(PACKAGED.specs) <= {n for n, c in CASES.items() if c.tables}
-    assert set(PACKAGED.specs) - needed == {"lqr_sensed"}
+    assert set(PACKAGED.specs) == {n for n, c in CASES.items() if c.tables and c.builtin is None}
     for name, spec in PACKAGED.specs.items():
         assert table_spec(name, spec.to_table()) == spec
     with pytest.raises(ConfigError, match="case lqr takes|no table"):

@@ -1,4 +1,4 @@
-"""The packaged sensor-aware design (case ``lqr_sensed``) with the dynamic-inclinometer preset.
+"""The packaged sensor-aware design (case ``lqr_tuned``) with the dynamic-inclinometer preset.
 
 Its gains table was written by ``flexarm tune --controller lqr --sensors dynamic`` (its provenance
 records the command); these tests re-measure it at the nine operating points, as the tuner judges
@@ -25,9 +25,9 @@ NOMINAL_TARGET, WORST_TARGET = 3.5, 5.0
 @pytest.fixture(scope="module")
 def table():
     gains = load_gains(None)
-    spec = gains.spec("lqr_sensed")
+    spec = gains.spec("lqr_tuned")
     assert isinstance(spec, LQRSpec)
-    return spec, gains.results["lqr_sensed"]
+    return spec, gains.results["lqr_tuned"]
 
 
 def test_the_table_records_where_it_comes_from(table):

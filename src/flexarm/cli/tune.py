@@ -7,7 +7,7 @@ state, ``lqi`` the same with integral action on the flat output F; all are desig
 equivalent model like the flat-output ADRC (``--design-tip-mass``: of the arm with that tip mass).
 ``lqr`` is the sensor-aware LQG on the nominal test arm's own model (:class:`~flexarm.controllers.specs.LQRSpec`):
 its observer models the arm's ``[sensors]`` (``--sensors dynamic``: the filters, the fusion, the
-latency), and it writes the case ``lqr_sensed``.
+latency), and it writes the case ``lqr_tuned``.
 
 Designs once on the nominal arm, tests at every operating point of the robustness set
 (elevation x tip mass), minimises the worst time to stay below 1 deg after the impact, subject to
@@ -57,7 +57,7 @@ def register(sub) -> None:
                    help="what to tune (default adrc); lqg = LQG from the three angles on the equivalent model; "
                         "lqi = the same with integral action on the flat output F (holds F under any load); "
                         "lqr = the LQG on the test arm's model whose observer models the arm's sensors (with "
-                        "--sensors dynamic: the case lqr_sensed; --design-tip-mass designs it on the arm carrying it)")
+                        "--sensors dynamic: the case lqr_tuned; --design-tip-mass designs it on the arm carrying it)")
     p.add_argument("--nominal-weight", type=float, default=1.0, metavar="W",
                    help="minimise max(worst, W x nominal point's time): W = 4/3 for targets of 3 s nominal and "
                         "4 s worst (default 1: the worst case alone)")

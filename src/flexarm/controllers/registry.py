@@ -82,8 +82,9 @@ CASES: dict[str, Case] = {c.name: c for c in (
     Case("lqr", "the reference: LQG on the test arm's own model (full knowledge)", builtin=LQRSpec,
          tables=(LQRSpec,)),
     Case("lqr_sensed", "the reference for real inclinometers: the sensors' filters and latency in its "
-         "observer; weights from the gains file (flexarm tune --controller lqr --sensors dynamic), else a slower "
-         "observer (sigma_y 0.03 rad)", builtin=_sensed_lqr, tables=(LQRSpec,), search="lqr"),
+         "observer, a slower observer (sigma_y 0.03 rad)", builtin=_sensed_lqr, tables=(LQRSpec,)),
+    Case("lqr_tuned", "the sensor-aware LQG (as lqr_sensed) tuned over the operating points with the arm's "
+         "sensors (flexarm tune --controller lqr --sensors dynamic)", tables=(LQRSpec,), search="lqr"),
 )}
 
 #: Short names the command line also accepts.
@@ -138,13 +139,8 @@ def table_spec(name: str, table: Any, where: Callable[[str], str] | None = None)
 
 
 def search_case(search: str, case: str | None = None) -> str:
-    """The case a search writes: ``case`` checked against the registry, default ``<search>_tuned`` (or,
-    when there is no such case, the one case the search writes: ``lqr_sensed`` for ``lqr``)."""
-    if case is None:
-        own = [n for n, c in CASES.items() if c.search == search]
-        name = f"{search}_tuned" if f"{search}_tuned" in CASES or not own else own[0]
-    else:
-        name = case
+    """The case a search writes: ``case`` checked against the registry, default ``<search>_tuned``."""
+    name = f"{search}_tuned" if case is None else case
     entry = resolve_case(name, "--case")
     if entry.search != search:
         fits = [n for n, c in CASES.items() if c.search == search]

@@ -126,7 +126,7 @@ def default_grid(kind: str, dt: float, orders=DEFAULT_ADRC_ORDERS, structure: st
       ``sigma_w = G x (0.01 .. 1)`` (5); the model-based ADRC's ``sigma_d = G x (1e-4, 3e-4, 1e-3)``;
       ``lqi``: ``r = (0.001, 0.003, 0.01) / G^2``, ``q_int = w_g^2 x (0.6, 3, 12)``.
     - ``lqr`` (the LQG on the nominal test arm's model whose observer models the arm's sensors,
-      :class:`~flexarm.controllers.specs.LQRSpec`, case ``lqr_sensed``): about the reference's weights,
+      :class:`~flexarm.controllers.specs.LQRSpec`, case ``lqr_tuned``): about the reference's weights,
       ``r = (0.006, 0.012) / G^2``, ``q_rate = 1.7e-5 / w_g^2``, ``sigma_w = G x (0.08, 0.15)``,
       ``sigma_y = (0.024, 0.04) rad`` (with real sensors the readings' noise is set by the model's
       errors, not by the datasheet), an input-disturbance state (the model-based ADRC's extended
