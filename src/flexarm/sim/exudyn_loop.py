@@ -216,13 +216,17 @@ class _DriveLoop:
     def __init__(self, element, dt: float, n: int, hold: bool):
         self.e, self.dt = element, float(dt)
         self.rows = np.full((n + 1, 6), np.nan)           # dF, s, s', psi, L', tau - tau_s
-        self.log = np.full((n + 1, 4), np.nan)
+        self.log = np.full((n + 1, 5), np.nan)
         spec = element.spec
         if element.cylinder:
             lo, hi = spec.stroke
             self.par = np.array([element.F_i0, element.F_s, spec.nut_friction, lo - element.L_s, hi - element.L_s,
                                  0.0, 0.0, 0.0, 1.0, 2.0, 1.0 if hold else 0.0, spec.speed,
-                                 1.0 if spec.hydraulic else 0.0, spec.force_limit, spec.deadband])
+                                 1.0 if spec.hydraulic else 0.0, spec.force_limit, spec.deadband,
+                                 # the valve's pull limit and retract ratio; no backlash on this plant
+                                 # (play 0: the step's backlash slots stay unused)
+                                 spec.pull_force_limit, spec.retract_speed_ratio, 0.0, 1.0, self.dt, 1.0, 0.0,
+                                 0.0, 0.0, 0.0, 0.0])
         self.z = np.ones(1)
         self.g = np.zeros(1)
 
@@ -237,7 +241,7 @@ class _DriveLoop:
             self.rows[k, 5] = u
             return u
         if not e.has_nut:                  # the motor-locked arm: the nut held by construction
-            self.log[k] = (0.0, 0.0, 0.0, 1.0)
+            self.log[k] = (0.0, 0.0, 0.0, 1.0, 0.0)
             return 0.0
         dF, s, s_t = row[0], row[1], row[2]
         a, b = e.prediction(dF, s_t, self.dt)
