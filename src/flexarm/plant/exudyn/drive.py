@@ -190,7 +190,8 @@ class DriveElement:
     def read(self) -> tuple[float, float, float, float, float, float]:
         """``(dF, s, s', psi, L', tau - tau_s)``: the axial force's deviation [N], the nut travel [m] and
         speed [m/s], the chassis angle [rad], the cylinder's speed [m/s] and the drive's torque on rod 1
-        minus the holding torque [N m], current state."""
+        minus the holding torque [N m] (the torque source: NaN, or with the motor locked ``arm.cylinder``'s
+        torque between rod 1 and the chassis), current state."""
         mbs = self.system.mbs
         sd = mbs.systemData
         q, q_t = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()
@@ -200,7 +201,10 @@ class DriveElement:
         psi = float(q[i0]) if self.has_psi else 0.0
         psi_t = float(q_t[i0]) if self.has_psi else 0.0
         if not self.cylinder:
-            return 0.0, 0.0, 0.0, psi, 0.0, math.nan
+            if not self.torque_locked:
+                return 0.0, 0.0, 0.0, psi, 0.0, math.nan
+            cyl = self.system.arm.cylinder
+            return 0.0, 0.0, 0.0, psi, 0.0, -cyl.stiffness * (dth - psi) - cyl.damping * (dth_t - psi_t)
         j = i0 + int(self.has_psi)
         s = float(q[j]) if self.has_nut else 0.0
         s_t = float(q_t[j]) if self.has_nut else 0.0
@@ -216,3 +220,11 @@ class DriveElement:
         e = math.exp(-c * dt / m)
         held = dF - self.c_a * s_t                  # the part of dF that does not follow the nut's speed
         return s_t * e - (1.0 - e) * held / c, (1.0 - e) * self.F_i0 / c
+
+    def force_prediction(self, dF: float, s_t: float, L_t: float, a: float, b: float, dt: float) -> tuple[float, float]:
+        """``(a_F, b_F)`` of the axial force's deviation one sample ``dt`` [s] ahead, ``dF = a_F + b_F u_p``,
+        given the nut speed's prediction ``a + b u_p`` (:meth:`prediction`): the nut's travel at the
+        mean of its two speeds, the cylinder's length at its present speed ``L_t`` [m/s] (what the
+        step's backlash needs to know when a flank would pull)."""
+        k, c = self.k_a, self.c_a
+        return (dF + k * dt * (0.5 * (s_t + a) - L_t) + c * (a - s_t), b * (0.5 * k * dt + c))
