@@ -2,7 +2,8 @@
 
 Every error a user can cause names the field, the value and what was expected,
 in one line (a long value is cut, :data:`MAX_SHOWN`).  The CLI prints ``str(error)`` and exits with
-status 2; the other statuses are in :data:`flexarm.cli.EXIT_CODES`.
+status 2; the other statuses are in :data:`flexarm.cli.EXIT_CODES`.  Every error pickles (a
+worker process of ``tune`` sends it back to the parent unchanged).
 """
 
 from __future__ import annotations
@@ -31,6 +32,11 @@ class ConfigError(FlexArmError, ValueError):
         self.expected = expected
         super().__init__(f"{field} = {_show(value)}: expected {expected}")
 
+    def __reduce__(self):
+        # Rebuild from the three fields (the default reduce passes only the message, which the
+        # three-argument ``__init__`` cannot take), so a worker process can send the error back.
+        return (type(self), (self.field, _picklable(self.value), self.expected))
+
 
 class InputTypeError(FlexArmError, TypeError):
     """A value of the wrong *type* handed to a library call (a string, a dict, a complex number or
@@ -41,6 +47,11 @@ class InputTypeError(FlexArmError, TypeError):
         self.value = value
         self.expected = expected
         super().__init__(f"{field} = {_show(value)}: expected {expected}")
+
+    def __reduce__(self):
+        # Rebuild from the three fields (the default reduce passes only the message, which the
+        # three-argument ``__init__`` cannot take), so a worker process can send the error back.
+        return (type(self), (self.field, _picklable(self.value), self.expected))
 
 
 def _show(value: object) -> str:
@@ -60,6 +71,24 @@ def _show(value: object) -> str:
     if len(shown) > MAX_SHOWN:
         shown = f"{shown[:MAX_SHOWN // 2]}...{shown[-MAX_SHOWN // 4:]} ({len(shown)} characters)"
     return shown
+
+
+def _picklable(value: object) -> object:
+    """*value* itself if it pickles, else the text the message shows (a lambda, an open file)."""
+    import pickle
+
+    try:
+        pickle.dumps(value)
+    except Exception:  # noqa: BLE001 - any failure to pickle
+        return _Shown(_show(value))
+    return value
+
+
+class _Shown(str):
+    """A value already in shown form: :func:`_show` prints it as is, not quoted again."""
+
+    def __repr__(self) -> str:
+        return str(self)
 
 
 #: The longest value an error message shows [characters]; a longer one is cut.
