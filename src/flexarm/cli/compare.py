@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     from ._cases import workspace_from_args
     from ._common import end_progress, jsonable, output_dir, progress
     from ._cases import tuned_for, tuned_label, warn_tuned_elsewhere
-    from .simulate import METRIC_COLUMNS, case_row, verdict_keys
+    from .simulate import case_row, command_unit, metric_headers, verdict_keys
 
     ws = workspace_from_args(args)
     warn_tuned_elsewhere("compare", ws, ws.cases())
@@ -203,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
         table([case_row(tuned_label(ws, name), metrics[name]) + [_offset_cell(metrics[name]["tip_offset_per_load_step_deg"]),
                                                  _offset_cell(metrics[name]["tip_offset_tip_load_deg"])]
                for name in cases],
-              ["case"] + [h for _, h in METRIC_COLUMNS]
+              ["case"] + metric_headers(command_unit(ws.arm, [results[n].root for n in cases]))
               + [f"tip offset, {res.load_step:g} N m at root [deg]", f"tip offset, {res.tip_load:g} kg at tip [deg]"]),
         ("lower bound: not computed (--no-bound)" if bound is None else
          "lower bound (actuator limit" + (f" and nut speed within {bound['speed_limit'] * 1e3:.3g} mm/s"

@@ -31,6 +31,21 @@ METRIC_COLUMNS = [("verdict", "verdict"), ("peak_tip_deg", "peak tip [deg]"), ("
                   ("root_excursion_deg", "root excursion [deg]")]
 
 
+def command_unit(arm, roots=()) -> str:
+    """The unit of the command ``u``: ``N m`` (a torque at O), ``duty`` (an electric cylinder's motor)
+    or ``opening`` (a hydraulic cylinder's valve); a run whose root is not the drive (a cylinder with
+    its nut locked, ``roots`` the runs' :attr:`SimulationResult.root`) commands a torque."""
+    drive = arm.drive
+    if not drive.is_cylinder or (roots and all(r != "drive" for r in roots)):
+        return "N m"
+    return "opening" if drive.hydraulic else "duty"
+
+
+def metric_headers(unit: str = "N m") -> list:
+    """The headers of :data:`METRIC_COLUMNS`, the command's in ``unit`` (:func:`command_unit`)."""
+    return [h.replace("[N m]", f"[{unit}]") for _, h in METRIC_COLUMNS]
+
+
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="one impact run on the high-fidelity arm (any case of the registry)")
     add_arm_argument(p)
@@ -151,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
         f"impact: {imp['peak_force']:.4g} N half sine, {imp['duration'] * 1e3:g} ms at {imp['position']:.3g} m "
         f"from O' (impulse {imp['impulse']:.4g} N s)",
         "",
-        table([case_row(label, metrics)], ["case"] + [h for _, h in METRIC_COLUMNS]),
+        table([case_row(label, metrics)], ["case"] + metric_headers(command_unit(ws.arm, [result.root]))),
     ]
     faults = result.info.get("sensor_faults") or {}
     if faults.get("injected", "none") != "none" or faults.get("faulty_samples"):

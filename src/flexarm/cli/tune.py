@@ -226,6 +226,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
+    from .simulate import command_unit
     # the equivalent fit a grey-box design was made on (the lqr family is designed on the test arm)
     spec = best.spec.replace(design_fit=objective.design_fit) if hasattr(best.spec, "design_fit") else best.spec
     params = spec.to_table()
@@ -290,7 +291,7 @@ def run(args: argparse.Namespace) -> int:
         + ("" if args.delay_margin > 0 else " (disabled)"),
         table(rows, ["point", "verdict", "gain window", "< 3 deg [s]", "< 1 deg [s]",
                      f"< 1 deg, {args.delay_margin * 1e3:g} ms delay [s]", "peak tip [deg]",
-                     "peak u [N m]", "at limit [-]"]),
+                     f"peak u [{command_unit(arm)}]", "at limit [-]"]),
     ]
     if check is not None:
         def cell(m):
