@@ -17,11 +17,14 @@ from .errors import ConfigError
 __all__ = ["settling_time"]
 
 
-def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float) -> float:
+def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float, hold_fraction: float = 0.0) -> float:
     """Time [s] after which ``|deviation| < bound`` for good; ``inf`` if it never settles.
 
     The returned time is the first sample after the last one at or beyond ``bound``
-    (``t[0]`` when none is); a NaN (diverged) sample counts as beyond.
+    (``t[0]`` when none is); a NaN (diverged) sample counts as beyond.  With ``hold_fraction > 0``
+    the signal must also stay inside the band for at least that share of the record at its end
+    (``t[-1] - t_s >= hold_fraction (t[-1] - t[0])``), else it has not settled (``inf``): a record
+    that only just re-entered the band at its end says nothing about staying there.
 
     Parameters
     ----------
@@ -31,6 +34,8 @@ def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float) -> float:
         The signal at ``t``, ``(P,)``, in the unit of ``bound``.
     bound : float
         > 0.
+    hold_fraction : float
+        In ``[0, 1)``: the share of the record the signal must end inside the band [-] (default 0).
     """
     t = np.asarray(t, dtype=float)
     d = np.abs(np.asarray(deviation, dtype=float))
@@ -38,9 +43,14 @@ def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float) -> float:
         raise ConfigError("deviation", d.shape, f"the shape of t {t.shape}")
     if not bound > 0.0:
         raise ConfigError("bound", bound, "a bound > 0")
+    if not 0.0 <= hold_fraction < 1.0:
+        raise ConfigError("hold_fraction", hold_fraction, "a share in [0, 1)")
     beyond = np.nonzero(~(d < bound))[0]
     if len(beyond) == 0:
         return float(t[0])
     if beyond[-1] == len(t) - 1:
         return math.inf
-    return float(t[beyond[-1] + 1])
+    ts = float(t[beyond[-1] + 1])
+    if hold_fraction > 0.0 and t[-1] - ts < hold_fraction * (t[-1] - t[0]):
+        return math.inf
+    return ts

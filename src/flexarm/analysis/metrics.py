@@ -4,7 +4,8 @@ All on the tip-angle deviation ``dtheta_tip`` from the static state, in degrees 
 
 - ``peak_tip_deg``: ``max |dtheta_tip|``;
 - ``settle_3deg_s`` / ``settle_1deg_s``: the time after which ``|dtheta_tip|`` stays below 3 / 1 deg
-  (:func:`flexarm.signals.settling_time`; ``inf`` when it is still beyond at the end, or the run
+  (:func:`flexarm.signals.settling_time`; ``inf`` when it is still beyond at the end, when it has
+  been inside the band for less than :data:`HOLD_FRACTION` (5 %) of the run at its end, or the run
   diverged);
 - ``peak_command`` / ``rms_command``: of the controller's limited command ``u`` [N m];
 - ``saturated_fraction``: share of samples with ``|u|`` at the limit;
@@ -27,7 +28,11 @@ import numpy as np
 
 from ..signals import settling_time
 
-__all__ = ["RunMetrics", "settling_time", "run_metrics", "sensor_error_deg"]
+__all__ = ["RunMetrics", "settling_time", "run_metrics", "sensor_error_deg", "HOLD_FRACTION"]
+
+#: Share of the run the tip must stay inside a band at the end for the run to have settled into it [-]
+#: (a run that re-enters the band just before its end is "not settled", on every plant).
+HOLD_FRACTION = 0.05
 
 
 @dataclass(frozen=True)
@@ -83,8 +88,8 @@ def run_metrics(result) -> RunMetrics:
         diverged=bool(result.diverged),
         diverged_time_s=float(result.diverged_time),
         peak_tip_deg=float(np.nanmax(np.abs(tip_deg))) if np.any(ok) else math.nan,
-        settle_3deg_s=settling_time(t, tip_deg, 3.0),
-        settle_1deg_s=settling_time(t, tip_deg, 1.0),
+        settle_3deg_s=settling_time(t, tip_deg, 3.0, HOLD_FRACTION),
+        settle_1deg_s=settling_time(t, tip_deg, 1.0, HOLD_FRACTION),
         peak_command=float(np.max(np.abs(finite_u))) if len(finite_u) else math.nan,
         rms_command=float(np.sqrt(np.mean(finite_u**2))) if len(finite_u) else math.nan,
         saturated_fraction=saturated,

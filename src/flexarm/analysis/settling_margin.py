@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from .metrics import settling_time
+from .metrics import HOLD_FRACTION, settling_time
 
 __all__ = ["SettlingMargin", "settling_margin", "tip_settling_margins"]
 
@@ -38,7 +38,8 @@ class SettlingMargin:
     bound : float
         In the unit of the deviation.
     settle_time : float
-        ``inf`` when the signal is beyond the bound at the end.
+        ``inf`` when the signal is beyond the bound at the end or has been inside it for less than
+        :data:`flexarm.analysis.metrics.HOLD_FRACTION` of the record at its end (the run metrics' rule).
     last_peak_ratio : float
         NaN when the signal never reached the bound.
     after_ratio : float
@@ -81,10 +82,17 @@ def settling_margin(t, deviation, bound: float) -> SettlingMargin:
     """
     t = np.asarray(t, dtype=float)
     d = np.abs(np.asarray(deviation, dtype=float))
-    ts = settling_time(t, d, bound)                  # validates shapes and bound
+    ts = settling_time(t, d, bound, HOLD_FRACTION)   # validates shapes and bound
     d = np.where(np.isfinite(d), d, np.inf)
     beyond = np.nonzero(d >= bound)[0]
     if math.isinf(ts):
+        # beyond the band at the end, or back inside for less than HOLD_FRACTION of the run: the ratio
+        # is that of the last excursion (of the last sample when it is still beyond)
+        if len(beyond) and beyond[-1] < len(d) - 1:
+            last, start = beyond[-1], beyond[-1]
+            while start > 0 and d[start - 1] >= bound:
+                start -= 1
+            return SettlingMargin(bound, ts, float(np.max(d[start:last + 1]) / bound), math.nan, math.inf)
         return SettlingMargin(bound, ts, float(d[-1] / bound), math.nan, math.inf)
     if len(beyond) == 0:
         return SettlingMargin(bound, ts, math.nan, float(np.max(d) / bound) if len(d) else math.nan, float(t[0]))

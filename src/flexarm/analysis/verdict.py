@@ -38,7 +38,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .metrics import RunMetrics, run_metrics
+from .metrics import HOLD_FRACTION, RunMetrics, run_metrics, settling_time
 
 __all__ = ["Verdict", "run_verdict", "loop_poles", "OUTCOMES", "FAILED", "LIMIT_FRACTION", "HOLD_FRACTION",
            "GROWTH_TOLERANCE", "SETTLE_BOUND_DEG"]
@@ -49,8 +49,6 @@ OUTCOMES = ("settled", "not settled within the run", "limit cycle", "diverged")
 FAILED = ("limit cycle", "diverged")
 #: Share of the tail's samples at the limit from which a bounded run is a limit cycle [-].
 LIMIT_FRACTION = 0.25
-#: Share of the run the tip must stay below the bound at the end to be settled [-].
-HOLD_FRACTION = 0.05
 #: Growth rate ``ln|z| / dt`` above which a closed-loop pole is unstable [1/s].
 GROWTH_TOLERANCE = 1e-4
 #: The settling bound of the verdict [deg] (the tighter of the two the metrics report).
@@ -200,8 +198,10 @@ def run_verdict(result, poles: np.ndarray | None = None, metrics: RunMetrics | N
     settle = m.settle_1deg_s
     if math.isfinite(settle) and t[-1] - settle >= HOLD_FRACTION * span:
         return Verdict("settled", f"below {SETTLE_BOUND_DEG:g} deg at the tip from {settle:.3f} s on", frac, growth)
-    if math.isfinite(settle):
-        why = (f"below {SETTLE_BOUND_DEG:g} deg only from {settle:.3f} s, less than {100 * HOLD_FRACTION:g} % of the "
+    entered = settle if math.isfinite(settle) else settling_time(t, np.degrees(result["dtheta_tip"]),
+                                                                  SETTLE_BOUND_DEG)
+    if math.isfinite(entered):
+        why = (f"below {SETTLE_BOUND_DEG:g} deg only from {entered:.3f} s, less than {100 * HOLD_FRACTION:g} % of the "
                "run before its end")
     else:
         why = f"the tip is beyond {SETTLE_BOUND_DEG:g} deg at the end of the run"
