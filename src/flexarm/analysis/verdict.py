@@ -17,8 +17,13 @@ The first rule that applies decides:
    :data:`GROWTH_TOLERANCE` (``1e-4`` 1/s: a time constant beyond any run) while the command is off
    the limit: the run is too short, or its amplitude still too small, to show the growth.  Where
    there is no linear analysis (a sensor slower than the loop, a plant that is not linear), the
-   run's own growth test decides instead (:attr:`flexarm.analysis.metrics.RunMetrics.stable`
-   false: the RMS tip deviation over the tail above 1.05 times that of the tenth before).
+   run's own growth decides instead: the RMS tip deviation over the tail above 1.05 times that of
+   the tenth before (:attr:`flexarm.analysis.metrics.RunMetrics.stable` false) *and* the tail's
+   peak ``|dtheta_tip|`` at or beyond the 1-deg band *and* above the largest ``|dtheta_tip|``
+   before the tail (the impact's own swing).  A tail inside the band, or a swing still smaller than
+   the run's earlier peak (the beat of two modes decaying, a short run ending in the impact's
+   response), is not growth; such a run is ``settled`` or ``not settled within the run`` (a slow
+   divergence too small yet to pass the impact's peak shows in a longer run, or by rule 1).
 4. ``settled``: ``|dtheta_tip|`` stays below 1 deg from ``settle_1deg_s``
    (:func:`flexarm.signals.settling_time`) to the end, and that is at least :data:`HOLD_FRACTION`
    (5 %) of the run.
@@ -160,6 +165,16 @@ def _tail_saturated(result) -> tuple[float, bool]:
     return float(np.mean(at)), bool(np.any(at))
 
 
+def _tail_and_earlier_peak(result) -> tuple[float, float]:
+    """``max |dtheta_tip|`` [deg] over the tail and over the run before it."""
+    tip = np.abs(np.degrees(np.asarray(result["dtheta_tip"], dtype=float)))
+    tip = np.where(np.isfinite(tip), tip, np.inf)
+    k = max(len(tip) // 10, 1)
+    tail = float(np.max(tip[-k:]))
+    earlier = float(np.max(tip[:-k])) if len(tip) > k else 0.0
+    return tail, earlier
+
+
 def run_verdict(result, poles: np.ndarray | None = None, metrics: RunMetrics | None = None) -> Verdict:
     """The :class:`Verdict` of ``result`` (a :class:`flexarm.sim.SimulationResult`) by the module's rule.
 
@@ -191,8 +206,11 @@ def run_verdict(result, poles: np.ndarray | None = None, metrics: RunMetrics | N
         return Verdict("diverged", f"the unlimited loop is unstable: a closed-loop pole grows at {growth:.3g} 1/s "
                                    "(the run is too short to show it)", frac, growth)
     if poles is None and not m.stable:
-        return Verdict("diverged", "the tip vibration grows over the last tenth of the run (no linear analysis)",
-                       frac, growth)
+        tail_peak, earlier_peak = _tail_and_earlier_peak(result)
+        if tail_peak >= SETTLE_BOUND_DEG and tail_peak > earlier_peak:
+            return Verdict("diverged", f"the tip vibration grows over the last tenth of the run to {tail_peak:.3g} deg, "
+                                       f"past its earlier peak {earlier_peak:.3g} deg (no linear analysis)",
+                           frac, growth)
     t = np.asarray(result.t, dtype=float)
     span = float(t[-1] - t[0])
     settle = m.settle_1deg_s
