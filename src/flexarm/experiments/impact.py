@@ -253,6 +253,30 @@ class CompareOptions:
                 raise ConfigError(name, getattr(self, name), "true or false")
 
 
+def _check_run_keywords(run: dict, exudyn: bool) -> None:
+    """Refuse a keyword of :func:`compare` that is not a :class:`flexarm.sim.SimOptions` field of the
+    linear runs (naming where it belongs), or one the Exudyn runs cannot take."""
+    from ..sim import SimOptions
+
+    sim_fields = [f for f in dataclasses.fields(SimOptions)]
+    sim_names = {f.name for f in sim_fields}
+    compare_names = {f.name for f in dataclasses.fields(CompareOptions)}
+    for key, value in run.items():
+        if key in compare_names:
+            raise ConfigError(key, value, f"a field of CompareOptions (compare(..., options=CompareOptions({key}=...))), "
+                                          "not a keyword of compare")
+        if key not in sim_names or key == "dt":
+            raise ConfigError(key, value, "a keyword of compare: a field of SimOptions ("
+                                          + ", ".join(sorted(sim_names - {"dt"})) + ") or options=CompareOptions(...)")
+    if exudyn:
+        defaults = SimOptions(dt=None)
+        for key, value in run.items():
+            if value is not None and value is not getattr(defaults, key) and value != getattr(defaults, key):
+                raise ConfigError(key, value, "no SimOptions field on the Exudyn plant: its runs read the arm's own "
+                                              "[sensors] and [actuator] (give an arm with them, e.g. "
+                                              "flexarm.plant.sensors.arm_with_sensors), or plant='linear'")
+
+
 def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None = None, *, gains=None,
             progress: Callable | None = None, **run) -> CompareResult:
     """Run the experiment's cases with one impact, their load offsets and the lower bound.
@@ -272,6 +296,11 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
         (``stage = "bound"``).
     **run
         Fields of the linear runs' :class:`flexarm.sim.SimOptions` (``sensors``, ``actuator``, ...).
+        The Exudyn runs (``plant="exudyn"`` or ``cross_plant``) read the arm's own ``[sensors]`` and
+        ``[actuator]`` and take none of them: a field off its default there is refused (give an arm
+        with those sensors, :func:`flexarm.plant.sensors.arm_with_sensors`), so that both plants run
+        and are judged with the same sensors.  A field of :class:`CompareOptions` (``duration``,
+        ``dt``, ...) or an unknown keyword is refused with the place it belongs.
     """
     from ..analysis.metrics import run_metrics
     from ..sim import SimOptions
@@ -282,10 +311,11 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
     if not isinstance(opts, CompareOptions):
         raise ConfigError("options", type(opts).__name__, "a CompareOptions")
     duration, dt, reference, plant = opts.duration, opts.dt, opts.reference, opts.plant
+    both = opts.cross_plant or plant == "exudyn"
+    _check_run_keywords(run, both)
     ws = as_workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
     ws.design_model()  # a design model that cannot be fitted fails here, before any run
-    both = opts.cross_plant or plant == "exudyn"
     linear, exudyn = {}, {}
     for i, case in enumerate(names):
         if progress is not None and plant == "linear":
