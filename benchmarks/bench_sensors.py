@@ -14,7 +14,8 @@ over the ideal sensors' (the cost of real sensors).
 With ``--imperfections``: the older table of one bus imperfection at a time (noise,
 quantisation, delay, a 100 Hz output) on ideal angles, nominal arm.
 
-Run: ``.venv/bin/python benchmarks/bench_sensors.py [duration_s] [--imperfections]``
+Run: ``.venv/bin/python benchmarks/bench_sensors.py [duration_s] [--imperfections] [--cases=a,b]``
+(``--cases``: only those cases' rows).
 """
 
 import math
@@ -38,6 +39,8 @@ arm = default_arm()
 nominal = {k: Workspace(arm_with_sensors(arm, k)) for k in KINDS}
 points = {k: [Workspace(p.apply(nominal[k].arm)) for p in default_set(arm)] for k in KINDS}
 cases = [c for c in nominal["ideal"].cases() if c not in ("free", "pid_paper")]
+only = next((a.split("=", 1)[1].split(",") for a in sys.argv[1:] if a.startswith("--cases=")), None)
+cases = cases if only is None else [c for c in cases if c in only]
 
 print(f"every packaged design x every sensor preset, built-in arm, {duration:g} s runs "
       f"(pid_paper omitted: unstable even with ideal sensors)")
