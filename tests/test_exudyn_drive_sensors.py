@@ -166,12 +166,13 @@ def test_co_rotated_damping_does_not_brake_a_large_move_and_leaves_the_impact_un
     """A 30 -> 55 deg luffing move on Exudyn with modal damping: the fixed matrix brakes the move
     (tracking error of degrees), the co-rotated one does not (below half a degree); on the small
     impact the two agree within 0.05 deg (the paper arm with a tip mass)."""
-    from flexarm.experiments.moves import run_move
+    from flexarm.experiments import MoveOptions, run_move
 
     arm = example_arm("paper").with_tip_mass(0.1)
     err = {}
     for co in (True, False):
-        move = run_move(arm, 30.0, 55.0, 4.0, plant="exudyn", tail=2.0, exudyn_options=ExudynOptions(co_rotated_damping=co))
+        move = run_move(arm, 30.0, 55.0, 4.0, MoveOptions(plant="exudyn", tail=2.0,
+                                                          exudyn_options=ExudynOptions(co_rotated_damping=co)))
         err[co] = move.metrics.tracking_error_deg
     assert err[True] < 0.5 < 2.0 < err[False]
     ws = Workspace(arm)
