@@ -11,7 +11,8 @@
 3. The packaged electric cylinder (``data/examples/cylinder.toml``) as the actuator, its duty the
    command: the shortest feasible 25 deg move with the cruise transition and with the polynomial,
    beside the bound of the speed limit alone (ratios); every profile at the cruise's shortest time
-   and at 10 s, nominal, with 0.5 kg unknown, and with it estimated from the readings' sag.
+   and at 10 s, nominal, with 0.5 kg unknown, and with it estimated from the readings' sag (the
+   limit check off: a plan that does not fit runs with the gentlest ramps and says which limit it hit).
 
 Run: ``.venv/bin/python benchmarks/bench_moves.py`` (about five minutes on the shared machine).
 """
@@ -65,6 +66,16 @@ def exudyn_tables(ws):
         rows["flat (linear)"] = run_move(ws, 20.0, 45.0, 3.0, MoveOptions("flat", tip_mass=tip, plant="exudyn",
                                                                           schedule=False)).metrics
         table(rows, rows["flat"].residual_peak_deg)
+    exudyn_estimate_table(ws)
+
+
+def exudyn_estimate_table(ws):
+    print("\npaper, Exudyn plant: 20 -> 45 deg in 3 s, adrc_tuned, 0.5 kg estimated from the holding command")
+    print(HEAD)
+    rows = {p: run_move(ws, 20.0, 45.0, 3.0, MoveOptions(p, tip_mass=0.5, plant="exudyn",
+                                                         load_estimate="holding")).metrics
+            for p in ("flat", "zvd", "ei")}
+    table(rows, rows["flat"].residual_peak_deg)
 
 
 def cylinder_tables():

@@ -41,7 +41,8 @@ import numpy as np
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
-from .move_drive import SPEED_SHARE, TRANSITIONS, cylinder_feedforward, cylinder_flat_plan, shortest_cylinder_time
+from .move_drive import (SPEED_SHARE, TRANSITIONS, cruise_root, cylinder_feedforward, cylinder_flat_plan,
+                         shortest_cylinder_time)
 from .move_metrics import MoveMetrics, move_metrics
 from .move_plans import (ALIASES, FEEDFORWARD_SHARE, LOAD_ESTIMATES, PROFILES, elevation_schedule, move_plan, move_setup,
                          profile_name, shortest_torque_time, speed_bound_time)
@@ -270,14 +271,15 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     -------
     MoveResult
     """
-    from ..sim import Tracking, simulate
+    from ..sim import SimOptions, Tracking, simulate
 
     options = _options(options)
     _elevations(from_deg, to_deg, time)
     setup = move_setup(arm, from_deg, to_deg, options.controller, float(options.tip_mass), options.gains,
                        options.load_estimate)
     if setup.cylinder and options.plant == "exudyn":
-        raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (the Exudyn arm has no cylinder)')
+        raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (a move on the Exudyn '
+                                             'arm\'s cylinder is not built)')
     dt = float(setup.controller.dt)
     n = int(round(time / dt)) + 1
     if n < 11:
@@ -294,7 +296,10 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         if found is None:
             if options.check_limits:
                 raise _refusal(setup, options, from_deg, to_deg, time, dt)
-            plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=sched)
+            # unchecked: the gentlest ramps (no cruise), or the polynomial
+            ramp = None if kind == "polynomial" else 0.5 * time
+            root = None if ramp is None else cruise_root(setup, to_deg, time, t, ramp, sched is not None)
+            plan, _ = move_plan(setup.design, "flat", setup.delta, time, t, schedule=sched, root=root)
             ff = cylinder_feedforward(setup, plan, sched is not None)
         else:
             plan, ff, ramp = found
@@ -314,8 +319,8 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     if options.plant == "linear":
         lag = setup.arm.actuator.lag
         test_arm = pw.test_arm("torque")
-        res = simulate(test_arm, setup.controller, duration, discrete=pw.discrete("torque", dt, lag),
-                       tracking=tracking, name=options.controller)
+        res = simulate(pw.discrete("torque", dt, lag), setup.controller, duration, tracking=tracking,
+                       options=SimOptions(name=options.controller))
     else:
         from ..sim.exudyn_loop import simulate_exudyn
 
