@@ -47,3 +47,15 @@ def test_short_run_reports_not_settled_on_an_other_arm():
     v = run_verdict(res, metrics=m)
     assert v.outcome == "not settled within the run"
     assert f"only from {raw:.3f} s" in v.reason
+
+
+def test_a_final_stay_shorter_than_an_earlier_one_is_not_settled():
+    t = np.linspace(0.0, 10.0, 1001)
+    d = np.zeros_like(t)
+    d[(t >= 0.5) & (t < 2.0)] = 2.0                    # the quiet start before this does not count
+    d[(t >= 4.0) & (t < 5.0)] = 2.0                    # a stay inside from 2.0 to 4.0 s (2 s)
+    assert settling_time(t, d, 1.0, HOLD_FRACTION) == pytest.approx(5.0)      # 5 s inside at the end
+    d[(t >= 8.5) & (t < 8.6)] = 2.0                    # 5.0 .. 8.5 inside (3.5 s), then 1.4 s at the end
+    assert settling_time(t, d, 1.0) == pytest.approx(8.6)
+    assert settling_time(t, d, 1.0, HOLD_FRACTION) == math.inf
+    assert settling_margin(t, d, 1.0).settle_time == math.inf

@@ -23,8 +23,10 @@ def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float, hold_fract
     The returned time is the first sample after the last one at or beyond ``bound``
     (``t[0]`` when none is); a NaN (diverged) sample counts as beyond.  With ``hold_fraction > 0``
     the signal must also stay inside the band for at least that share of the record at its end
-    (``t[-1] - t_s >= hold_fraction (t[-1] - t[0])``), else it has not settled (``inf``): a record
-    that only just re-entered the band at its end says nothing about staying there.
+    (``t[-1] - t_s >= hold_fraction (t[-1] - t[0])``) and for at least as long as any earlier stay
+    inside it that ended in a new excursion (the quiet start before the first one aside), else it has
+    not settled (``inf``): a record that only just re-entered the band at its end says nothing about
+    staying there.
 
     Parameters
     ----------
@@ -51,6 +53,12 @@ def settling_time(t: np.ndarray, deviation: np.ndarray, bound: float, hold_fract
     if beyond[-1] == len(t) - 1:
         return math.inf
     ts = float(t[beyond[-1] + 1])
-    if hold_fraction > 0.0 and t[-1] - ts < hold_fraction * (t[-1] - t[0]):
-        return math.inf
+    if hold_fraction > 0.0:
+        held = t[-1] - ts
+        if held < hold_fraction * (t[-1] - t[0]):
+            return math.inf
+        gaps = np.diff(beyond)                       # stays inside between two excursions: index gaps > 1
+        inside = np.nonzero(gaps > 1)[0]
+        if len(inside) and held < float(np.max(t[beyond[inside + 1]] - t[beyond[inside] + 1])):
+            return math.inf
     return ts

@@ -5,8 +5,8 @@ All on the tip-angle deviation ``dtheta_tip`` from the static state, in degrees 
 - ``peak_tip_deg``: ``max |dtheta_tip|``;
 - ``settle_3deg_s`` / ``settle_1deg_s``: the time after which ``|dtheta_tip|`` stays below 3 / 1 deg
   (:func:`flexarm.signals.settling_time`; ``inf`` when it is still beyond at the end, when it has
-  been inside the band for less than :data:`HOLD_FRACTION` (5 %) of the run at its end, or the run
-  diverged);
+  been inside the band at the end for less than :data:`HOLD_FRACTION` (5 %) of the run or for less
+  than an earlier stay inside that ended in a new excursion, or the run diverged);
 - ``peak_command`` / ``rms_command``: of the controller's limited command ``u`` [N m];
 - ``saturated_fraction``: share of samples with ``|u|`` at the limit;
 - ``root_excursion_deg``: ``max |dtheta1|``, the excursion of the root angle (rod 1);
