@@ -36,3 +36,15 @@ def test_unpicklable_value_is_sent_as_shown():
 def test_every_error_class_is_tested():
     found = {c for c in vars(errors).values() if isinstance(c, type) and issubclass(c, errors.FlexArmError)}
     assert found <= set(CLASSES)
+
+
+def test_tune_with_worker_processes_reports_bad_input_in_one_line(capsys):
+    """A run's own check raised in a worker process reaches the CLI (exit 2, one line), not
+    ``internal error: BrokenProcessPool`` (exit 70); on the guide's 6 m boom."""
+    from flexarm.cli import main
+
+    argv = ["tune", "docs/my_boom.toml", "--controller", "pid", "--duration", "0.005", "--maxiter", "1", "--starts", "1", "--quiet",
+            "--workers", "2"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("flexarm tune: error: --duration = 0.005: expected at least 10 sample periods")

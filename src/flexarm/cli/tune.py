@@ -222,7 +222,13 @@ def run(args: argparse.Namespace) -> int:
             b = "none feasible" if best >= 1e3 else f"{best:.3f} s"
             print(f"\r{stage:6s} {done:4d}/{total:<4d} best worst-case {b:<14s}", end="", file=sys.stderr, flush=True)
 
-    res = tune(arm, args.controller, points, grid=grid, progress=progress, objective=objective, search=search)
+    try:
+        res = tune(arm, args.controller, points, grid=grid, progress=progress, objective=objective, search=search)
+    except ConfigError as exc:
+        if exc.field != "duration":
+            raise
+        # a run's own check (at least ten samples), raised in the search: name the option
+        raise ConfigError("--duration", exc.value, exc.expected) from None
     if not args.quiet:
         print(f"\rsearch done: {res.evaluations} candidates in {res.wall_time_s:.1f} s" + " " * 20, file=sys.stderr)
     best = res.best
