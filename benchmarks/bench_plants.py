@@ -68,7 +68,7 @@ def speed(arm, impact, kv):
         linear_case(arm, "adrc_paper", T_run, impact, kv, method)
         rows.append((label, T_run / (time.perf_counter() - t0)))
     t0 = time.perf_counter()
-    r = simulate_exudyn(arm, ctrl(), T, impact=impact, damping=kv)
+    r = simulate_exudyn(arm, ctrl(), T, impact=impact, options=ExudynOptions(damping=kv))
     rows.append(("Exudyn, 20 ANCF elements, 1 ms steps", T / (time.perf_counter() - t0)))
     print(f"1. the paper's ADRC in the loop (simulated s per wall s, higher is faster; {load()})")
     for label, rate in rows:
@@ -101,7 +101,8 @@ def _fmt(m, margin):
 
 def cases(arm, impact, kv, duration, workers, names):
     t0 = time.perf_counter()
-    exu = impact_experiment_exudyn(arm, names, duration, workers=workers, impact=impact, damping=kv)
+    exu = impact_experiment_exudyn(arm, names, duration, workers=workers, impact=impact,
+                                   options=ExudynOptions(damping=kv))
     wall = time.perf_counter() - t0
     print(f"3. per case, {duration:g} s: below 1 deg [s] (last excursion's peak / 1 deg) and peak tip [deg]")
     print(f"   damping: shipped modal zeta = {arm.modal_damping:g}; matched {kv.describe()}")
@@ -129,7 +130,7 @@ def amplitude(arm, impact, kv, duration=15.0):
     for scale in (1.0, 1.0 / 3.0, 0.1):
         imp = impact.scaled(impact.peak_force * scale)
         rl = linear_case(arm, "adrc_paper", duration, imp, kv)
-        re = simulate_exudyn(arm, ctrl(), duration, impact=imp, damping=kv, name="adrc_paper")
+        re = simulate_exudyn(arm, ctrl(), duration, impact=imp, options=ExudynOptions(damping=kv), name="adrc_paper")
         gap = np.sqrt(np.mean((re["dtheta_tip"] - rl["dtheta_tip"]) ** 2)) / np.sqrt(np.mean(rl["dtheta_tip"] ** 2))
         print(f"   force x {scale:5.3f}: root swing {np.degrees(np.max(np.abs(rl['dtheta1']))):5.2f} deg, "
               f"gap {100 * gap:5.1f} %")

@@ -169,8 +169,6 @@ MAX_PARAMETERS = 8
 #: The functions allowed more, each with its reason (``module:qualified name``).
 PARAMETER_ALLOWLIST = {
     "flexarm.sim._kernel:_make_loop._run_loop": "the numba kernel: nopython code takes arrays and scalars, not objects",
-    "flexarm.sim.exudyn_loop:simulate_exudyn": "being moved to option objects (simulate's twin on Exudyn)",
-    "flexarm.experiments.exudyn:run_case_exudyn": "being moved to option objects (run_case's twin on Exudyn)",
 }
 
 

@@ -72,7 +72,7 @@ def test_free_decay_trace_on_a_steel_arm(paper_arm):
     arm = _steel(paper_arm)
     kv = DampingModel("kelvin_voigt", BETA)
     impact = Workspace(arm).impact
-    re = simulate_exudyn(arm, None, 4.0, impact=impact, damping=kv)
+    re = simulate_exudyn(arm, None, 4.0, impact=impact, options=ExudynOptions(damping=kv))
     rl = simulate(with_damping(build_linearised_arm(arm, "locked"), kv), None, 4.0, impact=impact)
     assert re.info["plant"] == "exudyn" and re.root == "locked" and not re.diverged
     peak = np.max(np.abs(rl["dtheta_tip"]))
@@ -93,7 +93,7 @@ def test_free_decay_envelope_and_settling_on_the_paper_arm(paper_arm):
     """The calibrated damping on both plants: the envelope over 95 s and the below-1-deg time."""
     kv = calibrate_damping(paper_arm, "kelvin_voigt")
     impact = Workspace(paper_arm).impact
-    re = simulate_exudyn(paper_arm, None, 95.0, impact=impact, damping=kv)
+    re = simulate_exudyn(paper_arm, None, 95.0, impact=impact, options=ExudynOptions(damping=kv))
     rl = simulate(with_damping(build_linearised_arm(paper_arm, "locked"), kv), None, 95.0, impact=impact)
     period = 2 * math.pi / build_linearised_arm(paper_arm, "locked").frequencies()[0]
     env_e, env_l = (_envelope(r.t, r["dtheta_tip"], period) for r in (re, rl))
@@ -124,7 +124,7 @@ def test_packaged_fast_design_agrees_on_both_plants(paper_arm, case):
     impact = Workspace(paper_arm).impact
     duration = FAST_DESIGNS[case]
     ml = run_metrics(_linear_case(paper_arm, case, duration, impact, kv))
-    re = run_case_exudyn(paper_arm, case, duration, impact=impact, damping=kv)
+    re = run_case_exudyn(paper_arm, case, duration, impact=impact, options=ExudynOptions(damping=kv))
     me = run_metrics(re)
     assert re.method == "exudyn" and me.stable and ml.stable
     assert abs(me.settle_1deg_s - ml.settle_1deg_s) <= max(0.1 * ml.settle_1deg_s, 0.3)
@@ -138,7 +138,7 @@ def test_tuned_pid_agrees_on_both_plants(paper_arm):
     kv = calibrate_damping(paper_arm, "kelvin_voigt")
     impact = Workspace(paper_arm).impact
     ml = run_metrics(_linear_case(paper_arm, "pid_tuned", 100.0, impact, kv))
-    me = run_metrics(run_case_exudyn(paper_arm, "pid_tuned", 100.0, impact=impact, damping=kv))
+    me = run_metrics(run_case_exudyn(paper_arm, "pid_tuned", 100.0, impact=impact, options=ExudynOptions(damping=kv)))
     assert ml.settle_1deg_s == pytest.approx(53.0, abs=0.5)
     assert abs(me.settle_1deg_s - ml.settle_1deg_s) <= max(0.1 * ml.settle_1deg_s, 0.3)
     assert me.peak_tip_deg == pytest.approx(ml.peak_tip_deg, rel=0.1)
@@ -154,7 +154,8 @@ def test_adrc_paper_gap_is_geometric_nonlinearity(paper_arm):
     for scale in (1.0, 0.1):
         imp = impact.scaled(impact.peak_force * scale)
         rl = _linear_case(paper_arm, "adrc_paper", 12.0, imp, kv)
-        re = simulate_exudyn(paper_arm, Workspace(paper_arm).controller("adrc_paper"), 12.0, impact=imp, damping=kv)
+        re = simulate_exudyn(paper_arm, Workspace(paper_arm).controller("adrc_paper"), 12.0, impact=imp,
+                             options=ExudynOptions(damping=kv))
         gaps.append(np.sqrt(np.mean((re["dtheta_tip"] - rl["dtheta_tip"]) ** 2))
                     / np.sqrt(np.mean(rl["dtheta_tip"] ** 2)))
     assert gaps[0] > 0.2                  # the full impact: a 20 % or larger RMS gap
@@ -166,7 +167,8 @@ def test_sensor_model_is_the_linear_plants(paper_arm):
     arm = replace(paper_arm, sensors=replace(paper_arm.sensors, delay=0.005, quantisation=math.radians(0.01),
                                              noise=math.radians(0.005), seed=3))
     impact = Workspace(arm).impact
-    r = simulate_exudyn(arm, None, 1.0, impact=impact, damping=DampingModel("kelvin_voigt", BETA))
+    kv = DampingModel("kelvin_voigt", BETA)
+    r = simulate_exudyn(arm, None, 1.0, impact=impact, options=ExudynOptions(damping=kv))
     q = math.radians(0.01)
     meas = np.column_stack([r["meas1"], r["meas2"], r["meas3"]])
     np.testing.assert_allclose(meas / q, np.round(meas / q), atol=1e-6)
@@ -178,7 +180,8 @@ def test_sensor_model_is_the_linear_plants(paper_arm):
 
 def test_result_has_the_linear_signals(paper_arm):
     impact = Workspace(paper_arm).impact
-    r = run_case_exudyn(paper_arm, "adrc_tuned", 0.5, impact=impact, damping=DampingModel("kelvin_voigt", BETA))
+    kv = DampingModel("kelvin_voigt", BETA)
+    r = run_case_exudyn(paper_arm, "adrc_tuned", 0.5, impact=impact, options=ExudynOptions(damping=kv))
     rl = _linear_case(paper_arm, "adrc_tuned", 0.5, impact, DampingModel("kelvin_voigt", BETA))
     assert set(r.signals) == set(rl.signals) and r.units == rl.units
     assert r.info["plant"] == "exudyn" and r.root == "torque" and r.dt == rl.dt

@@ -120,7 +120,7 @@ def test_inertial_sensors_agree_on_a_small_motion(kind):
     ws = Workspace(arm)
     impact = replace(ws.impact, peak_force=0.1 * ws.impact.peak_force)
     rl = run_case(ws, "free", 2.0, impact=impact)
-    re = simulate_exudyn(arm, None, 2.0, impact=impact, root="locked", damping=ws.damping)
+    re = simulate_exudyn(arm, None, 2.0, impact=impact, root="locked", options=ExudynOptions(damping=ws.damping))
     assert re.info["sensors"]["kind"] == kind
     tol = 0.1 if kind == "dynamic" else 0.25
     for i, true in zip((1, 2, 3), ("theta1", "theta_A2", "theta_tip")):

@@ -80,13 +80,13 @@ def test_exudyn_modal_and_rayleigh_damping_match_the_linear_plant(paper_arm, mod
     dm = DampingModel(model, 0.01)
     imp = Workspace(arm).impact
     imp = imp.scaled(0.01 * imp.peak_force)
-    re = simulate_exudyn(arm, None, 3.0, impact=imp, damping=dm)
+    re = simulate_exudyn(arm, None, 3.0, impact=imp, options=ExudynOptions(damping=dm))
     rl = simulate(with_damping(build_linearised_arm(arm, "locked"), dm), None, 3.0, impact=imp)
     a, b = re["dtheta_tip"], rl["dtheta_tip"]
     assert re.info["damping"] == dm.describe()
     assert np.sqrt(np.mean((a - b) ** 2)) < 0.01 * np.max(np.abs(b))
     # the damping is there: the undamped Exudyn arm is further from the damped linear one
-    r0 = simulate_exudyn(arm, None, 3.0, impact=imp, damping=None)
+    r0 = simulate_exudyn(arm, None, 3.0, impact=imp, options=ExudynOptions(damping=None))
     assert np.sqrt(np.mean((r0["dtheta_tip"] - b) ** 2)) > 3 * np.sqrt(np.mean((a - b) ** 2))
 
 
@@ -111,8 +111,8 @@ def test_exudyn_hold_is_the_zero_order_hold(paper_arm):
     rl = simulate(lin, _Constant(2.0), 0.03, options=SimOptions(method="reference"))
     errs = {}
     for comp in (True, False):
-        re = simulate_exudyn(paper_arm, _Constant(2.0), 0.03, damping=kv, root="torque",
-                             options=ExudynOptions(hold_compensation=comp))
+        re = simulate_exudyn(paper_arm, _Constant(2.0), 0.03, root="torque",
+                             options=ExudynOptions(hold_compensation=comp, damping=kv))
         errs[comp] = np.max(np.abs(re["dtheta1"][10:] / rl["dtheta1"][10:] - 1.0))
     assert errs[True] < 0.01 and errs[False] > 0.05      # measured 0.4 % and 9 % from the 10th sample on
 

@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import concurrent.futures
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
+from ..plant.exudyn.options import ExudynOptions
 from .workspace import Workspace, as_workspace, case_spec
 
 __all__ = ["PLANTS", "run_case_exudyn", "impact_experiment_exudyn", "PlantGap", "cross_plant"]
@@ -30,12 +31,13 @@ PLANTS = ("linear", "exudyn")
 
 
 def run_case_exudyn(arm: ArmSpec | Workspace, case, duration: float = 100.0, *, dt: float | None = None, impact=None,
-                    damping=None, options=None, reference="static", gains=None, name: str | None = None):
+                    options=None, reference="static", name: str | None = None):
     """One case of the impact experiment (:data:`flexarm.controllers.registry.CASES`) on the Exudyn arm.
 
     Parameters
     ----------
     arm : ArmSpec or Workspace
+        An arm (its gains the packaged file's) or a workspace (its arm and gains file).
     case : str or ControllerSpec
     duration : float
         [s].
@@ -43,25 +45,25 @@ def run_case_exudyn(arm: ArmSpec | Workspace, case, duration: float = 100.0, *, 
         Controller sample period [s] (default: the spec's).
     impact : HalfSineImpact, optional
         Default: the workspace's (sized on the linear motor-locked arm).
-    damping : DampingModel, optional
-        Default: the arm file's (:attr:`Workspace.damping`).
     options : ExudynOptions, optional
+        The discretisation, the integrator and the beam's damping (default: the arm file's,
+        :attr:`Workspace.damping`).
     reference : str or array_like
         The controllers' target (:meth:`Workspace.theta_ref`).
-    gains : optional
-        The gains file (only with an ``ArmSpec``).
     name : str, optional
         The result's controller name (default: the case's).
     """
     from ..plant.exudyn import require_exudyn
     from ..sim.exudyn_loop import simulate_exudyn
     require_exudyn()
-    ws = as_workspace(arm, gains)
+    ws = as_workspace(arm)
     spec, label = case_spec(ws, case, dt)
     controller = ws.controller(spec, reference)
+    options = ExudynOptions() if options is None else options
+    if options.damping is None:
+        options = replace(options, damping=ws.damping)
     return simulate_exudyn(ws.arm, controller, duration, impact=ws.impact if impact is None else impact,
-                           damping=ws.damping if damping is None else damping, root=spec.ROOT, options=options,
-                           name=label if name is None else name)
+                           root=spec.ROOT, options=options, name=label if name is None else name)
 
 
 def _run_one(job):
@@ -86,7 +88,6 @@ def impact_experiment_exudyn(arm: ArmSpec | Workspace, cases=None, duration: flo
     ws = as_workspace(arm, gains)
     cases = list(ws.cases()) if cases is None else list(cases)
     kwargs.setdefault("impact", ws.impact)
-    kwargs.setdefault("damping", ws.damping)
     if workers == 1 or len(cases) == 1:
         out = {}
         for i, case in enumerate(cases):

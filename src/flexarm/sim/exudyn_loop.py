@@ -26,7 +26,7 @@ controller's limited command (the loop sees only ``step``).
   signals (:data:`flexarm.plant.drive.DRIVE_SIGNALS`, ``duty`` / ``opening``, ``nut_stuck`` ...)
   are logged as on the linear plant, ``torque`` is the strut's torque on rod 1 minus ``tau_s``.
 
-The damping is the arm file's ``[damping]`` model unless one is given
+The damping is the arm file's ``[damping]`` model unless ``ExudynOptions.damping`` gives one
 (:func:`flexarm.plant.build.arm_damping`, as on the linear plant); its line is in ``info["damping"]``.
 """
 
@@ -42,7 +42,6 @@ from ..arm import ArmSpec
 from ..errors import ConfigError
 from ..plant import SensorChain, sensors_from_arm
 from ..plant.build import arm_damping
-from ..plant.damping_models import DampingModel
 from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
 from ..plant.linearised import DRIVE_ROOT
@@ -58,8 +57,7 @@ DIVERGENCE_ANGLE = math.radians(45.0)
 
 
 def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, impact: HalfSineImpact | None = None,
-                    damping: DampingModel | None = None, root: str | None = None,
-                    options: ExudynOptions | None = None, name: str | None = None,
+                    root: str | None = None, options: ExudynOptions | None = None, name: str | None = None,
                     tracking=None) -> SimulationResult:
     """Run the sampled closed loop on the Exudyn arm from its static sag.
 
@@ -74,11 +72,11 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         [s].
     impact : HalfSineImpact, optional
         The impact (its mean over each sample is applied, so the impulse is exact); None: no force.
-    damping : DampingModel, optional
-        Default: the arm file's (:func:`flexarm.plant.build.arm_damping`).
     root : str, optional
         ``"torque"`` or ``"locked"``; default ``"torque"`` with a controller, ``"locked"`` without.
     options : ExudynOptions, optional
+        The discretisation, the integrator and the beam's damping (``options.damping``, default the
+        arm file's: :func:`flexarm.plant.build.arm_damping`).
     name : str, optional
         Controller name in the result.
     tracking : flexarm.sim.Tracking, optional
@@ -93,7 +91,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     """
     options = ExudynOptions() if options is None else options
     root = ("locked" if controller is None else "torque") if root is None else root
-    damping = arm_damping(arm) if damping is None else damping
+    damping = arm_damping(arm) if options.damping is None else options.damping
     if controller is not None:
         dt = float(controller.dt)
     else:

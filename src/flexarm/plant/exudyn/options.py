@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 from ...errors import ConfigError
+from ..damping_models import DampingModel
 
 __all__ = ["EXUDYN_VERSION", "ExudynOptions", "require_exudyn", "exudyn_available", "quiet", "DAMPED_BAND"]
 
@@ -70,6 +71,9 @@ class ExudynOptions:
     co_rotated_damping : bool
         Turn the ``"modal"`` / ``"rayleigh"`` damping matrix with rod 1 (:mod:`flexarm.plant.exudyn.damping`);
         False: the matrix of the sag, fixed (it brakes a large luffing move).
+    damping : DampingModel or None
+        The beam's damping on this plant (None: the arm file's, :func:`flexarm.plant.build.arm_damping`,
+        the same as the linear plant's).
     """
 
     elements: int | None = None
@@ -79,6 +83,7 @@ class ExudynOptions:
     newton_tolerance: float = 1e-6
     hold_compensation: bool = True
     co_rotated_damping: bool = True
+    damping: DampingModel | None = None
 
     def __post_init__(self):
         if self.elements is not None and not (isinstance(self.elements, int) and 2 <= self.elements <= 400):
@@ -91,6 +96,8 @@ class ExudynOptions:
             raise ConfigError("exudyn.axial_stiffness", self.axial_stiffness, "a stiffness > 0 N")
         if not 0.0 < self.newton_tolerance < 1e-2:
             raise ConfigError("exudyn.newton_tolerance", self.newton_tolerance, "a tolerance in (0, 0.01)")
+        if self.damping is not None and not isinstance(self.damping, DampingModel):
+            raise ConfigError("exudyn.damping", self.damping, "a DampingModel or None (the arm file's)")
 
 
 @contextlib.contextmanager
