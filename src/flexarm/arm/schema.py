@@ -15,7 +15,7 @@ from ..errors import ConfigError
 from .checks import (DAMPING_MODELS, _between, _check_range, _nonnegative, _number, _one_of,
                      _positive)
 from .drive import DRIVE_TYPES, DriveSpec
-from .sensor_faults import SensorFaultSpec
+from .sensor_faults import FAULT_KEYS, FAULT_RULES, SensorFaultSpec
 from .spec import ActuatorSpec, ArmSpec, BeamSpec, ImpactSpec, SensorSpec
 
 # The defaults of the keys are the specs' (the one place defaults live), in the file's units.
@@ -137,16 +137,8 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "gyro_noise_deg": (False, None, _between(0.0, 10.0)),
         "gyro_bias_deg": (False, None, _between(0.0, 100.0)),
         "misalignment_deg": (False, 0.0, _between(-45.0, 45.0)),
-        # injected sensor faults (flexarm.arm.sensor_faults; their defaults are the spec's)
-        "dropout_rate": (False, _FAULTS.dropout_rate, _between(0.0, 1.0e4)),
-        "dropout_burst": (False, _FAULTS.dropout_burst, _between(0.0, 10.0)),
-        "nan_frame_rate": (False, _FAULTS.nan_frame_rate, _between(0.0, 1.0e4)),
-        "stuck_sensor": (False, _FAULTS.stuck_sensor,
-                         lambda name, value: int(_check_range(name, _seed(name, value), 0, 3))),
-        "stuck_at": (False, _FAULTS.stuck_at, _between(0.0, 1.0e6)),
-        "stuck_for": (False, _FAULTS.stuck_for, _between(0.0, 1.0e6)),
-        "faults_from": (False, _FAULTS.faults_from, _between(0.0, 1.0e6)),
-        "faults_until": (False, _FAULTS.faults_until, _between(0.0, 1.0e6)),
+        # injected sensor faults: the spec's defaults and checks (flexarm.arm.sensor_faults)
+        **{key: (False, getattr(_FAULTS, key), FAULT_RULES[key]) for key in FAULT_KEYS},
         "accel_gate": (False, None, _between(0.0, 10.0)),
     },
     "impact": {

@@ -1,8 +1,9 @@
 """The sensor faults an arm file's ``[sensors]`` asks a simulation to inject: :class:`SensorFaultSpec`.
 
-The spec only (the fields, their defaults and their check, in SI); the plan drawn from it and its
-injection into the readings are :mod:`flexarm.plant.sensor_faults`'s.  The arm file's keys are the
-fields' names, in ``[sensors]`` (``dropout_rate = 2.0``, ...); inside, ``ArmSpec.sensors.faults``.
+The spec only (the fields, their defaults and their check, :data:`FAULT_RULES`, which the arm file's
+schema uses too; in SI); the plan drawn from it and its injection into the readings are
+:mod:`flexarm.plant.sensor_faults`'s.  The arm file's keys are the fields' names, in ``[sensors]``
+(``dropout_rate = 2.0``, ...); inside, ``ArmSpec.sensors.faults``.
 """
 
 from __future__ import annotations
@@ -10,15 +11,48 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, fields
+from typing import Any, Callable
 
 from ..errors import ConfigError
 
-__all__ = ["SensorFaultSpec", "FAULT_KEYS"]
+__all__ = ["SensorFaultSpec", "FAULT_KEYS", "FAULT_RULES"]
+
+
+def _at_most(high: float) -> Callable[[str, Any], float]:
+    """The check of a rate or a time in [0, high]."""
+
+    def check(name: str, value: Any) -> float:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
+                math.isfinite(value) and 0.0 <= value <= high):
+            raise ConfigError(name, value, f"a number in [0, {high:g}]")
+        return float(value)
+
+    return check
+
+
+def _stuck_sensor(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 0 <= value <= 3:
+        raise ConfigError(name, value, "0 (none) or the stuck sensor 1, 2, 3 (rod 1, A2, tip)")
+    return int(value)
+
+
+#: The check of each field, ``check(name, value)`` (the arm file's ``[sensors]`` schema uses these):
+#: rates [1/s] and times [s] >= 0 up to a bound, the stuck sensor 0..3.
+FAULT_RULES: dict[str, Callable[[str, Any], Any]] = {
+    "dropout_rate": _at_most(1.0e4),
+    "dropout_burst": _at_most(10.0),
+    "nan_frame_rate": _at_most(1.0e4),
+    "stuck_sensor": _stuck_sensor,
+    "stuck_at": _at_most(1.0e6),
+    "stuck_for": _at_most(1.0e6),
+    "faults_from": _at_most(1.0e6),
+    "faults_until": _at_most(1.0e6),
+}
 
 
 @dataclass(frozen=True)
 class SensorFaultSpec:
-    """The faults to inject into the three tilt readings (:mod:`flexarm.plant.sensor_faults`); checked once.
+    """The faults to inject into the three tilt readings (:mod:`flexarm.plant.sensor_faults`); checked here only.
 
     Attributes
     ----------
@@ -35,7 +69,13 @@ class SensorFaultSpec:
     stuck_for : float
         For how long [s] (0: to the end of the run).
     faults_from, faults_until : float
-        Window of the random faults [s] (``faults_until = 0``: to the end of the run).
+        Window of the random faults [s] (``faults_until = 0``: to the end of the run; otherwise
+        after ``faults_from``).
+
+    Raises
+    ------
+    ConfigError
+        A field out of its :data:`FAULT_RULES` range, or ``faults_until`` set but not after ``faults_from``.
     """
 
     dropout_rate: float = 0.0
@@ -48,14 +88,11 @@ class SensorFaultSpec:
     faults_until: float = 0.0
 
     def __post_init__(self):
-        for name in ("dropout_rate", "dropout_burst", "nan_frame_rate", "stuck_at", "stuck_for", "faults_from",
-                     "faults_until"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (math.isfinite(v) and v >= 0.0):
-                raise ConfigError(f"sensors.{name}", v, "a finite number >= 0")
-        s = self.stuck_sensor
-        if isinstance(s, bool) or not isinstance(s, numbers.Integral) or not 0 <= s <= 3:
-            raise ConfigError("sensors.stuck_sensor", s, "0 (none) or the stuck sensor 1, 2, 3 (rod 1, A2, tip)")
+        for f in fields(self):
+            FAULT_RULES[f.name](f"sensors.{f.name}", getattr(self, f.name))
+        if self.faults_until > 0.0 and self.faults_until <= self.faults_from:
+            raise ConfigError("sensors.faults_until", self.faults_until,
+                              f"a time after sensors.faults_from = {self.faults_from:g} s, or 0 (to the end of the run)")
 
     @property
     def none(self) -> bool:
