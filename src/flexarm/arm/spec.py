@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from ..errors import ConfigError
 from .drive import ChassisSpec, DriveSpec
 from .sensor_faults import SensorFaultSpec
-from .checks import DAMPING_MODELS, _check_range, _nonnegative, _number, _one_of
+from .checks import DAMPING_MODELS, check_range, nonnegative, number, one_of
 
 
 #: The default modal damping ratio: light structural damping (the paper arm's calibrated value, an
@@ -298,23 +298,23 @@ class ArmSpec:
 
     def with_elevation_deg(self, elevation_deg: float) -> "ArmSpec":
         """Same arm at another root elevation [deg]."""
-        _check_range("arm.elevation_deg", elevation_deg, -90.0, 90.0)
+        check_range("arm.elevation_deg", elevation_deg, -90.0, 90.0)
         return replace(self, elevation=math.radians(elevation_deg))
 
     def with_damping_model(self, model: str, coefficient: float | None = None) -> "ArmSpec":
         """Same arm with another beam damping model (``coefficient`` None: calibrated, see
         :attr:`damping_coefficient`; ``"modal"`` takes its ratio from ``modal_damping``)."""
-        _one_of("damping.model", model, DAMPING_MODELS)
+        one_of("damping.model", model, DAMPING_MODELS)
         if coefficient is not None:
             if model == "modal":
                 raise ConfigError("damping.coefficient", coefficient,
                                   'no value with model = "modal" (its ratio is damping.modal_ratio)')
-            _nonnegative("damping.coefficient", coefficient)
+            nonnegative("damping.coefficient", coefficient)
         return replace(self, damping_model=model, damping_coefficient=None if coefficient is None else float(coefficient))
 
     def with_tip_mass(self, tip_mass: float) -> "ArmSpec":
         """Same arm with another tip mass [kg]."""
-        _number("tip.mass", tip_mass)
+        number("tip.mass", tip_mass)
         if not tip_mass >= 0.0:
             raise ConfigError("tip.mass", tip_mass, "a mass >= 0 kg")
         return replace(self, tip_mass=float(tip_mass))
