@@ -230,3 +230,15 @@ def test_the_hydraulic_example_has_its_own_packaged_gains():
         m = run_metrics(run_case(ws, case, 6.0))
         assert m.stable and m.settle_1deg_s <= 1.6      # tuned for it: 1.50 s (1.59 / 1.82 s before)
     assert Workspace(example_arm("cylinder")).gains.source != PACKAGED_HYDRAULIC
+
+
+def test_rod_area_is_the_rods_own_section_and_the_annulus_the_rod_sides():
+    """A 40 mm bore with a 25 mm rod (docs/drive.md): ``rod_area`` is the rod's circle, the rod side's
+    area the annulus between the two circles, and with no tank pressure the no-load retracting speed is
+    ``sqrt(A_annulus / A)`` = 0.78 of the extending one."""
+    bore, rod = math.pi / 4 * 0.040**2, math.pi / 4 * 0.025**2
+    d = replace(example_arm("hydraulic").drive, piston_area=bore, rod_area=rod, tank_pressure=0.0)
+    assert d.annulus_area == pytest.approx(math.pi / 4 * (0.040**2 - 0.025**2), rel=1e-12)
+    assert d.pull_force_limit == pytest.approx(d.supply_pressure * math.pi / 4 * (0.040**2 - 0.025**2), rel=1e-12)
+    assert d.retract_speed_ratio == pytest.approx(math.sqrt(1.0 - (25.0 / 40.0) ** 2), rel=1e-12)
+    assert round(d.retract_speed_ratio, 2) == 0.78

@@ -76,8 +76,9 @@ class DriveSpec:
     piston_area : float
         Hydraulic: the piston's area, the cap side's [m^2].
     rod_area : float
-        Hydraulic: the rod's cross-section [m^2]; the rod side's annulus is ``piston_area -
-        rod_area`` (0: a double-rod, symmetric cylinder, one area both ways).
+        Hydraulic: the rod's own cross-section [m^2] (not the rod side's area: that is the annulus
+        ``piston_area - rod_area``, :attr:`annulus_area`; 0: a double-rod, symmetric cylinder, one
+        area both ways).
     supply_pressure, tank_pressure : float
         Hydraulic: [Pa].
     flow_gain : float
@@ -100,7 +101,8 @@ class DriveSpec:
     flow falls with the load as ``sqrt(1 - F / F_push)`` extending and ``sqrt(1 + F / F_pull)``
     retracting (:meth:`flow_factor`, the loop's step).  With unequal areas (``rod_area > 0``) the
     nut is the cap side's: ``flow_gain`` is the flow into the cap side at full opening without load,
-    ``F_push = p_s A - p_t A_r`` and ``F_pull = p_s A_r - p_t A`` (:attr:`force_limit`,
+    ``F_push = p_s A - p_t A_annulus`` and ``F_pull = p_s A_annulus - p_t A`` (``A = piston_area``
+    the cap side's, ``A_annulus = piston_area - rod_area`` the rod side's; :attr:`force_limit`,
     :attr:`pull_force_limit`), and a symmetric valve (one flow coefficient on every edge) retracts
     at ``sqrt(F_pull / F_push)`` of the extending speed (:attr:`retract_speed_ratio`: the cap
     side's larger outflow meters through the same edge).
@@ -197,7 +199,8 @@ class DriveSpec:
     @property
     def force_limit(self) -> float:
         """The thrust at full command and zero speed, extending [N]: the stall force, or
-        ``p_s A - p_t A_r`` (``(p_s - p_t) A`` for the symmetric cylinder)."""
+        ``p_s A - p_t A_annulus``, ``A = piston_area``, ``A_annulus = piston_area - rod_area``
+        (:attr:`annulus_area`; ``(p_s - p_t) A`` for the symmetric cylinder)."""
         if self.hydraulic:
             return self.supply_pressure * self.piston_area - self.tank_pressure * self.annulus_area
         return self.stall_force
@@ -205,7 +208,8 @@ class DriveSpec:
     @property
     def pull_force_limit(self) -> float:
         """The pull at full command and zero speed, retracting [N]: the stall force, or
-        ``p_s A_r - p_t A``."""
+        ``p_s A_annulus - p_t A``, ``A = piston_area``, ``A_annulus = piston_area - rod_area``
+        (:attr:`annulus_area`)."""
         if self.hydraulic:
             return self.supply_pressure * self.annulus_area - self.tank_pressure * self.piston_area
         return self.stall_force
@@ -235,14 +239,16 @@ class DriveSpec:
 
     def oil_stiffness(self, length: float) -> float:
         """The oil column's stiffness at pin-to-pin ``length`` [N/m]:
-        ``beta (A^2 / V_A + A_r^2 / V_B)``, ``V_A = V_0 + A (L - L_min)``, ``V_B = V_0 + A_r (L_max - L)``
-        (``A_r = A`` for the symmetric cylinder)."""
-        A, Ar, lo, hi = self.piston_area, self.annulus_area, self.stroke[0], self.stroke[1]
+        ``beta (A^2 / V_A + A_annulus^2 / V_B)``, ``V_A = V_0 + A (L - L_min)``,
+        ``V_B = V_0 + A_annulus (L_max - L)``: ``A = piston_area`` the cap side's area,
+        ``A_annulus = piston_area - rod_area`` the rod side's (:attr:`annulus_area`; ``= A`` for the
+        symmetric cylinder)."""
+        A, A_annulus, lo, hi = self.piston_area, self.annulus_area, self.stroke[0], self.stroke[1]
         va = self.dead_volume + A * (length - lo)
-        vb = self.dead_volume + Ar * (hi - length)
-        if Ar == A:
+        vb = self.dead_volume + A_annulus * (hi - length)
+        if A_annulus == A:
             return self.bulk_modulus * A * A * (1.0 / va + 1.0 / vb)
-        return self.bulk_modulus * (A * A / va + Ar * Ar / vb)
+        return self.bulk_modulus * (A * A / va + A_annulus * A_annulus / vb)
 
     def series_stiffness(self, length: float) -> float:
         """The nut-to-pin stiffness [N/m]: the mounts, and for hydraulics the oil column in series."""
