@@ -98,10 +98,9 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out_target(args.out)
     from ..controllers.registry import resolve_case
-    from dataclasses import replace
 
-    from ..experiments import MoveOptions, run_move
-    from ..experiments.moves import PROFILES, shortest_move_time, speed_bound_time
+    from ..experiments import MoveOptions
+    from ..experiments.moves import PROFILES, run_moves, speed_bound_time
     from ._cases import workspace_from_args
     from ._common import jsonable, output_dir
 
@@ -112,16 +111,10 @@ def run(args: argparse.Namespace) -> int:
         options = MoveOptions(controller=case, tip_mass=args.tip_mass, tail=args.tail, plant=args.plant,
                               schedule=schedule, transition=args.transition,
                               load_estimate=args.load_estimate)
-        if ws.arm.drive.is_cylinder and args.plant == "exudyn":
-            raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (a move on the '
-                                                 'Exudyn arm\'s cylinder is not built)')
-        shortest = shortest_move_time(ws, args.from_deg, args.to_deg, options)
-        if time == "min":
-            if not math.isfinite(shortest):
-                raise ConfigError("time", "min", "a smaller move: the holding load alone is beyond the drive's limit")
-            time = shortest
         profiles = PROFILES if args.profile == "all" else (args.profile,)
-        moves = [run_move(ws, args.from_deg, args.to_deg, time, replace(options, profile=p)) for p in profiles]
+        found = run_moves(ws, args.from_deg, args.to_deg, time, options, profiles)
+        shortest, moves = found.shortest_s, list(found.moves)
+        time = shortest if time == "min" else time
     except ConfigError as exc:
         if exc.field in ("time", "controller", "plant", "transition", "load_estimate"):  # name the option
             raise ConfigError(f"--{exc.field.replace('_', '-')}", exc.value, exc.expected) from None

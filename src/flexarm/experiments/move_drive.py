@@ -33,7 +33,7 @@ import numpy as np
 from .move_plans import FEEDFORWARD_SHARE, MoveSetup, move_plan
 
 __all__ = ["SPEED_SHARE", "TRANSITIONS", "cylinder_feedforward", "cylinder_flat_plan", "shortest_cylinder_time",
-           "plan_load", "cruise_root"]
+           "shortest_cylinder_plan", "plan_load", "cruise_root"]
 
 #: Of the cylinder's no-load speed, what a plan may use at its peak.
 SPEED_SHARE = 0.95
@@ -168,9 +168,18 @@ def shortest_cylinder_time(setup: MoveSetup, to_deg: float, schedule, kind: str,
 
     Bisection on plans sampled every ``k dt`` (``k`` for about 1500 samples), then the first
     time from there that fits on the loop's own samples."""
-    def ok(n, k=1):
+    return shortest_cylinder_plan(setup, to_deg, schedule, kind, dt)[0]
+
+
+def shortest_cylinder_plan(setup: MoveSetup, to_deg: float, schedule, kind: str, dt: float = 1e-3):
+    """:func:`shortest_cylinder_time` and what :func:`cylinder_flat_plan` found at that time on the
+    loop's samples ``arange(n) dt`` (``(plan, feedforward, ramp)``; ``(inf, None)``: none)."""
+    def plan_at(n, k=1):
         T = (n - 1) * dt
-        return cylinder_flat_plan(setup, to_deg, T, np.arange(0, n, k) * dt, schedule, kind) is not None
+        return cylinder_flat_plan(setup, to_deg, T, np.arange(0, n, k) * dt, schedule, kind)
+
+    def ok(n, k=1):
+        return plan_at(n, k) is not None
 
     lo, hi = 10, max(11, int(round(1.0 / dt)) + 1)
     k = max(1, hi // 1500)
@@ -178,12 +187,13 @@ def shortest_cylinder_time(setup: MoveSetup, to_deg: float, schedule, kind: str,
         lo, hi = hi, 2 * hi
         k = max(1, hi // 1500)
         if hi * dt > 3600.0:
-            return math.inf
+            return math.inf, None
     while hi - lo > k:
         mid = (lo + hi) // 2
         lo, hi = (lo, mid) if ok(mid, k) else (mid, hi)
     for _ in range(200):
-        if ok(hi):
-            return (hi - 1) * dt
+        found = plan_at(hi)
+        if found is not None:
+            return (hi - 1) * dt, found
         hi += max(1, k // 4)
-    return math.inf
+    return math.inf, None

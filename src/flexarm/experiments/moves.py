@@ -35,21 +35,21 @@ Every profile's reference and feedforward are handed to the loop as a :class:`fl
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
 from .move_drive import (SPEED_SHARE, TRANSITIONS, cruise_root, cylinder_feedforward, cylinder_flat_plan,
-                         shortest_cylinder_time)
+                         shortest_cylinder_plan)
 from .move_metrics import MoveMetrics, move_metrics
 from .move_plans import (ALIASES, FEEDFORWARD_SHARE, LOAD_ESTIMATES, PROFILES, elevation_schedule, move_plan, move_setup,
                          profile_name, shortest_torque_time, speed_bound_time)
 from .workspace import Workspace
 
-__all__ = ["PROFILES", "ALIASES", "PLANTS", "MoveOptions", "MoveMetrics", "MoveResult", "run_move",
-           "shortest_move_time", "speed_bound_time", "move_plan", "elevation_schedule", "SPEED_SHARE"]
+__all__ = ["PROFILES", "ALIASES", "PLANTS", "MoveOptions", "MoveMetrics", "MoveResult", "MoveSet", "run_move",
+           "run_moves", "shortest_move_time", "speed_bound_time", "move_plan", "elevation_schedule", "SPEED_SHARE"]
 
 #: The plants a move runs on.
 PLANTS = ("linear", "exudyn")
@@ -226,6 +226,22 @@ def _schedule(setup, options: MoveOptions, from_deg: float, to_deg: float):
     return elevation_schedule(setup.design, math.radians(from_deg), math.radians(to_deg)) if options.scheduled else None
 
 
+def _check_plant(setup, options: MoveOptions) -> None:
+    if setup.cylinder and options.plant == "exudyn":
+        raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (a move on the Exudyn '
+                                             'arm\'s cylinder is not built)')
+
+
+def _shortest(setup, options: MoveOptions, to_deg: float, sched) -> tuple[float, tuple | None]:
+    """The shortest flat move time [s] on ``setup`` (planned along ``sched``) and, on a cylinder,
+    what :func:`~flexarm.experiments.move_drive.cylinder_flat_plan` found at that time (None on the
+    ideal torque)."""
+    dt = float(setup.controller.dt)
+    if setup.cylinder:
+        return shortest_cylinder_plan(setup, to_deg, sched, options.transition_on(True), dt)
+    return shortest_torque_time(setup.design, setup.delta, setup.u_limit, dt), None
+
+
 def shortest_move_time(arm: ArmSpec | Workspace, from_deg: float, to_deg: float,
                        options: MoveOptions | str | None = None) -> float:
     """The shortest time [s] of a flat move ``from_deg -> to_deg`` [deg] with ``options``
@@ -238,22 +254,33 @@ def shortest_move_time(arm: ArmSpec | Workspace, from_deg: float, to_deg: float,
     # the plant's tip mass only where the arm at rest is read for an estimate of it
     tip = float(options.tip_mass) if options.load_estimate != "none" else 0.0
     setup = move_setup(arm, from_deg, to_deg, options.controller, tip, options.gains, options.load_estimate)
-    dt = float(setup.controller.dt)
-    if setup.cylinder:
-        return shortest_cylinder_time(setup, to_deg, _schedule(setup, options, from_deg, to_deg),
-                                      options.transition_on(True), dt)
-    return shortest_torque_time(setup.design, setup.delta, setup.u_limit, dt)
+    return _shortest(setup, options, to_deg, _schedule(setup, options, from_deg, to_deg))[0]
 
 
-def _refusal(setup, options, from_deg, to_deg, time, dt):
-    need = shortest_move_time(setup.loop, from_deg, to_deg, options) if setup.cylinder else \
-        shortest_torque_time(setup.design, setup.delta, setup.u_limit, dt)
+def _refusal(setup, from_deg, to_deg, time, need):
     if not math.isfinite(need):
         return ConfigError("time", time, "a smaller move: the holding load alone is beyond the drive's limit")
     what = (f"the duty within {FEEDFORWARD_SHARE:.0%} of 1, the nut within {SPEED_SHARE:.0%} of its no-load speed"
             if setup.cylinder else f"the flat feedforward within {FEEDFORWARD_SHARE:.0%} of the "
                                    f"{setup.u_limit:g} N m limit")
     return ConfigError("time", time, f"at least {need:.4g} s for {from_deg:g} -> {to_deg:g} deg ({what})")
+
+
+@dataclass(frozen=True, eq=False)
+class MoveSet:
+    """The moves of :func:`run_moves`: one setup, several profiles.
+
+    Attributes
+    ----------
+    shortest_s : float
+        The shortest flat move time within the drive's limits [s] (:func:`shortest_move_time`;
+        ``inf``: none).
+    moves : tuple of MoveResult
+        One per profile, in the order asked.
+    """
+
+    shortest_s: float
+    moves: tuple
 
 
 def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: float,
@@ -271,15 +298,43 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     -------
     MoveResult
     """
-    from ..sim import SimOptions, Tracking, simulate
-
     options = _options(options)
     _elevations(from_deg, to_deg, time)
     setup = move_setup(arm, from_deg, to_deg, options.controller, float(options.tip_mass), options.gains,
                        options.load_estimate)
-    if setup.cylinder and options.plant == "exudyn":
-        raise ConfigError("plant", "exudyn", '"linear" for an arm with a cylinder (a move on the Exudyn '
-                                             'arm\'s cylinder is not built)')
+    _check_plant(setup, options)
+    return _run_move(setup, _schedule(setup, options, from_deg, to_deg), from_deg, to_deg, time, options)
+
+
+def run_moves(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: float | str,
+              options: MoveOptions | str | None = None, profiles: tuple[str, ...] | None = None) -> MoveSet:
+    """The move ``from_deg -> to_deg`` [deg] in ``time`` [s] (or ``"min"``: the shortest flat move
+    time) with each of ``profiles`` (default: ``options.profile``), and the shortest flat move time:
+    what :func:`run_move` and :func:`shortest_move_time` give, the setup built once and, at ``"min"``
+    on a cylinder, the flat plan the search found reused."""
+    options = _options(options)
+    _elevations(from_deg, to_deg, 1.0 if time == "min" else time)
+    profiles = (options.profile,) if profiles is None else tuple(profiles)
+    setup = move_setup(arm, from_deg, to_deg, options.controller, float(options.tip_mass), options.gains,
+                       options.load_estimate)
+    _check_plant(setup, options)
+    sched = _schedule(setup, options, from_deg, to_deg)
+    shortest = _shortest(setup, options, to_deg, sched)
+    if time == "min":
+        if not math.isfinite(shortest[0]):
+            raise ConfigError("time", "min", "a smaller move: the holding load alone is beyond the drive's limit")
+        time = shortest[0]
+    moves = tuple(_run_move(setup, sched, from_deg, to_deg, time, replace(options, profile=p), shortest)
+                  for p in profiles)
+    return MoveSet(float(shortest[0]), moves)
+
+
+def _run_move(setup, sched, from_deg: float, to_deg: float, time: float, options: MoveOptions,
+              shortest: tuple[float, tuple | None] | None = None) -> MoveResult:
+    """:func:`run_move` on a built ``setup`` and schedule; ``shortest``: :func:`_shortest`'s of the
+    same setup if known (its time the limit; its plan, found at that time, reused)."""
+    from ..sim import SimOptions, Tracking, simulate
+
     dt = float(setup.controller.dt)
     n = int(round(time / dt)) + 1
     if n < 11:
@@ -287,15 +342,19 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
     time = (n - 1) * dt  # the plan ends on a sample
     t = np.arange(n) * dt
     mid = math.radians(0.5 * (from_deg + to_deg))
-    sched = _schedule(setup, options, from_deg, to_deg)
     profile = options.profile
     kind = options.transition_on(setup.cylinder)
+
+    def need():
+        return (shortest or _shortest(setup, options, to_deg, sched))[0]
+
     ff, ramp = None, None
     if profile == "flat" and setup.cylinder:
-        found = cylinder_flat_plan(setup, to_deg, time, t, sched, kind)
+        reuse = shortest is not None and shortest[1] is not None and time == shortest[0]
+        found = shortest[1] if reuse else cylinder_flat_plan(setup, to_deg, time, t, sched, kind)
         if found is None:
             if options.check_limits:
-                raise _refusal(setup, options, from_deg, to_deg, time, dt)
+                raise _refusal(setup, from_deg, to_deg, time, need())
             # unchecked: the gentlest ramps (no cruise), or the polynomial
             ramp = None if kind == "polynomial" else 0.5 * time
             root = None if ramp is None else cruise_root(setup, to_deg, time, t, ramp, sched is not None)
@@ -308,8 +367,9 @@ def run_move(arm: ArmSpec | Workspace, from_deg: float, to_deg: float, time: flo
         if profile == "flat" and kind == "cruise":
             raise ConfigError("transition", "cruise", "a cylinder drive (the ideal torque plans the polynomial)")
         if profile == "flat" and options.check_limits:
-            if time < shortest_torque_time(setup.design, setup.delta, setup.u_limit, dt):
-                raise _refusal(setup, options, from_deg, to_deg, time, dt)
+            limit = need()
+            if time < limit:
+                raise _refusal(setup, from_deg, to_deg, time, limit)
         plan, shaper = move_plan(setup.design, profile, setup.delta, time, t, mid_elevation=mid, schedule=sched)
         if setup.cylinder:
             ff = cylinder_feedforward(setup, plan, sched is not None)
