@@ -27,6 +27,7 @@ def _message(fn) -> str:
     ("dropout_rate", "-1.0", -1.0),
     ("dropout_burst", "20.0", 20.0),
     ("faults_until", '"late"', "late"),
+    ("stuck_at", "1" + "0" * 400, 10**400),   # an integer beyond the float range
 ])
 def test_the_file_and_the_spec_refuse_a_bad_value_with_the_same_line(key, value, spec_value):
     from_file = _message(lambda: parse_arm(_arm_text(f"{key} = {value}")))

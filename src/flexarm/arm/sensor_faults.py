@@ -22,10 +22,15 @@ def _at_most(high: float) -> Callable[[str, Any], float]:
     """The check of a rate or a time in [0, high]."""
 
     def check(name: str, value: Any) -> float:
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
-                math.isfinite(value) and 0.0 <= value <= high):
+        v = math.nan
+        if not isinstance(value, bool) and isinstance(value, numbers.Real):
+            try:
+                v = float(value)
+            except OverflowError:  # an integer beyond the float range
+                v = math.inf
+        if not (math.isfinite(v) and 0.0 <= v <= high):
             raise ConfigError(name, value, f"a number in [0, {high:g}]")
-        return float(value)
+        return v
 
     return check
 
