@@ -97,3 +97,14 @@ def test_move_on_the_cylinder_json_and_figure(tmp_path, capsys):
     assert (out / "move.png").stat().st_size > 10000
     assert main(["move", arm, "--from", "20", "--to", "45", "--time", "8", "--load-estimate", "holding"]) == 2
     assert "--load-estimate" in capsys.readouterr().err
+
+
+def test_a_diverged_move_exits_3_after_printing(capsys):
+    # 60 -> 35 deg with 0.5 kg unknown at the tip: outside the set adrc_tuned was tuned on, it diverges
+    argv = ["move", "--from", "60", "--to", "35", "--time", "5.2", "--profile", "flat", "--tip-mass", "0.5",
+            "--tail", "3", "--json"]
+    assert main(argv) == 3
+    out, err = capsys.readouterr()
+    payload = json.loads(out)
+    assert payload["metrics"]["limits_held"] is False
+    assert "the run diverged (flat)" in err and "Traceback" not in err

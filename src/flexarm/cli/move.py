@@ -7,6 +7,7 @@ rest-to-rest plan with its feedforward (``flat``), the operator's trapezoid (``t
 exact arm (planned along the exact statics unless ``--schedule no``).  ``--time min`` plans the shortest flat
 move the drive's limits allow.  On an arm with an electric cylinder the cylinder is the actuator
 (its duty the command) and the flat profile keeps it at a constant speed between smooth ramps.
+The command exits 3 when a profile's run diverged (after printing everything), as ``simulate`` does.
 """
 
 from __future__ import annotations
@@ -154,4 +155,10 @@ def run(args: argparse.Namespace) -> int:
         if m.metrics.limits_exceeded:
             text.append(f"{m.profile}: limits reached: {', '.join(m.metrics.limits_exceeded)}")
     emit(args, payload, "\n".join(text))
+    diverged = [m.profile for m in moves if m.result.diverged]
+    if diverged:
+        from .simulate import EXIT_FAILED_RUN
+
+        print(f"flexarm move: the run diverged ({', '.join(diverged)}) (exit {EXIT_FAILED_RUN})", file=sys.stderr)
+        return EXIT_FAILED_RUN
     return 0
