@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .build import FORMULATIONS, beam_jacobian
+from .build import FORMULATIONS
 from .linearised import LinearisedArm
 
 __all__ = ["InertialOutputs", "inertial_outputs", "tilt_from_specific_force", "INERTIAL_OUTPUTS"]
@@ -100,7 +100,13 @@ def inertial_outputs(test_arm: LinearisedArm, misalignment=0.0) -> InertialOutpu
     n = lin.n
     mu = np.broadcast_to(np.asarray(misalignment, dtype=float), (3,)).copy()
     s_points = [0.0, *test_arm.sensor_positions]
-    J = beam_jacobian(test_arm, s_points)                     # (3, 2, n) world frame
+    dl = test_arm.drive
+    n0 = n - (0 if dl is None else int(dl.i_chassis is not None) + int(dl.i_nut is not None))
+    disc = FORMULATIONS[test_arm.formulation](test_arm.arm, test_arm.mesh)
+    q0 = np.asarray(test_arm.static_q, dtype=float)[:n0]      # the beam's coordinates come first
+    Jb = disc.jacobian(q0, s_points)                          # (3, 2, n0) world frame
+    J = np.zeros((3, 2, n))                                   # the chassis angle and the nut travel
+    J[:, :, :Jb.shape[2]] = Jb                                # move no sensor point (module text)
     tilt_rows = lin.C_out[:3]                                 # dphi = t . dq per sensor
     # dq'' = Aq x + Bq [u, f]
     Minv = np.linalg.inv(lin.M)
@@ -121,8 +127,7 @@ def inertial_outputs(test_arm: LinearisedArm, misalignment=0.0) -> InertialOutpu
         D[3 * i] = e @ Ja @ Bq
         D[3 * i + 1] = nrm @ Ja @ Bq
     static_force = g * np.column_stack([np.sin(psi0), np.cos(psi0)])
-    disc = FORMULATIONS[test_arm.formulation](test_arm.arm, test_arm.mesh)
-    positions = disc.position(np.asarray(test_arm.static_q), s_points)
+    positions = disc.position(q0, s_points)
     for a in (C, D, static_force, psi0, positions, mu):
         a.setflags(write=False)
     return InertialOutputs(C, D, static_force, psi0, positions, mu)

@@ -150,9 +150,6 @@ def sensor_dynamics(test_arm, sensors) -> SensorDynamics | None:
     """The internal low-pass of ``sensors`` on ``test_arm`` (None for ``kind = "ideal"``; module text)."""
     if sensors.kind == "ideal":
         return None
-    if getattr(test_arm, "drive", None) is not None:
-        raise ConfigError("sensors.kind", sensors.kind,
-                          '"ideal" with a cylinder drive or a rocking chassis (their accelerations are not modelled yet)')
     from .inertial import inertial_outputs
 
     io = inertial_outputs(test_arm, sensors.misalignment)
