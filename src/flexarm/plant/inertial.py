@@ -30,6 +30,13 @@ force (the acceleration responds at once to a torque).  To first order the accel
 ``dphi + d a_x / g`` (``a_x`` the horizontal acceleration), whatever the misalignment: the
 acceleration error of a static inclinometer; on the paper's arm the first mode's tip
 acceleration is ``omega1^2`` times its displacement, about 0.6 g at a 5 deg swing.
+
+With a cylinder drive or a rocking chassis (:func:`flexarm.plant.drive.drive_test_arm`) the
+coordinates are ``(q, phi_c, s)``: the beam's (rod 1's angle absolute), the chassis angle about O
+and the nut travel.  The chassis turns about O, which stays put, and the nut acts on rod 1 through
+the cylinder's axial spring, so neither moves a sensor point nor turns its frame: ``J`` and the
+tilt rows have zero columns on them, and they enter the rows above through ``M^-1 (K, C, B)`` of
+the drive arm only (docs/sensors.md).
 """
 
 from __future__ import annotations
@@ -38,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError
 from .build import FORMULATIONS
 from .linearised import LinearisedArm
 
@@ -104,6 +112,9 @@ def inertial_outputs(test_arm: LinearisedArm, misalignment=0.0) -> InertialOutpu
     n0 = n - (0 if dl is None else int(dl.i_chassis is not None) + int(dl.i_nut is not None))
     disc = FORMULATIONS[test_arm.formulation](test_arm.arm, test_arm.mesh)
     q0 = np.asarray(test_arm.static_q, dtype=float)[:n0]      # the beam's coordinates come first
+    if disc.n != n0:
+        raise ConfigError("test_arm.linear.coordinates", n,
+                          f"the beam's {disc.n} coordinates plus the chassis angle and the nut travel (those present)")
     Jb = disc.jacobian(q0, s_points)                          # (3, 2, n0) world frame
     J = np.zeros((3, 2, n))                                   # the chassis angle and the nut travel
     J[:, :, :Jb.shape[2]] = Jb                                # move no sensor point (module text)

@@ -16,8 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 import numpy as np
 
-from ..errors import ConfigError
-
 
 __all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases"]
 
