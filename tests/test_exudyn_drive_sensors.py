@@ -133,6 +133,38 @@ def test_inertial_sensors_agree_on_a_small_motion(kind):
             assert np.max(np.abs(de)) > 3.0 * np.max(np.abs(re["dtheta_tip"]))
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("kind, case", [("static", "free"), ("dynamic", "free"), ("dynamic", "lqg_tuned")])
+def test_inertial_sensors_agree_with_a_cylinder_on_a_rocking_chassis(kind, case):
+    """The chassis example (electric cylinder, chassis rocking near 3 Hz) at 35 deg with a 0.3 kg tip
+    mass, sensors misaligned by 0.01 rad, a tenth of the impact (as above: the full one turns the
+    specific force through +-180 deg, where atan2 wraps): on the arm with the nut held (``free``: the
+    cylinder a spring to the rocking chassis) and under ``lqg_tuned`` (the nut driven by the duty,
+    the packaged drive gains reading the sensors).  The linear plant's outputs of the drive's test
+    arm against Exudyn's exact readings, by the rule of the motor-locked check above (rest within
+    0.01 deg, deviations' RMS within 10 % ``dynamic`` / 25 % ``static``, the static kind behind a
+    5 Hz low-pass instead of 40 Hz)."""
+    arm = example_arm("chassis").with_elevation_deg(35.0).with_tip_mass(0.3)
+    sensors = _sensor_arm(kind).sensors
+    if kind == "static":       # its readings are the accelerations of the higher modes the two beam models
+        sensors = replace(sensors, filter_hz=5.0)          # place differently (40 Hz: 27-67 % apart)
+    ws = Workspace(arm_with_sensors(arm, sensors))
+    impact = replace(ws.impact, peak_force=0.1 * ws.impact.peak_force)
+    rl = run_case(ws, case, 2.0, impact=impact)
+    re = run_case_exudyn(ws, case, 2.0, impact=impact, options=ExudynOptions(damping=ws.damping))
+    assert re.info["sensors"]["kind"] == kind and rl.root == re.root == ("locked" if case == "free" else "drive")
+    assert np.max(np.abs(rl["chassis_angle"])) > 1e-5          # the chassis does rock
+    if case != "free":
+        assert np.max(np.abs(rl["nut_travel"])) > 1e-5         # the nut does move
+    tol = 0.1 if kind == "dynamic" else 0.25
+    for i, true in zip((1, 2, 3), ("theta1", "theta_A2", "theta_tip")):
+        ml, me = rl[f"meas{i}"], re[f"meas{i}"]
+        assert me[0] == pytest.approx(re[true][0] + 0.01, abs=1e-7)
+        assert me[0] == pytest.approx(ml[0], abs=math.radians(0.01))
+        dl, de = ml - ml[0], me - me[0]
+        assert np.sqrt(np.mean((de - dl) ** 2)) < tol * np.sqrt(np.mean(dl ** 2))
+
+
 # ---------------------------------------------------------------- co-rotated damping
 
 def test_co_rotated_damping_leaves_a_rigid_rotation_undamped_at_any_angle():
