@@ -1,5 +1,9 @@
 """The lower bound that the actuator limit puts on the settling time.
 
+(Over 400 lines on purpose: the set-up, the block LP, its dual certificate, the bisection and the
+drive's speed rows are one algorithm on the same matrices; a third of the module is this account of
+why the answer is a true bound.)
+
 Question: on the linear torque-driven test arm, hit by the known impact at ``t = 0``, how soon can
 *any* command sequence ``|u_j| <= u_limit`` (causal or not: it may know the impact in advance)
 make the tip-angle deviation stay below ``bound`` (1 deg)?  No controller can beat that time.

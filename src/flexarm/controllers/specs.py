@@ -1,5 +1,8 @@
 """Controller specs: one frozen dataclass per design, its parameters typed and checked once.
 
+(Over 400 lines on purpose: every design's spec and their common base sit together, so that adding a
+controller is one class here and one registry entry; most of the lines are the typed fields.)
+
 A spec is everything a design needs besides the arm: its gains or weights (SI), its sample period
 ``dt`` [s] (None: the arm's sensor period) and, for the grey-box designs, which equivalent model it
 is designed on (``design_fit``, ``design_tip_mass``).  Every field carries a :class:`Param` (type,
