@@ -215,3 +215,18 @@ def test_the_parameter_count_sees_methods_nested_functions_and_star_arguments():
     src = ("def f(a, b, *c, d=1, **e):\n    def g(x): pass\n"
            "class K:\n    def m(self, a, b, c, d, e, f, g, h, i): pass\n    @classmethod\n    def n(cls): pass\n")
     assert _parameter_counts(src) == [("f", 5), ("f.g", 1), ("K.m", 9), ("K.n", 0)]
+
+
+MAX_MODULE_LINES = 400
+
+
+def test_no_module_over_400_lines_without_its_reason_at_the_top():
+    # a longer module says why in its docstring ("Over 400 lines on purpose: ...")
+    long = []
+    for name, path in sorted(_modules().items()):
+        text = path.read_text(encoding="utf-8")
+        if text.count("\n") > MAX_MODULE_LINES:
+            doc = ast.get_docstring(ast.parse(text)) or ""
+            if "over 400 lines" not in doc.lower():
+                long.append(f"{name} ({text.count(chr(10))} lines)")
+    assert not long, "modules over 400 lines with no reason at their top:\n" + "\n".join(long)
