@@ -230,3 +230,16 @@ def test_no_module_over_400_lines_without_its_reason_at_the_top():
             if "over 400 lines" not in doc.lower():
                 long.append(f"{name} ({text.count(chr(10))} lines)")
     assert not long, "modules over 400 lines with no reason at their top:\n" + "\n".join(long)
+
+
+def test_code_and_docs_state_their_requirements_themselves():
+    # no "issue N", no file outside the repository named as a specification
+    import re
+
+    root = SRC.parents[1]
+    pattern = re.compile(r"\bissue\s+#?\d+|MATH\.md|\.\./shared", re.IGNORECASE)
+    files = sorted(SRC.rglob("*.py")) + sorted((root / "docs").rglob("*.md")) + [root / "README.md"]
+    hits = [f"{p.relative_to(root)}:{i}: {line.strip()[:80]}"
+            for p in files for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+            if pattern.search(line)]
+    assert not hits, "requirements named by reference instead of stated:\n" + "\n".join(hits)
