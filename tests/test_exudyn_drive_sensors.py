@@ -234,3 +234,30 @@ def test_tune_check_plant_is_an_option_checked_before_work(without_exudyn, capsy
     assert "--check-plant" in err and "exudyn==" in err and "Traceback" not in err
     with pytest.raises(ConfigError):
         ExudynOptions(substeps=0)
+
+
+def test_tune_check_plant_prints_the_winner_on_both_plants(tmp_path, capsys):
+    """``tune --check-plant exudyn`` after a one-point search on a 3.6 m beam: the JSON's two plants,
+    and the text line that gives the same numbers."""
+    import json
+    import math
+
+    from flexarm.cli import main
+
+    arm = tmp_path / "arm.toml"
+    assert main(["init", str(arm)]) == 0
+    text = arm.read_text().replace("length = 4.2 ", "length = 3.6 ")  # not the paper's arm: a shorter beam
+    assert "length = 3.6" in text
+    arm.write_text(text)
+    capsys.readouterr()
+    argv = ["tune", str(arm), "--controller", "lqg", "--elevations", "30", "--tip-masses", "0", "--duration", "3",
+            "--maxiter", "0", "--starts", "1", "--check-plant", "exudyn", "--quiet", "--json"]
+    assert main(argv) == 0
+    check = json.loads(capsys.readouterr().out)["check_plant"]
+    assert check["plant"] == "exudyn" and not check["linear_diverged"] and not check["exudyn_diverged"]
+    lin, exu = check["linear"]["settle_time"], check["exudyn"]["settle_time"]
+    assert lin is not None and exu is not None and 0.0 < lin < 3.0 and 0.0 < exu < 3.0
+    assert math.isclose(check["gap_s"], exu - lin, abs_tol=1e-9) and abs(check["gap_s"]) < 0.3
+    assert main(argv[:-1]) == 0  # the text: one line with both plants' times
+    line = next(s for s in capsys.readouterr().out.splitlines() if s.startswith("the winner on the nominal arm"))
+    assert f"linear plant {lin:.3f} s" in line and f"on exudyn {exu:.3f} s" in line
