@@ -4,6 +4,7 @@ import numpy as np
 from scipy.optimize import fsolve
 
 from flexarm.linear import LinearModel
+from flexarm.sim import SimOptions, simulate
 
 #: A 3.2 m aluminium (69 GPa) arm at 25 deg with 0.2 kg at the tip, 12 elements: a non-paper arm.
 OTHER_ARM = """
@@ -25,6 +26,45 @@ wall = 0.002
 [tip]
 mass = 0.2
 """
+
+
+class ConstantDuty:
+    """A 'controller' that commands a constant duty (for open-loop tests of the drive)."""
+
+    theta_ref = np.zeros(3)
+
+    def __init__(self, duty, dt=1e-3):
+        self.duty, self.dt, self.u_limit, self.state = float(duty), dt, None, np.ones(1)
+
+    def reset(self, angles, u=0.0):
+        self.state = np.ones(1)
+
+    def discrete_matrices(self):
+        return np.eye(1), np.zeros((1, 3)), np.zeros(1), np.array([self.duty]), np.zeros(3)
+
+
+def assert_loops_agree(ws, case, keys, duration=1.0, rel=1e-7):
+    """The compiled and the reference loop give the same ``keys`` signals for ``case`` on the
+    workspace's drive-driven test arm, hit by its impact (each within ``rel`` of its peak)."""
+    first = ws.controller(case)
+    plant = ws.discrete("torque", first.dt)
+    r1 = simulate(plant, first, duration, impact=ws.impact)
+    r2 = simulate(plant, ws.controller(case), duration, impact=ws.impact, options=SimOptions(method="reference"))
+    for key in keys:
+        scale = max(np.max(np.abs(r1[key])), 1e-12)
+        assert np.max(np.abs(r1[key] - r2[key])) < rel * scale, key
+
+
+def assert_specific_force_rows(y, acc, dphi, frame_angles, g, tol):
+    """Each sensor's two specific-force rows ``y[3i], y[3i+1]`` [m/s^2] against the closed form: the
+    point's acceleration ``acc[i]`` along the sensor's tangent and normal (frame angle
+    ``frame_angles[i]``) minus gravity ``g`` turned by the section's small rotation ``dphi[i]``
+    [rad], each within ``tol``."""
+    for i in range(3):
+        psi = frame_angles[i]
+        e, nrm = np.array([np.cos(psi), np.sin(psi)]), np.array([-np.sin(psi), np.cos(psi)])
+        assert abs(y[3 * i] - g * np.cos(psi) * dphi[i] - e @ acc[i]) < tol
+        assert abs(y[3 * i + 1] + g * np.sin(psi) * dphi[i] - nrm @ acc[i]) < tol
 
 
 def three_rod_model(l=(0.7, 1.98, 2.22), m=(5.0, 1.0, 1.1), k=(300.0, 100.0), theta1=0.5235987755982988,  # 30 deg

@@ -13,21 +13,7 @@ from flexarm.controllers.gains_file import PACKAGED_DRIVE
 from flexarm.errors import ConfigError
 from flexarm.experiments.workspace import Workspace
 from flexarm.sim import SimOptions, simulate
-
-
-class ConstantDuty:
-    """A 'controller' that commands a constant duty (for open-loop tests of the drive)."""
-
-    theta_ref = np.zeros(3)
-
-    def __init__(self, duty, dt=1e-3):
-        self.duty, self.dt, self.u_limit, self.state = float(duty), dt, None, np.ones(1)
-
-    def reset(self, angles, u=0.0):
-        self.state = np.ones(1)
-
-    def discrete_matrices(self):
-        return np.eye(1), np.zeros((1, 3)), np.zeros(1), np.array([self.duty]), np.zeros(3)
+from models import ConstantDuty, assert_loops_agree
 
 
 @pytest.fixture(scope="module")
@@ -187,13 +173,7 @@ def test_holding_the_drive_is_the_locked_arm(cyl):
 
 
 def test_compiled_and_reference_loops_agree_on_the_drive(cyl):
-    c1 = cyl.controller("lqr")
-    plant = cyl.discrete("torque", c1.dt)
-    r1 = simulate(plant, c1, 1.0, impact=cyl.impact)
-    r2 = simulate(plant, cyl.controller("lqr"), 1.0, impact=cyl.impact, options=SimOptions(method="reference"))
-    for key in ("dtheta_tip", "duty", "nut_speed", "screw_friction"):
-        scale = max(np.max(np.abs(r1[key])), 1e-12)
-        assert np.max(np.abs(r1[key] - r2[key])) < 1e-7 * scale, key
+    assert_loops_agree(cyl, "lqr", ("dtheta_tip", "duty", "nut_speed", "screw_friction"))
 
 
 def test_every_limit_holds_in_the_logs(cyl):

@@ -12,7 +12,7 @@ from flexarm.errors import ConfigError
 from flexarm.experiments.workspace import Workspace
 from flexarm.sim import SimOptions, simulate
 
-from test_drive import ConstantDuty
+from models import ConstantDuty, assert_loops_agree
 
 
 def _with(arm, **drive):
@@ -198,13 +198,7 @@ def test_unequal_areas_in_the_loop(rod_arm):
         assert v == pytest.approx(d.speed * d.flow_factor(opening, F) - (F - F_s) / d.nut_damping, rel=2e-3)
         speeds[opening] = v
     assert abs(speeds[-0.6]) < 0.9 * speeds[0.6]
-    c = ws.controller("lqg_tuned")
-    plant = ws.discrete("torque", c.dt)
-    r1 = simulate(plant, c, 1.0, impact=ws.impact)
-    r2 = simulate(plant, ws.controller("lqg_tuned"), 1.0, impact=ws.impact, options=SimOptions(method="reference"))
-    for key in ("dtheta_tip", "opening", "nut_speed", "flow_factor"):
-        scale = max(np.max(np.abs(r1[key])), 1e-12)
-        assert np.max(np.abs(r1[key] - r2[key])) < 1e-7 * scale, key
+    assert_loops_agree(ws, "lqg_tuned", ("dtheta_tip", "opening", "nut_speed", "flow_factor"))
 
 
 def test_rod_area_is_checked():

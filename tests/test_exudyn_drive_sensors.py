@@ -106,6 +106,23 @@ def _sensor_arm(kind):
                                          misalignment=0.01, accel_gate=0.0))
 
 
+def _assert_readings_agree(rl, re, kind):
+    """The linear (``rl``) and Exudyn (``re``) readings of the sensors misaligned by 0.01 rad: at rest
+    the section angle plus the misalignment (to 1e-7 rad) and the same on both plants (0.01 deg);
+    the deviations from rest within 10 % (``dynamic``) / 25 % (``static``) in RMS.  Returns Exudyn's
+    three deviations."""
+    tol = 0.1 if kind == "dynamic" else 0.25
+    out = []
+    for i, true in zip((1, 2, 3), ("theta1", "theta_A2", "theta_tip")):
+        ml, me = rl[f"meas{i}"], re[f"meas{i}"]
+        assert me[0] == pytest.approx(re[true][0] + 0.01, abs=1e-7)
+        assert me[0] == pytest.approx(ml[0], abs=math.radians(0.01))
+        dl, de = ml - ml[0], me - me[0]
+        assert np.sqrt(np.mean((de - dl) ** 2)) < tol * np.sqrt(np.mean(dl ** 2))
+        out.append(de)
+    return out
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["static", "dynamic"])
 def test_inertial_sensors_agree_on_a_small_motion(kind):
@@ -122,15 +139,9 @@ def test_inertial_sensors_agree_on_a_small_motion(kind):
     rl = run_case(ws, "free", 2.0, impact=impact)
     re = simulate_exudyn(arm, None, 2.0, impact=impact, root="locked", options=ExudynOptions(damping=ws.damping))
     assert re.info["sensors"]["kind"] == kind
-    tol = 0.1 if kind == "dynamic" else 0.25
-    for i, true in zip((1, 2, 3), ("theta1", "theta_A2", "theta_tip")):
-        ml, me = rl[f"meas{i}"], re[f"meas{i}"]
-        assert me[0] == pytest.approx(re[true][0] + 0.01, abs=1e-7)
-        assert me[0] == pytest.approx(ml[0], abs=math.radians(0.01))
-        dl, de = ml - ml[0], me - me[0]
-        assert np.sqrt(np.mean((de - dl) ** 2)) < tol * np.sqrt(np.mean(dl ** 2))
-        if kind == "static" and i == 3:      # the accelerometer error dominates what the tip sensor reads
-            assert np.max(np.abs(de)) > 3.0 * np.max(np.abs(re["dtheta_tip"]))
+    deviations = _assert_readings_agree(rl, re, kind)
+    if kind == "static":                     # the accelerometer error dominates what the tip sensor reads
+        assert np.max(np.abs(deviations[2])) > 3.0 * np.max(np.abs(re["dtheta_tip"]))
 
 
 @pytest.mark.slow
@@ -151,18 +162,12 @@ def test_inertial_sensors_agree_with_a_cylinder_on_a_rocking_chassis(kind, case)
     ws = Workspace(arm_with_sensors(arm, sensors))
     impact = replace(ws.impact, peak_force=0.1 * ws.impact.peak_force)
     rl = run_case(ws, case, 2.0, impact=impact)
-    re = run_case_exudyn(ws, case, 2.0, impact=impact, options=ExudynOptions(damping=ws.damping))
+    re = run_case_exudyn(ws, case, 2.0, impact=impact)
     assert re.info["sensors"]["kind"] == kind and rl.root == re.root == ("locked" if case == "free" else "drive")
     assert np.max(np.abs(rl["chassis_angle"])) > 1e-5          # the chassis does rock
     if case != "free":
         assert np.max(np.abs(rl["nut_travel"])) > 1e-5         # the nut does move
-    tol = 0.1 if kind == "dynamic" else 0.25
-    for i, true in zip((1, 2, 3), ("theta1", "theta_A2", "theta_tip")):
-        ml, me = rl[f"meas{i}"], re[f"meas{i}"]
-        assert me[0] == pytest.approx(re[true][0] + 0.01, abs=1e-7)
-        assert me[0] == pytest.approx(ml[0], abs=math.radians(0.01))
-        dl, de = ml - ml[0], me - me[0]
-        assert np.sqrt(np.mean((de - dl) ** 2)) < tol * np.sqrt(np.mean(dl ** 2))
+    _assert_readings_agree(rl, re, kind)
 
 
 # ---------------------------------------------------------------- co-rotated damping

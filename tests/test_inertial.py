@@ -10,6 +10,7 @@ from flexarm.arm import default_arm
 from flexarm.plant import build_linearised_arm
 from flexarm.plant.build import FORMULATIONS, beam_jacobian
 from flexarm.plant.inertial import inertial_outputs, tilt_from_specific_force
+from models import assert_specific_force_rows
 
 
 @pytest.fixture(scope="module")
@@ -142,8 +143,4 @@ def test_against_finite_difference_of_positions(other):
     g = other.arm.gravity
     scale = np.max(np.abs(acc))
     assert scale > 0.1
-    for i in range(3):
-        psi = io.frame_angles[i]
-        e, nrm = np.array([np.cos(psi), np.sin(psi)]), np.array([-np.sin(psi), np.cos(psi)])
-        assert abs(y[3 * i] - g * np.cos(psi) * dphi[i] - e @ acc[i]) < 1e-3 * scale
-        assert abs(y[3 * i + 1] + g * np.sin(psi) * dphi[i] - nrm @ acc[i]) < 1e-3 * scale
+    assert_specific_force_rows(y, acc, dphi, io.frame_angles, g, 1e-3 * scale)

@@ -18,6 +18,7 @@ from flexarm.plant import build_linearised_arm
 from flexarm.plant.build import FORMULATIONS
 from flexarm.plant.drive import drive_test_arm
 from flexarm.plant.inertial import inertial_outputs, tilt_from_specific_force
+from models import assert_specific_force_rows
 
 MU = np.radians([0.5, -1.0, 2.0])
 
@@ -132,11 +133,7 @@ def test_against_finite_difference_of_positions(drive_arm):
     g = ta.arm.gravity
     scale = np.max(np.abs(acc))
     assert scale > 0.1
-    for i in range(3):
-        psi = io.frame_angles[i]
-        e, nrm = np.array([np.cos(psi), np.sin(psi)]), np.array([-np.sin(psi), np.cos(psi)])
-        assert abs(y[3 * i] - g * np.cos(psi) * dphi[i] - e @ acc[i]) < 1e-3 * scale
-        assert abs(y[3 * i + 1] + g * np.sin(psi) * dphi[i] - nrm @ acc[i]) < 1e-3 * scale
+    assert_specific_force_rows(y, acc, dphi, io.frame_angles, g, 1e-3 * scale)
     np.testing.assert_allclose(y[2::3], rate, rtol=1e-4, atol=1e-6 * np.max(np.abs(rate)))
     # the drive's coordinates carry no kinematics: zero columns in the position and angle rows
     assert np.all(lin.C_out[:3, n0:] == 0.0)
