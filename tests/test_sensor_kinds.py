@@ -109,6 +109,21 @@ def test_compiled_equals_reference_and_is_deterministic(locked, kind):
     assert not np.array_equal(a["meas1"], c["meas1"])
 
 
+def test_a_shorter_run_sees_the_same_sensor_noise_as_the_start_of_a_longer_one(locked):
+    """The noise is drawn sample by sample: a run of 0.5 s and the first 0.5 s of a 1 s run read the
+    same bytes (a run's result does not depend on how long it goes on afterwards)."""
+    from flexarm.plant.sensors import inertial_noise
+
+    s = replace(PRESETS["dynamic"], seed=7)
+    long, short = inertial_noise(s, DT, 2000), inertial_noise(s, DT, 700)
+    assert np.array_equal(long[:700], short) and np.std(long[:, 2]) > 0
+    a = simulate(locked, None, 1.0, options=SimOptions(dt=DT, sensors=s))
+    b = simulate(locked, None, 0.5, options=SimOptions(dt=DT, sensors=s))
+    n = len(b["meas3"])
+    for key in ("meas1", "meas2", "meas3"):
+        assert np.array_equal(a[key][:n], b[key])
+
+
 def test_arm_file_kind_and_presets():
     text = default_arm_text().replace('kind = "ideal"', 'kind = "dynamic"\nfusion_time = 3.0\ngyro_bias_deg = 0.2')
     text = text.replace("length = 5.0", "length = 4.0", 1) if "length = 5.0" in text else text

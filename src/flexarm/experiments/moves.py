@@ -389,7 +389,7 @@ def _run_move(setup, sched, from_deg: float, to_deg: float, time: float, options
         test_arm = None
         res = simulate_exudyn(pw.arm, setup.controller, duration, root="torque", options=options.exudyn_options,
                               name=options.controller, tracking=tracking)
-    target = np.asarray(pw.theta_ref("static"))[None, :] + plan.angles
+    target = np.asarray(pw.test_arm("torque").static_angles)[None, :] + plan.angles   # true angles
     metrics = move_metrics(res, target, time, setup.u_limit, test_arm if setup.cylinder else None)
     return MoveResult(profile, float(from_deg), float(to_deg), float(time), options.plant, options.controller,
                       float(options.tip_mass), plan, shaper, res, target, metrics, sched is not None, ff,

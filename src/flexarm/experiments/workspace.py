@@ -196,12 +196,29 @@ class Workspace:
 
     # ------------------------------------------------------------------------- designs
 
+    def readings_at_rest(self) -> np.ndarray:
+        """What the arm file's sensors read with the arm hanging at rest [rad] (3,): the test arm's
+        static angles for ideal sensors; with inertial ones also their misalignment and each gyro
+        fusion's bias offset (:meth:`flexarm.plant.sensors.SensorDynamics.reading_at_rest`), which a
+        machine's controller, tared at rest, takes as its target."""
+        from ..plant import sensors_from_arm
+        from ..plant.sensors import sensor_dynamics
+
+        def build():
+            dyn = sensor_dynamics(self.test_arm("torque"), sensors_from_arm(self.arm))
+            out = np.array(self.test_arm("torque").static_angles) if dyn is None else dyn.reading_at_rest()
+            out.setflags(write=False)
+            return out
+
+        return np.array(self._once("readings at rest", build))
+
     def theta_ref(self, reference="static") -> np.ndarray:
-        """Target angles [rad] (3,): ``"static"`` = the test arm's tilt readings at rest (the arm is
-        held where it hangs), ``"uniform"`` = the paper's one elevation for all three, or the angles."""
+        """Target readings [rad] (3,): ``"static"`` = the sensors' readings at rest (the arm is held
+        where it hangs, :meth:`readings_at_rest`), ``"uniform"`` = the paper's one elevation for all
+        three, or the angles."""
         if isinstance(reference, str):
             if reference == "static":
-                return np.array(self.test_arm("torque").static_angles)
+                return self.readings_at_rest()
             if reference == "uniform":
                 return np.full(3, self.arm.elevation)
             raise ConfigError("reference", reference, 'one of "static", "uniform" (or three angles)')

@@ -75,6 +75,16 @@ class SensorDynamics:
         C[:, 9:] = np.eye(3)
         return A, B, C
 
+    def reading_at_rest(self) -> np.ndarray:
+        """``(3,)`` what the sensors read with the arm at rest [rad], noise aside: the section angles
+        plus the misalignment and, for ``dynamic``, each complementary filter's steady offset
+        ``T b`` from its gyro's bias ``b`` (:func:`gyro_biases`).  A machine tares its controller on
+        these readings; the true angles are :attr:`static_reading` without the misalignment."""
+        out = np.array(self.static_reading, dtype=float)
+        if self.sensors.kind == "dynamic":
+            out += self.sensors.fusion_time * gyro_biases(self.sensors)
+        return out
+
     def onboard_parameters(self, dt: float) -> np.ndarray:
         """The numbers the on-board computation reads at loop period ``dt`` [s]:
         ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` with ``a = exp(-dt / T)``
@@ -168,7 +178,8 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
     """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
     ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
     deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
-    (stepped exactly), plus each gyro's constant bias (``dynamic``).  Reproducible from ``seed``."""
+    (stepped exactly), plus each gyro's constant bias (``dynamic``).  Reproducible from ``seed``, and the same
+    for the samples two runs of different lengths share."""
     out = np.zeros((n_samples, 9))
     if sensors.kind == "ideal":
         return out
@@ -176,11 +187,8 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
         from scipy.signal import lfilter
 
         rng = np.random.default_rng([int(sensors.seed), 13])
-        sd = 1.0 / np.sqrt(2.0 * dt)
-        w = np.zeros((n_samples, 9))
-        w[:, 0::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
-        w[:, 1::3] = rng.normal(0.0, sensors.accel_noise * sd, (n_samples, 3))
-        w[:, 2::3] = rng.normal(0.0, sensors.gyro_noise * sd, (n_samples, 3))
+        sd = np.tile([sensors.accel_noise, sensors.accel_noise, sensors.gyro_noise], 3) / np.sqrt(2.0 * dt)
+        w = rng.standard_normal((n_samples, 9)) * sd    # row by row: a longer run starts with the same noise
         a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
         out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
     if sensors.kind == "dynamic":

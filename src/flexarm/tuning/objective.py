@@ -211,7 +211,7 @@ class Context:
     def design(self, spec: ControllerSpec, i: int):
         """``spec`` designed once on the nominal arm, aimed at point ``i``'s readings at rest (a design
         that models its sensors, :class:`~flexarm.controllers.specs.LQRSpec`, models the nominal arm's)."""
-        ctx = DesignContext(self.arm, np.array(self.workspaces[i].test_arm("torque").static_angles),
+        ctx = DesignContext(self.arm, self.workspaces[i].readings_at_rest(),
                             self.nominal.command_limit, self.design_model, self.nominal.test_model,
                             self.nominal.measurement_model)
         return design(spec, ctx)
