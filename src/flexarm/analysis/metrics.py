@@ -104,7 +104,10 @@ def run_metrics(result) -> RunMetrics:
 def sensor_error_deg(result) -> dict:
     """The sensors' error against the true tilt angles over a run: per sensor (rod 1, A2, tip) the
     maximum and RMS of measured minus true [deg], ``{"max": [..3], "rms": [..3]}`` (up to a
-    divergence; NaN when no sample is finite)."""
+    divergence; NaN when no sample is finite).  None for a run of raw readings (``[sensors] kind =
+    "raw"``: specific forces and rates, no tilt to compare)."""
+    if "meas1" not in result.signals:
+        return None
     out = {"max": [], "rms": []}
     for meas, true in (("meas1", "theta1"), ("meas2", "theta_A2"), ("meas3", "theta_tip")):
         err = np.degrees(np.asarray(result[meas]) - np.asarray(result[true]))

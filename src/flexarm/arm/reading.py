@@ -198,6 +198,8 @@ def _build(doc: dict, source: str) -> ArmSpec:
             gyro_bias=None if s["gyro_bias_deg"] is None else math.radians(s["gyro_bias_deg"]),
             misalignment=math.radians(s["misalignment_deg"]),
             accel_gate=s["accel_gate"],
+            accel_resolution=s["accel_resolution"],
+            gyro_resolution=None if s["gyro_resolution_deg"] is None else math.radians(s["gyro_resolution_deg"]),
             faults=SensorFaultSpec(**{k: s[k] for k in FAULT_KEYS}),
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),

@@ -65,8 +65,8 @@ def _seed(name: str, value: Any) -> int:
 
 
 def _sensor_kind(name: str, value: Any) -> str:
-    if value not in ("ideal", "static", "dynamic"):
-        raise ConfigError(name, value, 'one of "ideal", "static", "dynamic"')
+    if value not in ("ideal", "static", "dynamic", "raw"):
+        raise ConfigError(name, value, 'one of "ideal", "static", "dynamic", "raw"')
     return value
 
 
@@ -133,6 +133,8 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         # injected sensor faults: the spec's defaults and checks (flexarm.arm.sensor_faults)
         **{key: (False, getattr(_FAULTS, key), FAULT_RULES[key]) for key in FAULT_KEYS},
         "accel_gate": (False, None, between(0.0, 10.0)),
+        "accel_resolution": (False, None, between(0.0, 10.0)),
+        "gyro_resolution_deg": (False, None, between(0.0, 100.0)),
     },
     "impact": {
         "position_fraction": (False, _IMPACT.position_fraction, _fraction_open),

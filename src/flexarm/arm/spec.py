@@ -165,7 +165,8 @@ class SensorSpec:
         Seed of the noise generator.
     kind : str
         What the sensors measure: ``"ideal"`` (the true angle), ``"static"`` (accelerometer-only
-        tilt) or ``"dynamic"`` (accelerometer and gyro fused on board); see
+        tilt), ``"dynamic"`` (accelerometer and gyro fused on board) or ``"raw"`` (the
+        accelerometers' specific force and the gyros' rates themselves); see
         :mod:`flexarm.plant.sensors`.  The values below left None take the kind's preset.
     output_rate : float or None
         The sensors' own output rate [Hz] (None: ``rate``).
@@ -183,6 +184,8 @@ class SensorSpec:
         Mounting misalignment of the sensor frames [rad].
     accel_gate : float or None
         Acceleration rejection of the fusion, a fraction of g (0: off).
+    accel_resolution, gyro_resolution : float or None
+        Resolution of the raw readings [m/s^2], [rad/s] (``raw``).
     faults : SensorFaultSpec
         Sensor faults injected in simulations (:mod:`flexarm.arm.sensor_faults`; the file's keys
         ``dropout_rate``, ``dropout_burst``, ``nan_frame_rate``, ``stuck_sensor``, ``stuck_at``,
@@ -203,6 +206,8 @@ class SensorSpec:
     gyro_bias: float | None = None
     misalignment: float = 0.0
     accel_gate: float | None = None
+    accel_resolution: float | None = None
+    gyro_resolution: float | None = None
     faults: SensorFaultSpec = field(default_factory=SensorFaultSpec)
 
     @property

@@ -69,13 +69,14 @@ def add_out_option(parser: argparse.ArgumentParser) -> None:
 
 #: The sensor presets ``--sensors`` offers (:data:`flexarm.plant.sensors.PRESETS`; named here so
 #: that building the parser imports no numerical code).
-SENSOR_PRESETS = ("ideal", "static", "dynamic")
+SENSOR_PRESETS = ("ideal", "static", "dynamic", "raw")
 
 
 def add_sensors_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sensors", choices=SENSOR_PRESETS, default=None, metavar="PRESET",
                         help="replace the arm file's [sensors] by a preset: ideal (true angles), static "
-                             "(accelerometer tilt), dynamic (gyro-fused inclinometer); docs/sensors.md")
+                             "(accelerometer tilt), dynamic (gyro-fused inclinometer), raw (6-axis IMU: specific "
+                             "force and rates; only the lqr cases take it); docs/sensors.md")
 
 
 def arm_from_args(args: argparse.Namespace) -> ArmSpec:

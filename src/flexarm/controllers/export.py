@@ -108,11 +108,14 @@ def export_controller(controller, name: str = "controller", holding_torque: floa
     Raises
     ------
     ConfigError
-        If the controller's start is not linear in the first reading and command (it always is for
+        If the controller takes other than three tilt readings (``[sensors] kind = "raw"``), if its start is not linear in the first reading and command (it always is for
         flexarm's controllers; a foreign object might not be), or a holding torque not finite.
     """
     m = controller.discrete_matrices()
     ref = np.asarray(controller.theta_ref, dtype=float).copy()
+    if ref.shape != (3,):
+        raise ConfigError("controller.theta_ref", ref.shape, "three tilt readings (the export and its fault guard take "
+                                                             'three angles; not [sensors] kind = "raw"\'s nine readings)')
     reset_y, reset_u = start_map(controller)
     u_limit = math.inf if controller.u_limit is None else float(controller.u_limit)
     policy = getattr(controller, "fault_policy", sf.DEFAULT_POLICY)

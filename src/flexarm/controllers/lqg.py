@@ -43,7 +43,8 @@ from scipy.linalg import solve_discrete_are
 
 from ..errors import ConfigError
 from ..linear import LinearModel, zoh
-from .base import DiscreteController, DiscreteMatrices, check_common
+from . import sensor_faults as sf
+from .base import DiscreteController, DiscreteMatrices, check_common, real_readings
 from .lqg_model import MeasurementModel, first_order_model, with_input_disturbance, with_sensors
 
 __all__ = ["LQG", "LQGParts", "LQGWeights", "design_lqg", "DEFAULT_LQG", "lqg_weights"]
@@ -173,13 +174,14 @@ class LQG(DiscreteController):
 
     def __init__(self, parts: LQGParts, dt, u_limit, theta_ref, weights):
         self.Phi, self.Gam, self.Cy = parts.Phi, parts.Gam, parts.Cy
+        self.n_y = int(self.Cy.shape[0])
         self.K, self.L = parts.K, parts.L
         self.Kz = float(parts.Kz)
         w = parts.int_weights
         self.int_weights = None if w is None else np.asarray(w, dtype=float).reshape(3)
         self.dt, self.u_limit, self.theta_ref = dt, u_limit, theta_ref
         self.weights = weights
-        self.c = np.array([0.0, 0.0, 1.0])
+        self.c = np.array([0.0, 0.0, 1.0]) if self.n_y == 3 else np.zeros(self.n_y)   # raw: no angle read
         self.signals: dict[str, float] = {}
         self.reset(theta_ref)
 
@@ -206,12 +208,48 @@ class LQG(DiscreteController):
         self._xbar = self.Phi @ xhat + self.Gam * u
         if self.int_weights is not None:
             self._z += self.dt * float(self.int_weights @ y)
-        self.signals = {"F": float(y[2]), "u_raw": u_raw, "u": u}
+        self.signals = {"F": float(y[2]) if self.n_y == 3 else 0.0, "u_raw": u_raw, "u": u}
         return u
+
+    # -- nine raw readings (``[sensors] kind = "raw"``): the readings pass unguarded (the sensor-fault
+    #    guard handles three tilt readings; the loops refuse injected faults with raw readings), a
+    #    command that is not finite restarts the estimator with the safe command
+
+    def reset(self, angles, u: float = 0.0) -> None:
+        """Bumpless start (:meth:`DiscreteController.reset`); with nine raw readings [m/s^2, rad/s]
+        no guard: they must be finite."""
+        if self.n_y == 3:
+            return super().reset(angles, u)
+        a = real_readings(angles, self.n_y, "readings")
+        if isinstance(u, (bool, complex, str)) or not np.isfinite(float(u)):
+            raise ConfigError("u", u, "a finite command [N m]")
+        self._status = 0
+        self._start(a, float(u))
+
+    def step_checked(self, readings) -> tuple[float, int]:
+        """One sample (:meth:`DiscreteController.step_checked`); with nine raw readings unguarded."""
+        if self.n_y == 3:
+            return super().step_checked(readings)
+        a = real_readings(readings, self.n_y, "readings")
+        if not hasattr(self, "_xbar"):
+            self.reset(self.theta_ref)
+        u = self._update(a)
+        word = 0
+        if not (np.isfinite(u) and np.isfinite(self.signals.get("u_raw", u))):
+            word = sf.COMMAND_FAULT
+            self._start(a, sf.SAFE_COMMAND)
+            u = sf.SAFE_COMMAND
+            self.signals = {**self.signals, "u_raw": u, "u": u}
+        self._status = word
+        self.signals["status"] = float(word)
+        return u, word
 
     def prediction_rows(self) -> np.ndarray:
         """``Cp = [Cy, 0]``: the estimator's predicted readings ``Cy xbar`` (a rejected reading is
-        replaced by it: the estimator coasts on its model for that sensor)."""
+        replaced by it: the estimator coasts on its model for that sensor); None with nine raw
+        readings (no guard)."""
+        if self.n_y != 3:
+            return None
         Cp = np.zeros((3, self.state.shape[0]))
         Cp[:, :self.nx] = self.Cy
         return Cp
@@ -260,7 +298,9 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         ``[x; z]`` with ``z+ = z + dt w . Cy x``.
     sensors : MeasurementModel, optional
         What the sensors read, as linear dynamics of ``model`` (an accelerometer tilt behind its
-        filter, a complementary filter, the latency): the Kalman filter estimates the state from
+        filter, a complementary filter, the latency; or the nine raw specific forces and rates,
+        then ``theta_ref`` is their nine values at rest and the controller takes nine readings,
+        each reading's noise ``sigma_y`` times its ``scale``): the Kalman filter estimates the state from
         the readings through them (its model is ``[x; xs; delay line]``), while the regulator
         weighs the true angles (its gain is zero on the sensor states: they do not act on the arm).
         None: the readings are the angles.
@@ -284,8 +324,11 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         v = getattr(weights, name)
         if not (np.isfinite(v) and v >= 0):
             raise ConfigError(f"weights.{name}", v, "a finite value >= 0")
-    dt, u_limit, ref = check_common(dt, u_limit, theta_ref, 3)
+    n_y = 3 if sensors is None else sensors.n_readings
+    dt, u_limit, ref = check_common(dt, u_limit, theta_ref, n_y)
     w_int = None
+    if weights.q_int > 0 and n_y != 3:
+        raise ConfigError("weights.q_int", weights.q_int, f"0 with {n_y} raw readings (the integral is of an angle)")
     if weights.q_int > 0:
         w_int = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(-1)
         if w_int is None or w_int.shape != (3,) or not np.all(np.isfinite(w_int)) or not np.any(w_int):
@@ -317,7 +360,10 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         if weights.sigma_d > 0:  # the extended state d at the input: estimated, then cancelled
             Phi, Gam, Cmeas, K, W = with_input_disturbance(Phi, Gam, Cmeas, K, W, weights.sigma_d**2 * dt)
         W = W + 1e-12 * np.eye(Phi.shape[0])
-        V = weights.sigma_y**2 * np.eye(3)
+        if sensors is None or sensors.scale is None:
+            V = weights.sigma_y**2 * np.eye(3)
+        else:                         # each reading's noise in proportion (raw: specific force, rate)
+            V = weights.sigma_y**2 * np.diag(np.asarray(sensors.scale, dtype=float)**2)
         S = solve_discrete_are(Phi.T, Cmeas.T, W, V)       # a-priori error covariance
         L = S @ Cmeas.T @ np.linalg.inv(Cmeas @ S @ Cmeas.T + V)  # current-estimator gain
     except (np.linalg.LinAlgError, ValueError) as exc:

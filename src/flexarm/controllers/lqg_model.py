@@ -28,18 +28,30 @@ class MeasurementModel:
     ``xs' = A xs + B (Cx x + Du u + Df f)`` with ``x = [q, q']`` of the design model, the readings'
     deviations ``C xs`` [rad], taken ``delay`` loop samples late (latency, plus half the hold of a
     slower output rate).  Built from a sensor description by the caller (the experiments'
-    workspace from :func:`flexarm.plant.sensors.sensor_dynamics`).
+    workspace from :func:`flexarm.plant.sensors.sensor_dynamics`).  The readings are three tilt
+    angles, or (``[sensors] kind = "raw"``) the nine filtered specific forces and rates
+    themselves, ``C`` then ``(9, ns)`` and the controller takes nine readings.
 
     Attributes
     ----------
     A, B, C : numpy.ndarray
-        ``(ns, ns)``, ``(ns, p)``, ``(3, ns)``.
+        ``(ns, ns)``, ``(ns, p)``, ``(ny, ns)`` (``ny`` 3 tilts, or 9 raw readings).
     Cx, Du, Df : numpy.ndarray
         ``(p, 2n)``, ``(p,)``, ``(p,)``: the plant outputs that drive the sensors (specific
         forces [m/s^2] and rates [rad/s]) and their feedthrough of the command [N m] and of the
         disturbance force [N].
     delay : int
         Samples between the sensors' reading and the controller's.
+    Ca, C0 : numpy.ndarray or None
+        ``(p, n)``, ``(p, 2n)``: the drive split as ``Cx = C0 + Ca Aq``, ``Du = Ca Bq_u`` with
+        ``dq'' = Aq x + Bq_u u + ...`` the plant's dynamics (``Ca``: the outputs' dependence on the
+        accelerations).  Given, the observer's model drives the sensors with *its own* accelerations
+        (a modally truncated model's, not the full model's feedthrough, which a truncated model
+        would see as a constant acceleration under a constant torque); None: ``Cx``, ``Du`` as given.
+    scale : numpy.ndarray or None
+        ``(ny,)`` each reading's noise standard deviation per radian of the design's angle noise
+        ``sigma_y`` (raw readings: ``g`` for a specific force [m/s^2 per rad], the gyro's for a
+        rate); None: the readings are angles (ones).
     """
 
     A: np.ndarray
@@ -49,6 +61,14 @@ class MeasurementModel:
     Du: np.ndarray
     Df: np.ndarray
     delay: int = 0
+    scale: np.ndarray | None = None
+    Ca: np.ndarray | None = None
+    C0: np.ndarray | None = None
+
+    @property
+    def n_readings(self) -> int:
+        """Readings per sample (3 tilts, or 9 raw readings)."""
+        return int(self.C.shape[0])
 
 
 def with_sensors(T, sensors: MeasurementModel, dt: float, A, Bu, Bd):
@@ -56,22 +76,29 @@ def with_sensors(T, sensors: MeasurementModel, dt: float, A, Bu, Bd):
     coordinates ``x = T z``) and the measurement row of the delayed readings."""
     nz, ns, d = A.shape[0], sensors.A.shape[0], int(sensors.delay)
     Bs = sensors.B
-    Ac = np.block([[A, np.zeros((nz, ns))], [Bs @ sensors.Cx @ T, sensors.A]])
-    Bc = np.column_stack([np.concatenate([Bu, Bs @ sensors.Du]), np.concatenate([Bd, Bs @ sensors.Df])])
+    if sensors.Ca is None:
+        Cx, Du = sensors.Cx @ T, sensors.Du
+    else:                         # the model's own accelerations dq'' = T[n:] (A z + Bu u)
+        n = T.shape[0] // 2
+        Tv = T[n:, :]
+        Cx, Du = sensors.C0 @ T + sensors.Ca @ Tv @ A, sensors.Ca @ Tv @ Bu
+    Ac = np.block([[A, np.zeros((nz, ns))], [Bs @ Cx, sensors.A]])
+    Bc = np.column_stack([np.concatenate([Bu, Bs @ Du]), np.concatenate([Bd, Bs @ sensors.Df])])
     Pa, Ga = zoh(Ac, Bc, dt)
     nxa = nz + ns
-    Cm = np.hstack([np.zeros((3, nz)), sensors.C])
+    p = sensors.C.shape[0]                                         # 3 tilts, or 9 raw readings
+    Cm = np.hstack([np.zeros((p, nz)), sensors.C])
     if d == 0:
         return Pa, Ga, Cm
-    N = nxa + 3 * d
+    N = nxa + p * d
     Phi_d = np.zeros((N, N))
     Phi_d[:nxa, :nxa] = Pa
-    Phi_d[nxa:nxa + 3, :nxa] = Cm                                  # w1+ = y now
+    Phi_d[nxa:nxa + p, :nxa] = Cm                                  # w1+ = y now
     for j in range(1, d):
-        Phi_d[nxa + 3 * j:nxa + 3 * j + 3, nxa + 3 * (j - 1):nxa + 3 * j] = np.eye(3)
-    G_d = np.vstack([Ga, np.zeros((3 * d, 2))])
-    C_d = np.zeros((3, N))
-    C_d[:, N - 3:] = np.eye(3)                                     # the reading d samples old
+        Phi_d[nxa + p * j:nxa + p * j + p, nxa + p * (j - 1):nxa + p * j] = np.eye(p)
+    G_d = np.vstack([Ga, np.zeros((p * d, 2))])
+    C_d = np.zeros((p, N))
+    C_d[:, N - p:] = np.eye(p)                                     # the reading d samples old
     return Phi_d, G_d, C_d
 
 

@@ -20,7 +20,7 @@ from ..errors import ConfigError
 from .specs import ControllerSpec, FlatADRCSpec, FreeSpec, LQGSpec, LQRSpec, ModelADRCSpec, PIDSpec
 
 __all__ = ["Case", "CASES", "SHORT_NAMES", "SEARCHES", "DesignModel", "DesignContext", "design", "case_names",
-           "resolve_case", "builtin_spec", "table_spec", "search_case"]
+           "resolve_case", "builtin_spec", "table_spec", "search_case", "takes_raw_readings"]
 
 
 def _paper_pid() -> PIDSpec:
@@ -191,11 +191,24 @@ class DesignContext:
     sensor_model: Callable[[float], Any] | None = None
 
 
+def takes_raw_readings(spec: ControllerSpec) -> bool:
+    """Whether the design of ``spec`` takes the nine raw readings of ``[sensors] kind = "raw"``
+    (specific forces and rates): the sensor-aware LQG on the test arm (:class:`LQRSpec`, its observer
+    models them) and no controller; the designs on the flat output or on the equivalent model need
+    the three tilts."""
+    return isinstance(spec, (FreeSpec, LQRSpec))
+
+
 def design(spec: ControllerSpec, context: DesignContext):
     """The controller of ``spec`` (None for :class:`~flexarm.controllers.specs.FreeSpec`), with the
     sensor-fault policy of ``context.arm`` (:meth:`~flexarm.controllers.sensor_faults.SensorFaultPolicy.for_arm`)."""
     if not isinstance(spec, ControllerSpec):
         raise ConfigError("spec", type(spec).__name__, "a controller spec (flexarm.controllers.specs)")
+    kind = getattr(getattr(context.arm, "sensors", None), "kind", None)
+    if kind == "raw" and not takes_raw_readings(spec):
+        raise ConfigError("sensors.kind", "raw", f"a tilt kind (ideal, static, dynamic) for {type(spec).__name__}: "
+                                                  "only the sensor-aware LQG on the test arm (lqr, lqr_sensed, lqr_tuned) "
+                                                  "takes the raw accelerometer and gyro readings")
     controller = spec.design(context)
     if controller is not None and hasattr(controller, "set_fault_policy") and context.arm is not None:
         from .sensor_faults import SensorFaultPolicy

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numpy as np
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
@@ -160,12 +161,12 @@ def case_verdict(ws: Workspace, controller, result, *, sensors=None, actuator=No
 
 
 def load_offsets(ws: Workspace, controller, load_step: float = LOAD_STEP, tip_mass: float = TIP_LOAD) -> LoadOffsets:
-    """:class:`LoadOffsets` of ``controller`` on the workspace's torque-driven test arm."""
+    """:class:`LoadOffsets` of ``controller`` on the workspace's torque-driven test arm (NaN without a
+    controller, and for one of the nine raw readings of ``[sensors] kind = "raw"``: not analysed yet)."""
     from ..analysis.load_offset import load_offset
 
-    if controller is None:
-        return LoadOffsets(math.nan, math.nan)
-    import numpy as np
+    if controller is None or np.asarray(controller.theta_ref).size != 3:
+        return LoadOffsets(math.nan, math.nan)    # (raw readings: the offset analysis reads three angles; not yet)
 
     load = ws.tip_load(tip_mass)
     test = ws.test_arm("torque")

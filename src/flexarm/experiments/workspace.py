@@ -220,9 +220,16 @@ class Workspace:
             if reference == "static":
                 return self.readings_at_rest()
             if reference == "uniform":
+                if self.arm.sensors.kind == "raw":
+                    raise ConfigError("reference", reference,
+                                      '"static" with [sensors] kind = "raw" (its readings are specific forces and rates)')
                 return np.full(3, self.arm.elevation)
             raise ConfigError("reference", reference, 'one of "static", "uniform" (or three angles)')
         ref = np.asarray(reference, dtype=float).reshape(-1)
+        if self.arm.sensors.kind == "raw":     # the nine raw readings' targets [m/s^2, rad/s]
+            if ref.shape != (9,) or not np.all(np.isfinite(ref)):
+                raise ConfigError("reference", reference, 'nine finite target readings ([sensors] kind = "raw")')
+            return ref
         if ref.shape != (3,) or not np.all(np.isfinite(ref)):
             raise ConfigError("reference", reference, "three finite target angles [rad]")
         return ref
@@ -263,13 +270,27 @@ class Workspace:
             io = dyn.inertial
             delay = sensors.delay_samples(dt) + (sensors.hold_samples(dt) - 1) // 2
             A, B, C = dyn.linear_reading()
-            return MeasurementModel(A, B, C, io.C, io.D[:, 0], io.D[:, 1], delay)
+            scale = None
+            if sensors.kind == "raw":   # a tilt error sigma_y is g sigma_y of specific force; the gyro's in the densities' ratio
+                g = float(self.arm.gravity)
+                ratio = sensors.gyro_noise / sensors.accel_noise if sensors.accel_noise > 0.0 else 1.0
+                scale = np.tile([g, g, g * ratio], 3)
+            own = sensors.kind == "raw" and io.acceleration_rows is not None   # the observer's own accelerations
+            return MeasurementModel(A, B, C, io.C, io.D[:, 0], io.D[:, 1], delay, scale,
+                                    io.acceleration_rows if own else None, io.kinematic_rows if own else None)
 
         return self._once(("measurement model", float(dt)), build)
 
     def cases(self) -> tuple[str, ...]:
-        """The cases that can run here: those with a built-in spec, and those the gains file has."""
-        return tuple(n for n, c in CASES.items() if c.builtin is not None or n in self.gains.specs)
+        """The cases that can run here: those with a built-in spec, and those the gains file has (with
+        ``[sensors] kind = "raw"`` only those whose design takes its readings,
+        :func:`~flexarm.controllers.registry.takes_raw_readings`)."""
+        names = tuple(n for n, c in CASES.items() if c.builtin is not None or n in self.gains.specs)
+        if self.arm.sensors.kind == "raw":
+            from ..controllers.registry import takes_raw_readings
+
+            names = tuple(n for n in names if takes_raw_readings(self.spec(n)))
+        return names
 
     def spec(self, case: str) -> ControllerSpec:
         """The spec of ``case``: the gains file's table, else the registry's built-in spec."""

@@ -75,6 +75,14 @@ class InertialOutputs:
         ``(3, 2)`` static positions of the sensor points relative to O [m].
     misalignment : numpy.ndarray
         ``(3,)`` mounting misalignment ``mu`` [rad].
+    acceleration_rows : numpy.ndarray or None
+        ``(9, n)`` the rows' dependence on the coordinates' accelerations ``dq''`` (``e . J``,
+        ``n . J``, 0 for the rates), and
+    kinematic_rows : numpy.ndarray or None
+        ``(9, 2n)`` the rest (gravity turned with the frame, the rates): ``C = kinematic_rows +
+        acceleration_rows Aq``, ``D = acceleration_rows Bq`` with ``dq'' = Aq x + Bq [u, f]`` the
+        arm's own dynamics; a reduced model puts its own ``dq''`` in their place
+        (:func:`flexarm.controllers.lqg_model.with_sensors`).  None where not known.
     """
 
     C: np.ndarray
@@ -83,6 +91,8 @@ class InertialOutputs:
     frame_angles: np.ndarray
     positions: np.ndarray
     misalignment: np.ndarray
+    acceleration_rows: np.ndarray | None = None
+    kinematic_rows: np.ndarray | None = None
 
 
 def tilt_from_specific_force(fx, fy):
@@ -127,6 +137,8 @@ def inertial_outputs(test_arm: LinearisedArm, misalignment=0.0) -> InertialOutpu
     psi0 = np.asarray(test_arm.static_angles, dtype=float) + mu
     C = np.zeros((9, 2 * n))
     D = np.zeros((9, 2))
+    Ca = np.zeros((9, n))                                     # d rows / d dq''
+    C0 = np.zeros((9, 2 * n))                                 # the rest: gravity turned, the rates
     for i in range(3):
         e = np.array([np.cos(psi0[i]), np.sin(psi0[i])])
         nrm = np.array([-np.sin(psi0[i]), np.cos(psi0[i])])
@@ -137,8 +149,12 @@ def inertial_outputs(test_arm: LinearisedArm, misalignment=0.0) -> InertialOutpu
         C[3 * i + 2, n:] = tilt_rows[i]
         D[3 * i] = e @ Ja @ Bq
         D[3 * i + 1] = nrm @ Ja @ Bq
+        Ca[3 * i], Ca[3 * i + 1] = e @ Ja, nrm @ Ja
+        C0[3 * i] = g * np.cos(psi0[i]) * tilt
+        C0[3 * i + 1] = -g * np.sin(psi0[i]) * tilt
+        C0[3 * i + 2, n:] = tilt_rows[i]
     static_force = g * np.column_stack([np.sin(psi0), np.cos(psi0)])
     positions = disc.position(q0, s_points)
-    for a in (C, D, static_force, psi0, positions, mu):
+    for a in (C, D, static_force, psi0, positions, mu, Ca, C0):
         a.setflags(write=False)
-    return InertialOutputs(C, D, static_force, psi0, positions, mu)
+    return InertialOutputs(C, D, static_force, psi0, positions, mu, Ca, C0)

@@ -2,7 +2,8 @@
 
 Every sample ``k`` of the loop, sensor ``i``'s value (the true angle, or what it computed on board,
 :mod:`flexarm.plant.sensor_onboard`) is delayed by ``delay_samples`` samples (the bus latency),
-plus white Gaussian noise ``noise``, rounded to the resolution, and held for ``hold_samples`` loop
+plus white Gaussian noise ``noise``, rounded to the resolution (``quantisation``; ``raw``: its
+readings' ``accel_resolution``, ``gyro_resolution``), and held for ``hold_samples`` loop
 samples (an output rate slower than the controller's).  The order is delay, noise, quantisation,
 hold.  :class:`SensorChain` is the reference (pure Python) loop's; the compiled loop runs the same
 steps.
@@ -13,7 +14,15 @@ from __future__ import annotations
 import numpy as np
 
 
-__all__ = ["SensorChain"]
+__all__ = ["SensorChain", "quantised"]
+
+
+def quantised(v: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``v`` rounded to the resolution ``q`` of each reading (0: not rounded)."""
+    out = np.array(v, dtype=float)
+    on = q > 0.0
+    out[on] = np.round(out[on] / q[on]) * q[on]
+    return out
 
 
 class SensorChain:
@@ -27,7 +36,7 @@ class SensorChain:
     n_samples : int
         Samples the run will take (for the noise draw).
     noise : numpy.ndarray, optional
-        ``(n_samples, 3)`` noise on the readings [rad] (default: ``sensors.noise_samples``; the
+        ``(n_samples, n_readings)`` noise on the readings [rad] (default: ``sensors.noise_samples``; the
         loop passes the same draw as the compiled loop).
     onboard : OnBoard, optional
         The sensors' own computation: :meth:`read` is then given what they sense (the rows of
@@ -38,10 +47,11 @@ class SensorChain:
         self.onboard = onboard
         self.delay = sensors.delay_samples(dt)
         self.hold = sensors.hold_samples(dt)
-        self.q = sensors.quantisation
+        self.q = np.asarray(sensors.resolutions(), dtype=float)
+        self.rounded = self.q > 0.0
         self.noise = sensors.noise_samples(n_samples) if noise is None else np.asarray(noise, dtype=float)
         self.history: list[np.ndarray] = []
-        self.last = np.zeros(3)
+        self.last = np.zeros(sensors.n_readings)
 
     def read(self, k: int, true_angles: np.ndarray) -> np.ndarray:
         """Readings [rad] at sample ``k`` given what the sensors see at that sample [rad] (the true
@@ -51,7 +61,7 @@ class SensorChain:
         if k % self.hold != 0:
             return self.last.copy()
         value = self.history[max(k - self.delay, 0)] + self.noise[k]
-        if self.q > 0.0:
-            value = np.round(value / self.q) * self.q
+        if self.rounded.any():
+            value = quantised(value, self.q)
         self.last = value
         return value.copy()

@@ -5,7 +5,7 @@ linear inertial outputs (:func:`sensor_dynamics`, :mod:`flexarm.plant.inertial`)
 appends its states to the plant's, discretised exactly with it.  What each sensor computes from the
 filtered values is not linearised (:class:`OnBoard`, run by the compiled loop and the reference
 loop alike): ``atan2`` of the specific force and, for the ``dynamic`` kind, the complementary
-filter on it.  The accelerometers' and gyros' noise (white, given as densities) passes through the
+filter on it; the ``raw`` kind passes the filtered specific force and rates on as they are.  The accelerometers' and gyros' noise (white, given as densities) passes through the
 same low-pass, and the gyro biases add to the rates (:func:`inertial_noise`).  The sensor
 description itself (:class:`~flexarm.plant.sensors.Sensors`) and its presets are in
 :mod:`flexarm.plant.sensors`; what the bus does afterwards in :mod:`flexarm.plant.sensor_bus`.
@@ -35,7 +35,8 @@ class SensorDynamics:
     inertial : InertialOutputs
         The arm's outputs that drive it (``C``, ``D`` on the plant's ``[x, (u, f)]``).
     static_reading : numpy.ndarray
-        ``(3,)`` readings at rest [rad]: the section angles plus the misalignment.
+        ``(3,)`` readings at rest [rad]: the section angles plus the misalignment (``raw``:
+        ``(9,)``, per sensor the static specific force ``f_x, f_y`` [m/s^2] and the rate 0).
     sensors : Sensors
     """
 
@@ -54,7 +55,11 @@ class SensorDynamics:
         """``(A, B, C)``: the whole chain linearised about rest, ``xs' = A xs + B y_in``, the three
         readings' deviations ``C xs`` [rad]: the low-pass, ``atan2`` linearised at the static
         specific force ``f0`` (``d theta_a = (f0y d fx - f0x d fy) / |f0|^2``) and, for
-        ``dynamic``, the complementary filter's three states.  What an observer may model."""
+        ``dynamic``, the complementary filter's three states; for ``raw`` the nine filtered
+        deviations themselves (``C = I``: specific force and rate are linear in the arm's state and
+        input, no ``atan2``, no fusion).  What an observer may model."""
+        if self.sensors.kind == "raw":
+            return self.A.copy(), self.B.copy(), self.C.copy()
         f0 = np.asarray(self.inertial.static_force)
         grad = np.zeros((3, 9))
         for i in range(3):
@@ -79,10 +84,14 @@ class SensorDynamics:
         """``(3,)`` what the sensors read with the arm at rest [rad], noise aside: the section angles
         plus the misalignment and, for ``dynamic``, each complementary filter's steady offset
         ``T b`` from its gyro's bias ``b`` (:func:`gyro_biases`).  A machine tares its controller on
-        these readings; the true angles are :attr:`static_reading` without the misalignment."""
+        these readings; the true angles are :attr:`static_reading` without the misalignment.
+        ``raw``: ``(9,)``, per sensor the static specific force ``g (sin psi0, cos psi0)`` [m/s^2]
+        and the gyro's bias [rad/s]."""
         out = np.array(self.static_reading, dtype=float)
         if self.sensors.kind == "dynamic":
             out += self.sensors.fusion_time * gyro_biases(self.sensors)
+        elif self.sensors.kind == "raw":
+            out[2::3] += gyro_biases(self.sensors)
         return out
 
     def onboard_parameters(self, dt: float) -> np.ndarray:
@@ -96,7 +105,7 @@ class SensorDynamics:
 
 
 #: ``OnBoard`` modes, as the compiled loop reads them.
-ONBOARD_MODES = {"ideal": 0, "static": 1, "dynamic": 2}
+ONBOARD_MODES = {"ideal": 0, "static": 1, "dynamic": 2, "raw": 3}
 
 
 class OnBoard:
@@ -108,8 +117,9 @@ class OnBoard:
     held over the sample, ``theta <- a theta + (1 - a) (theta_a + T w)``, started in its steady
     state; while the specific force is further than ``accel_gate g`` from the gravity the fused
     angle expects, ``g (sin theta, cos theta)`` (an acceleration, or a wrong direction), the gyro
-    alone, ``theta <- theta + dt w``.  ``ideal``: the static angle plus the true deviation.  The compiled loop runs the same
-    steps (:mod:`flexarm.sim._kernel`).
+    alone, ``theta <- theta + dt w``.  ``ideal``: the static angle plus the true deviation.
+    ``raw``: the nine values ``f0 + d f + n`` as they are (``static`` the readings at rest).  The
+    compiled loop runs the same steps (:mod:`flexarm.sim._kernel`).
 
     Parameters
     ----------
@@ -118,7 +128,7 @@ class OnBoard:
     params : numpy.ndarray
         :meth:`SensorDynamics.onboard_parameters` (unused for ``ideal``).
     static : numpy.ndarray
-        ``(3,)`` static readings [rad] (``ideal``).
+        ``(3,)`` static readings [rad] (``ideal``; ``raw``: the ``(9,)`` readings at rest).
     inertial_noise : numpy.ndarray
         ``(n_samples, 9)`` added to the filtered ``fx, fy, rate`` [m/s^2, rad/s].
     """
@@ -131,9 +141,11 @@ class OnBoard:
 
     def step(self, k: int, rows: np.ndarray) -> np.ndarray:
         """The three values at sample ``k`` [rad] from the sensed rows (3 deviations for ``ideal``,
-        else the 9 filtered deviations)."""
+        else the 9 filtered deviations; ``raw``: the nine readings)."""
         if self.mode == 0:
             return self.static + rows
+        if self.mode == 3:
+            return self.static + rows + self.noise[k]
         f = rows + self.noise[k]
         out = np.empty(3)
         a, T, band, g, dt = self.p[6:11]
@@ -163,7 +175,10 @@ def sensor_dynamics(test_arm, sensors) -> SensorDynamics | None:
     io = inertial_outputs(test_arm, sensors.misalignment)
     wc = 2.0 * np.pi * sensors.filter_hz
     A, B, C = -wc * np.eye(9), wc * np.eye(9), np.eye(9)
-    static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
+    if sensors.kind == "raw":
+        static = np.column_stack([io.static_force, np.zeros(3)]).reshape(-1)
+    else:
+        static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
     for m in (A, B, C, static):
         m.setflags(write=False)
     return SensorDynamics(A, B, C, io, static, sensors)
@@ -178,7 +193,7 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
     """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
     ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
     deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
-    (stepped exactly), plus each gyro's constant bias (``dynamic``).  Reproducible from ``seed``, and the same
+    (stepped exactly), plus each gyro's constant bias (``dynamic``, ``raw``).  Reproducible from ``seed``, and the same
     for the samples two runs of different lengths share."""
     out = np.zeros((n_samples, 9))
     if sensors.kind == "ideal":
@@ -191,6 +206,6 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
         w = rng.standard_normal((n_samples, 9)) * sd    # row by row: a longer run starts with the same noise
         a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
         out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
-    if sensors.kind == "dynamic":
+    if sensors.kind in ("dynamic", "raw"):
         out[:, 2::3] += gyro_biases(sensors)
     return out

@@ -7,6 +7,12 @@
   frame (:mod:`flexarm.plant.inertial`) behind its internal first-order low-pass ``filter_hz``.
   It reads the angle at rest and is corrupted by the arm's own acceleration while it moves (to
   first order by ``a_x / g``, ``a_x`` the horizontal acceleration of its point).
+- ``"raw"``: a raw 6-axis IMU: the controller receives the filtered specific force ``f_x, f_y``
+  [m/s^2] and the rate [rad/s] of each sensor themselves (nine readings, per sensor in the order
+  of :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`), with the same low-pass, noise, gyro bias
+  and bus (latency, output rate) as the other kinds, rounded to ``accel_resolution`` and
+  ``gyro_resolution``; no tilt is computed on board (a model-based observer takes them as linear
+  outputs of its model, :meth:`SensorDynamics.linear_reading`).
 - ``"dynamic"``: a gyro-fused ("dynamic") inclinometer: the same accelerometer tilt ``theta_a``
   and the gyro's rate ``w`` (same internal low-pass) fused on board by a complementary filter of
   crossover time ``fusion_time`` ``T``: ``theta' = w + (theta_a - theta) / T``, i.e. the gyro
@@ -43,7 +49,7 @@ __all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESET
            "ONBOARD_MODES"]
 
 #: What a sensor measures (module text).
-SENSOR_KINDS = ("ideal", "static", "dynamic")
+SENSOR_KINDS = ("ideal", "static", "dynamic", "raw")
 
 _DEG = np.pi / 180.0
 _UG = 9.80665e-6
@@ -58,21 +64,35 @@ _FILE = SensorSpec()
 #: dynamic inclinometers (QG65D-class: gyro-fused, gyro bias 0.05-0.5 deg/s).  Values not taken
 #: from a datasheet are ASSUMED (the table in docs/sensors.md marks each one).  ``ideal`` reads
 #: none of them.
+_G0 = 9.80665
+_NONE = dict(accel_resolution=0.0, gyro_resolution=0.0)      # (not read: the tilt kinds round the angle)
 _PHYSICAL = MappingProxyType({
-    "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0),
+    "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
+                  **_NONE),
     # SCL3300-class element in a packaged static inclinometer
     "static": dict(filter_hz=10.0,                  # SCL3300 inclination mode: 10 Hz LPF
                    fusion_time=1.0,                 # (not read: no fusion)
                    accel_noise=17.0 * _UG,          # SCL3300: ~0.001 deg/sqrt(Hz)
                    gyro_noise=0.0, gyro_bias=0.0,   # (no gyro)
-                   accel_gate=0.0),
+                   accel_gate=0.0, **_NONE),
     # QG65D-class dynamic (gyro-fused) CANopen inclinometer
     "dynamic": dict(filter_hz=40.0,                 # ASSUMED: internal LPF ahead of fusion
                     fusion_time=1.0,                # ASSUMED: crossover 0.16 Hz
                     accel_noise=17.0 * _UG,         # SCL3300-class element
                     gyro_noise=0.01 * _DEG,         # ASSUMED: MEMS gyro ~0.01 deg/s/sqrt(Hz)
                     gyro_bias=0.1 * _DEG,           # vendor range 0.05-0.5 deg/s
-                    accel_gate=0.1),                # ASSUMED: "acceleration compensation"
+                    accel_gate=0.1,                 # ASSUMED: "acceleration compensation"
+                    **_NONE),
+    # a raw 6-axis MEMS IMU, BMI088-class (Bosch Sensortec BMI088 data sheet, BST-BMI088-DS001:
+    # 16-bit accelerometer of range +-3..24 g, 16-bit gyro of range +-125..2000 deg/s)
+    "raw": dict(filter_hz=40.0,                     # ASSUMED: the on-chip digital low-pass, as a first order
+                fusion_time=1.0,                    # (not read: no fusion)
+                accel_noise=175.0 * _UG,            # BMI088 data sheet: accelerometer noise density (typ.)
+                gyro_noise=0.014 * _DEG,            # BMI088 data sheet: gyro rate noise density (typ.)
+                gyro_bias=1.0 * _DEG,               # BMI088 data sheet: zero-rate offset +-1 deg/s (taken as 1 sigma)
+                accel_gate=0.0,                     # (not read)
+                accel_resolution=12.0 * _G0 / 2**16,     # 16 bit over +-6 g (ASSUMED range: an impact's few g)
+                gyro_resolution=500.0 * _DEG / 2**16),   # 16 bit over +-250 deg/s (ASSUMED range)
 })
 
 
@@ -93,7 +113,7 @@ class Sensors:
     seed : int
         Seed of the noise.
     kind : str
-        One of :data:`SENSOR_KINDS`: ``"ideal"``, ``"static"``, ``"dynamic"``.
+        One of :data:`SENSOR_KINDS`: ``"ideal"``, ``"static"``, ``"dynamic"``, ``"raw"``.
     filter_hz : float or None
         (None, as every physical value below left None: the kind's value.)  Cutoff of the internal first-order low-pass of the accelerometer and gyro [Hz]
         (``static``, ``dynamic``).
@@ -113,6 +133,9 @@ class Sensors:
         Acceleration rejection of the fusion (``dynamic``): while the specific force differs from
         the gravity the fused angle expects by more than ``accel_gate g``, the accelerometer is
         not used and the fused angle follows the gyro alone (0: off).
+    accel_resolution, gyro_resolution : float or None
+        Resolution of the raw outputs [m/s^2], [rad/s] (``raw``: its readings are rounded to these
+        instead of ``quantisation``; ``accel_resolution``, ``gyro_resolution_deg`` in the file).
     """
 
     rate: float | None = _FILE.output_rate
@@ -128,6 +151,8 @@ class Sensors:
     gyro_bias: float | None = None
     misalignment: float = _FILE.misalignment
     accel_gate: float | None = None
+    accel_resolution: float | None = None
+    gyro_resolution: float | None = None
 
     def __post_init__(self):
         if self.kind in _PHYSICAL:  # a value left None is the kind's (checked below when the kind is not)
@@ -138,7 +163,8 @@ class Sensors:
             raise ConfigError("sensors.rate", self.rate, "a rate > 0 Hz or None")
         if self.kind not in SENSOR_KINDS:
             raise ConfigError("sensors.kind", self.kind, "one of " + ", ".join(f'"{k}"' for k in SENSOR_KINDS))
-        for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate"):
+        for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
+                     "accel_resolution", "gyro_resolution"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"sensors.{name}", v, "a finite number >= 0")
@@ -148,6 +174,12 @@ class Sensors:
                 raise ConfigError(f"sensors.{name}", v, "a finite number > 0")
         if not (np.isfinite(self.misalignment) and abs(self.misalignment) < np.pi / 2):
             raise ConfigError("sensors.misalignment", self.misalignment, "a finite angle below 90 deg [rad]")
+        if self.kind == "raw":
+            for name, instead in (("noise", "accel_noise and gyro_noise"),
+                                  ("quantisation", "accel_resolution and gyro_resolution")):
+                if getattr(self, name) != 0.0:
+                    raise ConfigError(f"sensors.{name}", getattr(self, name),
+                                      f'0 with kind = "raw" (an angle\'s; its readings have {instead})')
 
     @property
     def ideal(self) -> bool:
@@ -159,7 +191,20 @@ class Sensors:
         """What decides the sensors' linear dynamics (:func:`sensor_dynamics`); ``()`` for ``ideal``."""
         if self.kind == "ideal":
             return ()
+        if self.kind == "raw":       # its readings at rest are the specific force and rates, not the angles
+            return (float(self.filter_hz), float(self.misalignment), "raw")
         return (float(self.filter_hz), float(self.misalignment))
+
+    @property
+    def n_readings(self) -> int:
+        """Readings per sample: 9 for ``raw`` (per sensor ``f_x, f_y, rate``), else 3 (the tilts)."""
+        return 9 if self.kind == "raw" else 3
+
+    def resolutions(self) -> np.ndarray:
+        """``(n_readings,)`` the resolution of each reading [rad, or m/s^2 and rad/s for ``raw``]."""
+        if self.kind == "raw":
+            return np.tile([self.accel_resolution, self.accel_resolution, self.gyro_resolution], 3).astype(float)
+        return np.full(3, float(self.quantisation))
 
     def delay_samples(self, dt: float) -> int:
         """Delay in loop samples of ``dt`` [s]."""
@@ -172,9 +217,10 @@ class Sensors:
         return max(1, int(round(1.0 / (self.rate * dt))))
 
     def noise_samples(self, n_samples: int) -> np.ndarray:
-        """``(n_samples, 3)`` white output noise [rad], drawn from the seeded generator."""
+        """``(n_samples, 3)`` white output noise [rad], drawn from the seeded generator (``raw``:
+        ``(n_samples, 9)`` zeros: its noise is the accelerometers' and gyros')."""
         if self.noise == 0.0:
-            return np.zeros((n_samples, 3))
+            return np.zeros((n_samples, self.n_readings))
         return np.random.default_rng(self.seed).normal(0.0, self.noise, (n_samples, 3))
 
 
@@ -193,6 +239,10 @@ PRESETS: MappingProxyType[str, Sensors] = MappingProxyType({
                        delay=0.015,                             # vendors: 10-50 ms; the issue's 10-20 ms
                        quantisation=0.01 * _DEG,                # vendors: 0.01 deg resolution
                        seed=1),
+    "raw": Sensors(kind="raw",
+                   rate=100.0,                                  # ASSUMED: the dynamic preset's bus
+                   delay=0.015,                                 # ASSUMED: the dynamic preset's latency
+                   seed=1),
 })
 
 
@@ -211,14 +261,15 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
     spec = replace(arm.sensors, output_rate=s.rate, noise=s.noise, quantisation=s.quantisation, delay=s.delay,
                    seed=s.seed, kind=s.kind, filter_hz=s.filter_hz, fusion_time=s.fusion_time,
                    accel_noise=s.accel_noise, gyro_noise=s.gyro_noise, gyro_bias=s.gyro_bias,
-                   misalignment=s.misalignment, accel_gate=s.accel_gate)
+                   misalignment=s.misalignment, accel_gate=s.accel_gate, accel_resolution=s.accel_resolution,
+                   gyro_resolution=s.gyro_resolution)
     return replace(arm, sensors=spec)
 
 
 def sensors_from_arm(arm: ArmSpec) -> Sensors:
     """The arm file's ``[sensors]`` as the runtime's :class:`Sensors`: its values, and for the physical
     values it leaves unset (``filter_hz``, ``fusion_time``, ``accel_noise``, ``gyro_noise``,
-    ``gyro_bias``, ``accel_gate``) those of its ``kind``.  Rate, noise, resolution and delay are
+    ``gyro_bias``, ``accel_gate``, ``accel_resolution``, ``gyro_resolution``) those of its ``kind``.  Rate, noise, resolution and delay are
     always the file's."""
     s = arm.sensors
     same = {f.name: getattr(s, f.name) for f in fields(Sensors) if f.name != "rate"}  # None: the kind's value

@@ -7,12 +7,15 @@ One sample ``k`` (``t_k = k dt``), in this order:
 3. sensors: what each computes on board (:class:`flexarm.plant.sensors.OnBoard`, the same
    steps): ``ideal`` the static angle plus ``s_k[rows]`` (rows 0..2, the true angles); else from
    the filtered specific force and rate (the rows of the sensors' low-pass appended to the plant)
-   ``atan2``, and for ``dynamic`` the complementary filter; that value delayed by ``delay``
-   samples, plus noise, quantised, held for ``hold`` samples;
-   then the injected faults of the plan ``fcode``
-   (:func:`flexarm.plant.sensor_faults.inject`, this very function compiled);
+   ``atan2``, and for ``dynamic`` the complementary filter; ``raw`` passes the nine filtered values
+   on (their values at rest plus the rows plus the inertial noise); each value delayed by
+   ``delay`` samples, plus noise, quantised to its resolution ``quant[i]``, held for ``hold``
+   samples; then the injected faults of the plan ``fcode``
+   (:func:`flexarm.plant.sensor_faults.inject`, this very function compiled).  The loop carries
+   ``n_meas = MEAS.shape[1]`` readings: 3 tilts, or the 9 raw readings;
 4. controller: the readings through the sensor-fault guard
-   (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled): on
+   (:func:`flexarm.controllers.sensor_faults.guard_step`, this very function compiled; with 9 raw
+   readings none: the readings pass as they are, a command that is not finite restarts ``xc``): on
    recovery ``xc <- Ry (clean - theta_ref)`` (the bumpless start with the safe command in force);
    in safe mode ``u = 0`` and ``xc`` frozen; else ``y = clean - theta_ref - ref_dev[k]``,
    ``u_raw = u_ff[k] + Cc xc + Dy y`` (not finite: ``u = 0``, ``xc`` restarted), ``u = clip(u_raw, +-u_lim_ctrl)``,
@@ -77,13 +80,14 @@ def _make_loop(ns):
                 CB[i // 8, j, i % 8] = Cm[i, j]
         xc = xc0.copy()
         xcn = np.empty(nc)
-        y = np.zeros(3)
-        meas = np.zeros(3)
-        fm = np.zeros(3)
-        held = np.full(3, np.nan)
-        clean = np.zeros(3)
-        tgt = np.zeros(3)
-        for i in range(3):
+        nm = MEAS.shape[1]
+        y = np.zeros(nm)
+        meas = np.zeros(nm)
+        fm = np.zeros(nm)
+        held = np.full(nm, np.nan)
+        clean = np.zeros(nm)
+        tgt = np.zeros(nm)
+        for i in range(nm):
             tgt[i] = theta_ref[i] + 0.0
         hk = 0
         for k in range(n_steps + 1):
@@ -132,47 +136,51 @@ def _make_loop(ns):
                         ZF[j] = z[j]
                     return 1, k, i
             # 3. sensors: what each computes on board (plant.sensors.OnBoard), then the bus
-            for i in range(3):
-                if smode == 0:
-                    SH[k, i] = y_static[i] + S[k, rows[i]]
-                else:
-                    fx = sp[2 * i] + S[k, rows[3 * i]] + inoise[k, 3 * i]
-                    fy = sp[2 * i + 1] + S[k, rows[3 * i + 1]] + inoise[k, 3 * i + 1]
-                    ta = np.arctan2(fx, fy)
-                    if smode == 1:
-                        SH[k, i] = ta
+            if smode == 3:
+                for i in range(nm):
+                    SH[k, i] = y_static[i] + S[k, rows[i]] + inoise[k, i]
+            else:
+                for i in range(3):
+                    if smode == 0:
+                        SH[k, i] = y_static[i] + S[k, rows[i]]
                     else:
-                        w = S[k, rows[3 * i + 2]] + inoise[k, 3 * i + 2]
-                        if k == 0:
-                            SH[k, i] = ta + sp[7] * w
-                        elif sp[8] > 0.0 and np.hypot(fx - sp[9] * np.sin(SH[k - 1, i]),
-                                                      fy - sp[9] * np.cos(SH[k - 1, i])) > sp[8]:
-                            SH[k, i] = SH[k - 1, i] + sp[10] * w
+                        fx = sp[2 * i] + S[k, rows[3 * i]] + inoise[k, 3 * i]
+                        fy = sp[2 * i + 1] + S[k, rows[3 * i + 1]] + inoise[k, 3 * i + 1]
+                        ta = np.arctan2(fx, fy)
+                        if smode == 1:
+                            SH[k, i] = ta
                         else:
-                            SH[k, i] = sp[6] * SH[k - 1, i] + (1.0 - sp[6]) * (ta + sp[7] * w)
+                            w = S[k, rows[3 * i + 2]] + inoise[k, 3 * i + 2]
+                            if k == 0:
+                                SH[k, i] = ta + sp[7] * w
+                            elif sp[8] > 0.0 and np.hypot(fx - sp[9] * np.sin(SH[k - 1, i]),
+                                                          fy - sp[9] * np.cos(SH[k - 1, i])) > sp[8]:
+                                SH[k, i] = SH[k - 1, i] + sp[10] * w
+                            else:
+                                SH[k, i] = sp[6] * SH[k - 1, i] + (1.0 - sp[6]) * (ta + sp[7] * w)
             if hk == 0:  # k % hold == 0
                 kd = k - delay
                 if kd < 0:
                     kd = 0
-                for i in range(3):
+                for i in range(nm):
                     v = SH[kd, i] + noise[k, i]
-                    if quant > 0.0:
-                        v = np.round(v / quant) * quant
+                    if quant[i] > 0.0:
+                        v = np.round(v / quant[i]) * quant[i]
                     meas[i] = v
             hk += 1
             if hk == hold:
                 hk = 0
-            for i in range(3):
+            for i in range(nm):
                 fm[i] = meas[i]
             if has_faults:
                 _inject(fcode[k], fm, held)
-            for i in range(3):
+            for i in range(nm):
                 MEAS[k, i] = fm[i]
             # 4. controller (behind the sensor-fault guard) and actuator
             uff = 0.0
             if tracking:
                 uff = u_ff[k]
-                for i in range(3):
+                for i in range(nm):
                     tgt[i] = theta_ref[i] + ref_dev[k, i]
             u_raw = uff
             u = uff
@@ -180,18 +188,22 @@ def _make_loop(ns):
             if ctrl_on:
                 u = 0.0
                 run = False
-                word = _guard(fm, fp, g, clean)
+                if nm == 3:
+                    word = _guard(fm, fp, g, clean)
+                else:
+                    for i in range(nm):
+                        clean[i] = fm[i]
                 if pred_on:
                     if word & 7:
                         _predict(word, Cp, xc, tgt, clean)
                 if word & RECOVERED:
                     _restart(xc, Ry, clean, tgt)
                 if not word & SAFE:
-                    for i in range(3):
+                    for i in range(nm):
                         y[i] = clean[i] - tgt[i]
                     for j in range(nc):
                         u_raw += Cc[j] * xc[j]
-                    for i in range(3):
+                    for i in range(nm):
                         u_raw += Dy[i] * y[i]
                     if np.isfinite(u_raw):
                         run = True
@@ -209,7 +221,7 @@ def _make_loop(ns):
                         acc = Bc[i] * (u - uff)
                         for j in range(nc):
                             acc += Ac[i, j] * xc[j]
-                        for j in range(3):
+                        for j in range(nm):
                             acc += By[i, j] * y[j]
                         xcn[i] = acc
                     for i in range(nc):
@@ -263,7 +275,7 @@ def _restart_py(xc, Ry, clean, theta_ref):
     """``xc = Ry (clean - theta_ref)``: the bumpless start with the safe command (0) in force."""
     for i in range(xc.shape[0]):
         acc = 0.0
-        for j in range(3):
+        for j in range(clean.shape[0]):
             acc += Ry[i, j] * (clean[j] - theta_ref[j])
         xc[i] = acc
 
@@ -291,7 +303,7 @@ _compiled = {}   # "cached": whether the loops are cached on disk; ("signals", n
 class Features(NamedTuple):
     """What a run uses: ``signals``, the number of signal rows (the compiled loop is specialised
     on it); ``dense``: the plant in its dense form (the modal form rejected); ``sensors``: the on-board
-    mode (0 ideal, 1 static, 2 dynamic, :data:`flexarm.plant.sensors.ONBOARD_MODES`); ``faults``:
+    mode (0 ideal, 1 static, 2 dynamic, 3 raw, :data:`flexarm.plant.sensors.ONBOARD_MODES`); ``faults``:
     injected faults; ``tracking``: a planned move (target deviation and feedforward per sample);
     ``drive``: an electric cylinder's step; ``control``: a controller (else ``u = u_ff``);
     ``predict``: the observer's prediction of rejected readings."""

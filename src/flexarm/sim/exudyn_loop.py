@@ -11,13 +11,13 @@ the sample is held), and the command acts until the next sample.  The result is 
 Two differences: ``dtheta_*`` are deviations from Exudyn's own static sag, and ``u_raw`` is the
 controller's limited command (the loop sees only ``step``).
 
-- **What the sensors see.**  ``ideal``: the true tilt angles.  ``static`` / ``dynamic``: the exact
+- **What the sensors see.**  ``ideal``: the true tilt angles.  ``static`` / ``dynamic`` / ``raw``: the exact
   specific force and section rates at the three sensor points
   (:class:`flexarm.plant.exudyn.inertial.InertialReader`), through the sensors' internal low-pass
   (first order, stepped exactly for an input linear between samples; the linear plant integrates
   the same filter with the arm), then the linear plant's on-board computation
   (:class:`flexarm.plant.sensors.OnBoard`: ``atan2``, the complementary filter and its gate, the
-  inertial noise), not a copy of it.
+  inertial noise; ``raw``: the nine filtered values themselves), not a copy of it.
 - **The drive.**  The torque source: the torque ``tau_s + u`` at O.  A cylinder
   (:mod:`flexarm.plant.exudyn.drive`): the command is the duty / opening, and once per sample the
   linear loop's own drive step (:func:`flexarm.plant.drive_step.drive_step`: the duty limit, the
@@ -46,7 +46,7 @@ from ..plant.exudyn import ArmSystem, ExudynOptions, run_sampled
 from ..plant.impact import HalfSineImpact
 from ..plant.linearised import DRIVE_ROOT
 from .protocol import fault_summary, python_command
-from .result import SIGNAL_UNITS, SimulationResult
+from .result import SIGNAL_UNITS, SimulationResult, measured_signals
 
 __all__ = ["simulate_exudyn", "DIVERGENCE_ANGLE"]
 
@@ -114,7 +114,8 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     lag = float(arm.actuator.lag)
     decay = math.exp(-dt / lag) if lag > 0.0 else 0.0
     mean_share = lag / dt * (1.0 - decay) if lag > 0.0 else 0.0
-    meas = np.full((n + 1, 3), np.nan)
+    nm = sensors.n_readings
+    meas = np.full((n + 1, nm), np.nan)
     u_cmd = np.full(n + 1, np.nan)
     status = np.zeros(n + 1)
     f = impact.sample_means(dt, n) if impact is not None else np.zeros(n)
@@ -122,11 +123,13 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
     if tracking is not None:
         from .tracking import Tracking
 
+        if nm != 3:
+            raise ConfigError("tracking", "a planned move", 'none with kind = "raw" (a move\'s target is in tilt angles)')
         if not isinstance(tracking, Tracking):
             raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
         ref_dev, u_ff = tracking.padded(n + 1)
     else:
-        ref_dev, u_ff = np.zeros((n + 1, 3)), np.zeros(n + 1)
+        ref_dev, u_ff = np.zeros((n + 1, nm)), np.zeros(n + 1)
 
     ys = [float(a) for a in y_static]
 
@@ -165,7 +168,7 @@ def simulate_exudyn(arm: ArmSpec, controller=None, duration: float = 10.0, *, im
         "dtheta1": angles[:, 0] - y_static[0], "dtheta_A2": angles[:, 1] - y_static[1],
         "dtheta_tip": angles[:, 2] - y_static[2],
         "tip_deflection": run.tip_deflection,
-        "meas1": meas[:, 0], "meas2": meas[:, 1], "meas3": meas[:, 2],
+        **measured_signals(meas),
         "u_raw": u_cmd.copy(), "u": u_cmd, "torque": run.torque,
         "force": np.concatenate([f, [0.0]]),
         "sensor_status": status,
@@ -291,8 +294,11 @@ class _InertialSensors:
         io = self.reader.static_outputs()
         wc = 2.0 * math.pi * sensors.filter_hz
         eye = np.eye(9)
-        dyn = SensorDynamics(-wc * eye, wc * eye, eye, io, np.asarray(y_static, dtype=float) + io.misalignment,
-                             sensors)
+        if sensors.kind == "raw":          # the readings at rest: the static specific force, no rate
+            static = np.column_stack([io.static_force, np.zeros(3)]).reshape(-1)
+        else:
+            static = np.asarray(y_static, dtype=float) + io.misalignment
+        dyn = SensorDynamics(-wc * eye, wc * eye, eye, io, static, sensors)
         self.onboard = OnBoard(ONBOARD_MODES[sensors.kind], dyn.onboard_parameters(dt), dyn.static_reading,
                                inertial_noise(sensors, dt, n + 1))
         self.rest = np.zeros(9)

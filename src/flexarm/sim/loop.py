@@ -25,12 +25,13 @@ from ..plant.drive import DRIVE_SIGNALS
 from ..plant.drive_step import LOG as DRIVE_LOG
 from ..plant.impact import HalfSineImpact
 from ..plant.sensor_faults import faults_from_arm, inject
+from ..plant.sensor_bus import quantised
 from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorChain, inertial_noise, sensors_from_arm
 from .discrete import (_TORQUE, PLANT_SIGNALS, SENSED_SIGNALS as SENSED_SIGNALS, DiscretePlant,
                        continuous_plant as continuous_plant, discretise, drive_parameters, plant_signals)
 from .options import SimOptions
 from .protocol import SplitForm as SplitForm, controller_guard, controller_split_form, fault_summary, python_command
-from .result import SIGNAL_UNITS, SimulationResult
+from .result import SIGNAL_UNITS, SimulationResult, measured_signals
 from .tracking import Tracking
 
 __all__ = ["DiscretePlant", "SimOptions", "discretise", "simulate", "controller_split_form", "PLANT_SIGNALS", "plant_signals",
@@ -143,12 +144,18 @@ def simulate(test_arm: LinearisedArm | DiscretePlant, controller=None, duration:
         x0[:2 * n] = init
     y_static = np.asarray(test_arm.static_angles, dtype=float)
     noise = sensors.noise_samples(n_steps + 1)
+    n_meas = sensors.n_readings
+    if n_meas != 3:
+        _check_raw(faults, tracking)
     u_lim_ctrl = np.inf
-    theta_ref = y_static.copy()
+    theta_ref = y_static.copy() if n_meas == 3 else np.array(plant.sensor_static, dtype=float)
     if controller is not None:
         if controller.u_limit is not None:
             u_lim_ctrl = float(controller.u_limit)
-        theta_ref = np.asarray(controller.theta_ref, dtype=float).reshape(3)
+        theta_ref = np.asarray(controller.theta_ref, dtype=float).reshape(-1)
+        if theta_ref.shape != (n_meas,):
+            raise ConfigError("controller.theta_ref", theta_ref.shape,
+                              f"({n_meas},): one target per reading of the sensors (kind {sensors.kind!r})")
     u_lim_act = float(actuator.torque_limit)
     if tracking is not None and not isinstance(tracking, Tracking):
         raise ConfigError("tracking", type(tracking).__name__, "a flexarm.sim.Tracking")
@@ -178,7 +185,7 @@ def simulate(test_arm: LinearisedArm | DiscretePlant, controller=None, duration:
         "theta1": y_static[0] + S[:, 0], "theta_A2": y_static[1] + S[:, 1], "theta_tip": y_static[2] + S[:, 2],
         "dtheta1": S[:, 0], "dtheta_A2": S[:, 1], "dtheta_tip": S[:, 2],
         "tip_deflection": S[:, 3],
-        "meas1": MEAS[:, 0], "meas2": MEAS[:, 1], "meas3": MEAS[:, 2],
+        **measured_signals(MEAS),
         "u_raw": URAW, "u": UC, "torque": S[:, _TORQUE],
         "force": np.concatenate([f, [0.0]]),
         "sensor_status": STATUS,
@@ -227,6 +234,16 @@ def simulate(test_arm: LinearisedArm | DiscretePlant, controller=None, duration:
                             diverged_time=div_time, diverged_signal=div_signal, method=method, info=info)
 
 
+def _check_raw(faults, tracking) -> None:
+    """What a run with the nine raw readings cannot do yet: injected faults (the fault guard and the
+    injection handle three tilt readings) and a planned move (its target is in angles)."""
+    if not faults.none:
+        raise ConfigError("sensors.faults", faults.describe(),
+                          'none with kind = "raw" (the fault guard and the injection handle three tilt readings)')
+    if tracking is not None:
+        raise ConfigError("tracking", "a planned move", 'none with kind = "raw" (a move\'s target is in tilt angles)')
+
+
 def _kernel_array(a) -> np.ndarray:
     """``a`` as the compiled loop takes it: float64, C-ordered, writable (one compiled signature);
     copied only when it is not already so."""
@@ -268,8 +285,9 @@ def _run_compiled(run: _Run, controller):
     u_lim_ctrl, u_lim_act, divergence_angle = run.u_lim_ctrl, run.u_lim_act, run.divergence_angle
 
     ns = plant.Cm.shape[0]
+    nm = theta_ref.shape[0]
     S = np.empty((n_steps + 1, ns))
-    MEAS = np.empty((n_steps + 1, 3))
+    MEAS = np.empty((n_steps + 1, nm))
     URAW = np.empty(n_steps + 1)
     UC = np.empty(n_steps + 1)
     STATUS = np.zeros(n_steps + 1)
@@ -283,28 +301,28 @@ def _run_compiled(run: _Run, controller):
         split = controller_split_form(controller)
         rows = getattr(controller, "prediction_rows", None)
         Cp = None if rows is None else rows()
-        prediction = (False, np.zeros((3, split.x0.shape[0]))) if Cp is None else (
+        prediction = (False, np.zeros((3, split.x0.shape[0]))) if Cp is None or nm != 3 else (
             True, np.asarray(Cp, dtype=float).reshape(3, split.x0.shape[0]))
         ctrl = (split.Ac, split.By, split.Bu, split.Cc, split.Dy, split.x0)
     else:
         z1 = np.zeros(1)
-        ctrl = (np.zeros((1, 1)), np.zeros((1, 3)), z1, z1, np.zeros(3), z1)
+        ctrl = (np.zeros((1, 1)), np.zeros((1, nm)), z1, z1, np.zeros(nm), z1)
         guard = controller_guard(None, None)
         prediction = (False, np.zeros((3, 1)))
     tracking = ref_dev is not None
     if not tracking:             # not read by a loop without a move
-        ref_dev, u_ff = np.zeros((1, 3)), np.zeros(1)
+        ref_dev, u_ff = np.zeros((1, nm)), np.zeros(1)
     features = Features(signals=ns, dense=not plant.modal, sensors=int(onboard.mode), faults=not faults.none,
                         tracking=tracking, drive=drive is not None, control=controller is not None,
                         predict=prediction[0])
-    SH = np.empty((n_steps + 1, 3))
+    SH = np.empty((n_steps + 1, nm))
     z0 = plant.to_kernel(x0)
     a = _kernel_array
     status = run_loop(features, a(plant.d0), a(plant.dsup), a(plant.dsub), a(plant.Ad),
                       a(plant.Bm[:, 0]), a(plant.Bm[:, 1]), a(plant.Cm), a(plant.Ds), a(z0), a(f),
                       int(n_steps), *(a(m) for m in ctrl), float(u_lim_ctrl), float(u_lim_act),
                       a(plant.sensor_static), a(theta_ref), a(ref_dev), a(u_ff), a(noise),
-                      float(sensors.quantisation),
+                      a(sensors.resolutions()),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
                       float(divergence_angle), *(a(m) for m in guard), S, MEAS, URAW, UC, STATUS, ZF,
                       np.ascontiguousarray(plant.sensor_rows, dtype=np.int64),
@@ -324,9 +342,7 @@ def _onboard(plant, sensors, n_samples) -> OnBoard:
 
 def _initial_reading(plant, x0, noise0, sensors, onboard) -> np.ndarray:
     """The sensor reading at ``k = 0`` (noise sample 0 included), for the controller's bumpless reset."""
-    v = onboard.step(0, (plant.Cs @ x0)[plant.sensor_rows]) + noise0
-    q = sensors.quantisation
-    return np.round(v / q) * q if q > 0.0 else v
+    return quantised(onboard.step(0, (plant.Cs @ x0)[plant.sensor_rows]) + noise0, sensors.resolutions())
 
 
 def _run_reference(run: _Run, controller):
@@ -342,12 +358,12 @@ def _run_reference(run: _Run, controller):
         if plant.modal:                     # the rows (nut speed, axial force) in the original coordinates
             g_x = (drive[1].reshape(2, -1) @ plant.V_inv).ravel()
     S = np.full((n_steps + 1, ns), np.nan)
-    MEAS = np.full((n_steps + 1, 3), np.nan)
+    MEAS = np.full((n_steps + 1, run.theta_ref.shape[0]), np.nan)
     URAW = np.full(n_steps + 1, np.nan)
     UC = np.full(n_steps + 1, np.nan)
     STATUS = np.zeros(n_steps + 1)
     if ref_dev is None:
-        ref_dev, u_ff = np.zeros((n_steps + 1, 3)), np.zeros(n_steps + 1)
+        ref_dev, u_ff = np.zeros((n_steps + 1, run.theta_ref.shape[0])), np.zeros(n_steps + 1)
     chain = SensorChain(sensors, plant.dt, n_steps + 1, noise, _onboard(plant, sensors, n_steps + 1))
     plan = None if faults.none else faults.plan(n_steps + 1, plant.dt)
     held = np.full(3, np.nan)

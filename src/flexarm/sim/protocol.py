@@ -41,6 +41,13 @@ def _get(obj, *names):
     return None
 
 
+def _n_readings(controller) -> int:
+    """Readings per sample the controller takes: 3 tilts, or its ``theta_ref``'s length (9 with
+    ``[sensors] kind = "raw"``)."""
+    ref = getattr(controller, "theta_ref", None)
+    return 3 if ref is None else int(np.asarray(ref).size)
+
+
 def controller_split_form(controller) -> SplitForm:
     """Read ``controller.discrete_matrices()`` and the state after ``reset`` into a :class:`SplitForm`."""
     dm = controller.discrete_matrices()
@@ -60,10 +67,11 @@ def controller_split_form(controller) -> SplitForm:
                           "a controller with discrete_matrices() (Ac, By, Bu, Cc, Dy) and its state after reset()")
     Ac = np.atleast_2d(np.asarray(Ac, dtype=float))
     nc = Ac.shape[0]
-    By = np.asarray(By, dtype=float).reshape(nc, 3)
+    ny = _n_readings(controller)
+    By = np.asarray(By, dtype=float).reshape(nc, ny)
     Bu = np.asarray(Bu, dtype=float).reshape(nc)
     Cc = np.asarray(Cc, dtype=float).reshape(nc)
-    Dy = np.asarray(Dy, dtype=float).reshape(3)
+    Dy = np.asarray(Dy, dtype=float).reshape(ny)
     x0 = np.asarray(x0, dtype=float).reshape(nc)
     return SplitForm(*(np.ascontiguousarray(a) for a in (Ac, By, Bu, Cc, Dy, x0)))
 
@@ -78,6 +86,11 @@ def controller_guard(controller, meas0):
 
     if controller is None:
         return sf.transparent_parameters(), sf.new_guard(), np.zeros((1, 3))
+    ny = _n_readings(controller)
+    if ny != 3:
+        # the nine raw readings: no guard (the loop refuses injected faults with them); the restart
+        # after a command that is not finite is the controller's start, probed
+        return sf.transparent_parameters(), sf.new_guard(), _start_map(controller, np.asarray(meas0, dtype=float))
     params = getattr(controller, "fault_parameters", None)
     if params is None:
         controller.reset(meas0, 0.0)
@@ -94,6 +107,25 @@ def controller_guard(controller, meas0):
     g = sf.new_guard()
     sf.guard_reset(np.asarray(meas0, dtype=float), np.asarray(controller.theta_ref, dtype=float), p, g, np.empty(3))
     return p, g, Ry
+
+
+def _start_map(controller, meas0) -> np.ndarray:
+    """``Ry`` (nc, ny) of a controller of ``ny`` readings: its state after ``reset(theta_ref + y0)``
+    is ``Ry y0`` (probed; the controller is left reset on ``meas0``)."""
+    ref = np.asarray(controller.theta_ref, dtype=float)
+    nc = controller_split_form(controller).x0.shape[0]
+
+    def start(y0):
+        controller.reset(ref + y0, 0.0)
+        return np.asarray(controller.state, dtype=float).reshape(nc)
+
+    base = start(np.zeros(ref.size))
+    Ry = np.column_stack([start(np.eye(ref.size)[i] * 1e-2) - base for i in range(ref.size)]) / 1e-2
+    probe = np.linspace(-0.03, 0.02, ref.size)
+    if not (np.allclose(base, 0.0, atol=1e-12) and np.allclose(start(probe), Ry @ probe, rtol=1e-9, atol=1e-12)):
+        raise ConfigError("controller.reset", type(controller).__name__, "a start state linear in the first reading")
+    controller.reset(meas0, 0.0)
+    return Ry
 
 
 def _status_word(controller) -> int:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SimulationResult", "SIGNAL_UNITS"]
+__all__ = ["SimulationResult", "SIGNAL_UNITS", "RAW_SIGNALS", "measured_signals"]
 
 SIGNAL_UNITS = {
     "theta1": "rad",          # absolute elevation of rod 1 (true)
@@ -40,7 +40,21 @@ SIGNAL_UNITS = {
     "flow_factor": "-",       # hydraulic: the flow's fall with the load pressure, sqrt(1 - p_L / p_s)
     "load_pressure": "Pa",    # hydraulic: the axial force over the piston area
     "sensor_status": "-",     # the controller's sensor-fault status word (flexarm.controllers.sensor_faults)
+    # [sensors] kind = "raw": the nine readings instead of meas1..3 (per sensor its frame's specific force, its rate)
+    **{f"meas_{name}{i}": unit for i in (1, 2, 3) for name, unit in (("fx", "m/s^2"), ("fy", "m/s^2"), ("rate", "rad/s"))},
 }
+
+#: The readings' signals of ``[sensors] kind = "raw"``, in the order of the readings.
+RAW_SIGNALS = tuple(f"meas_{name}{i}" for i in (1, 2, 3) for name in ("fx", "fy", "rate"))
+
+
+def measured_signals(MEAS: np.ndarray) -> dict:
+    """The readings' signals: ``meas1..3`` [rad] for the tilt kinds, or for ``raw``
+    ``meas_fx1, meas_fy1, meas_rate1, ...`` [m/s^2, rad/s] (:data:`RAW_SIGNALS`)."""
+    if MEAS.shape[1] == 3:
+        return {"meas1": MEAS[:, 0], "meas2": MEAS[:, 1], "meas3": MEAS[:, 2]}
+    return {name: MEAS[:, i] for i, name in enumerate(RAW_SIGNALS)}
+
 
 
 @dataclass(frozen=True, eq=False)
