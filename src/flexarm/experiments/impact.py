@@ -253,32 +253,31 @@ class CompareOptions:
                 raise ConfigError(name, getattr(self, name), "true or false")
 
 
-def _check_run_keywords(run: dict, exudyn: bool) -> None:
-    """Refuse a keyword of :func:`compare` that is not a :class:`flexarm.sim.SimOptions` field of the
-    linear runs (naming where it belongs), or one the Exudyn runs cannot take."""
+def _checked_sim(sim, exudyn: bool):
+    """``sim`` (None: the defaults) as the linear runs' :class:`flexarm.sim.SimOptions`, refused when its
+    ``dt`` is set (the period is :attr:`CompareOptions.dt`) or, with Exudyn runs, when it is not the
+    defaults (those runs read the arm's own ``[sensors]`` and ``[actuator]``)."""
     from ..sim import SimOptions
 
-    sim_fields = [f for f in dataclasses.fields(SimOptions)]
-    sim_names = {f.name for f in sim_fields}
-    compare_names = {f.name for f in dataclasses.fields(CompareOptions)}
-    for key, value in run.items():
-        if key in compare_names:
-            raise ConfigError(key, value, f"a field of CompareOptions (compare(..., options=CompareOptions({key}=...))), "
-                                          "not a keyword of compare")
-        if key not in sim_names or key == "dt":
-            raise ConfigError(key, value, "a keyword of compare: a field of SimOptions ("
-                                          + ", ".join(sorted(sim_names - {"dt"})) + ") or options=CompareOptions(...)")
+    if sim is None:
+        return SimOptions()
+    if not isinstance(sim, SimOptions):
+        raise ConfigError("sim", type(sim).__name__, "a flexarm.sim.SimOptions (or None)")
+    if sim.dt is not None:
+        raise ConfigError("sim.dt", sim.dt, "None: the period of compare is CompareOptions.dt")
     if exudyn:
-        defaults = SimOptions(dt=None)
-        for key, value in run.items():
-            if value is not None and value is not getattr(defaults, key) and value != getattr(defaults, key):
-                raise ConfigError(key, value, "no SimOptions field on the Exudyn plant: its runs read the arm's own "
-                                              "[sensors] and [actuator] (give an arm with them, e.g. "
-                                              "flexarm.plant.sensors.arm_with_sensors), or plant='linear'")
+        defaults = SimOptions()
+        for f in dataclasses.fields(SimOptions):
+            value = getattr(sim, f.name)
+            if value != getattr(defaults, f.name):
+                raise ConfigError(f"sim.{f.name}", value, "its default on the Exudyn plant: its runs read the arm's "
+                                                          "own [sensors] and [actuator] (give an arm with them, e.g. "
+                                                          "flexarm.plant.sensors.arm_with_sensors), or plant='linear'")
+    return sim
 
 
 def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None = None, *, gains=None,
-            progress: Callable | None = None, **run) -> CompareResult:
+            progress: Callable | None = None, sim=None) -> CompareResult:
     """Run the experiment's cases with one impact, their load offsets and the lower bound.
 
     Parameters
@@ -294,16 +293,14 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
     progress : callable, optional
         ``progress(stage, index, count)`` before each case (``stage`` its name) and before the bound
         (``stage = "bound"``).
-    **run
-        Fields of the linear runs' :class:`flexarm.sim.SimOptions` (``sensors``, ``actuator``, ...).
-        The Exudyn runs (``plant="exudyn"`` or ``cross_plant``) read the arm's own ``[sensors]`` and
-        ``[actuator]`` and take none of them: a field off its default there is refused (give an arm
-        with those sensors, :func:`flexarm.plant.sensors.arm_with_sensors`), so that both plants run
-        and are judged with the same sensors.  A field of :class:`CompareOptions` (``duration``,
-        ``dt``, ...) or an unknown keyword is refused with the place it belongs.
+    sim : flexarm.sim.SimOptions, optional
+        How the linear runs are made (``sensors``, ``actuator``, ...; its ``dt`` left None: the
+        period is :attr:`CompareOptions.dt`).  The Exudyn runs (``plant="exudyn"`` or
+        ``cross_plant``) read the arm's own ``[sensors]`` and ``[actuator]``: ``sim`` off its defaults
+        is refused there (give an arm with those sensors, :func:`flexarm.plant.sensors.arm_with_sensors`),
+        so that both plants run and are judged with the same sensors.
     """
     from ..analysis.metrics import run_metrics
-    from ..sim import SimOptions
     from .exudyn import cross_plant as plant_gaps
     from .exudyn import impact_experiment_exudyn
 
@@ -312,7 +309,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
         raise ConfigError("options", type(opts).__name__, "a CompareOptions")
     duration, dt, reference, plant = opts.duration, opts.dt, opts.reference, opts.plant
     both = opts.cross_plant or plant == "exudyn"
-    _check_run_keywords(run, both)
+    sim = _checked_sim(sim, both)
     ws = as_workspace(arm, gains)
     names = ws.cases() if cases is None else tuple(cases)
     ws.design_model()  # a design model that cannot be fitted fails here, before any run
@@ -320,7 +317,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
     for i, case in enumerate(names):
         if progress is not None and plant == "linear":
             progress(case, i, len(names))
-        linear[case] = run_case(ws, case, duration, reference=reference, options=SimOptions(dt=dt, **run))
+        linear[case] = run_case(ws, case, duration, reference=reference, options=dataclasses.replace(sim, dt=dt))
     if both:
         exudyn = impact_experiment_exudyn(ws, names, duration, workers=opts.workers, progress=progress, dt=dt,
                                           reference=reference, options=opts.exudyn_options)
@@ -330,8 +327,8 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
         metrics[case] = run_metrics(results[case])
         spec, _ = case_spec(ws, case, dt)
         controller = ws.controller(spec, reference)
-        verdicts[case] = case_verdict(ws, controller, results[case], sensors=run.get("sensors"),
-                                      actuator=run.get("actuator"), metrics=metrics[case])
+        verdicts[case] = case_verdict(ws, controller, results[case], sensors=sim.sensors,
+                                      actuator=sim.actuator, metrics=metrics[case])
         if opts.offsets:
             offs[case] = load_offsets(ws, controller, opts.load_step, opts.tip_load)
     lower = None
@@ -350,7 +347,7 @@ def compare(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None
 
 
 def impact_experiment(arm: ArmSpec | Workspace, cases=None, options: CompareOptions | None = None, *, gains=None,
-                      progress=None, **run) -> dict:
+                      progress=None, sim=None) -> dict:
     """The runs of :func:`compare` alone: ``{case: SimulationResult}`` (no offsets, no bound)."""
     opts = dataclasses.replace(CompareOptions() if options is None else options, bound=False, offsets=False)
-    return dict(compare(arm, cases, opts, gains=gains, progress=progress, **run).results)
+    return dict(compare(arm, cases, opts, gains=gains, progress=progress, sim=sim).results)
