@@ -21,7 +21,8 @@ DT = 1e-3
 def _bare(kind, **values):
     """A sensor of ``kind`` without noise, bias or gating (the physical values a test does not set
     are otherwise the kind's preset values, :data:`flexarm.plant.sensors.PRESETS`)."""
-    base = dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0)
+    base = dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
+                accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0)
     return Sensors(kind=kind, **{**base, **values})
 
 
@@ -43,6 +44,41 @@ def test_at_rest_every_kind_reads_the_angle_plus_its_misalignment(locked):
         r = simulate(locked, None, 0.2, options=SimOptions(dt=DT, sensors=_bare(kind, misalignment=mu)))
         np.testing.assert_allclose(r["meas1"], locked.static_angles[0] + mu, atol=1e-14)
         np.testing.assert_allclose(r["meas3"], locked.static_angles[2] + mu, atol=1e-14)
+
+
+def test_accelerometer_bias_turns_the_reading_at_rest_through_atan2(locked):
+    """A bias ``b`` on ``fx, fy`` reads ``atan2(f0x + bx, f0y + by)`` at rest, the angle the specific
+    force ``g (sin theta, cos theta)`` plus the bias points to (closed form), and the reading at rest
+    the controllers are tared on is exactly what the loop reads."""
+    from flexarm.plant.sensors import accel_biases
+
+    for kind in ("static", "dynamic"):
+        s = _bare(kind, accel_bias=0.02, seed=9)          # 2 mg-class: a visible 0.1 deg offset
+        b = accel_biases(s)
+        r = simulate(locked, None, 0.2, options=SimOptions(dt=DT, sensors=s))
+        g = np.hypot(*sensor_dynamics(locked, s).inertial.static_force[0])
+        th = np.asarray(locked.static_angles)
+        expect = np.arctan2(g * np.sin(th) + b[:, 0], g * np.cos(th) + b[:, 1])
+        for i in range(3):
+            np.testing.assert_allclose(r[f"meas{i + 1}"], expect[i], atol=1e-12)
+        np.testing.assert_allclose(sensor_dynamics(locked, s).reading_at_rest(), expect, atol=1e-12)
+        assert np.max(np.abs(expect - th)) > math.radians(0.05)
+
+
+def test_bias_random_walk_grows_as_the_square_root_of_time():
+    """The walk's increments have the standard deviation ``walk sqrt(dt)`` (accelerometer and gyro
+    alike, none for the gyro of a static inclinometer); it starts at the constant bias."""
+    from flexarm.plant.sensors import inertial_noise
+
+    s = _bare("dynamic", accel_walk=3e-4, gyro_walk=2e-5, gyro_bias=1e-3, seed=2)
+    n, dt = 200_000, 1e-3
+    out = inertial_noise(s, dt, n)
+    np.testing.assert_allclose(out[0, 2::3], gyro_biases(s), atol=1e-15)
+    inc = np.diff(out, axis=0)
+    assert np.std(inc[:, 0::3]) == pytest.approx(3e-4 * math.sqrt(dt), rel=0.01)
+    assert np.std(inc[:, 2::3]) == pytest.approx(2e-5 * math.sqrt(dt), rel=0.01)
+    static = inertial_noise(_bare("static", accel_walk=3e-4, gyro_walk=2e-5), dt, 1000)
+    assert np.all(static[:, 2::3] == 0.0) and np.std(np.diff(static[:, 1::3], axis=0)) > 0
 
 
 def test_static_inclinometer_reads_the_modal_acceleration(locked):
@@ -243,7 +279,7 @@ def test_an_arm_file_written_back_keeps_its_sensors():
     again = parse_arm(arm_file_text(arm))
     a, b = sensors_from_arm(arm), sensors_from_arm(again)
     for key in ("kind", "rate", "filter_hz", "fusion_time", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
-                "misalignment", "delay", "quantisation"):
+                "misalignment", "delay", "quantisation", "accel_bias", "accel_walk", "gyro_walk"):
         assert getattr(b, key) == pytest.approx(getattr(a, key), rel=1e-9), key
     assert "kind" not in arm_file_text(default_arm())
 

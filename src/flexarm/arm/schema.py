@@ -133,6 +133,9 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         # injected sensor faults: the spec's defaults and checks (flexarm.arm.sensor_faults)
         **{key: (False, getattr(_FAULTS, key), FAULT_RULES[key]) for key in FAULT_KEYS},
         "accel_gate": (False, None, between(0.0, 10.0)),
+        "accel_bias": (False, None, between(0.0, 10.0)),
+        "accel_walk": (False, None, between(0.0, 1.0)),
+        "gyro_walk_deg": (False, None, between(0.0, 10.0)),
     },
     "impact": {
         "position_fraction": (False, _IMPACT.position_fraction, _fraction_open),

@@ -183,6 +183,12 @@ class SensorSpec:
         Mounting misalignment of the sensor frames [rad].
     accel_gate : float or None
         Acceleration rejection of the fusion, a fraction of g (0: off).
+    accel_bias : float or None
+        Standard deviation of each accelerometer axis's constant bias [m/s^2].
+    accel_walk : float or None
+        Random walk of the accelerometer biases [(m/s^2)/sqrt(s)].
+    gyro_walk : float or None
+        Random walk of the gyro biases [(rad/s)/sqrt(s)].
     faults : SensorFaultSpec
         Sensor faults injected in simulations (:mod:`flexarm.arm.sensor_faults`; the file's keys
         ``dropout_rate``, ``dropout_burst``, ``nan_frame_rate``, ``stuck_sensor``, ``stuck_at``,
@@ -203,6 +209,9 @@ class SensorSpec:
     gyro_bias: float | None = None
     misalignment: float = 0.0
     accel_gate: float | None = None
+    accel_bias: float | None = None
+    accel_walk: float | None = None
+    gyro_walk: float | None = None
     faults: SensorFaultSpec = field(default_factory=SensorFaultSpec)
 
     @property

@@ -71,7 +71,8 @@ def _sensor_kind_lines(s) -> list[str]:
     for key, value, conv in (("output_rate", s.output_rate, _num), ("filter_hz", s.filter_hz, _num),
                              ("fusion_time", s.fusion_time, _num), ("accel_noise", s.accel_noise, _num),
                              ("gyro_noise_deg", s.gyro_noise, _deg), ("gyro_bias_deg", s.gyro_bias, _deg),
-                             ("accel_gate", s.accel_gate, _num)):
+                             ("accel_gate", s.accel_gate, _num), ("accel_bias", s.accel_bias, _num),
+                             ("accel_walk", s.accel_walk, _num), ("gyro_walk_deg", s.gyro_walk, _deg)):
         if value is not None:
             out.append(f"{key} = {conv(value)}")
     if s.misalignment:

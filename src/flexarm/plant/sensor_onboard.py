@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 
-__all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases"]
+__all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases",
+           "accel_biases"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,10 +78,14 @@ class SensorDynamics:
 
     def reading_at_rest(self) -> np.ndarray:
         """``(3,)`` what the sensors read with the arm at rest [rad], noise aside: the section angles
-        plus the misalignment and, for ``dynamic``, each complementary filter's steady offset
-        ``T b`` from its gyro's bias ``b`` (:func:`gyro_biases`).  A machine tares its controller on
+        plus the misalignment, the accelerometers' biases through ``atan2`` (:func:`accel_biases`)
+        and, for ``dynamic``, each complementary filter's steady offset ``T b`` from its gyro's bias
+        ``b`` (:func:`gyro_biases`).  A machine tares its controller on
         these readings; the true angles are :attr:`static_reading` without the misalignment."""
         out = np.array(self.static_reading, dtype=float)
+        f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(3, 2)
+        f = f0 + accel_biases(self.sensors)
+        out += np.arctan2(f[:, 0], f[:, 1]) - np.arctan2(f0[:, 0], f0[:, 1])
         if self.sensors.kind == "dynamic":
             out += self.sensors.fusion_time * gyro_biases(self.sensors)
         return out
@@ -174,15 +179,47 @@ def gyro_biases(sensors) -> np.ndarray:
     return np.random.default_rng([int(sensors.seed), 14]).normal(0.0, sensors.gyro_bias, 3)
 
 
+def accel_biases(sensors) -> np.ndarray:
+    """``(3, 2)`` the accelerometers' constant biases on ``fx, fy`` [m/s^2]: normal, standard deviation
+    ``accel_bias``, from ``seed``."""
+    return np.random.default_rng([int(sensors.seed), 15]).normal(0.0, sensors.accel_bias, (3, 2))
+
+
 def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
-    """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
-    ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
-    deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
-    (stepped exactly), plus each gyro's constant bias (``dynamic``).  Reproducible from ``seed``, and the same
-    for the samples two runs of different lengths share."""
+    """``(n_samples, 9)`` errors on the filtered ``fx, fy, rate`` of the three sensors at loop period
+    ``dt`` [s], reproducible from ``seed`` and drawn sample by sample (two runs of different lengths
+    share the samples they both have):
+
+    - white accelerometer and gyro noise of the given densities (per-sample standard deviation
+      ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass (stepped exactly);
+    - each accelerometer axis's constant bias (:func:`accel_biases`) and, for ``dynamic``, each
+      gyro's (:func:`gyro_biases`);
+    - the biases' random walk from the run's start (``accel_walk``, ``gyro_walk``: increments of
+      standard deviation ``walk sqrt(dt)`` per sample), which a tare at rest does not remove.
+    """
     out = np.zeros((n_samples, 9))
     if sensors.kind == "ideal":
         return out
+    gyro = 1.0 if sensors.kind == "dynamic" else 0.0     # a static inclinometer has no gyro
+    if sensors.accel_noise > 0.0 or sensors.gyro_noise > 0.0:
+        from scipy.signal import lfilter
+
+        rng = np.random.default_rng([int(sensors.seed), 13])
+        sd = np.tile([sensors.accel_noise, sensors.accel_noise, sensors.gyro_noise], 3) / np.sqrt(2.0 * dt)
+        w = rng.standard_normal((n_samples, 9)) * sd    # row by row: a longer run starts with the same noise
+        a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
+        out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
+    if sensors.accel_walk > 0.0 or sensors.gyro_walk * gyro > 0.0:
+        rng = np.random.default_rng([int(sensors.seed), 16])
+        step = np.tile([sensors.accel_walk, sensors.accel_walk, sensors.gyro_walk * gyro], 3) * np.sqrt(dt)
+        walk = np.cumsum(rng.standard_normal((n_samples, 9)) * step, axis=0)
+        out += walk - walk[0]                                        # the bias at the start is the constant one
+    b = accel_biases(sensors)
+    out[:, 0::3] += b[:, 0]
+    out[:, 1::3] += b[:, 1]
+    if sensors.kind == "dynamic":
+        out[:, 2::3] += gyro_biases(sensors)
+    return out
     if sensors.accel_noise > 0.0 or sensors.gyro_noise > 0.0:
         from scipy.signal import lfilter
 

@@ -39,7 +39,7 @@ from ..arm.spec import SensorSpec
 from ..errors import ConfigError
 
 __all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "preset",
-           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "arm_with_sensors", "OnBoard",
+           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "arm_with_sensors", "OnBoard",
            "ONBOARD_MODES"]
 
 #: What a sensor measures (module text).
@@ -59,20 +59,27 @@ _FILE = SensorSpec()
 #: from a datasheet are ASSUMED (the table in docs/sensors.md marks each one).  ``ideal`` reads
 #: none of them.
 _PHYSICAL = MappingProxyType({
-    "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0),
+    "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
+                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0),
     # SCL3300-class element in a packaged static inclinometer
     "static": dict(filter_hz=10.0,                  # SCL3300 inclination mode: 10 Hz LPF
                    fusion_time=1.0,                 # (not read: no fusion)
                    accel_noise=17.0 * _UG,          # SCL3300: ~0.001 deg/sqrt(Hz)
                    gyro_noise=0.0, gyro_bias=0.0,   # (no gyro)
-                   accel_gate=0.0),
+                   accel_gate=0.0,
+                   accel_bias=1e-3 * 9.80665,       # ASSUMED: 1 mg per axis after calibration
+                   accel_walk=20.0 * _UG,           # ASSUMED: 20 ug/sqrt(s) bias random walk
+                   gyro_walk=0.0),                  # (no gyro)
     # QG65D-class dynamic (gyro-fused) CANopen inclinometer
     "dynamic": dict(filter_hz=40.0,                 # ASSUMED: internal LPF ahead of fusion
                     fusion_time=1.0,                # ASSUMED: crossover 0.16 Hz
                     accel_noise=17.0 * _UG,         # SCL3300-class element
                     gyro_noise=0.01 * _DEG,         # ASSUMED: MEMS gyro ~0.01 deg/s/sqrt(Hz)
                     gyro_bias=0.1 * _DEG,           # vendor range 0.05-0.5 deg/s
-                    accel_gate=0.1),                # ASSUMED: "acceleration compensation"
+                    accel_gate=0.1,                 # ASSUMED: "acceleration compensation"
+                    accel_bias=1e-3 * 9.80665,      # ASSUMED: 1 mg per axis after calibration
+                    accel_walk=20.0 * _UG,          # ASSUMED: 20 ug/sqrt(s) bias random walk
+                    gyro_walk=0.001 * _DEG),        # ASSUMED: 0.001 deg/s/sqrt(s) bias random walk
 })
 
 
@@ -113,6 +120,12 @@ class Sensors:
         Acceleration rejection of the fusion (``dynamic``): while the specific force differs from
         the gravity the fused angle expects by more than ``accel_gate g``, the accelerometer is
         not used and the fused angle follows the gyro alone (0: off).
+    accel_bias : float
+        Standard deviation of each accelerometer axis's constant bias [m/s^2], drawn per axis from
+        ``seed`` (an angle offset through ``atan2``, taken out by the tare at rest).
+    accel_walk, gyro_walk : float
+        Random walk of the accelerometer [(m/s^2)/sqrt(s)] and gyro [(rad/s)/sqrt(s)] biases from
+        the run's start (the tare at rest does not remove it).
     """
 
     rate: float | None = _FILE.output_rate
@@ -128,6 +141,9 @@ class Sensors:
     gyro_bias: float | None = None
     misalignment: float = _FILE.misalignment
     accel_gate: float | None = None
+    accel_bias: float | None = None
+    accel_walk: float | None = None
+    gyro_walk: float | None = None
 
     def __post_init__(self):
         if self.kind in _PHYSICAL:  # a value left None is the kind's (checked below when the kind is not)
@@ -138,7 +154,8 @@ class Sensors:
             raise ConfigError("sensors.rate", self.rate, "a rate > 0 Hz or None")
         if self.kind not in SENSOR_KINDS:
             raise ConfigError("sensors.kind", self.kind, "one of " + ", ".join(f'"{k}"' for k in SENSOR_KINDS))
-        for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate"):
+        for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
+                     "accel_bias", "accel_walk", "gyro_walk"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"sensors.{name}", v, "a finite number >= 0")
@@ -211,14 +228,15 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
     spec = replace(arm.sensors, output_rate=s.rate, noise=s.noise, quantisation=s.quantisation, delay=s.delay,
                    seed=s.seed, kind=s.kind, filter_hz=s.filter_hz, fusion_time=s.fusion_time,
                    accel_noise=s.accel_noise, gyro_noise=s.gyro_noise, gyro_bias=s.gyro_bias,
-                   misalignment=s.misalignment, accel_gate=s.accel_gate)
+                   misalignment=s.misalignment, accel_gate=s.accel_gate, accel_bias=s.accel_bias,
+                   accel_walk=s.accel_walk, gyro_walk=s.gyro_walk)
     return replace(arm, sensors=spec)
 
 
 def sensors_from_arm(arm: ArmSpec) -> Sensors:
     """The arm file's ``[sensors]`` as the runtime's :class:`Sensors`: its values, and for the physical
     values it leaves unset (``filter_hz``, ``fusion_time``, ``accel_noise``, ``gyro_noise``,
-    ``gyro_bias``, ``accel_gate``) those of its ``kind``.  Rate, noise, resolution and delay are
+    ``gyro_bias``, ``accel_gate``, ``accel_bias``, ``accel_walk``, ``gyro_walk``) those of its ``kind``.  Rate, noise, resolution and delay are
     always the file's."""
     s = arm.sensors
     same = {f.name: getattr(s, f.name) for f in fields(Sensors) if f.name != "rate"}  # None: the kind's value
@@ -227,5 +245,5 @@ def sensors_from_arm(arm: ArmSpec) -> Sensors:
 
 # the on-board computation and the bus, re-exported here (one place to import the sensors from)
 from .sensor_bus import SensorChain  # noqa: E402
-from .sensor_onboard import (ONBOARD_MODES, OnBoard, SensorDynamics, gyro_biases, inertial_noise,  # noqa: E402
-                             sensor_dynamics)
+from .sensor_onboard import (ONBOARD_MODES, OnBoard, SensorDynamics, accel_biases, gyro_biases,  # noqa: E402
+                             inertial_noise, sensor_dynamics)
