@@ -103,7 +103,8 @@ def _sensor_arm(kind):
     arm = example_arm("paper").with_tip_mass(0.3)
     return arm_with_sensors(arm, Sensors(rate=None, noise=0.0, quantisation=0.0, delay=0.0, kind=kind, filter_hz=40.0,
                                          fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0,
-                                         misalignment=0.01, accel_gate=0.0))
+                                         misalignment=0.01, accel_gate=0.0, accel_bias=0.0,
+                                         accel_walk=0.0, gyro_walk=0.0))
 
 
 def _assert_readings_agree(rl, re, kind):
