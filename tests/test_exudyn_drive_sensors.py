@@ -104,7 +104,7 @@ def _sensor_arm(kind):
     return arm_with_sensors(arm, Sensors(rate=None, noise=0.0, quantisation=0.0, delay=0.0, kind=kind, filter_hz=40.0,
                                          fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0,
                                          misalignment=0.01, accel_gate=0.0, accel_bias=0.0,
-                                         accel_walk=0.0, gyro_walk=0.0))
+                                         accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0))
 
 
 def _assert_readings_agree(rl, re, kind):
@@ -143,6 +143,28 @@ def test_inertial_sensors_agree_on_a_small_motion(kind):
     deviations = _assert_readings_agree(rl, re, kind)
     if kind == "static":                     # the accelerometer error dominates what the tip sensor reads
         assert np.max(np.abs(deviations[2])) > 3.0 * np.max(np.abs(re["dtheta_tip"]))
+
+
+@pytest.mark.slow
+def test_the_axes_scale_and_cross_axis_errors_are_the_same_on_both_plants():
+    """Axes with exaggerated scale-factor and cross-axis errors (30 %, so that leaving them out of
+    either plant's deviations breaks the 10 % rule): the readings at rest equal on both plants and
+    moved from the error-free ones (``atan2`` of the sensed static force), the deviations' RMS within
+    10 % between the plants, as for the error-free sensors (rest within 0.01 deg, the rule above)."""
+    arm = _sensor_arm("dynamic")
+    errs = replace(arm.sensors, scale_error=0.3, cross_axis=0.3, seed=4)
+    ws, ws0 = Workspace(replace(arm, sensors=errs)), Workspace(arm)
+    impact = replace(ws.impact, peak_force=0.1 * ws.impact.peak_force)
+    rl, rl0 = run_case(ws, "free", 2.0, impact=impact), run_case(ws0, "free", 2.0, impact=impact)
+    re = simulate_exudyn(ws.arm, None, 2.0, impact=impact, root="locked", options=ExudynOptions(damping=ws.damping))
+    for i in (1, 2, 3):
+        ml, me, m0 = rl[f"meas{i}"], re[f"meas{i}"], rl0[f"meas{i}"]
+        assert me[0] == pytest.approx(ml[0], abs=math.radians(0.01))      # the rule above between the plants
+        assert ml[0] == pytest.approx(ws.readings_at_rest()[i - 1], abs=1e-12)
+        assert abs(ml[0] - m0[0]) > math.radians(0.5)
+        dl, de, d0 = ml - ml[0], me - me[0], m0 - m0[0]
+        assert np.sqrt(np.mean((de - dl) ** 2)) < 0.1 * np.sqrt(np.mean(dl ** 2))
+        assert np.sqrt(np.mean((dl - d0) ** 2)) > 0.1 * np.sqrt(np.mean(d0 ** 2))    # the errors do show
 
 
 @pytest.mark.slow

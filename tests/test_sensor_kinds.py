@@ -22,7 +22,7 @@ def _bare(kind, **values):
     """A sensor of ``kind`` without noise, bias or gating (the physical values a test does not set
     are otherwise the kind's preset values, :data:`flexarm.plant.sensors.PRESETS`)."""
     base = dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
-                accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0)
+                accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0)
     return Sensors(kind=kind, **{**base, **values})
 
 
@@ -63,6 +63,28 @@ def test_accelerometer_bias_turns_the_reading_at_rest_through_atan2(locked):
             np.testing.assert_allclose(r[f"meas{i + 1}"], expect[i], atol=1e-12)
         np.testing.assert_allclose(sensor_dynamics(locked, s).reading_at_rest(), expect, atol=1e-12)
         assert np.max(np.abs(expect - th)) > math.radians(0.05)
+
+
+def test_scale_and_cross_axis_errors_read_the_sensed_force(locked):
+    """Axes ``M = [[1 + sx, cxy], [cyx, 1 + sy]]`` read ``atan2`` of ``M g (sin theta, cos theta)`` at
+    rest (closed form), and a deviation of the specific force through ``M`` (the sensed rows of the
+    linear plant are ``M`` times the true ones)."""
+    from flexarm.plant.sensors import sensing_matrix
+
+    for kind in ("static", "dynamic"):
+        s = _bare(kind, scale_error=0.02, cross_axis=0.03, seed=11)
+        M = sensing_matrix(s)
+        assert not np.allclose(M, np.eye(9)) and np.all(M[2::3, :2] == 0)   # the gyro row has no cross-axis term
+        r = simulate(locked, None, 0.2, options=SimOptions(dt=DT, sensors=s))
+        th = np.asarray(locked.static_angles)
+        g = np.hypot(*sensor_dynamics(locked, s).inertial.static_force[0])
+        for i in range(3):
+            m = M[3 * i:3 * i + 2, 3 * i:3 * i + 2]
+            fx, fy = m @ (g * np.array([np.sin(th[i]), np.cos(th[i])]))
+            np.testing.assert_allclose(r[f"meas{i + 1}"], np.arctan2(fx, fy), atol=1e-12)
+    dyn = sensor_dynamics(locked, _bare("static", scale_error=0.02, cross_axis=0.03, seed=11))
+    np.testing.assert_array_equal(dyn.C, sensing_matrix(dyn.sensors))
+    assert sensor_dynamics(locked, _bare("static")).C.tolist() == np.eye(9).tolist()
 
 
 def test_bias_random_walk_grows_as_the_square_root_of_time():
@@ -279,7 +301,8 @@ def test_an_arm_file_written_back_keeps_its_sensors():
     again = parse_arm(arm_file_text(arm))
     a, b = sensors_from_arm(arm), sensors_from_arm(again)
     for key in ("kind", "rate", "filter_hz", "fusion_time", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
-                "misalignment", "delay", "quantisation", "accel_bias", "accel_walk", "gyro_walk"):
+                "misalignment", "delay", "quantisation", "accel_bias", "accel_walk", "gyro_walk", "scale_error",
+                "cross_axis"):
         assert getattr(b, key) == pytest.approx(getattr(a, key), rel=1e-9), key
     assert "kind" not in arm_file_text(default_arm())
 

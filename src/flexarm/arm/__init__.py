@@ -12,7 +12,8 @@ The public file format (see ``data/paper_arm.toml``)::
     [actuator]     torque_limit, max_torque, lag
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
                    fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg,
-                   accel_gate, accel_bias, accel_walk, gyro_walk_deg; injected faults: dropout_rate,
+                   accel_gate, accel_bias, accel_walk, gyro_walk_deg, scale_error, cross_axis; injected
+                   faults: dropout_rate,
                    dropout_burst, nan_frame_rate, stuck_sensor,
                    stuck_at, stuck_for, faults_from, faults_until
     [impact]       position_fraction, duration, tip_swing_deg, peak_force

@@ -201,6 +201,8 @@ def _build(doc: dict, source: str) -> ArmSpec:
             accel_bias=s["accel_bias"],
             accel_walk=s["accel_walk"],
             gyro_walk=None if s["gyro_walk_deg"] is None else math.radians(s["gyro_walk_deg"]),
+            scale_error=s["scale_error"],
+            cross_axis=s["cross_axis"],
             faults=SensorFaultSpec(**{k: s[k] for k in FAULT_KEYS}),
         ),
         impact=ImpactSpec(imp["position_fraction"], imp["duration"], math.radians(imp["tip_swing_deg"]),

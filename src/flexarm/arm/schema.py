@@ -136,6 +136,8 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "accel_bias": (False, None, between(0.0, 10.0)),
         "accel_walk": (False, None, between(0.0, 1.0)),
         "gyro_walk_deg": (False, None, between(0.0, 10.0)),
+        "scale_error": (False, None, between(0.0, 0.5)),
+        "cross_axis": (False, None, between(0.0, 0.5)),
     },
     "impact": {
         "position_fraction": (False, _IMPACT.position_fraction, _fraction_open),

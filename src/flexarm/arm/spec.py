@@ -189,6 +189,10 @@ class SensorSpec:
         Random walk of the accelerometer biases [(m/s^2)/sqrt(s)].
     gyro_walk : float or None
         Random walk of the gyro biases [(rad/s)/sqrt(s)].
+    scale_error : float or None
+        Standard deviation of each axis's scale-factor error [-].
+    cross_axis : float or None
+        Standard deviation of the accelerometers' cross-axis sensitivity [-].
     faults : SensorFaultSpec
         Sensor faults injected in simulations (:mod:`flexarm.arm.sensor_faults`; the file's keys
         ``dropout_rate``, ``dropout_burst``, ``nan_frame_rate``, ``stuck_sensor``, ``stuck_at``,
@@ -212,6 +216,8 @@ class SensorSpec:
     accel_bias: float | None = None
     accel_walk: float | None = None
     gyro_walk: float | None = None
+    scale_error: float | None = None
+    cross_axis: float | None = None
     faults: SensorFaultSpec = field(default_factory=SensorFaultSpec)
 
     @property

@@ -72,7 +72,8 @@ def _sensor_kind_lines(s) -> list[str]:
                              ("fusion_time", s.fusion_time, _num), ("accel_noise", s.accel_noise, _num),
                              ("gyro_noise_deg", s.gyro_noise, _deg), ("gyro_bias_deg", s.gyro_bias, _deg),
                              ("accel_gate", s.accel_gate, _num), ("accel_bias", s.accel_bias, _num),
-                             ("accel_walk", s.accel_walk, _num), ("gyro_walk_deg", s.gyro_walk, _deg)):
+                             ("accel_walk", s.accel_walk, _num), ("gyro_walk_deg", s.gyro_walk, _deg),
+                             ("scale_error", s.scale_error, _num), ("cross_axis", s.cross_axis, _num)):
         if value is not None:
             out.append(f"{key} = {conv(value)}")
     if s.misalignment:

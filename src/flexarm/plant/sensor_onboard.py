@@ -18,7 +18,7 @@ import numpy as np
 
 
 __all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases",
-           "accel_biases"]
+           "accel_biases", "sensing_matrix"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -26,8 +26,9 @@ class SensorDynamics:
     """The sensors' internal low-pass, driven by the inertial outputs of :mod:`flexarm.plant.inertial`.
 
     ``xs' = A xs + B y_in`` with ``y_in`` the 9 rows of
-    :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`; ``C xs`` are the 9 filtered deviations the
-    on-board computation reads (:class:`OnBoard`: ``atan2``, the fusion).
+    :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`; ``C xs`` are the 9 filtered deviations as the
+    sensors' axes read them (``C``: their scale and cross-axis errors, :func:`sensing_matrix`), what
+    the on-board computation reads (:class:`OnBoard`: ``atan2``, the fusion).
 
     Attributes
     ----------
@@ -76,15 +77,24 @@ class SensorDynamics:
         C[:, 9:] = np.eye(3)
         return A, B, C
 
+    def sensed_static_force(self) -> np.ndarray:
+        """``(3, 2)`` the static specific force as each sensor's axes read it [m/s^2]: through
+        ``C`` (the scale and cross-axis errors, :func:`sensing_matrix`; the bias is in the noise)."""
+        f0 = np.zeros(9)
+        f0[0::3], f0[1::3] = np.asarray(self.inertial.static_force, dtype=float).T
+        f = self.C @ f0
+        return np.column_stack([f[0::3], f[1::3]])
+
     def reading_at_rest(self) -> np.ndarray:
         """``(3,)`` what the sensors read with the arm at rest [rad], noise aside: the section angles
-        plus the misalignment, the accelerometers' biases through ``atan2`` (:func:`accel_biases`)
+        plus the misalignment, the axes' scale and cross-axis errors (:meth:`sensed_static_force`)
+        and the accelerometers' biases through ``atan2`` (:func:`accel_biases`)
         and, for ``dynamic``, each complementary filter's steady offset ``T b`` from its gyro's bias
         ``b`` (:func:`gyro_biases`).  A machine tares its controller on
         these readings; the true angles are :attr:`static_reading` without the misalignment."""
         out = np.array(self.static_reading, dtype=float)
         f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(3, 2)
-        f = f0 + accel_biases(self.sensors)
+        f = self.sensed_static_force() + accel_biases(self.sensors)
         out += np.arctan2(f[:, 0], f[:, 1]) - np.arctan2(f0[:, 0], f0[:, 1])
         if self.sensors.kind == "dynamic":
             out += self.sensors.fusion_time * gyro_biases(self.sensors)
@@ -92,11 +102,12 @@ class SensorDynamics:
 
     def onboard_parameters(self, dt: float) -> np.ndarray:
         """The numbers the on-board computation reads at loop period ``dt`` [s]:
-        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` with ``a = exp(-dt / T)``
+        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` (``f0`` the static specific
+        force as the axes read it, :meth:`sensed_static_force`) with ``a = exp(-dt / T)``
         (``T``, ``a`` 0 for ``static``) and ``band = accel_gate g`` [m/s^2] (0: no gating)."""
-        f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(-1)
+        f0 = self.sensed_static_force().reshape(-1)
         T = float(self.sensors.fusion_time) if self.sensors.kind == "dynamic" else 0.0
-        g = float(np.hypot(*f0[:2]))
+        g = float(np.hypot(*np.asarray(self.inertial.static_force, dtype=float)[0]))
         return np.concatenate([f0, [np.exp(-dt / T) if T > 0 else 0.0, T, self.sensors.accel_gate * g, g, dt]])
 
 
@@ -167,7 +178,7 @@ def sensor_dynamics(test_arm, sensors) -> SensorDynamics | None:
 
     io = inertial_outputs(test_arm, sensors.misalignment)
     wc = 2.0 * np.pi * sensors.filter_hz
-    A, B, C = -wc * np.eye(9), wc * np.eye(9), np.eye(9)
+    A, B, C = -wc * np.eye(9), wc * np.eye(9), sensing_matrix(sensors)
     static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
     for m in (A, B, C, static):
         m.setflags(write=False)
@@ -185,13 +196,32 @@ def accel_biases(sensors) -> np.ndarray:
     return np.random.default_rng([int(sensors.seed), 15]).normal(0.0, sensors.accel_bias, (3, 2))
 
 
+def sensing_matrix(sensors) -> np.ndarray:
+    """``(9, 9)`` what the three sensors' axes read of the true ``fx, fy, rate``: per sensor
+    ``[[1 + s_x, c_xy, 0], [c_yx, 1 + s_y, 0], [0, 0, 1 + s_w]]`` with the scale-factor errors ``s``
+    (standard deviation ``scale_error``) and the accelerometer's cross-axis sensitivities ``c``
+    (``cross_axis``), drawn from ``seed``; the identity when both are 0."""
+    M = np.eye(9)
+    if sensors.scale_error == 0.0 and sensors.cross_axis == 0.0:
+        return M
+    rng = np.random.default_rng([int(sensors.seed), 17])
+    scale = rng.normal(0.0, sensors.scale_error, (3, 3))
+    cross = rng.normal(0.0, sensors.cross_axis, (3, 2))
+    for i in range(3):
+        j = 3 * i
+        M[j:j + 3, j:j + 3] += np.diag(scale[i])
+        M[j, j + 1], M[j + 1, j] = cross[i]
+    return M
+
+
 def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
     """``(n_samples, 9)`` errors on the filtered ``fx, fy, rate`` of the three sensors at loop period
     ``dt`` [s], reproducible from ``seed`` and drawn sample by sample (two runs of different lengths
     share the samples they both have):
 
     - white accelerometer and gyro noise of the given densities (per-sample standard deviation
-      ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass (stepped exactly);
+      ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass (stepped exactly)
+      and the axes' scale and cross-axis errors (:func:`sensing_matrix`);
     - each accelerometer axis's constant bias (:func:`accel_biases`) and, for ``dynamic``, each
       gyro's (:func:`gyro_biases`);
     - the biases' random walk from the run's start (``accel_walk``, ``gyro_walk``: increments of
@@ -209,6 +239,7 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
         w = rng.standard_normal((n_samples, 9)) * sd    # row by row: a longer run starts with the same noise
         a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
         out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
+        out = out @ sensing_matrix(sensors).T                        # the noise is sensed by the same axes
     if sensors.accel_walk > 0.0 or sensors.gyro_walk * gyro > 0.0:
         rng = np.random.default_rng([int(sensors.seed), 16])
         step = np.tile([sensors.accel_walk, sensors.accel_walk, sensors.gyro_walk * gyro], 3) * np.sqrt(dt)

@@ -39,7 +39,7 @@ from ..arm.spec import SensorSpec
 from ..errors import ConfigError
 
 __all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "preset",
-           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "arm_with_sensors", "OnBoard",
+           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "sensing_matrix", "arm_with_sensors", "OnBoard",
            "ONBOARD_MODES"]
 
 #: What a sensor measures (module text).
@@ -60,7 +60,7 @@ _FILE = SensorSpec()
 #: none of them.
 _PHYSICAL = MappingProxyType({
     "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
-                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0),
+                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0),
     # SCL3300-class element in a packaged static inclinometer
     "static": dict(filter_hz=10.0,                  # SCL3300 inclination mode: 10 Hz LPF
                    fusion_time=1.0,                 # (not read: no fusion)
@@ -69,7 +69,9 @@ _PHYSICAL = MappingProxyType({
                    accel_gate=0.0,
                    accel_bias=1e-3 * 9.80665,       # ASSUMED: 1 mg per axis after calibration
                    accel_walk=20.0 * _UG,           # ASSUMED: 20 ug/sqrt(s) bias random walk
-                   gyro_walk=0.0),                  # (no gyro)
+                   gyro_walk=0.0,                   # (no gyro)
+                   scale_error=0.005,               # ASSUMED: 0.5 % per axis
+                   cross_axis=0.01),                # ASSUMED: 1 %
     # QG65D-class dynamic (gyro-fused) CANopen inclinometer
     "dynamic": dict(filter_hz=40.0,                 # ASSUMED: internal LPF ahead of fusion
                     fusion_time=1.0,                # ASSUMED: crossover 0.16 Hz
@@ -79,7 +81,9 @@ _PHYSICAL = MappingProxyType({
                     accel_gate=0.1,                 # ASSUMED: "acceleration compensation"
                     accel_bias=1e-3 * 9.80665,      # ASSUMED: 1 mg per axis after calibration
                     accel_walk=20.0 * _UG,          # ASSUMED: 20 ug/sqrt(s) bias random walk
-                    gyro_walk=0.001 * _DEG),        # ASSUMED: 0.001 deg/s/sqrt(s) bias random walk
+                    gyro_walk=0.001 * _DEG,         # ASSUMED: 0.001 deg/s/sqrt(s) bias random walk
+                    scale_error=0.005,              # ASSUMED: 0.5 % per axis
+                    cross_axis=0.01),               # ASSUMED: 1 %
 })
 
 
@@ -126,6 +130,9 @@ class Sensors:
     accel_walk, gyro_walk : float
         Random walk of the accelerometer [(m/s^2)/sqrt(s)] and gyro [(rad/s)/sqrt(s)] biases from
         the run's start (the tare at rest does not remove it).
+    scale_error, cross_axis : float
+        Standard deviations of each axis's scale-factor error and of the accelerometers' cross-axis
+        sensitivity [-], drawn from ``seed`` (:func:`sensing_matrix`).
     """
 
     rate: float | None = _FILE.output_rate
@@ -144,6 +151,8 @@ class Sensors:
     accel_bias: float | None = None
     accel_walk: float | None = None
     gyro_walk: float | None = None
+    scale_error: float | None = None
+    cross_axis: float | None = None
 
     def __post_init__(self):
         if self.kind in _PHYSICAL:  # a value left None is the kind's (checked below when the kind is not)
@@ -155,7 +164,7 @@ class Sensors:
         if self.kind not in SENSOR_KINDS:
             raise ConfigError("sensors.kind", self.kind, "one of " + ", ".join(f'"{k}"' for k in SENSOR_KINDS))
         for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
-                     "accel_bias", "accel_walk", "gyro_walk"):
+                     "accel_bias", "accel_walk", "gyro_walk", "scale_error", "cross_axis"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"sensors.{name}", v, "a finite number >= 0")
@@ -176,7 +185,9 @@ class Sensors:
         """What decides the sensors' linear dynamics (:func:`sensor_dynamics`); ``()`` for ``ideal``."""
         if self.kind == "ideal":
             return ()
-        return (float(self.filter_hz), float(self.misalignment))
+        axes = (int(self.seed), float(self.scale_error), float(self.cross_axis)) if (
+            self.scale_error or self.cross_axis) else ()
+        return (float(self.filter_hz), float(self.misalignment)) + axes
 
     def delay_samples(self, dt: float) -> int:
         """Delay in loop samples of ``dt`` [s]."""
@@ -229,14 +240,16 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
                    seed=s.seed, kind=s.kind, filter_hz=s.filter_hz, fusion_time=s.fusion_time,
                    accel_noise=s.accel_noise, gyro_noise=s.gyro_noise, gyro_bias=s.gyro_bias,
                    misalignment=s.misalignment, accel_gate=s.accel_gate, accel_bias=s.accel_bias,
-                   accel_walk=s.accel_walk, gyro_walk=s.gyro_walk)
+                   accel_walk=s.accel_walk, gyro_walk=s.gyro_walk, scale_error=s.scale_error,
+                   cross_axis=s.cross_axis)
     return replace(arm, sensors=spec)
 
 
 def sensors_from_arm(arm: ArmSpec) -> Sensors:
     """The arm file's ``[sensors]`` as the runtime's :class:`Sensors`: its values, and for the physical
     values it leaves unset (``filter_hz``, ``fusion_time``, ``accel_noise``, ``gyro_noise``,
-    ``gyro_bias``, ``accel_gate``, ``accel_bias``, ``accel_walk``, ``gyro_walk``) those of its ``kind``.  Rate, noise, resolution and delay are
+    ``gyro_bias``, ``accel_gate``, ``accel_bias``, ``accel_walk``, ``gyro_walk``, ``scale_error``,
+    ``cross_axis``) those of its ``kind``.  Rate, noise, resolution and delay are
     always the file's."""
     s = arm.sensors
     same = {f.name: getattr(s, f.name) for f in fields(Sensors) if f.name != "rate"}  # None: the kind's value
@@ -246,4 +259,4 @@ def sensors_from_arm(arm: ArmSpec) -> Sensors:
 # the on-board computation and the bus, re-exported here (one place to import the sensors from)
 from .sensor_bus import SensorChain  # noqa: E402
 from .sensor_onboard import (ONBOARD_MODES, OnBoard, SensorDynamics, accel_biases, gyro_biases,  # noqa: E402
-                             inertial_noise, sensor_dynamics)
+                             inertial_noise, sensing_matrix, sensor_dynamics)

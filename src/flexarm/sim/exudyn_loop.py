@@ -285,14 +285,15 @@ class _InertialSensors:
 
     def __init__(self, system, sensors, dt: float, n: int, y_static):
         from ..plant.exudyn.inertial import InertialReader
-        from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorDynamics, inertial_noise
+        from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorDynamics, inertial_noise, sensing_matrix
 
         self.reader = InertialReader(system, sensors.misalignment)
         io = self.reader.static_outputs()
         wc = 2.0 * math.pi * sensors.filter_hz
         eye = np.eye(9)
-        dyn = SensorDynamics(-wc * eye, wc * eye, eye, io, np.asarray(y_static, dtype=float) + io.misalignment,
-                             sensors)
+        self.axes = sensing_matrix(sensors)
+        dyn = SensorDynamics(-wc * eye, wc * eye, self.axes, io,
+                             np.asarray(y_static, dtype=float) + io.misalignment, sensors)
         self.onboard = OnBoard(ONBOARD_MODES[sensors.kind], dyn.onboard_parameters(dt), dyn.static_reading,
                                inertial_noise(sensors, dt, n + 1))
         self.rest = np.zeros(9)
@@ -303,11 +304,12 @@ class _InertialSensors:
         self.y = np.zeros(9)
 
     def sensed(self, k: int) -> np.ndarray:
-        """The nine filtered deviations [m/s^2, rad/s] at sample ``k`` (call once per sample, in order)."""
+        """The nine filtered deviations [m/s^2, rad/s] at sample ``k`` as the axes read them (call once
+        per sample, in order)."""
         y = self.reader.read() - self.rest
         if k == 0:
             self.x = y.copy()                   # at rest: the filter's steady state
         else:
             self.x = self.a * self.x + (1.0 - self.a) * self.y + self.beta * (y - self.y)
         self.y = y
-        return self.x
+        return self.axes @ self.x
