@@ -11,7 +11,7 @@ import math
 
 from ..arm import ArmSpec
 
-__all__ = ["arm_file_text"]
+__all__ = ["arm_file_text", "sensors_table_lines"]
 
 
 def _num(value: float) -> str:
@@ -53,14 +53,18 @@ def arm_file_text(arm: ArmSpec, comments: tuple[str, ...] = ()) -> str:
               "", "[damping]", f"modal_ratio = {_num(arm.modal_damping)}",
               "", "[cylinder]", f"stiffness = {_num(arm.cylinder.stiffness)}", f"damping = {_num(arm.cylinder.damping)}",
               "", "[actuator]", f"torque_limit = {_num(arm.actuator.torque_limit)}", f"lag = {_num(arm.actuator.lag)}",
-              "", "[sensors]", f"rate = {_num(s.rate)}", f"noise_deg = {_deg(s.noise)}",
-              f"quantisation_deg = {_deg(s.quantisation)}", f"delay = {_num(s.delay)}",
-              f"seed = {s.seed}", *_sensor_kind_lines(s),
+              "", "[sensors]", *sensors_table_lines(s),
               "", "[impact]", f"position_fraction = {_num(imp.position_fraction)}", f"duration = {_num(imp.duration)}",
               f"tip_swing_deg = {_deg(imp.tip_swing)}"]
     if imp.peak_force is not None:
         lines.append(f"peak_force = {_num(imp.peak_force)}")
     return "\n".join(lines) + "\n"
+
+
+def sensors_table_lines(s) -> list[str]:
+    """The ``key = value`` lines of the ``[sensors]`` table of ``s`` (a SensorSpec), faults aside."""
+    return [f"rate = {_num(s.rate)}", f"noise_deg = {_deg(s.noise)}", f"quantisation_deg = {_deg(s.quantisation)}",
+            f"delay = {_num(s.delay)}", f"seed = {s.seed}", *_sensor_kind_lines(s)]
 
 
 def _sensor_kind_lines(s) -> list[str]:

@@ -38,7 +38,7 @@ from ..arm import ArmSpec
 from ..arm.spec import SensorSpec
 from ..errors import ConfigError
 
-__all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "preset",
+__all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "PRESET_SOURCES", "preset",
            "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "sensing_matrix", "arm_with_sensors", "OnBoard",
            "ONBOARD_MODES"]
 
@@ -221,6 +221,40 @@ PRESETS: MappingProxyType[str, Sensors] = MappingProxyType({
                        delay=0.015,                             # vendors: 10-50 ms; the issue's 10-20 ms
                        quantisation=0.01 * _DEG,                # vendors: 0.01 deg resolution
                        seed=1),
+})
+
+
+#: Where each preset value comes from, per preset and :class:`Sensors` field (units as the arm file
+#: writes them): what ``flexarm init --sensors`` writes beside each value; docs/sensors.md has the
+#: same table.  "ASSUMED": no datasheet gives it.
+PRESET_SOURCES: MappingProxyType[str, dict] = MappingProxyType({
+    "static": {
+        "rate": "Hz; ASSUMED: a packaged bus sensor",
+        "delay": "s; ASSUMED: bus latency",
+        "quantisation": "deg; typical packaged output resolution",
+        "filter_hz": "Hz; Murata SCL3300 datasheet, inclination modes: 10 Hz low-pass",
+        "accel_noise": "(m/s^2)/sqrt(Hz); SCL3300: about 0.001 deg/sqrt(Hz)",
+        "accel_bias": "m/s^2; ASSUMED: 1 mg per axis after calibration",
+        "accel_walk": "(m/s^2)/sqrt(s); ASSUMED: 20 ug/sqrt(s)",
+        "scale_error": "ASSUMED: 0.5 % per axis",
+        "cross_axis": "ASSUMED: 1 %",
+    },
+    "dynamic": {
+        "rate": "Hz; vendors of CANopen / RS485 dynamic inclinometers (QG65D-class): 100 Hz output",
+        "delay": "s; vendors: 10-50 ms latency",
+        "quantisation": "deg; vendors: 0.01 deg resolution",
+        "filter_hz": "Hz; ASSUMED: internal low-pass ahead of the fusion",
+        "fusion_time": "s; ASSUMED: complementary-filter crossover 0.16 Hz",
+        "accel_noise": "(m/s^2)/sqrt(Hz); an SCL3300-class element",
+        "gyro_noise": "(deg/s)/sqrt(Hz); ASSUMED: a typical MEMS gyro",
+        "gyro_bias": "deg/s; vendors' range 0.05-0.5 deg/s",
+        "accel_gate": "fraction of g; ASSUMED: vendors advertise acceleration compensation without numbers",
+        "accel_bias": "m/s^2; ASSUMED: 1 mg per axis after calibration",
+        "accel_walk": "(m/s^2)/sqrt(s); ASSUMED: 20 ug/sqrt(s)",
+        "gyro_walk": "(deg/s)/sqrt(s); ASSUMED",
+        "scale_error": "ASSUMED: 0.5 % per axis",
+        "cross_axis": "ASSUMED: 1 %",
+    },
 })
 
 
