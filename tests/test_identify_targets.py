@@ -140,3 +140,29 @@ def test_redesign_on_the_calibrated_arm(paper100):
     after = settling_on_plant(truth, calibrated)
     assert after.settle_1deg_s == pytest.approx(oracle.settle_1deg_s, abs=0.05)
     assert after.settle_1deg_s < before.settle_1deg_s - 0.2
+
+
+@pytest.mark.parametrize("name", ["paper", "cylinder", "hydraulic", "chassis", "faults", "kelvin_voigt"])
+def test_the_written_arm_file_reads_back_as_the_same_arm(name):
+    """Every table the arm has (drive, chassis, damping model, sensor kind and faults) survives
+    ``identify --write``'s text: the same physical hash, so a calibrated cylinder arm stays one."""
+    from dataclasses import replace
+
+    from flexarm.arm import example_arm
+    from flexarm.arm.sensor_faults import SensorFaultSpec
+    from flexarm.arm_identity import physical_hash
+    from flexarm.identify import arm_file_text
+    from flexarm.plant.sensors import arm_with_sensors
+
+    if name == "faults":
+        a = arm_with_sensors(flexarm.default_arm().with_tip_mass(0.4), "dynamic")
+        arm = replace(a, sensors=replace(a.sensors, faults=SensorFaultSpec(dropout_rate=0.5, dropout_burst=0.02,
+                                                                           stuck_sensor=2, stuck_at=1.0)))
+    elif name == "kelvin_voigt":
+        arm = replace(flexarm.default_arm().with_elevation_deg(40.0), damping_model="kelvin_voigt",
+                      damping_coefficient=2e-4)
+    else:
+        arm = example_arm(name)
+    back = flexarm.parse_arm(arm_file_text(arm))
+    assert physical_hash(back) == physical_hash(arm)
+    assert back.drive == arm.drive and back.chassis == arm.chassis and back.sensors == arm.sensors

@@ -50,15 +50,54 @@ def arm_file_text(arm: ArmSpec, comments: tuple[str, ...] = ()) -> str:
     s = arm.sensors
     imp = arm.impact
     lines += ["", "[tip]", f"mass = {_num(arm.tip_mass)}",
-              "", "[damping]", f"modal_ratio = {_num(arm.modal_damping)}",
-              "", "[cylinder]", f"stiffness = {_num(arm.cylinder.stiffness)}", f"damping = {_num(arm.cylinder.damping)}",
-              "", "[actuator]", f"torque_limit = {_num(arm.actuator.torque_limit)}", f"lag = {_num(arm.actuator.lag)}",
-              "", "[sensors]", *sensors_table_lines(s),
+              "", "[damping]", f'model = "{arm.damping_model}"', f"modal_ratio = {_num(arm.modal_damping)}"]
+    if arm.damping_coefficient is not None:
+        lines.append(f"coefficient = {_num(arm.damping_coefficient)}")
+    if not arm.drive.is_cylinder:       # a cylinder's locked spring is derived from its drive
+        lines += ["", "[cylinder]", f"stiffness = {_num(arm.cylinder.stiffness)}",
+                  f"damping = {_num(arm.cylinder.damping)}"]
+    lines += ["", "[actuator]", f"torque_limit = {_num(arm.actuator.torque_limit)}", f"lag = {_num(arm.actuator.lag)}",
+              "", "[sensors]", *sensors_table_lines(s), *_fault_lines(s.faults), *_drive_lines(arm),
               "", "[impact]", f"position_fraction = {_num(imp.position_fraction)}", f"duration = {_num(imp.duration)}",
               f"tip_swing_deg = {_deg(imp.tip_swing)}"]
     if imp.peak_force is not None:
         lines.append(f"peak_force = {_num(imp.peak_force)}")
     return "\n".join(lines) + "\n"
+
+
+def _value(v) -> str:
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, bool) or isinstance(v, int):
+        return str(v).lower() if isinstance(v, bool) else str(v)
+    if isinstance(v, (tuple, list)):
+        return "[" + ", ".join(_num(x) for x in v) + "]"
+    return _num(v)
+
+
+def _fault_lines(faults) -> list[str]:
+    """The injected sensor faults off their defaults (``[sensors]`` keys)."""
+    from dataclasses import fields
+
+    return [f"{f.name} = {_value(getattr(faults, f.name))}" for f in fields(faults)
+            if getattr(faults, f.name) != f.default]
+
+
+def _drive_lines(arm: ArmSpec) -> list[str]:
+    """The ``[drive]`` and ``[chassis]`` tables (none for a torque drive on a rigid chassis)."""
+    from ..arm.drive import DRIVE_KEYS
+
+    d, out = arm.drive, []
+    if d.is_cylinder:
+        out += ["", "[drive]", f'type = "{d.type}"', f"anchor = {_value(d.anchor)}", f"attach = {_num(d.attach)}",
+                f"stroke = {_value(d.stroke)}", f"axial_stiffness = {_num(d.axial_stiffness)}",
+                f"axial_damping = {_num(d.axial_damping)}"]
+        out += [f"{k} = {_value(getattr(d, k))}" for k in DRIVE_KEYS[d.type] if getattr(d, k) is not None]
+    c = arm.chassis
+    if not c.rigid:
+        out += ["", "[chassis]", f"stiffness = {_num(c.stiffness)}", f"damping = {_num(c.damping)}",
+                f"inertia = {_num(c.inertia)}"]
+    return out
 
 
 def sensors_table_lines(s) -> list[str]:
