@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 
-__all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases"]
+__all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases",
+           "accel_biases", "sensing_matrix", "raw_rest"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -25,8 +26,9 @@ class SensorDynamics:
     """The sensors' internal low-pass, driven by the inertial outputs of :mod:`flexarm.plant.inertial`.
 
     ``xs' = A xs + B y_in`` with ``y_in`` the 9 rows of
-    :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`; ``C xs`` are the 9 filtered deviations the
-    on-board computation reads (:class:`OnBoard`: ``atan2``, the fusion).
+    :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`; ``C xs`` are the 9 filtered deviations as the
+    sensors' axes read them (``C``: their scale and cross-axis errors, :func:`sensing_matrix`), what
+    the on-board computation reads (:class:`OnBoard`: ``atan2``, the fusion).
 
     Attributes
     ----------
@@ -36,7 +38,8 @@ class SensorDynamics:
         The arm's outputs that drive it (``C``, ``D`` on the plant's ``[x, (u, f)]``).
     static_reading : numpy.ndarray
         ``(3,)`` readings at rest [rad]: the section angles plus the misalignment (``raw``:
-        ``(9,)``, per sensor the static specific force ``f_x, f_y`` [m/s^2] and the rate 0).
+        ``(9,)``, per sensor the static specific force ``f_x, f_y`` as the axes read it, ``C f0``
+        [m/s^2], and the rate 0).
     sensors : Sensors
     """
 
@@ -56,10 +59,10 @@ class SensorDynamics:
         readings' deviations ``C xs`` [rad]: the low-pass, ``atan2`` linearised at the static
         specific force ``f0`` (``d theta_a = (f0y d fx - f0x d fy) / |f0|^2``) and, for
         ``dynamic``, the complementary filter's three states; for ``raw`` the nine filtered
-        deviations themselves (``C = I``: specific force and rate are linear in the arm's state and
-        input, no ``atan2``, no fusion).  What an observer may model."""
+        deviations themselves (``C = I``, the nominal axes: specific force and rate are linear in
+        the arm's state and input, no ``atan2``, no fusion).  What an observer may model."""
         if self.sensors.kind == "raw":
-            return self.A.copy(), self.B.copy(), self.C.copy()
+            return self.A.copy(), self.B.copy(), np.eye(9)
         f0 = np.asarray(self.inertial.static_force)
         grad = np.zeros((3, 9))
         for i in range(3):
@@ -80,27 +83,45 @@ class SensorDynamics:
         C[:, 9:] = np.eye(3)
         return A, B, C
 
+    def sensed_static_force(self) -> np.ndarray:
+        """``(3, 2)`` the static specific force as each sensor's axes read it [m/s^2]: through
+        ``C`` (the scale and cross-axis errors, :func:`sensing_matrix`; the bias is in the noise)."""
+        f0 = np.zeros(9)
+        f0[0::3], f0[1::3] = np.asarray(self.inertial.static_force, dtype=float).T
+        f = self.C @ f0
+        return np.column_stack([f[0::3], f[1::3]])
+
     def reading_at_rest(self) -> np.ndarray:
         """``(3,)`` what the sensors read with the arm at rest [rad], noise aside: the section angles
-        plus the misalignment and, for ``dynamic``, each complementary filter's steady offset
-        ``T b`` from its gyro's bias ``b`` (:func:`gyro_biases`).  A machine tares its controller on
+        plus the misalignment, the axes' scale and cross-axis errors (:meth:`sensed_static_force`)
+        and the accelerometers' biases through ``atan2`` (:func:`accel_biases`)
+        and, for ``dynamic``, each complementary filter's steady offset ``T b`` from its gyro's bias
+        ``b`` (:func:`gyro_biases`).  A machine tares its controller on
         these readings; the true angles are :attr:`static_reading` without the misalignment.
-        ``raw``: ``(9,)``, per sensor the static specific force ``g (sin psi0, cos psi0)`` [m/s^2]
-        and the gyro's bias [rad/s]."""
+        ``raw``: ``(9,)``, per sensor the static specific force as its axes read it plus the
+        accelerometer's biases [m/s^2], and the gyro's bias [rad/s]."""
         out = np.array(self.static_reading, dtype=float)
+        if self.sensors.kind == "raw":
+            b = accel_biases(self.sensors)
+            out[0::3] += b[:, 0]
+            out[1::3] += b[:, 1]
+            out[2::3] += gyro_biases(self.sensors)
+            return out
+        f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(3, 2)
+        f = self.sensed_static_force() + accel_biases(self.sensors)
+        out += np.arctan2(f[:, 0], f[:, 1]) - np.arctan2(f0[:, 0], f0[:, 1])
         if self.sensors.kind == "dynamic":
             out += self.sensors.fusion_time * gyro_biases(self.sensors)
-        elif self.sensors.kind == "raw":
-            out[2::3] += gyro_biases(self.sensors)
         return out
 
     def onboard_parameters(self, dt: float) -> np.ndarray:
         """The numbers the on-board computation reads at loop period ``dt`` [s]:
-        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` with ``a = exp(-dt / T)``
+        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` (``f0`` the static specific
+        force as the axes read it, :meth:`sensed_static_force`) with ``a = exp(-dt / T)``
         (``T``, ``a`` 0 for ``static``) and ``band = accel_gate g`` [m/s^2] (0: no gating)."""
-        f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(-1)
+        f0 = self.sensed_static_force().reshape(-1)
         T = float(self.sensors.fusion_time) if self.sensors.kind == "dynamic" else 0.0
-        g = float(np.hypot(*f0[:2]))
+        g = float(np.hypot(*np.asarray(self.inertial.static_force, dtype=float)[0]))
         return np.concatenate([f0, [np.exp(-dt / T) if T > 0 else 0.0, T, self.sensors.accel_gate * g, g, dt]])
 
 
@@ -174,9 +195,9 @@ def sensor_dynamics(test_arm, sensors) -> SensorDynamics | None:
 
     io = inertial_outputs(test_arm, sensors.misalignment)
     wc = 2.0 * np.pi * sensors.filter_hz
-    A, B, C = -wc * np.eye(9), wc * np.eye(9), np.eye(9)
+    A, B, C = -wc * np.eye(9), wc * np.eye(9), sensing_matrix(sensors)
     if sensors.kind == "raw":
-        static = np.column_stack([io.static_force, np.zeros(3)]).reshape(-1)
+        static = raw_rest(io, C)
     else:
         static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
     for m in (A, B, C, static):
@@ -184,20 +205,60 @@ def sensor_dynamics(test_arm, sensors) -> SensorDynamics | None:
     return SensorDynamics(A, B, C, io, static, sensors)
 
 
+def raw_rest(inertial, C) -> np.ndarray:
+    """``(9,)`` the raw readings at rest without biases: per sensor the static specific force as the
+    axes ``C`` read it [m/s^2] and the rate 0."""
+    f0 = np.zeros(9)
+    f0[0::3], f0[1::3] = np.asarray(inertial.static_force, dtype=float).T
+    return C @ f0
+
+
 def gyro_biases(sensors) -> np.ndarray:
     """The three gyros' constant biases [rad/s]: normal, standard deviation ``gyro_bias``, from ``seed``."""
     return np.random.default_rng([int(sensors.seed), 14]).normal(0.0, sensors.gyro_bias, 3)
 
 
+def accel_biases(sensors) -> np.ndarray:
+    """``(3, 2)`` the accelerometers' constant biases on ``fx, fy`` [m/s^2]: normal, standard deviation
+    ``accel_bias``, from ``seed``."""
+    return np.random.default_rng([int(sensors.seed), 15]).normal(0.0, sensors.accel_bias, (3, 2))
+
+
+def sensing_matrix(sensors) -> np.ndarray:
+    """``(9, 9)`` what the three sensors' axes read of the true ``fx, fy, rate``: per sensor
+    ``[[1 + s_x, c_xy, 0], [c_yx, 1 + s_y, 0], [0, 0, 1 + s_w]]`` with the scale-factor errors ``s``
+    (standard deviation ``scale_error``) and the accelerometer's cross-axis sensitivities ``c``
+    (``cross_axis``), drawn from ``seed``; the identity when both are 0."""
+    M = np.eye(9)
+    if sensors.scale_error == 0.0 and sensors.cross_axis == 0.0:
+        return M
+    rng = np.random.default_rng([int(sensors.seed), 17])
+    scale = rng.normal(0.0, sensors.scale_error, (3, 3))
+    cross = rng.normal(0.0, sensors.cross_axis, (3, 2))
+    for i in range(3):
+        j = 3 * i
+        M[j:j + 3, j:j + 3] += np.diag(scale[i])
+        M[j, j + 1], M[j + 1, j] = cross[i]
+    return M
+
+
 def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
-    """``(n_samples, 9)`` noise on the filtered ``fx, fy, rate`` of the three sensors at loop period
-    ``dt`` [s]: white accelerometer and gyro noise of the given densities (per-sample standard
-    deviation ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass
-    (stepped exactly), plus each gyro's constant bias (``dynamic``, ``raw``).  Reproducible from ``seed``, and the same
-    for the samples two runs of different lengths share."""
+    """``(n_samples, 9)`` errors on the filtered ``fx, fy, rate`` of the three sensors at loop period
+    ``dt`` [s], reproducible from ``seed`` and drawn sample by sample (two runs of different lengths
+    share the samples they both have):
+
+    - white accelerometer and gyro noise of the given densities (per-sample standard deviation
+      ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass (stepped exactly)
+      and the axes' scale and cross-axis errors (:func:`sensing_matrix`);
+    - each accelerometer axis's constant bias (:func:`accel_biases`) and, for ``dynamic`` and
+      ``raw``, each gyro's (:func:`gyro_biases`);
+    - the biases' random walk from the run's start (``accel_walk``, ``gyro_walk``: increments of
+      standard deviation ``walk sqrt(dt)`` per sample), which a tare at rest does not remove.
+    """
     out = np.zeros((n_samples, 9))
     if sensors.kind == "ideal":
         return out
+    gyro = 1.0 if sensors.kind in ("dynamic", "raw") else 0.0     # a static inclinometer has no gyro
     if sensors.accel_noise > 0.0 or sensors.gyro_noise > 0.0:
         from scipy.signal import lfilter
 
@@ -206,6 +267,15 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
         w = rng.standard_normal((n_samples, 9)) * sd    # row by row: a longer run starts with the same noise
         a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
         out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
+        out = out @ sensing_matrix(sensors).T                        # the noise is sensed by the same axes
+    if sensors.accel_walk > 0.0 or sensors.gyro_walk * gyro > 0.0:
+        rng = np.random.default_rng([int(sensors.seed), 16])
+        step = np.tile([sensors.accel_walk, sensors.accel_walk, sensors.gyro_walk * gyro], 3) * np.sqrt(dt)
+        walk = np.cumsum(rng.standard_normal((n_samples, 9)) * step, axis=0)
+        out += walk - walk[0]                                        # the bias at the start is the constant one
+    b = accel_biases(sensors)
+    out[:, 0::3] += b[:, 0]
+    out[:, 1::3] += b[:, 1]
     if sensors.kind in ("dynamic", "raw"):
         out[:, 2::3] += gyro_biases(sensors)
     return out

@@ -288,17 +288,18 @@ class _InertialSensors:
 
     def __init__(self, system, sensors, dt: float, n: int, y_static):
         from ..plant.exudyn.inertial import InertialReader
-        from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorDynamics, inertial_noise
+        from ..plant.sensors import ONBOARD_MODES, OnBoard, SensorDynamics, inertial_noise, raw_rest, sensing_matrix
 
         self.reader = InertialReader(system, sensors.misalignment)
         io = self.reader.static_outputs()
         wc = 2.0 * math.pi * sensors.filter_hz
         eye = np.eye(9)
-        if sensors.kind == "raw":          # the readings at rest: the static specific force, no rate
-            static = np.column_stack([io.static_force, np.zeros(3)]).reshape(-1)
+        self.axes = sensing_matrix(sensors)
+        if sensors.kind == "raw":          # the readings at rest: the static specific force as the axes read it
+            static = raw_rest(io, self.axes)
         else:
             static = np.asarray(y_static, dtype=float) + io.misalignment
-        dyn = SensorDynamics(-wc * eye, wc * eye, eye, io, static, sensors)
+        dyn = SensorDynamics(-wc * eye, wc * eye, self.axes, io, static, sensors)
         self.onboard = OnBoard(ONBOARD_MODES[sensors.kind], dyn.onboard_parameters(dt), dyn.static_reading,
                                inertial_noise(sensors, dt, n + 1))
         self.rest = np.zeros(9)
@@ -309,11 +310,12 @@ class _InertialSensors:
         self.y = np.zeros(9)
 
     def sensed(self, k: int) -> np.ndarray:
-        """The nine filtered deviations [m/s^2, rad/s] at sample ``k`` (call once per sample, in order)."""
+        """The nine filtered deviations [m/s^2, rad/s] at sample ``k`` as the axes read them (call once
+        per sample, in order)."""
         y = self.reader.read() - self.rest
         if k == 0:
             self.x = y.copy()                   # at rest: the filter's steady state
         else:
             self.x = self.a * self.x + (1.0 - self.a) * self.y + self.beta * (y - self.y)
         self.y = y
-        return self.x
+        return self.axes @ self.x
