@@ -1,9 +1,11 @@
 """The packaged sensor-aware design (case ``lqr_tuned``) with the dynamic-inclinometer preset.
 
-Its gains table was written by ``flexarm tune --controller lqr --sensors dynamic`` (its provenance
-records the command); these tests re-measure it at the nine operating points, as the tuner judges
-it (designed once on the nominal arm, its observer modelling the preset's sensors), and check the
-numbers the table records, that it is stable everywhere, and the robustness target.
+Its gains table was written by ``flexarm tune --controller lqr --sensors dynamic --load-estimate
+holding`` (its provenance records the command); these tests re-measure it at the nine operating
+points, as the tuner judges it (the nominal arm's design, its observer modelling the preset's
+sensors, made at each point for the tip mass the point's holding command shows at rest), and check
+the numbers the table records, that it is stable everywhere, the robustness target, and that it
+keeps the target with the load estimate 20 % of the load off.
 """
 
 import math
@@ -31,8 +33,9 @@ def table():
 
 
 def test_the_table_records_where_it_comes_from(table):
-    _, result = table
+    spec, result = table
     assert "--controller lqr" in result["produced_by"] and "--sensors dynamic" in result["produced_by"]
+    assert "--load-estimate holding" in result["produced_by"] and spec.load_estimate == "holding"
     assert result["points"] == [p.label for p in default_set(default_arm())]
 
 
@@ -49,9 +52,6 @@ def test_the_packaged_sensor_aware_design_at_the_nine_points(table):
     assert max(times) == pytest.approx(result["worst_settle_1deg_s"], abs=1e-9)
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the packaged sensor-aware design is stable at all nine points but not yet "
-                                       "below the targets (docs/sensors.md)")
 def test_the_packaged_sensor_aware_design_meets_the_robustness_target(table):
     _, result = table
     times = dict(zip(result["points"], result["settle_1deg_s"]))   # re-measured by the test above

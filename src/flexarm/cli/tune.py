@@ -64,6 +64,10 @@ def register(sub) -> None:
     p.add_argument("--design-tip-mass", type=float, default=None, metavar="KG",
                    help="design on the nominal arm with this tip mass [kg] (one controller for every point; "
                         "default: the arm file's); written to the gains table as design_tip_mass")
+    p.add_argument("--load-estimate", choices=["holding", "sag"], default=None,
+                   help="--controller lqr: schedule the design on the load, made at each point for the tip mass "
+                        "the arm shows at rest (holding: its holding command; sag: its readings); written to "
+                        "the gains table as load_estimate (not with --design-tip-mass)")
     p.add_argument("--duration", type=float, default=20.0, metavar="S", help="simulated time per run [s] (default 20)")
     p.add_argument("--elevations", type=float, nargs="+", default=None, metavar="DEG",
                    help="root elevations of the robustness set [deg] (default: the arm file's and 15 deg below and "
@@ -159,6 +163,8 @@ def _options(args):
 
     if args.structure != "flat" and args.controller != "adrc":
         raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
+    if args.load_estimate is not None and args.controller != "lqr":
+        raise ConfigError("--load-estimate", args.load_estimate, "--controller lqr (the design scheduled on the load)")
     try:
         objective = ObjectiveOptions(duration=args.duration, gain_window_at=args.gain_window_at,
                                      design_fit=args.design_fit, delay_margin=args.delay_margin,
@@ -166,7 +172,8 @@ def _options(args):
                                      delay_max_settle=args.delay_max_settle)
         search = SearchOptions(workers=args.workers, maxiter=args.maxiter, starts=args.starts,
                                orders=tuple(args.orders), structure=args.structure,
-                               design_tip_mass=args.design_tip_mass, scheduler=args.scheduler)
+                               design_tip_mass=args.design_tip_mass, scheduler=args.scheduler,
+                               load_estimate=args.load_estimate)
     except ConfigError as exc:
         raise ConfigError("--" + exc.field.replace("_", "-"), exc.value, exc.expected) from None
     return objective, search

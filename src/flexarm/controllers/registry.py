@@ -181,6 +181,12 @@ class DesignContext:
         dynamics of ``test_model(tip_mass)`` at controller period ``dt``
         (:class:`flexarm.controllers.lqg_model.MeasurementModel`; None when they read the true angles).
         The ``lqr`` reference, which knows everything, uses it.
+    tip_mass_at_rest : callable, optional
+        ``tip_mass_at_rest(kind) -> float``: the tip mass [kg] the machine estimates for the arm it
+        runs on, at rest before it works (``kind`` ``"holding"``: from its holding command,
+        ``"sag"``: from its readings; :func:`flexarm.experiments.load_estimate.tip_mass_at_rest`).
+        A design scheduled on the load (:class:`~flexarm.controllers.specs.LQRSpec`'s
+        ``load_estimate``) is made for it.
     """
 
     arm: Any
@@ -189,6 +195,7 @@ class DesignContext:
     design_model: Callable[[str | None, float | None], DesignModel]
     test_model: Callable[[], Any] | None = None
     sensor_model: Callable[[float], Any] | None = None
+    tip_mass_at_rest: Callable[[str], float] | None = None
 
 
 def design(spec: ControllerSpec, context: DesignContext):

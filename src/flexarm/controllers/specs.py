@@ -397,12 +397,33 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
     """The reference: LQG on the test arm's own model, with the same sensors and limit (full knowledge:
     also of the sensors' dynamics, when they are not ideal, :class:`~flexarm.controllers.lqg_model.MeasurementModel`).
     With ``design_tip_mass`` the model (and its sensors) is the test arm's with that tip mass: one
-    controller designed inside the robustness set, for the arm at whatever it carries."""
+    controller designed inside the robustness set, for the arm at whatever it carries.  With
+    ``load_estimate`` (``"holding"`` or ``"sag"``) the design is scheduled on the load: made for the
+    tip mass the machine estimates at rest before it works, from its holding command or its readings
+    (``context.tip_mass_at_rest``, :mod:`flexarm.experiments.load_estimate`), at the arm's elevation."""
 
     design_tip_mass: float | None = _param(None, unit="kg", low=0.0,
                                            doc="tip mass of the test arm the design is made on (default: the arm's)")
     q_root: float | None = _param(None, low=0.0, unit="1/rad^2", group="lqg",
                                   doc="LQR weight on the root angle (the tip angle's is 1; default 0)")
+    load_estimate: str | None = _param(None, kind=str, choices=("holding", "sag"),
+                                       doc="design on the tip mass estimated at rest from the holding command "
+                                           "or the sensors' sag (default: none)")
+
+    def _check(self) -> None:
+        if self.load_estimate is not None and self.design_tip_mass is not None:
+            raise ConfigError("load_estimate", self.load_estimate,
+                              "no value with design_tip_mass (the design is made on one tip mass or on the estimate)")
+
+    def design_mass(self, context) -> float | None:
+        """The tip mass [kg] the design is made on: ``design_tip_mass``, the estimate at rest
+        (``load_estimate``), or None (the arm's own)."""
+        if self.load_estimate is None:
+            return self.design_tip_mass
+        if context.tip_mass_at_rest is None:
+            raise ConfigError("load_estimate", self.load_estimate,
+                              "a design context that estimates the load at rest (tip_mass_at_rest)")
+        return float(context.tip_mass_at_rest(self.load_estimate))
 
     def design(self, context):
         from .lqg import design_lqg
@@ -410,7 +431,7 @@ class LQRSpec(_LQGWeightFields, ControllerSpec):
         if context.test_model is None:
             raise ConfigError("lqr", "no test arm", "a design context with the test arm's model (test_model)")
         dt = self.sample_period(context)
-        m = self.design_tip_mass
+        m = self.design_mass(context)
         model = context.test_model() if m is None else context.test_model(m)
         sensors = None if context.sensor_model is None else (context.sensor_model(dt) if m is None
                                                              else context.sensor_model(dt, m))

@@ -76,7 +76,8 @@ def run_case(arm: ArmSpec | Workspace, case: str | ControllerSpec, duration: flo
     dws = ws if design is None else (design if isinstance(design, Workspace) else Workspace(design, ws.gains))
     spec, label = case_spec(dws, case, opt.dt)
     impact = ws.impact if impact is None else impact
-    controller = dws.controller(spec, reference if dws is ws else ws.theta_ref(reference))
+    controller = (dws.controller(spec, reference) if dws is ws else
+                  dws.controller(spec, ws.theta_ref(reference), plant=ws))
     period = spec.sample_period(ws) if controller is None else controller.dt
     lag = (opt.actuator or ws.arm.actuator).lag  # the loop's plant is discretised with it
     run = replace(opt, dt=period, name=label if opt.name is None else opt.name)

@@ -5,7 +5,7 @@
   profile is planned), the loop's (the nominal arm with its own drive: the controller is designed
   there, for a cylinder on its duty) and the plant's (with the unknown tip mass), the controller,
   the flat output's change and the command limit; optionally the plan made for the tip mass the
-  holding command before the move shows (:func:`estimate_tip_mass`);
+  holding command before the move shows (:func:`~flexarm.experiments.load_estimate.estimate_tip_mass`);
 - :func:`move_plan`: the plan of one profile (module text of :mod:`flexarm.experiments.moves`) and
   its shaper, on the start's linear model or along the exact statics over the move
   (:func:`elevation_schedule`), with an optional root transition (a cylinder's speed-limited path);
@@ -23,6 +23,7 @@ import numpy as np
 
 from ..arm import ArmSpec
 from ..errors import ConfigError
+from .load_estimate import LOAD_ESTIMATES, estimate_tip_mass, reading_at_rest
 from .workspace import Workspace
 
 __all__ = ["PROFILES", "ALIASES", "FEEDFORWARD_SHARE", "MoveSetup", "move_setup", "estimate_tip_mass", "LOAD_ESTIMATES", "move_plan", "elevation_schedule",
@@ -84,33 +85,6 @@ class MoveSetup:
     estimated_tip_mass: float | None = None
 
 
-#: How a move may estimate the unknown tip mass before it starts (``MoveOptions.load_estimate``).
-LOAD_ESTIMATES = ("none", "holding", "sag")
-
-
-def estimate_tip_mass(design: Workspace, change: float, kind: str = "holding") -> float:
-    """The tip mass [kg] beyond ``design``'s that explains, at rest before a move, ``change``:
-
-    - ``"holding"``: the holding command minus the nominal arm's holding torque [N m];
-    - ``"sag"``: the tip reading minus the root reading, minus the nominal arm's [rad] (the sensors
-      at rest: the beam sags more under a heavier tip; what a drive that holds with no command, a
-      self-locking screw, still shows).
-
-    The equivalent model with 1 kg more at the tip gives the slope (both are nearly linear in the mass).
-    """
-    def measure(fit):
-        st = fit.static
-        return float(st.holding_torque) if kind == "holding" else float(st.angles[2] - st.angles[0])
-
-    if kind not in LOAD_ESTIMATES[1:]:
-        raise ConfigError("load_estimate", kind, f"one of {', '.join(LOAD_ESTIMATES)}")
-    nominal = measure(design.fit)
-    slope = measure(design.design_model(tip_mass=design.arm.tip_mass + 1.0).fit) - nominal
-    if not abs(slope) > 0.0:
-        raise ConfigError("load_estimate", kind, "a reading that changes with the tip mass")
-    return change / slope
-
-
 def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: float, gains,
                load_estimate: str = "none") -> MoveSetup:
     """The :class:`MoveSetup` of a move of ``arm`` (an ArmSpec or a Workspace) from ``from_deg`` to
@@ -140,11 +114,7 @@ def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: f
         if load_estimate == "holding" and base.drive.is_cylinder and base.drive.self_locking:
             raise ConfigError("load_estimate", load_estimate, '"sag" on a self-locking cylinder (it holds with no '
                                                               'command: the holding command shows no load)')
-        if load_estimate == "holding":
-            change = plant.test_arm("torque").holding_torque - loop.test_arm("torque").holding_torque
-        else:
-            at_rest, nominal_rest = plant.theta_ref("static"), loop.theta_ref("static")
-            change = (at_rest[2] - at_rest[0]) - (nominal_rest[2] - nominal_rest[0])
+        change = reading_at_rest(plant, load_estimate) - reading_at_rest(loop, load_estimate)
         estimated = estimate_tip_mass(design, float(change), load_estimate)
         if estimated != 0.0:
             design = Workspace(design.arm.with_tip_mass(max(0.0, design.arm.tip_mass + estimated)), design.gains)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
@@ -227,10 +227,16 @@ class Workspace:
             raise ConfigError("reference", reference, "three finite target angles [rad]")
         return ref
 
-    def context(self, reference="static") -> DesignContext:
-        """The :class:`~flexarm.controllers.registry.DesignContext` of this arm aimed at ``reference``."""
+    def context(self, reference="static", plant: "Workspace | None" = None) -> DesignContext:
+        """The :class:`~flexarm.controllers.registry.DesignContext` of this arm aimed at ``reference``;
+        its load estimate at rest (``tip_mass_at_rest``) is of ``plant``'s arm (default: this one's,
+        whose own tip mass it is), :func:`flexarm.experiments.load_estimate.tip_mass_at_rest`."""
+        from .load_estimate import tip_mass_at_rest
+
+        plant = self if plant is None else plant
         return DesignContext(self.arm, self.theta_ref(reference), self.command_limit,
-                             self.design_model, self.test_model, self.measurement_model)
+                             self.design_model, self.test_model, self.measurement_model,
+                             lambda kind: tip_mass_at_rest(self, plant, kind))
 
     def carrying(self, tip_mass: float | None) -> "Workspace":
         """The workspace of this arm with ``tip_mass`` [kg] at its tip (None or the arm's own: this one)."""
@@ -238,6 +244,13 @@ class Workspace:
             return self
         return self._once(("carrying", float(tip_mass)),
                           lambda: Workspace(self.arm.with_tip_mass(float(tip_mass)), self.gains))
+
+    def at_elevation(self, elevation: float) -> "Workspace":
+        """The workspace of this arm at ``elevation`` [rad] (its own: this one)."""
+        if float(elevation) == self.arm.elevation:
+            return self
+        return self._once(("at elevation", float(elevation)),
+                          lambda: Workspace(replace(self.arm, elevation=float(elevation)), self.gains))
 
     def test_model(self, tip_mass: float | None = None):
         """The torque-driven test arm's linear model (with ``tip_mass`` [kg]: of the arm carrying it)."""
@@ -283,11 +296,13 @@ class Workspace:
                                             f"--out DIR writes one; this file is {self.gains.source})")
         return spec
 
-    def controller(self, spec: ControllerSpec | str, reference="static"):
-        """The designed controller of ``spec`` (or of a case name), aimed at ``reference``."""
+    def controller(self, spec: ControllerSpec | str, reference="static", plant: "Workspace | None" = None):
+        """The designed controller of ``spec`` (or of a case name), aimed at ``reference``; a design
+        scheduled on the load is made for the tip mass ``plant``'s arm shows at rest (default: this one)."""
         spec = self.spec(spec) if isinstance(spec, str) else spec
         key = reference if isinstance(reference, str) else tuple(float(a) for a in np.reshape(reference, -1))
-        return self._once(("controller", spec, key), lambda: design(spec, self.context(reference)))
+        plant = None if plant is self else plant
+        return self._once(("controller", spec, key, plant), lambda: design(spec, self.context(reference, plant)))
 
 
 def as_workspace(arm, gains=None) -> Workspace:

@@ -210,11 +210,24 @@ class Context:
 
     def design(self, spec: ControllerSpec, i: int):
         """``spec`` designed once on the nominal arm, aimed at point ``i``'s readings at rest (a design
-        that models its sensors, :class:`~flexarm.controllers.specs.LQRSpec`, models the nominal arm's)."""
+        that models its sensors, :class:`~flexarm.controllers.specs.LQRSpec`, models the nominal arm's);
+        a design scheduled on the load is made on the nominal arm carrying the tip mass point ``i``'s
+        arm shows at rest (:meth:`tip_mass_at_rest`)."""
         ctx = DesignContext(self.arm, self.workspaces[i].readings_at_rest(),
                             self.nominal.command_limit, self.design_model, self.nominal.test_model,
-                            self.nominal.measurement_model)
+                            self.nominal.measurement_model, lambda kind: self.tip_mass_at_rest(i, kind))
         return design(spec, ctx)
+
+    def tip_mass_at_rest(self, i: int, kind: str = "holding") -> float:
+        """The tip mass [kg] the nominal arm's machine estimates at rest at point ``i``
+        (:func:`flexarm.experiments.load_estimate.tip_mass_at_rest`: against the nominal arm at the
+        point's elevation, the point's workspace at that elevation if there is one)."""
+        from ..experiments.load_estimate import tip_mass_at_rest
+
+        plant = self.workspaces[i]
+        empty = dataclasses.replace(self.arm, elevation=plant.arm.elevation)
+        known = next((ws for ws in self.workspaces if ws.arm == empty), None)
+        return tip_mass_at_rest(self.nominal if known is None else known, plant, kind)
 
 
 def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = None, **kwargs) -> Context:

@@ -119,6 +119,10 @@ class SearchOptions:
     design_tip_mass : float, optional
         Design every candidate on the nominal arm with this tip mass [kg] (one controller for
         every point all the same; a design model inside the set); written as ``design_tip_mass``.
+    load_estimate : str, optional
+        ``"holding"`` or ``"sag"``: the ``lqr`` search's candidates are scheduled on the load
+        (:class:`~flexarm.controllers.specs.LQRSpec`'s ``load_estimate``: designed at each point on
+        the nominal arm carrying the tip mass the point's arm shows at rest); not with ``design_tip_mass``.
     scheduler : str, optional
         Evaluate the grid on the sweeps' executor (:class:`flexarm.sweep.Executor`): ``"local"`` (a
         local Dask cluster of ``workers`` processes) or a running scheduler's address (its workers);
@@ -132,6 +136,7 @@ class SearchOptions:
     structure: str = "flat"
     design_tip_mass: float | None = None
     scheduler: str | None = None
+    load_estimate: str | None = None
 
     def __post_init__(self):
         if self.scheduler is not None and not (isinstance(self.scheduler, str) and self.scheduler):
@@ -148,6 +153,10 @@ class SearchOptions:
         m = self.design_tip_mass
         if m is not None and not (isinstance(m, (int, float)) and math.isfinite(m) and m >= 0):
             raise ConfigError("design_tip_mass", m, "a tip mass >= 0 kg")
+        if self.load_estimate not in (None, "holding", "sag"):
+            raise ConfigError("load_estimate", self.load_estimate, 'one of "holding", "sag" (or None)')
+        if self.load_estimate is not None and m is not None:
+            raise ConfigError("load_estimate", self.load_estimate, "no value with design_tip_mass")
         object.__setattr__(self, "orders", tuple(self.orders))
 
 
@@ -277,6 +286,10 @@ def tune(arm: ArmSpec, kind: str, points=None, grid=None, progress=None, objecti
         grid = list(grid)
     if search.design_tip_mass is not None:
         grid = [c.replace(design_tip_mass=float(search.design_tip_mass)) for c in grid]
+    if search.load_estimate is not None:
+        if not all(isinstance(c, LQRSpec) for c in grid):
+            raise ConfigError("load_estimate", search.load_estimate, "the lqr search (a design scheduled on the load)")
+        grid = [c.replace(load_estimate=search.load_estimate) for c in grid]
     if not grid:
         raise ConfigError("grid", grid, "at least one candidate")
     results: list[Evaluation] = []
