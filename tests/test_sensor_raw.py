@@ -22,7 +22,8 @@ DT = 1e-3
 def _bare(kind, **values):
     """A sensor of ``kind`` without noise, bias or resolution."""
     base = dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
-                accel_resolution=0.0, gyro_resolution=0.0)
+                accel_resolution=0.0, gyro_resolution=0.0, accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0,
+                scale_error=0.0, cross_axis=0.0)
     return Sensors(kind=kind, **{**base, **values})
 
 
@@ -193,3 +194,48 @@ def test_on_the_nominal_arm_raw_readings_settle_at_least_as_fast_as_the_dynamic_
     times = {k: run_metrics(run_case(Workspace(arm_with_sensors(default_arm(), k)), "lqr_sensed", 10.0)).settle_1deg_s
              for k in ("dynamic", "raw")}
     assert math.isfinite(times["dynamic"]) and times["raw"] <= times["dynamic"]
+
+
+def test_init_writes_the_raw_preset_with_its_sources():
+    from flexarm.arm import example_arm_text, parse_arm
+    from flexarm.cli.init import with_sensor_preset
+    from flexarm.plant.sensors import PRESET_SOURCES, sensors_from_arm
+
+    text = with_sensor_preset(example_arm_text("paper"), "raw")
+    got, want = sensors_from_arm(parse_arm(text)), PRESETS["raw"]
+    assert got.kind == "raw"
+    for name in ("rate", "delay", "filter_hz", "accel_noise", "gyro_noise", "gyro_bias", "accel_resolution",
+                 "gyro_resolution"):
+        assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12), name
+        assert name in PRESET_SOURCES["raw"]
+    assert "BMI088" in text
+
+
+@pytest.mark.slow
+def test_on_the_exudyn_arm_the_raw_readings_agree_with_the_linear_arms():
+    """A tenth of the impact on the motor-locked paper arm with 0.3 kg at the tip, the frames
+    misaligned by 0.01 rad: at rest both plants read the static specific force ``g (sin, cos)`` of
+    the section angle plus the misalignment (Exudyn's own sag: within 1e-6 of the closed form), the
+    gyros 0; every reading's deviation agrees within 25 % RMS, the static inclinometer's rule (the
+    higher modes ring at frequencies the two beam models place differently; measured 8-24 %)."""
+    pytest.importorskip("exudyn")
+    from flexarm.plant.exudyn import ExudynOptions
+    from flexarm.sim.exudyn_loop import simulate_exudyn
+
+    arm = arm_with_sensors(default_arm().with_tip_mass(0.3), replace(_bare("raw", filter_hz=40.0, misalignment=0.01),
+                                                                     rate=None))
+    ws = Workspace(arm)
+    impact = replace(ws.impact, peak_force=0.1 * ws.impact.peak_force)
+    rl = run_case(ws, "free", 2.0, impact=impact)
+    re = simulate_exudyn(arm, None, 2.0, impact=impact, root="locked", options=ExudynOptions(damping=ws.damping))
+    assert re.info["sensors"]["kind"] == "raw" and "meas1" not in re.signals
+    g = arm.gravity
+    for i, true in zip((1, 2, 3), ("theta1", "theta_A2", "theta_tip")):
+        psi = re[true][0] + 0.01
+        assert re[f"meas_fx{i}"][0] == pytest.approx(g * math.sin(psi), abs=1e-6)
+        assert re[f"meas_fy{i}"][0] == pytest.approx(g * math.cos(psi), abs=1e-6)
+        assert abs(re[f"meas_rate{i}"][0]) < 1e-9
+        for name, tol in (("fx", 0.25), ("fy", 0.25), ("rate", 0.25)):
+            ml, me = rl[f"meas_{name}{i}"], re[f"meas_{name}{i}"]
+            dl, de = ml - ml[0], me - me[0]
+            assert np.sqrt(np.mean((de - dl) ** 2)) < tol * np.sqrt(np.mean(dl ** 2)), (name, i)

@@ -165,6 +165,9 @@ def _options(args):
         raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
     if args.load_estimate is not None and args.controller != "lqr":
         raise ConfigError("--load-estimate", args.load_estimate, "--controller lqr (the design scheduled on the load)")
+    if getattr(args, "sensors", None) == "raw" and args.controller != "lqr":
+        raise ConfigError("--sensors", "raw", "--controller lqr (only its observer takes the raw accelerometer and "
+                                              "gyro readings)")
     try:
         objective = ObjectiveOptions(duration=args.duration, gain_window_at=args.gain_window_at,
                                      design_fit=args.design_fit, delay_margin=args.delay_margin,

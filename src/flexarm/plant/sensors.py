@@ -45,7 +45,7 @@ from ..arm.spec import SensorSpec
 from ..errors import ConfigError
 
 __all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "PRESET_SOURCES", "preset",
-           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "sensing_matrix", "arm_with_sensors", "OnBoard",
+           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "sensing_matrix", "raw_rest", "arm_with_sensors", "OnBoard",
            "ONBOARD_MODES"]
 
 #: What a sensor measures (module text).
@@ -364,4 +364,4 @@ def sensors_from_arm(arm: ArmSpec) -> Sensors:
 # the on-board computation and the bus, re-exported here (one place to import the sensors from)
 from .sensor_bus import SensorChain  # noqa: E402
 from .sensor_onboard import (ONBOARD_MODES, OnBoard, SensorDynamics, accel_biases, gyro_biases,  # noqa: E402
-                             inertial_noise, sensing_matrix, sensor_dynamics)
+                             inertial_noise, raw_rest, sensing_matrix, sensor_dynamics)
