@@ -188,12 +188,33 @@ def test_the_sensor_aware_lqg_on_raw_readings_settles(arm):
 
 
 @pytest.mark.slow
-def test_on_the_nominal_arm_raw_readings_settle_at_least_as_fast_as_the_dynamic_inclinometer():
+@pytest.mark.parametrize("case", ["lqr_sensed", "lqr_tuned"])
+def test_on_the_nominal_arm_raw_readings_settle_at_least_as_fast_as_the_dynamic_inclinometer(case):
+    """The same design (``lqr_tuned``: the packaged table, tuned with the dynamic preset) on the
+    paper's impact: below 1 deg at least as early with the raw IMU as with the gyro-fused inclinometer."""
     from flexarm.analysis.metrics import run_metrics
 
-    times = {k: run_metrics(run_case(Workspace(arm_with_sensors(default_arm(), k)), "lqr_sensed", 10.0)).settle_1deg_s
+    times = {k: run_metrics(run_case(Workspace(arm_with_sensors(default_arm(), k)), case, 10.0)).settle_1deg_s
              for k in ("dynamic", "raw")}
     assert math.isfinite(times["dynamic"]) and times["raw"] <= times["dynamic"]
+
+
+def test_the_raw_observer_keeps_the_modes_its_accelerometers_see(raw_ws):
+    """The packaged ``lqr_tuned`` acts on 5 modes; its observer of raw readings keeps every mode below
+    4 x the low-pass cutoff (10 on the paper arm: 0.2 ... 159 Hz), its law zero on the extra ones."""
+    from scipy.linalg import eigh
+
+    from flexarm.controllers.lqg_model import SEEN_BAND, modes_seen
+
+    lin = raw_ws.test_arm("torque").linear
+    f = np.sqrt(np.abs(eigh(lin.K, lin.M, eigvals_only=True))) / (2 * np.pi)
+    m = modes_seen(lin, PRESETS["raw"].filter_hz)
+    assert m == int(np.sum(f < SEEN_BAND * PRESETS["raw"].filter_hz)) and 5 < m < lin.n
+    assert raw_ws.measurement_model(1e-3).observer_modes == m
+    ctl = raw_ws.controller("lqr_tuned")
+    assert ctl.weights.modes == 5
+    K = ctl.K
+    assert np.all(K[5:m] == 0.0) and np.all(K[m + 5:2 * m] == 0.0) and np.any(K[:5] != 0.0)
 
 
 def test_init_writes_the_raw_preset_with_its_sources():

@@ -272,6 +272,24 @@ class LQG(DiscreteController):
         return DiscreteMatrices(Ac=Ac, By=By, Bu=Bu, Cc=Cc, Dy=-self.K @ self.L, dt=self.dt, states=states)
 
 
+def _observer_modes(modes: int | None, sensors: MeasurementModel, n: int) -> int | None:
+    """The modes the observer keeps: the design's ``modes``, or more when the sensors ask for more
+    (:attr:`MeasurementModel.observer_modes`: raw accelerometers see every mode their low-pass
+    passes); None: the full model."""
+    want = getattr(sensors, "observer_modes", None)
+    if modes is None or want is None or want <= modes:
+        return modes
+    return int(min(want, n - 1))      # (a modal truncation: the law is padded in modal coordinates)
+
+
+def _padded_gain(K: np.ndarray, m: int, m_obs: int) -> np.ndarray:
+    """The law ``K`` on ``[q_r, v_r]`` of ``m`` modes as a row on ``m_obs >= m`` modes (zero on the
+    modes it does not act on; the slowest ``m`` come first in both)."""
+    out = np.zeros(2 * m_obs)
+    out[:m], out[m_obs:m_obs + m] = K[:m], K[m:2 * m]
+    return out
+
+
 def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG, u_limit: float | None = None,
                theta_ref=None, B_dist=None, int_weights=None, sensors: MeasurementModel | None = None) -> LQG:
     """An LQG controller on ``model`` from its three tilt angles.
@@ -352,7 +370,13 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
             P = solve_discrete_are(Phi_z, Gam_z[:, None], Q_z, R)
             K_z = np.linalg.solve(R + Gam_z[None, :] @ P @ Gam_z[:, None], Gam_z[None, :] @ P @ Phi_z)[0]
             K, Kz = K_z[:nx], float(K_z[nx])
+        rho_c = np.max(np.abs(np.linalg.eigvals(Phi - np.outer(Gam, K))))
         if sensors is not None:       # the observer's model: the arm, the sensors, the latency
+            m_obs = _observer_modes(weights.modes, sensors, model.n)
+            if m_obs != weights.modes:    # the observer keeps more modes than the law acts on
+                A, Bu, Bd, _, _, T = first_order_model(model, m_obs, B_dist)
+                K = _padded_gain(K, nx // 2, A.shape[0] // 2)
+                nx = A.shape[0]
             Phi, G, Cmeas = with_sensors(T, sensors, dt, A, Bu, Bd)
             Gam, Gam_d = G[:, 0], G[:, 1]
             K = np.concatenate([K, np.zeros(Phi.shape[0] - nx)])
@@ -368,7 +392,6 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         L = S @ Cmeas.T @ np.linalg.inv(Cmeas @ S @ Cmeas.T + V)  # current-estimator gain
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise ConfigError("weights", weights, f"weights with a stabilising Riccati solution ({exc})") from None
-    rho_c = np.max(np.abs(np.linalg.eigvals(Phi[:nx, :nx] - np.outer(Gam[:nx], K[:nx]))))
     rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cmeas @ Phi)))
     log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
              rho_o)

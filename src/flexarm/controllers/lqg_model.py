@@ -18,7 +18,13 @@ from scipy.linalg import eig
 from ..errors import ConfigError
 from ..linear import LinearModel, zoh
 
-__all__ = ["MeasurementModel", "first_order_model", "with_sensors", "with_input_disturbance"]
+__all__ = ["MeasurementModel", "first_order_model", "with_sensors", "with_input_disturbance", "modes_seen",
+           "SEEN_BAND"]
+
+#: A mode is seen by an accelerometer behind a first-order low-pass of cutoff ``f_c`` up to
+#: ``SEEN_BAND f_c`` (there the filter still passes a quarter of the amplitude, and a mode's
+#: acceleration grows with the square of its frequency): the modes a raw-reading observer keeps.
+SEEN_BAND = 4.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +54,9 @@ class MeasurementModel:
         accelerations).  Given, the observer's model drives the sensors with *its own* accelerations
         (a modally truncated model's, not the full model's feedthrough, which a truncated model
         would see as a constant acceleration under a constant torque); None: ``Cx``, ``Du`` as given.
+    observer_modes : int or None
+        The modes the observer keeps at least (its law acts on the design's ``modes`` only, zero on
+        the others); None: the design's.
     scale : numpy.ndarray or None
         ``(ny,)`` each reading's noise standard deviation per radian of the design's angle noise
         ``sigma_y`` (raw readings: ``g`` for a specific force [m/s^2 per rad], the gyro's for a
@@ -64,6 +73,7 @@ class MeasurementModel:
     scale: np.ndarray | None = None
     Ca: np.ndarray | None = None
     C0: np.ndarray | None = None
+    observer_modes: int | None = None
 
     @property
     def n_readings(self) -> int:
@@ -100,6 +110,15 @@ def with_sensors(T, sensors: MeasurementModel, dt: float, A, Bu, Bd):
     C_d = np.zeros((p, N))
     C_d[:, N - p:] = np.eye(p)                                     # the reading d samples old
     return Phi_d, G_d, C_d
+
+
+def modes_seen(model: LinearModel, filter_hz: float) -> int:
+    """How many of ``model``'s modes lie below ``SEEN_BAND * filter_hz`` [Hz]: those an accelerometer
+    behind a first-order low-pass of ``filter_hz`` sees (:attr:`MeasurementModel.observer_modes`)."""
+    from scipy.linalg import eigh
+
+    w = np.sqrt(np.abs(eigh(model.K, model.M, eigvals_only=True)))
+    return int(np.sum(w < 2.0 * np.pi * SEEN_BAND * float(filter_hz)))
 
 
 def first_order_model(model: LinearModel, modes: int | None, B_dist):

@@ -283,14 +283,18 @@ class Workspace:
             io = dyn.inertial
             delay = sensors.delay_samples(dt) + (sensors.hold_samples(dt) - 1) // 2
             A, B, C = dyn.linear_reading()
-            scale = None
-            if sensors.kind == "raw":   # a tilt error sigma_y is g sigma_y of specific force; the gyro's in the densities' ratio
-                g = float(self.arm.gravity)
-                ratio = sensors.gyro_noise / sensors.accel_noise if sensors.accel_noise > 0.0 else 1.0
-                scale = np.tile([g, g, g * ratio], 3)
-            own = sensors.kind == "raw" and io.acceleration_rows is not None   # the observer's own accelerations
-            return MeasurementModel(A, B, C, io.C, io.D[:, 0], io.D[:, 1], delay, scale,
-                                    io.acceleration_rows if own else None, io.kinematic_rows if own else None)
+            if sensors.kind != "raw":
+                return MeasurementModel(A, B, C, io.C, io.D[:, 0], io.D[:, 1], delay)
+            from ..controllers.lqg_model import modes_seen
+
+            # raw readings: each one's noise in proportion (a tilt error sigma_y is g sigma_y of specific
+            # force, the gyro's in the densities' ratio); the observer drives them with its own
+            # accelerations (io's split rows) and keeps every mode the accelerometers see
+            g = float(self.arm.gravity)
+            ratio = sensors.gyro_noise / sensors.accel_noise if sensors.accel_noise > 0.0 else 1.0
+            scale = np.tile([g, g, g * ratio], 3)
+            return MeasurementModel(A, B, C, io.C, io.D[:, 0], io.D[:, 1], delay, scale, io.acceleration_rows,
+                                    io.kinematic_rows, modes_seen(self.test_arm("torque").linear, sensors.filter_hz))
 
         return self._once(("measurement model", float(dt)), build)
 
