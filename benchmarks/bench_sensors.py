@@ -2,14 +2,17 @@
 
 The presets (:data:`flexarm.plant.sensors.PRESETS`, ``--sensors``): ``ideal`` (the true angles, the
 column every other is compared with in the same run), ``static`` (accelerometer-only tilt,
-SCL3300-class) and ``dynamic`` (gyro-fused, QG65D-class).  The arm's ``[sensors]`` is the preset
+SCL3300-class), ``dynamic`` (gyro-fused, QG65D-class) and ``raw`` (a BMI088-class 6-axis IMU: the
+specific forces and rates themselves; only the sensor-aware LQG cases take them, the others read
+"refused").  The arm's ``[sensors]`` is the preset
 (:func:`flexarm.plant.sensors.arm_with_sensors`), so a design that models its sensors (``lqr``,
 ``lqr_sensed``) sees them; the others do not.  For each case: the paper's impact on the built-in
 arm ("nominal") and the worst of the tuner's nine operating points (15/30/45 deg x 0/0.25/0.5 kg,
 the nominal designs run at each point, as ``flexarm tune`` judges them).  Each cell: time to stay
 below 1 deg [s] / peak command [N m], "unstable" (diverged, a limit cycle or still growing) or
 "inf" (stable, not settled within the run); the last column is the dynamic preset's worst time
-over the ideal sensors' (the cost of real sensors).
+over the ideal sensors' (the cost of real sensors), the next the raw IMU's worst over the dynamic
+inclinometer's.
 
 With ``--imperfections``: the older table of one bus imperfection at a time (noise,
 quantisation, delay, a 100 Hz output) on ideal angles, nominal arm.
@@ -46,17 +49,22 @@ print(f"every packaged design x every sensor preset, built-in arm, {duration:g} 
       f"(pid_paper omitted: unstable even with ideal sensors)")
 print("cells: below 1 deg [s] / peak command [N m]; nominal = the paper's arm, worst = the worst of the nine points")
 print(f"{'case':>12}  " + "  ".join(f"{k + ' nominal':>16}  {k + ' worst':>14}" for k in KINDS)
-      + "  dynamic/ideal worst")
+      + "  dynamic/ideal worst  raw/dynamic worst")
 for c in cases:
     row, worst_t = [], {}
     for k in KINDS:
+        if c not in nominal[k].cases():          # raw readings: only the designs whose observer takes them
+            worst_t[k] = math.nan
+            row.append(f"{'refused':>16}  {'refused':>14}")
+            continue
         m_nom = run_metrics(run_case(nominal[k], c, duration))
         ms = [run_metrics(run_case(w, c, duration, design=nominal[k])) for w in points[k]]
         worst = max(ms, key=lambda m: (not m.stable, settle(m)))
         worst_t[k] = settle(worst)
         row.append(f"{cell(m_nom):>16}  {cell(worst):>14}")
     ratio = worst_t["dynamic"] / worst_t["ideal"] if math.isfinite(worst_t["ideal"]) else math.nan
-    print(f"{c:>12}  " + "  ".join(row) + f"  {ratio:19.2f}")
+    raw = worst_t.get("raw", math.nan) / worst_t["dynamic"] if math.isfinite(worst_t["dynamic"]) else math.nan
+    print(f"{c:>12}  " + "  ".join(row) + f"  {ratio:19.2f}  {raw:17.2f}")
 
 if "--imperfections" in sys.argv:
     ws = nominal["ideal"]

@@ -162,17 +162,8 @@ def test_cli_raw_preset(capsys):
     assert main(["simulate", "--sensors", "raw", "--controller", "adrc_tuned", "--duration", "1"]) == 2
     err = capsys.readouterr().err
     assert "sensors.kind" in err and "raw" in err and "Traceback" not in err
-    assert main(["export", "--sensors", "raw", "--controller", "lqr_sensed"]) == 2 if _export_takes_sensors() else True
-
-
-def _export_takes_sensors() -> bool:
-    from flexarm.cli import build_parser
-
-    try:
-        build_parser().parse_args(["export", "--sensors", "raw", "--controller", "lqr_sensed"])
-    except SystemExit:
-        return False
-    return True
+    assert main(["tune", "--sensors", "raw", "--controller", "adrc"]) == 2
+    assert "--controller lqr" in capsys.readouterr().err
 
 
 @pytest.mark.slow
