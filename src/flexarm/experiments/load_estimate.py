@@ -70,6 +70,8 @@ def reading_at_rest(ws: "Workspace", kind: str = "holding") -> float:
     if _kind(kind) == "holding":
         return float(ws.test_arm("torque").holding_torque)
     at_rest = ws.readings_at_rest()
+    if at_rest.size != 3:
+        raise ConfigError("load_estimate", kind, '"holding" with [sensors] kind = "raw" (the sag is read in tilt angles)')
     return float(at_rest[2] - at_rest[0])
 
 
