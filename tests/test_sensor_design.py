@@ -73,3 +73,4 @@ def test_the_search_of_the_sensor_aware_lqg_models_the_sensors():
     blind = ideal_ctx.design(grid[0], ideal_ctx.nominal_index)
     # 12 sensor states (low-pass, fusion) + 3 x (15 ms latency + half the 10 ms hold) of delay line
     assert aware.nx - blind.nx == 12 + 3 * (15 + 4)
+

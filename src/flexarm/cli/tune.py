@@ -45,7 +45,8 @@ HEADER = (
     "order of the reduced model (2 = the paper's), flex_zeta / observer_flex_zeta = damping ratios [-];\n"
     "damper_gain [N m/rad], damper_phase [rad], damper_zeta [-]: the mode-2 damper (controllers.damper);\n"
     "LQG weights r [1/(N m)^2], q_rate [1/(rad/s)^2], sigma_w [N m], q_int [1/(rad s)^2] (controllers.lqg);\n"
-    "design_tip_mass [kg]: the design model's tip mass; structure = \"model\":\n"
+    "design_tip_mass [kg]: the design model's tip mass; load_estimate (lqr): designed on the tip mass\n"
+    "estimated at rest (holding command or sag); structure = \"model\":\n"
     "the model-based ADRC (controllers.model_adrc), sigma_d [N m/sqrt(s)] its extended state.")
 
 
@@ -68,6 +69,9 @@ def register(sub) -> None:
                    help="--controller lqr: schedule the design on the load, made at each point for the tip mass "
                         "the arm shows at rest (holding: its holding command; sag: its readings); written to "
                         "the gains table as load_estimate (not with --design-tip-mass)")
+    p.add_argument("--load-error", type=float, default=0.0, metavar="FRACTION",
+                   help="with --load-estimate: judge each point also with the estimated load off by -FRACTION and "
+                        "+FRACTION of itself, the worst of the three runs (default 0: the estimate as made)")
     p.add_argument("--duration", type=float, default=20.0, metavar="S", help="simulated time per run [s] (default 20)")
     p.add_argument("--elevations", type=float, nargs="+", default=None, metavar="DEG",
                    help="root elevations of the robustness set [deg] (default: the arm file's and 15 deg below and "
@@ -165,11 +169,13 @@ def _options(args):
         raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
     if args.load_estimate is not None and args.controller != "lqr":
         raise ConfigError("--load-estimate", args.load_estimate, "--controller lqr (the design scheduled on the load)")
+    if args.load_error and args.load_estimate is None:
+        raise ConfigError("--load-error", args.load_error, "0 without --load-estimate (the error of the estimate)")
     try:
         objective = ObjectiveOptions(duration=args.duration, gain_window_at=args.gain_window_at,
                                      design_fit=args.design_fit, delay_margin=args.delay_margin,
                                      delay_margin_at=args.delay_margin_at, nominal_weight=args.nominal_weight,
-                                     delay_max_settle=args.delay_max_settle)
+                                     delay_max_settle=args.delay_max_settle, load_error=args.load_error)
         search = SearchOptions(workers=args.workers, maxiter=args.maxiter, starts=args.starts,
                                orders=tuple(args.orders), structure=args.structure,
                                design_tip_mass=args.design_tip_mass, scheduler=args.scheduler,
@@ -252,7 +258,8 @@ def run(args: argparse.Namespace) -> int:
         "starts": args.starts, "evaluations": res.evaluations, "wall_time_s": res.wall_time_s,
         "gain_window_at": args.gain_window_at, "delay_margin_s": args.delay_margin,
         "delay_margin_at": args.delay_margin_at, "nominal_weight": args.nominal_weight,
-        "delay_max_settle_s": args.delay_max_settle, "points": [p.as_dict() for p in best.points],
+        "delay_max_settle_s": args.delay_max_settle, "load_error": args.load_error,
+        "points": [p.as_dict() for p in best.points],
         "robustness_set": {"elevations_deg": list(elevations), "tip_masses": list(tip_masses), "rule": set_line},
     }
     check = None
@@ -274,6 +281,8 @@ def run(args: argparse.Namespace) -> int:
                   "delay_margin_at": args.delay_margin_at, "nominal_weight": args.nominal_weight,
                   "delay_max_settle_s": math.inf if args.delay_max_settle is None else args.delay_max_settle,
                   "delay_settle_1deg_s": [p.delay_settle_1deg_s for p in best.points]}
+        if args.load_estimate is not None:
+            result["load_error"] = args.load_error
         header = (f"flexarm tuned gains. [{case}] tuned for the arm {arm_name(arm)} (arm hash {physical_hash(arm)}) by: "
                   f"{cmd}\non {now}, points {', '.join(p.label for p in points)}; designed once on the nominal arm."
                   + ("\nThe other tables are copied from " + gains_label(gains_in) + " with their result records (the arm "

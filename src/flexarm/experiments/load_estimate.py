@@ -22,12 +22,7 @@ load is not exact (on the built-in paper arm a few per cent of the change).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from ..errors import ConfigError
-
-if TYPE_CHECKING:  # pragma: no cover - the annotations only
-    from .workspace import Workspace
 
 __all__ = ["LOAD_ESTIMATES", "estimate_tip_mass", "reading_at_rest", "tip_mass_at_rest"]
 
@@ -41,8 +36,8 @@ def _kind(kind: str) -> str:
     return kind
 
 
-def estimate_tip_mass(design: "Workspace", change: float, kind: str = "holding") -> float:
-    """The tip mass [kg] beyond ``design``'s that explains, at rest, ``change``:
+def estimate_tip_mass(design, change: float, kind: str = "holding") -> float:
+    """The tip mass [kg] beyond the arm of the workspace ``design``'s that explains, at rest, ``change``:
 
     - ``"holding"``: the holding command minus the nominal arm's holding torque [N m];
     - ``"sag"``: the tip reading minus the root reading, minus the nominal arm's [rad] (the sensors
@@ -63,7 +58,7 @@ def estimate_tip_mass(design: "Workspace", change: float, kind: str = "holding")
     return change / slope
 
 
-def reading_at_rest(ws: "Workspace", kind: str = "holding") -> float:
+def reading_at_rest(ws, kind: str = "holding") -> float:
     """What ``ws``'s arm shows at rest for the estimate ``kind``: its torque-driven test arm's holding
     torque [N m] (``"holding"``), or its tip reading minus its root reading [rad] (``"sag"``,
     :meth:`~flexarm.experiments.Workspace.readings_at_rest`)."""
@@ -73,8 +68,9 @@ def reading_at_rest(ws: "Workspace", kind: str = "holding") -> float:
     return float(at_rest[2] - at_rest[0])
 
 
-def tip_mass_at_rest(known: "Workspace", plant: "Workspace", kind: str = "holding") -> float:
-    """The tip mass [kg] a machine designed for ``known``'s arm estimates for the arm ``plant`` at rest.
+def tip_mass_at_rest(known, plant, kind: str = "holding") -> float:
+    """The tip mass [kg] a machine designed for the arm of the workspace ``known`` estimates for the
+    arm of the workspace ``plant`` at rest.
 
     ``plant``'s reading at rest (:func:`reading_at_rest`) minus that of ``known``'s arm at ``plant``'s
     elevation (the machine reads its elevation; ``known`` itself when the elevations agree), turned

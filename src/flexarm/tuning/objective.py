@@ -54,14 +54,13 @@ from ..controllers.specs import ControllerSpec
 from ..errors import ConfigError
 from ..experiments import Workspace
 from .points import OperatingPoint, default_set
+from .runs import GAIN_CHECKS, _delayed_run, _gain_ok, _simulate, checked_delay, delay_check
 
 __all__ = ["ObjectiveOptions", "PointResult", "Evaluation", "Context", "build_context", "evaluate", "delay_check",
            "checked_delay", "GAIN_CHECKS", "INFEASIBLE", "DEFAULT_DELAY_MARGIN"]
 
 log = logging.getLogger(__name__)
 
-#: Actuator-gain multipliers at which the unlimited loop must be stable (window >= [0.7, 1.5]).
-GAIN_CHECKS = (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 #: Cost of an infeasible candidate (plus one per failed point) [s].
 INFEASIBLE = 1000.0
 #: Sensor delay [s] a candidate must survive at the nominal point (MEMS inclinometer class).
@@ -93,6 +92,11 @@ class ObjectiveOptions:
     delay_max_settle : float, optional
         A performance bound on the delayed run [s]: it must stay below 1 deg after at most this
         time (default None: "within the run", a stability test only).
+    load_error : float
+        In ``[0, 1)``: a design scheduled on the load (``load_estimate``) is also run at each point
+        designed for the estimated load beyond the nominal arm's off by ``-load_error`` and
+        ``+load_error`` of itself; the point's result is the worst of the three runs (0, default:
+        the estimate as made).
     """
 
     duration: float = 15.0
@@ -102,6 +106,7 @@ class ObjectiveOptions:
     delay_margin_at: str = "nominal"
     nominal_weight: float = 1.0
     delay_max_settle: float | None = None
+    load_error: float = 0.0
 
     def __post_init__(self):
         from ..equivalent import DEFAULT_METHOD, METHODS
@@ -121,6 +126,9 @@ class ObjectiveOptions:
         d = self.delay_margin
         if not (isinstance(d, (int, float)) and math.isfinite(d) and 0.0 <= d <= 1.0):
             raise ConfigError("delay_margin", d, "a sensor delay in [0, 1] s (0 disables)")
+        e = self.load_error
+        if isinstance(e, bool) or not (isinstance(e, (int, float)) and math.isfinite(e) and 0.0 <= e < 1.0):
+            raise ConfigError("load_error", e, "a fraction in [0, 1) of the estimated load")
         fit = DEFAULT_METHOD if self.design_fit is None else self.design_fit
         if fit not in METHODS:
             raise ConfigError("design_fit", fit, f"one of {', '.join(METHODS)}")
@@ -208,15 +216,29 @@ class Context:
         """The nominal arm's design model (``fit`` None: the options' ``design_fit``)."""
         return self.nominal.design_model(self.options.design_fit if fit is None else fit, tip_mass)
 
-    def design(self, spec: ControllerSpec, i: int):
+    def design(self, spec: ControllerSpec, i: int, load_error: float = 0.0):
         """``spec`` designed once on the nominal arm, aimed at point ``i``'s readings at rest (a design
         that models its sensors, :class:`~flexarm.controllers.specs.LQRSpec`, models the nominal arm's);
         a design scheduled on the load is made on the nominal arm carrying the tip mass point ``i``'s
-        arm shows at rest (:meth:`tip_mass_at_rest`)."""
+        arm shows at rest (:meth:`tip_mass_at_rest`), its load beyond the nominal arm's times
+        ``1 + load_error``."""
+        m0 = self.arm.tip_mass
+
+        def estimate(kind):
+            return max(0.0, m0 + (1.0 + load_error) * (self.tip_mass_at_rest(i, kind) - m0))
+
         ctx = DesignContext(self.arm, self.workspaces[i].readings_at_rest(),
                             self.nominal.command_limit, self.design_model, self.nominal.test_model,
-                            self.nominal.measurement_model, lambda kind: self.tip_mass_at_rest(i, kind))
+                            self.nominal.measurement_model, estimate)
         return design(spec, ctx)
+
+    def load_errors(self, spec: ControllerSpec, i: int) -> tuple[float, ...]:
+        """The estimate errors point ``i`` is run with (:attr:`ObjectiveOptions.load_error`): ``(0,)``,
+        and ``-e, +e`` for a design scheduled on the load where the estimate differs from the nominal load."""
+        e, kind = self.options.load_error, getattr(spec, "load_estimate", None)
+        if e == 0.0 or kind is None or self.tip_mass_at_rest(i, kind) == self.arm.tip_mass:
+            return (0.0,)
+        return (0.0, -e, e)
 
     def tip_mass_at_rest(self, i: int, kind: str = "holding") -> float:
         """The tip mass [kg] the nominal arm's machine estimates at rest at point ``i``
@@ -256,68 +278,11 @@ def build_context(arm: ArmSpec, points=None, options: ObjectiveOptions | None = 
     return Context(nominal, points, workspaces, options, int(np.argmin(dist)))
 
 
-def _simulate(ws: Workspace, controller, duration: float, sensors=None):
-    """The impact run of ``controller`` on ``ws``'s torque-driven test arm."""
-    from ..sim import SimOptions, simulate
-
-    return simulate(ws.discrete("torque", controller.dt, ws.arm.actuator.lag), controller, duration, impact=ws.impact, options=SimOptions(sensors=sensors))
-
-
-def _gain_ok(ws: Workspace, controller) -> bool:
-    from ..controllers import closed_loop_matrix
-
-    plant = ws.sampled(controller.dt)
-    m = controller.discrete_matrices()
-    for g in GAIN_CHECKS:
-        if np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(plant, m, g)))) >= 1.0:
-            return False
-    return True
-
-
-def checked_delay(delay_margin: float, dt: float) -> float:
-    """The delay [s] the check simulates: ``delay_margin`` rounded *up* to whole periods ``dt``.
-
-    (:class:`~flexarm.plant.sensors.Sensors` rounds to the nearest sample; rounding up keeps the
-    check at least as hard as asked, e.g. 5 ms at a 2 ms loop is checked at 6 ms.)
-    """
-    if delay_margin <= 0.0:
-        return 0.0
-    return math.ceil(delay_margin / dt - 1e-9) * dt
-
-
-def delay_check(ws: Workspace, controller, duration: float, delay_margin: float):
-    """The impact run of ``controller`` on the workspace's test arm with the tilt sensors delayed.
-
-    Parameters
-    ----------
-    ws : Workspace
-        The operating point's.
-    controller : object
-        A designed controller (its ``dt`` [s] is the loop period).
-    duration : float
-        Simulated time [s].
-    delay_margin : float
-        Sensor delay [s] (> 0), rounded up to whole periods by :func:`checked_delay`.
-
-    Returns
-    -------
-    RunMetrics
-        Of the delayed run; :func:`evaluate`'s check passes when it is ``stable``, ``settle_1deg_s`` is
-        finite and the run's verdict (:func:`flexarm.experiments.case_verdict`, the delay in the
-        loop's poles) is ``settled``.
-    """
-    from ..analysis.metrics import run_metrics
-
-    return run_metrics(_delayed_run(ws, controller, duration, delay_margin)[0])
-
-
-def _delayed_run(ws: Workspace, controller, duration: float, delay_margin: float):
-    """The delayed-sensor run and its sensors (:func:`delay_check`)."""
-    from ..plant import sensors_from_arm
-
-    own = sensors_from_arm(ws.arm)
-    sensors = dataclasses.replace(own, delay=own.delay + checked_delay(delay_margin, controller.dt))
-    return _simulate(ws, controller, duration, sensors), sensors
+def _worse(a, b):
+    """The worse of two runs' metrics, field by field (stable only if both are)."""
+    return dataclasses.replace(a, stable=bool(a.stable and b.stable),
+                               **{k: max(getattr(a, k), getattr(b, k)) for k in
+                                  ("settle_1deg_s", "settle_3deg_s", "peak_tip_deg", "peak_command", "saturated_fraction")})
 
 
 def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_early: bool = True,
@@ -357,6 +322,20 @@ def evaluate(ctx: Context, spec: ControllerSpec, check_gain: bool = True, stop_e
         run = _simulate(ws, ctrl, opt.duration)
         m = run_metrics(run)
         verdict = case_verdict(ws, ctrl, run, metrics=m).outcome
+        for err in ctx.load_errors(spec, i)[1:]:   # the same design with the load estimate off
+            if stop_early and not (m.stable and verdict == "settled"):
+                break
+            try:
+                off = ctx.design(spec, i, err)
+            except (ConfigError, np.linalg.LinAlgError, ValueError) as exc:
+                log.debug("candidate %s not designable with the load estimate off by %g: %s", spec, err, exc)
+                m, verdict = dataclasses.replace(m, stable=False, settle_1deg_s=math.inf), "not run"
+                break
+            run_off = _simulate(ws, off, opt.duration)
+            m_off = run_metrics(run_off)
+            verdict_off = case_verdict(ws, off, run_off, metrics=m_off).outcome
+            m = _worse(m, m_off)
+            verdict = verdict if verdict != "settled" else verdict_off
         delay_ok, delay_settle = True, math.nan
         ideal_ok = bool(m.stable) and verdict == "settled" and gain_ok and math.isfinite(m.settle_1deg_s)
         if (check_delay and opt.delay_margin > 0.0 and (opt.delay_margin_at == "all" or i == ctx.nominal_index)
