@@ -100,3 +100,42 @@ def test_the_tuners_context_designs_each_point_on_its_estimate():
     estimate = ctx.tip_mass_at_rest(2)
     assert estimate == tip_mass_at_rest(Workspace(arm.with_elevation_deg(45.0)), ctx.workspaces[2])
     assert 0.45 < estimate < 0.5
+
+
+def test_the_load_error_option_is_checked():
+    from flexarm.tuning.objective import ObjectiveOptions
+
+    for bad in (-0.1, 1.0, math.nan, True):
+        with pytest.raises(ConfigError, match="load_error"):
+            ObjectiveOptions(load_error=bad)
+
+
+def test_tune_refuses_a_load_estimate_off_the_lqr_search_and_an_error_without_one(capsys):
+    from flexarm.cli import main
+
+    assert main(["tune", "--controller", "adrc", "--load-estimate", "holding", "--quiet"]) == 2
+    assert "--load-estimate" in capsys.readouterr().err
+    assert main(["tune", "--controller", "lqr", "--load-error", "0.2", "--quiet"]) == 2
+    assert "--load-error" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_point_judged_with_the_load_error_is_the_worst_of_the_three_designs():
+    """With ``load_error`` a point's time is the worst of the runs designed on the estimated load and
+    on it -/+ 20 % (each made here by hand with design_tip_mass); the nominal point (its own load,
+    exact) is run once."""
+    from flexarm.controllers.gains_file import load_gains
+    from flexarm.tuning.objective import _simulate, evaluate
+    from flexarm.analysis.metrics import run_metrics
+
+    arm = arm_with_sensors(default_arm(), "dynamic")
+    points = (OperatingPoint(30.0, 0.0), OperatingPoint(45.0, 0.5))
+    spec = load_gains(None).spec("lqr_tuned")
+    ctx = build_context(arm, points, duration=20.0, delay_margin=0.0, load_error=0.2)
+    assert ctx.load_errors(spec, 0) == (0.0,) and ctx.load_errors(spec, 1) == (0.0, -0.2, 0.2)
+    ev = evaluate(ctx, spec, stop_early=False)
+    est = ctx.tip_mass_at_rest(1)
+    by_hand = [run_metrics(_simulate(ctx.workspaces[1], ctx.design(spec.replace(load_estimate=None, design_tip_mass=m), 1),
+                                     20.0)).settle_1deg_s for m in (est, 0.8 * est, 1.2 * est)]
+    assert ev.points[1].settle_1deg_s == max(by_hand)
+    assert len(set(by_hand)) == 3
