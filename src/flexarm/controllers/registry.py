@@ -167,7 +167,8 @@ class DesignContext:
     arm : ArmSpec
         The arm the controller is for (its sensor period is the default ``dt``).
     theta_ref : numpy.ndarray
-        Target absolute tilt angles [rad] (3,).
+        Target absolute tilt angles [rad] (3,), or with ``[sensors] kind = "raw"`` the nine raw
+        readings at rest (:func:`takes_raw_readings`).
     u_limit : float or None
         Command limit +- [N m].
     design_model : callable

@@ -200,7 +200,8 @@ class Workspace:
         """What the arm file's sensors read with the arm hanging at rest [rad] (3,): the test arm's
         static angles for ideal sensors; with inertial ones also their misalignment and each gyro
         fusion's bias offset (:meth:`flexarm.plant.sensors.SensorDynamics.reading_at_rest`), which a
-        machine's controller, tared at rest, takes as its target."""
+        machine's controller, tared at rest, takes as its target; with ``kind = "raw"`` the nine raw
+        readings at rest (specific forces [m/s^2] and rates [rad/s])."""
         from ..plant import sensors_from_arm
         from ..plant.sensors import sensor_dynamics
 
