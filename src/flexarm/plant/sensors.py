@@ -346,7 +346,8 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
                    misalignment=s.misalignment, accel_gate=s.accel_gate, accel_bias=s.accel_bias,
                    accel_walk=s.accel_walk, gyro_walk=s.gyro_walk, scale_error=s.scale_error,
                    cross_axis=s.cross_axis,
-                   accel_resolution=s.accel_resolution, gyro_resolution=s.gyro_resolution)
+                   accel_resolution=s.accel_resolution if s.kind == "raw" else None,    # (only raw reads them)
+                   gyro_resolution=s.gyro_resolution if s.kind == "raw" else None)
     return replace(arm, sensors=spec)
 
 
