@@ -4,8 +4,8 @@ Its gains table was written by ``flexarm tune --controller lqr --sensors dynamic
 holding`` (its provenance records the command); these tests re-measure it at the nine operating
 points, as the tuner judges it (the nominal arm's design, its observer modelling the preset's
 sensors, made at each point for the tip mass the point's holding command shows at rest), and check
-the numbers the table records, that it is stable everywhere, the robustness target, and that it
-keeps the target with the load estimate 20 % of the load off.
+the numbers the table records (each point's the worst of the runs designed on the estimated load
+and on it -/+ 20 %, ``--load-error 0.2``), that it is stable everywhere, and the robustness target.
 """
 
 import math
@@ -36,6 +36,7 @@ def test_the_table_records_where_it_comes_from(table):
     spec, result = table
     assert "--controller lqr" in result["produced_by"] and "--sensors dynamic" in result["produced_by"]
     assert "--load-estimate holding" in result["produced_by"] and spec.load_estimate == "holding"
+    assert "--load-error 0.2" in result["produced_by"] and result["load_error"] == 0.2
     assert result["points"] == [p.label for p in default_set(default_arm())]
 
 
@@ -43,7 +44,7 @@ def test_the_table_records_where_it_comes_from(table):
 def test_the_packaged_sensor_aware_design_at_the_nine_points(table):
     spec, result = table
     ctx = build_context(arm_with_sensors(default_arm(), "dynamic"), duration=20.0,
-                        delay_margin=result["delay_margin_s"])
+                        delay_margin=result["delay_margin_s"], load_error=result["load_error"])
     ev = evaluate(ctx, spec, stop_early=False)
     times = [p.settle_1deg_s for p in ev.points]
     assert times == pytest.approx(result["settle_1deg_s"], abs=1e-9)    # what the table says, re-measured
