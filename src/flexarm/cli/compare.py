@@ -129,7 +129,6 @@ def run(args: argparse.Namespace) -> int:
     from .simulate import case_row, command_unit, metric_headers, verdict_keys
 
     ws = workspace_from_args(args)
-    warn_tuned_elsewhere("compare", ws, ws.cases())
     started = time.perf_counter()
 
     def show(stage, i, n):
@@ -143,6 +142,7 @@ def run(args: argparse.Namespace) -> int:
     options = CompareOptions(args.duration, dt=args.dt, reference=args.reference, bound=not args.no_bound,
                              plant=args.plant, cross_plant=args.cross_plant, workers=args.workers)
     res = compare(ws, None, options, progress=show)
+    warn_tuned_elsewhere("compare", ws, ws.cases())    # after the runs: a bad option is the only line
     cases, impact, results = res.cases, ws.impact, res.results
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")

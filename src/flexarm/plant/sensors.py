@@ -340,14 +340,15 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
     rate stays the arm's, ``sensors.rate`` becomes the sensors' output rate.  What ``--sensors``
     does: the designs of a workspace on the result see the sensors too."""
     s = preset(sensors) if isinstance(sensors, str) else sensors
+    physical = ("filter_hz", "fusion_time", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate", "accel_bias",
+                "accel_walk", "gyro_walk", "scale_error", "cross_axis")
+    # what a kind does not read is left unset (the file's default), so that the arm's physical identity
+    # is that of its sensors: ideal reads no physical value, only raw its resolutions
+    values = {name: (None if s.kind == "ideal" else getattr(s, name)) for name in physical}
+    values.update({name: (getattr(s, name) if s.kind == "raw" else None)
+                   for name in ("accel_resolution", "gyro_resolution")})
     spec = replace(arm.sensors, output_rate=s.rate, noise=s.noise, quantisation=s.quantisation, delay=s.delay,
-                   seed=s.seed, kind=s.kind, filter_hz=s.filter_hz, fusion_time=s.fusion_time,
-                   accel_noise=s.accel_noise, gyro_noise=s.gyro_noise, gyro_bias=s.gyro_bias,
-                   misalignment=s.misalignment, accel_gate=s.accel_gate, accel_bias=s.accel_bias,
-                   accel_walk=s.accel_walk, gyro_walk=s.gyro_walk, scale_error=s.scale_error,
-                   cross_axis=s.cross_axis,
-                   accel_resolution=s.accel_resolution if s.kind == "raw" else None,    # (only raw reads them)
-                   gyro_resolution=s.gyro_resolution if s.kind == "raw" else None)
+                   seed=s.seed, kind=s.kind, misalignment=s.misalignment, **values)
     return replace(arm, sensors=spec)
 
 
