@@ -139,3 +139,21 @@ def test_a_point_judged_with_the_load_error_is_the_worst_of_the_three_designs():
                                      20.0)).settle_1deg_s for m in (est, 0.8 * est, 1.2 * est)]
     assert ev.points[1].settle_1deg_s == max(by_hand)
     assert len(set(by_hand)) == 3
+
+
+@pytest.mark.slow
+def test_a_move_with_an_unknown_load_runs_the_scheduled_design_made_for_it():
+    """``move_setup``: the plant carries 0.5 kg the file does not; ``lqr_tuned`` (scheduled on the load)
+    is designed for what the plant's holding command shows, ``lqg_tuned`` stays the nominal one."""
+    from flexarm.experiments.move_plans import move_setup
+
+    setup = move_setup(default_arm(), 30.0, 35.0, "lqr_tuned", 0.5, None)
+    spec = setup.loop.spec("lqr_tuned")
+    estimate = tip_mass_at_rest(setup.loop, setup.plant)
+    assert 0.45 < estimate < 0.5
+    by_hand = setup.loop.controller(spec.replace(load_estimate=None, design_tip_mass=estimate),
+                                    setup.plant.theta_ref("static"))
+    np.testing.assert_array_equal(setup.controller.discrete_matrices().Cc, by_hand.discrete_matrices().Cc)
+    grey = move_setup(default_arm(), 30.0, 35.0, "lqg_tuned", 0.5, None)
+    nominal = grey.loop.controller("lqg_tuned", grey.plant.theta_ref("static"))
+    np.testing.assert_array_equal(grey.controller.discrete_matrices().Cc, nominal.discrete_matrices().Cc)

@@ -94,7 +94,8 @@ def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: f
     the move shows (:func:`estimate_tip_mass`): ``"holding"``, the command that holds the plant (its
     test arm's holding torque) against the nominal arm's (not on a self-locking cylinder, whose screw
     holds with no command); ``"sag"``, the readings at rest (the plant's static tilt angles) against
-    the nominal's.  The controller stays the nominal one."""
+    the nominal's.  The controller stays the nominal one (a design scheduled on the load,
+    ``LQRSpec.load_estimate``, is made for the plant's load at rest whatever ``load_estimate``)."""
     from ..arm import DriveSpec
 
     base = arm.arm if isinstance(arm, Workspace) else arm
@@ -121,7 +122,7 @@ def move_setup(arm, from_deg: float, to_deg: float, controller: str, tip_mass: f
     spec = loop.spec(controller)
     if spec.ROOT != "torque":
         raise ConfigError("controller", controller, "a case that drives the root (not the motor-locked 'free')")
-    ctrl = loop.controller(spec, plant.theta_ref("static"))
+    ctrl = loop.controller(spec, plant.theta_ref("static"), plant=plant)   # a load-scheduled design: the plant's load
     if ctrl is None:
         raise ConfigError("controller", controller, "a case with a controller")
     # the elevation is rod 1's: F changes by what moves rod 1 by to - from in the model's static shape

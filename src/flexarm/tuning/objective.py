@@ -5,9 +5,12 @@ of the registry (:mod:`flexarm.controllers.specs`); the grey-box designs (ADRC, 
 designed on the *nominal* arm's equivalent model (fit ``design_fit``, default the package's default
 fit; with the spec's ``design_tip_mass``, on the nominal arm with that tip mass), the reference
 (:class:`~flexarm.controllers.specs.LQRSpec`) on the nominal high-fidelity arm's model; the same
-gains then run at every operating point.  The only thing taken from the operating point is the
-target: the tilt readings at rest just before the impact (``theta_ref = static angles``), which a
-machine holding its pose reads off its sensors.
+gains then run at every operating point.  What is taken from the operating point is what a
+machine holding its pose reads off it: the target, the tilt readings at rest just before the
+impact (``theta_ref = static angles``), and, for a reference scheduled on the load
+(``LQRSpec.load_estimate``), the tip mass its holding command or sag shows at rest
+(:meth:`Context.tip_mass_at_rest`; with ``load_error``, also that estimate's load off by -/+ a
+fraction, the point's result the worst of the runs).
 
 At each point, on the torque-driven test arm with that point's impact (sized, as in the
 experiment, for the arm file's tip swing with the motor locked):
