@@ -15,8 +15,11 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/flexarm compare --out results/
 
+# The suite runs on every core (pytest-xdist, one worker per core; TEST_WORKERS=0 runs it in this
+# process, TEST_WORKERS=4 on four workers).  A single file: .venv/bin/python -m pytest tests/test_x.py.
+TEST_WORKERS ?= auto
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist worksteal
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

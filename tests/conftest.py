@@ -15,6 +15,17 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+# Under pytest-xdist (``make test`` runs the suite on every core) each worker compiles into its own
+# numba cache folder.  numba's cache index is not safe for two processes compiling different
+# specialisations of one function at once: both read the index, both pick the same data-file number,
+# and the last writer's index can point at the other one's machine code.  One folder per worker
+# (kept between runs, under the tests' ``__pycache__``; NUMBA_CACHE_DIR from the environment, if set,
+# is the parent) has one writer at a time; the command-line tests' processes inherit it.  A serial
+# run keeps numba's default (the cache next to the kernel's source).
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    _parent = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(__file__), "__pycache__", "numba")
+    os.environ["NUMBA_CACHE_DIR"] = os.path.join(_parent, os.environ["PYTEST_XDIST_WORKER"])
+
 import pytest  # noqa: E402
 
 from flexarm.arm import default_arm  # noqa: E402
