@@ -1,9 +1,11 @@
 """The packaged sensor-aware design (case ``lqr_tuned``) with the dynamic-inclinometer preset.
 
-Its gains table was written by ``flexarm tune --controller lqr --sensors dynamic`` (its provenance
-records the command); these tests re-measure it at the nine operating points, as the tuner judges
-it (designed once on the nominal arm, its observer modelling the preset's sensors), and check the
-numbers the table records, that it is stable everywhere, and the robustness target.
+Its gains table was written by ``flexarm tune --controller lqr --sensors dynamic --load-estimate
+holding`` (its provenance records the command); these tests re-measure it at the nine operating
+points, as the tuner judges it (the nominal arm's design, its observer modelling the preset's
+sensors, made at each point for the tip mass the point's holding command shows at rest), and check
+the numbers the table records (each point's the worst of the runs designed on the estimated load
+and on it -/+ 20 %, ``--load-error 0.2``), that it is stable everywhere, and the robustness target.
 """
 
 import math
@@ -31,8 +33,10 @@ def table():
 
 
 def test_the_table_records_where_it_comes_from(table):
-    _, result = table
+    spec, result = table
     assert "--controller lqr" in result["produced_by"] and "--sensors dynamic" in result["produced_by"]
+    assert "--load-estimate holding" in result["produced_by"] and spec.load_estimate == "holding"
+    assert "--load-error 0.2" in result["produced_by"] and result["load_error"] == 0.2
     assert result["points"] == [p.label for p in default_set(default_arm())]
 
 
@@ -40,7 +44,7 @@ def test_the_table_records_where_it_comes_from(table):
 def test_the_packaged_sensor_aware_design_at_the_nine_points(table):
     spec, result = table
     ctx = build_context(arm_with_sensors(default_arm(), "dynamic"), duration=20.0,
-                        delay_margin=result["delay_margin_s"])
+                        delay_margin=result["delay_margin_s"], load_error=result["load_error"])
     ev = evaluate(ctx, spec, stop_early=False)
     times = [p.settle_1deg_s for p in ev.points]
     assert times == pytest.approx(result["settle_1deg_s"], abs=1e-9)    # what the table says, re-measured
@@ -49,9 +53,6 @@ def test_the_packaged_sensor_aware_design_at_the_nine_points(table):
     assert max(times) == pytest.approx(result["worst_settle_1deg_s"], abs=1e-9)
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the packaged sensor-aware design is stable at all nine points but not yet "
-                                       "below the targets (docs/sensors.md)")
 def test_the_packaged_sensor_aware_design_meets_the_robustness_target(table):
     _, result = table
     times = dict(zip(result["points"], result["settle_1deg_s"]))   # re-measured by the test above
@@ -73,3 +74,4 @@ def test_the_search_of_the_sensor_aware_lqg_models_the_sensors():
     blind = ideal_ctx.design(grid[0], ideal_ctx.nominal_index)
     # 12 sensor states (low-pass, fusion) + 3 x (15 ms latency + half the 10 ms hold) of delay line
     assert aware.nx - blind.nx == 12 + 3 * (15 + 4)
+
