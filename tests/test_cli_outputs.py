@@ -39,6 +39,7 @@ def _hidden(parent):
     return [n for n in os.listdir(parent) if n.startswith(".")]
 
 
+@pytest.mark.slow
 def test_twenty_kills_leave_the_old_folder_or_the_new_never_a_mix(tmp_path):
     """20 SIGKILLs at random moments of a writer like the commands' (six files, then the swap)."""
     out = tmp_path / "results"

@@ -47,6 +47,7 @@ def test_rayleigh_has_the_same_ratio_on_modes_1_and_2(paper_arm):
     assert modal[2] > 0.01
 
 
+@pytest.mark.slow
 def test_calibrations_agree_with_the_shipped_one(paper_arm):
     """The modal calibration with the impact fixed lands within 1 % of the shipped calibration (which
     resizes the impact at each ratio); kelvin_voigt damps mode 1 alike and the higher modes more."""

@@ -264,6 +264,7 @@ def test_tune_check_plant_is_an_option_checked_before_work(without_exudyn, capsy
         ExudynOptions(substeps=0)
 
 
+@pytest.mark.slow
 def test_tune_check_plant_prints_the_winner_on_both_plants(tmp_path, capsys):
     """``tune --check-plant exudyn`` after a one-point search on a 3.6 m beam: the JSON's two plants,
     and the text line that gives the same numbers."""

@@ -50,6 +50,7 @@ def test_poles_and_response_agree_with_python_control(damped, kind):
     np.testing.assert_allclose(an.loop[::97], np.ravel(ref), rtol=1e-8, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_margins_agree_with_a_brute_force_grid_and_python_control_frd(damped):
     """python-control's polynomial method returns spurious crossings on this sampled loop (its
     PM 60.9 deg is not a crossing of |L| = 1); its 'frd' method and a 200 000-point grid agree."""

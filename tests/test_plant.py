@@ -134,6 +134,7 @@ def test_free_decay_settles_in_about_ninety_seconds(paper_arm):
     assert 80.0 <= settle <= 100.0
 
 
+@pytest.mark.slow
 def test_calibration_agrees_with_the_single_mode_log_decrement(paper_arm):
     cal = calibrate_modal_damping(paper_arm, iterations=14)
     assert abs(cal.settle_time - 90.0) < 2.0

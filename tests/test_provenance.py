@@ -79,6 +79,7 @@ def _tune(out, *extra):
                  "--workers", "1", "--quiet", "--elevations", "40", "--tip-masses", "1.5", "--out", str(out), *extra])
 
 
+@pytest.mark.slow
 def test_tune_writes_only_what_it_tuned_with_its_arm_then_compare_labels_the_others(tmp_path, capsys):
     boom = load_arm(BOOM)
     assert _tune(tmp_path / "own") == 0

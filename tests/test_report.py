@@ -56,6 +56,7 @@ def report(tmp_path_factory):
     return base, out, page, parsed
 
 
+@pytest.mark.slow
 def test_every_section_is_there_and_says_what_the_library_says(report):
     base, _, _, parsed = report
     assert parsed.sections == [f"section-{k}" for k in SECTION_KEYS]

@@ -71,6 +71,7 @@ def reference(tmp_path_factory):
     return spec, run, ResultStore(base / "out", spec).read()
 
 
+@pytest.mark.slow
 def test_the_folder_holds_the_rows_and_the_summary(reference):
     spec, run, table = reference
     assert run.ran == 12 and run.resumed == 0
@@ -111,6 +112,7 @@ def test_the_command_saves_the_figures_the_library_draws(reference, tmp_path):
     assert all((run.folder / f).stat().st_size > 10_000 for f in saved.summary["figures"])
 
 
+@pytest.mark.slow
 def test_the_rows_do_not_depend_on_the_workers_nor_on_extending_the_sweep(reference, tmp_path):
     spec, _, table = reference
     first = write_spec(tmp_path, SPEC.replace("samples = 12", "samples = 5"))
@@ -159,6 +161,7 @@ def test_a_folder_of_another_sweep_is_refused(reference, tmp_path, capsys):
     assert len(err) == 1 and "expected a new folder, or one of this sweep" in err[0]
 
 
+@pytest.mark.slow
 def test_the_worst_rows_re_run_as_their_printed_commands(reference):
     _, run, table = reference
     by_key = {(r["sample"], r["case"]): r for r in table.to_pylist()}
@@ -187,6 +190,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_the_same_spec_runs_on_a_scheduler_with_two_worker_processes(reference, tmp_path):
     spec, _, table = reference
     port, http = _free_port(), _free_port()

@@ -110,6 +110,7 @@ def test_search_never_returns_worse_than_its_grid(paper_arm):
 
 
 
+@pytest.mark.slow
 def test_multi_start_never_returns_worse_than_its_best_start(paper_arm):
     from flexarm.tuning.search import _starts
 
@@ -407,6 +408,7 @@ def test_packaged_lqg_tuned_settles_as_its_result_table_says(paper_arm):
     assert ev.points[ctx9.nominal_index].settle_1deg_s < 3.0 and ev.worst_settle_1deg_s < 4.0
 
 
+@pytest.mark.slow
 def test_tune_cli_lqg_writes_a_table_simulate_reads(tmp_path, capsys):
     """End to end on one point: flexarm tune --controller lqg writes [lqg_tuned], and
     flexarm simulate --controller lqg_tuned --gains FILE runs it and reproduces its time."""

@@ -79,6 +79,7 @@ def test_pid_grid_scales_with_the_gravity_term(boom_ws):
     assert _stable_share(boom_ws, old) == 0.0
 
 
+@pytest.mark.slow
 def test_tune_prints_the_set_before_the_search_and_finds_a_pid_on_the_boom(capsys):
     argv = ["tune", BOOM, "--controller", "pid", "--maxiter", "0", "--duration", "8", "--delay-margin", "0",
             "--workers", "1", "--quiet", "--json"]
