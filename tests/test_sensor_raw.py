@@ -127,9 +127,11 @@ def test_compiled_equals_reference_and_is_deterministic(raw_ws):
 
 
 def test_the_refusals(raw_ws):
-    for case in ("adrc_paper", "pid_paper", "adrc_tuned", "lqg_tuned", "lqi_tuned"):
+    for case in ("adrc_paper", "pid_paper", "adrc4_tuned", "pid_tuned"):    # the flat-output designs
         with pytest.raises(ConfigError, match="sensors.kind.*raw.*tilt kind"):
             raw_ws.controller(case)
+    for case in ("adrc_tuned", "lqg_tuned", "lqi_tuned"):     # the equivalent model's observers take them
+        assert raw_ws.controller(case).n_y == 9
     with pytest.raises(ConfigError, match="sensors.noise"):
         Sensors(kind="raw", noise=1e-3)
     with pytest.raises(ConfigError, match="sensors.quantisation"):
@@ -159,7 +161,7 @@ def test_cli_raw_preset(capsys):
     assert out["sensors"]["kind"] == "raw"
     assert out["metrics"]["sensor_error_deg"] is None          # no tilt read: nothing to compare
     assert out["metrics"]["verdict"] == "settled"
-    assert main(["simulate", "--sensors", "raw", "--controller", "adrc_tuned", "--duration", "1"]) == 2
+    assert main(["simulate", "--sensors", "raw", "--controller", "adrc4_tuned", "--duration", "1"]) == 2
     err = capsys.readouterr().err
     assert "sensors.kind" in err and "raw" in err and "Traceback" not in err
     assert main(["tune", "--sensors", "raw", "--controller", "adrc"]) == 2

@@ -31,6 +31,10 @@ state, an input disturbance ``d`` that the estimator tracks and the law cancels
 (:mod:`flexarm.controllers.model_adrc`).  With ``modes`` the observer and regulator use only the
 slowest ``modes`` modes of ``(K, M)`` (modal truncation, the damping projected), which keeps the
 controller small.
+
+Over 400 lines on purpose: the one design (its checks, the law, the observer with the sensors'
+model, the integral action on measured or estimated angles) and the controller that runs it,
+with its raw-reading path, belong together; the models it is built on are in :mod:`.lqg_model`.
 """
 
 from __future__ import annotations
@@ -137,6 +141,10 @@ class LQGParts:
         Gain on the integral state [N m/(rad s)] (0 without integral action).
     int_weights : numpy.ndarray or None
         ``(3,)`` the integrated angle combination (None: no integrator state).
+    int_row : numpy.ndarray or None
+        ``(nx,)`` with raw readings (no angle is read): the integrand is the *estimated* angle
+        combination ``int_row . xhat`` (``int_weights`` on the estimate's tilt rows); None: the
+        measured ``int_weights . y``.
     """
 
     Phi: np.ndarray
@@ -146,6 +154,7 @@ class LQGParts:
     L: np.ndarray
     Kz: float = 0.0
     int_weights: np.ndarray | None = None
+    int_row: np.ndarray | None = None
 
 
 class LQG(DiscreteController):
@@ -179,6 +188,7 @@ class LQG(DiscreteController):
         self.Kz = float(parts.Kz)
         w = parts.int_weights
         self.int_weights = None if w is None else np.asarray(w, dtype=float).reshape(3)
+        self.int_row = None if parts.int_row is None else np.asarray(parts.int_row, dtype=float).reshape(-1)
         self.dt, self.u_limit, self.theta_ref = dt, u_limit, theta_ref
         self.weights = weights
         self.c = np.array([0.0, 0.0, 1.0]) if self.n_y == 3 else np.zeros(self.n_y)   # raw: no angle read
@@ -206,7 +216,9 @@ class LQG(DiscreteController):
         u_raw = float(-self.K @ xhat - self.Kz * self._z)
         u = self.limit(u_raw)
         self._xbar = self.Phi @ xhat + self.Gam * u
-        if self.int_weights is not None:
+        if self.int_row is not None:      # raw readings: the integral of the estimated combination
+            self._z += self.dt * float(self.int_row @ xhat)
+        elif self.int_weights is not None:
             self._z += self.dt * float(self.int_weights @ y)
         self.signals = {"F": float(y[2]) if self.n_y == 3 else 0.0, "u_raw": u_raw, "u": u}
         return u
@@ -264,10 +276,14 @@ class LQG(DiscreteController):
         ILC = np.eye(self.nx) - self.L @ self.Cy
         Ac, By, Bu, Cc = self.Phi @ ILC, self.Phi @ self.L, self.Gam.copy(), -self.K @ ILC
         states = tuple(f"xhat{i}" for i in range(self.nx))
-        if self.int_weights is not None:  # z+ = z + dt w . y;  u gets -Kz z
+        if self.int_weights is not None:  # z+ = z + dt w . y (raw: dt r . xhat);  u gets -Kz z
             n = self.nx
-            Ac = np.block([[Ac, np.zeros((n, 1))], [np.zeros((1, n)), np.ones((1, 1))]])
-            By = np.vstack([By, self.dt * self.int_weights[None, :]])
+            if self.int_row is None:
+                Az, Bz = np.zeros((1, n)), self.dt * self.int_weights[None, :]
+            else:
+                Az, Bz = self.dt * (self.int_row @ ILC)[None, :], self.dt * (self.int_row @ self.L)[None, :]
+            Ac = np.block([[Ac, np.zeros((n, 1))], [Az, np.ones((1, 1))]])
+            By = np.vstack([By, Bz])
             Bu, Cc, states = np.append(Bu, 0.0), np.append(Cc, -self.Kz), states + ("z",)
         return DiscreteMatrices(Ac=Ac, By=By, Bu=Bu, Cc=Cc, Dy=-self.K @ self.L, dt=self.dt, states=states)
 
@@ -313,7 +329,8 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     int_weights : array_like or None
         ``(3,)`` the measured angle combination whose integral ``weights.q_int`` penalises (e.g. the
         flat output's ``c``); required when ``q_int > 0``.  The LQR is then solved on
-        ``[x; z]`` with ``z+ = z + dt w . Cy x``.
+        ``[x; z]`` with ``z+ = z + dt w . Cy x``; with nine raw readings (no angle read) the
+        controller integrates the estimated combination ``w . Cy xhat``.
     sensors : MeasurementModel, optional
         What the sensors read, as linear dynamics of ``model`` (an accelerometer tilt behind its
         filter, a complementary filter, the latency; or the nine raw specific forces and rates,
@@ -345,8 +362,6 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     n_y = 3 if sensors is None else sensors.n_readings
     dt, u_limit, ref = check_common(dt, u_limit, theta_ref, n_y)
     w_int = None
-    if weights.q_int > 0 and n_y != 3:
-        raise ConfigError("weights.q_int", weights.q_int, f"0 with {n_y} raw readings (the integral is of an angle)")
     if weights.q_int > 0:
         w_int = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(-1)
         if w_int is None or w_int.shape != (3,) or not np.all(np.isfinite(w_int)) or not np.any(w_int):
@@ -371,18 +386,23 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
             K_z = np.linalg.solve(R + Gam_z[None, :] @ P @ Gam_z[:, None], Gam_z[None, :] @ P @ Phi_z)[0]
             K, Kz = K_z[:nx], float(K_z[nx])
         rho_c = np.max(np.abs(np.linalg.eigvals(Phi - np.outer(Gam, K))))
+        int_row = None
         if sensors is not None:       # the observer's model: the arm, the sensors, the latency
             m_obs = _observer_modes(weights.modes, sensors, model.n)
+            Cq_obs = Cq
             if m_obs != weights.modes:    # the observer keeps more modes than the law acts on
-                A, Bu, Bd, _, _, T = first_order_model(model, m_obs, B_dist)
+                A, Bu, Bd, Cq_obs, _, T = first_order_model(model, m_obs, B_dist)
                 K = _padded_gain(K, nx // 2, A.shape[0] // 2)
                 nx = A.shape[0]
             Phi, G, Cmeas = with_sensors(T, sensors, dt, A, Bu, Bd)
             Gam, Gam_d = G[:, 0], G[:, 1]
             K = np.concatenate([K, np.zeros(Phi.shape[0] - nx)])
+            if w_int is not None and n_y != 3:    # no angle read: integrate the estimated one
+                int_row = np.concatenate([w_int @ Cq_obs, np.zeros(Phi.shape[0] - nx)])
         W = weights.sigma_w**2 * np.outer(Gam, Gam) + weights.sigma_f**2 * np.outer(Gam_d, Gam_d)
         if weights.sigma_d > 0:  # the extended state d at the input: estimated, then cancelled
             Phi, Gam, Cmeas, K, W = with_input_disturbance(Phi, Gam, Cmeas, K, W, weights.sigma_d**2 * dt)
+            int_row = None if int_row is None else np.append(int_row, 0.0)
         W = W + 1e-12 * np.eye(Phi.shape[0])
         if sensors is None or sensors.scale is None:
             V = weights.sigma_y**2 * np.eye(3)
@@ -395,4 +415,4 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cmeas @ Phi)))
     log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
              rho_o)
-    return LQG(LQGParts(Phi, Gam, Cmeas, K, L, Kz, w_int), dt, u_limit, ref, weights)
+    return LQG(LQGParts(Phi, Gam, Cmeas, K, L, Kz, w_int, int_row), dt, u_limit, ref, weights)

@@ -19,7 +19,7 @@ from ..errors import ConfigError
 from ..linear import LinearModel, zoh
 
 __all__ = ["MeasurementModel", "first_order_model", "with_sensors", "with_input_disturbance", "modes_seen",
-           "SEEN_BAND"]
+           "SEEN_BAND", "on_design_model"]
 
 #: A mode is seen by an accelerometer behind a first-order low-pass of cutoff ``f_c`` up to
 #: ``SEEN_BAND f_c`` (there the filter still passes a quarter of the amplitude, and a mode's
@@ -79,6 +79,24 @@ class MeasurementModel:
     def n_readings(self) -> int:
         """Readings per sample (3 tilts, or 9 raw readings)."""
         return int(self.C.shape[0])
+
+
+def on_design_model(sensors: MeasurementModel, outputs) -> MeasurementModel:
+    """``sensors`` (their filter, latency and noise scale) driven by another model's outputs.
+
+    ``outputs`` are the nine sensor-point outputs of the design model (e.g. the equivalent
+    model's, :func:`flexarm.equivalent.sensing.point_outputs`: ``C``, ``D``, ``acceleration_rows``,
+    ``kinematic_rows``), in the row order of the raw readings; the observer's model then drives the
+    sensors with its own accelerations.  The disturbance feedthrough is zero (the design model
+    has no impact input) and the observer keeps the design model's modes."""
+    if sensors.n_readings != 9 or sensors.B.shape[1] != 9:
+        raise ConfigError("sensors", sensors.n_readings, "the nine raw readings (specific forces and rates)")
+    from dataclasses import replace
+
+    C = np.asarray(outputs.C, dtype=float)
+    return replace(sensors, Cx=C, Du=np.asarray(outputs.D, dtype=float).reshape(9), Df=np.zeros(9),
+                   Ca=np.asarray(outputs.acceleration_rows, dtype=float),
+                   C0=np.asarray(outputs.kinematic_rows, dtype=float), observer_modes=None)
 
 
 def with_sensors(T, sensors: MeasurementModel, dt: float, A, Bu, Bd):

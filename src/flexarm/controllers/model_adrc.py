@@ -43,7 +43,7 @@ MODEL_ADRC_KEYS = ("r", "q_rate", "sigma_w", "sigma_y", "sigma_d")
 
 
 def design_model_adrc(linear: LinearModel, params: dict, dt: float, u_limit: float | None = None,
-                      theta_ref=None) -> LQG:
+                      theta_ref=None, sensors=None) -> LQG:
     """The model-based ADRC (module text) on the design model ``linear``.
 
     Parameters
@@ -58,7 +58,11 @@ def design_model_adrc(linear: LinearModel, params: dict, dt: float, u_limit: flo
     u_limit : float, optional
         Command limit +- [N m]; the observer is fed the applied (limited) command.
     theta_ref : array_like, optional
-        Target absolute tilt angles [rad] (3,).
+        Target absolute tilt angles [rad] (3,), or with ``sensors`` of nine raw readings their
+        values at rest.
+    sensors : MeasurementModel, optional
+        The raw accelerometer and gyro readings as outputs of ``linear``
+        (:func:`flexarm.controllers.lqg_model.on_design_model`); None: the three tilt angles.
 
     Raises
     ------
@@ -70,4 +74,4 @@ def design_model_adrc(linear: LinearModel, params: dict, dt: float, u_limit: flo
     if sd is None or not (isinstance(sd, (int, float)) and math.isfinite(sd) and sd > 0):
         raise ConfigError("sigma_d", sd, "the extended state's intensity > 0 N m/sqrt(s) (structure = \"model\")")
     weights = lqg_weights({k: params[k] for k in MODEL_ADRC_KEYS if k in params})
-    return design_lqg(linear, dt, weights, u_limit=u_limit, theta_ref=theta_ref)
+    return design_lqg(linear, dt, weights, u_limit=u_limit, theta_ref=theta_ref, sensors=sensors)

@@ -201,10 +201,12 @@ class DesignContext:
 
 def takes_raw_readings(spec: ControllerSpec) -> bool:
     """Whether the design of ``spec`` takes the nine raw readings of ``[sensors] kind = "raw"``
-    (specific forces and rates): the sensor-aware LQG on the test arm (:class:`LQRSpec`, its observer
-    models them) and no controller; the designs on the flat output or on the equivalent model need
-    the three tilts."""
-    return isinstance(spec, (FreeSpec, LQRSpec))
+    (specific forces and rates): the model-based observers, whose model explains them as linear
+    outputs (the sensor-aware LQG on the test arm, :class:`LQRSpec`; the LQG, LQI and model-based
+    ADRC on the equivalent model, :class:`LQGSpec` and :class:`ModelADRCSpec`, through its
+    sensor-point outputs, :mod:`flexarm.equivalent.sensing`), and no controller; the designs on
+    the flat output need the three tilts."""
+    return isinstance(spec, (FreeSpec, LQRSpec, LQGSpec, ModelADRCSpec))
 
 
 def design(spec: ControllerSpec, context: DesignContext):
@@ -215,8 +217,8 @@ def design(spec: ControllerSpec, context: DesignContext):
     kind = getattr(getattr(context.arm, "sensors", None), "kind", None)
     if kind == "raw" and not takes_raw_readings(spec):
         raise ConfigError("sensors.kind", "raw", f"a tilt kind (ideal, static, dynamic) for {type(spec).__name__}: "
-                                                  "only the sensor-aware LQG on the test arm (lqr, lqr_sensed, lqr_tuned) "
-                                                  "takes the raw accelerometer and gyro readings")
+                                                  "only the model-based observers (lqr, lqr_sensed, lqr_tuned; lqg_tuned, lqi_tuned, "
+                                                  "adrc_tuned) take the raw accelerometer and gyro readings")
     controller = spec.design(context)
     if controller is not None and hasattr(controller, "set_fault_policy") and context.arm is not None:
         from .sensor_faults import SensorFaultPolicy

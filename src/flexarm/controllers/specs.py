@@ -333,8 +333,9 @@ class ModelADRCSpec(GreyBoxSpec):
     def design(self, context):
         from .model_adrc import design_model_adrc
 
-        return design_model_adrc(self.model(context).linear, self.to_table(), self.sample_period(context),
-                                 u_limit=context.u_limit, theta_ref=context.theta_ref)
+        dm, dt = self.model(context), self.sample_period(context)
+        return design_model_adrc(dm.linear, self.to_table(), dt, u_limit=context.u_limit,
+                                 theta_ref=context.theta_ref, sensors=raw_sensors_on_design_model(context, dm, dt))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -388,8 +389,46 @@ class LQGSpec(_LQGWeightFields, GreyBoxSpec):
         from .lqg import design_lqg
 
         dm = self.model(context)
-        return design_lqg(dm.linear, self.sample_period(context), self.weights(), u_limit=context.u_limit,
-                          theta_ref=context.theta_ref, int_weights=dm.flat.c if self.q_int else None)
+        dt = self.sample_period(context)
+        return design_lqg(dm.linear, dt, self.weights(), u_limit=context.u_limit,
+                          theta_ref=context.theta_ref, int_weights=dm.flat.c if self.q_int else None,
+                          sensors=raw_sensors_on_design_model(context, dm, dt))
+
+
+def raw_sensors_on_design_model(context, dm, dt: float):
+    """With ``[sensors] kind = "raw"``: the arm's sensors (their filter, latency and noise scale,
+    ``context.sensor_model``) driven by the equivalent model's sensor-point outputs
+    (:func:`flexarm.equivalent.sensing.point_outputs`, no misalignment: a grey-box design knows
+    the datasheet, not the mounting), a :class:`~flexarm.controllers.lqg_model.MeasurementModel`
+    of ``dm.linear``; None for the tilt kinds (the designs on the equivalent model take the three
+    tilts as angles)."""
+    if getattr(getattr(context.arm, "sensors", None), "kind", None) != "raw":
+        return None
+    if context.sensor_model is None:
+        raise ConfigError("sensors.kind", "raw", "a design context with the sensors' model (sensor_model)")
+    if dm.linear is not dm.fit.linear:
+        raise ConfigError("sensors.kind", "raw", "a tilt kind (ideal, static, dynamic) for a design on the "
+                                                  "equivalent model of an arm with a drive (its sensor-point "
+                                                  "outputs are of the torque-driven model)")
+    import numpy as np
+
+    from ..equivalent.sensing import point_outputs
+    from .lqg_model import on_design_model
+
+    fit = dm.fit
+    sensors = on_design_model(context.sensor_model(dt), point_outputs(fit.model, fit.static, fit.linear, fit.targets.A2))
+    scale = np.array(sensors.scale, dtype=float)
+    scale[0::3] *= RAW_ACCEL_DISTRUST
+    scale[1::3] *= RAW_ACCEL_DISTRUST
+    return dataclasses.replace(sensors, scale=scale)
+
+
+#: How much noisier than the gyros' the observer on the equivalent model takes the specific forces
+#: (their noise scale times this): the three rods explain the accelerations of two flexible modes,
+#: the beam's higher modes, which the accelerometers' low-pass still passes, are model error there.
+#: Measured on the paper arm with ``lqg_tuned`` at ``sigma_y`` 0.01-0.03 rad: 1 loses the modes at
+#: 28-67 Hz (spectral radius 1.002-1.005 on the test arm), 10 keeps them (0.9995).
+RAW_ACCEL_DISTRUST = 10.0
 
 
 @dataclass(frozen=True, kw_only=True)
