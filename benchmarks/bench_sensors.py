@@ -3,7 +3,8 @@
 The presets (:data:`flexarm.plant.sensors.PRESETS`, ``--sensors``): ``ideal`` (the true angles, the
 column every other is compared with in the same run), ``static`` (accelerometer-only tilt,
 SCL3300-class), ``dynamic`` (gyro-fused, QG65D-class) and ``raw`` (a BMI088-class 6-axis IMU: the
-specific forces and rates themselves; only the sensor-aware LQG cases take them, the others read
+specific forces and rates themselves; only the model-based observers take them, the LQGs on the
+test arm's model and the LQG, LQI and model-based ADRC on the equivalent model, the others read
 "refused").  The arm's ``[sensors]`` is the preset
 (:func:`flexarm.plant.sensors.arm_with_sensors`), so a design that models its sensors (``lqr``,
 ``lqr_sensed``) sees them; the others do not.  For each case: the paper's impact on the built-in

@@ -129,3 +129,43 @@ def test_the_integral_on_the_estimate_runs_as_its_split_form():
         assert u == pytest.approx(np.clip(u_split, -c.u_limit, c.u_limit), rel=1e-9, abs=1e-9)
         xc = d.Ac @ xc + d.By @ (y - ref) + d.Bu * u
         assert c.state == pytest.approx(xc, rel=1e-9, abs=1e-12)
+
+
+def _closed_loop_radius(ctrl, linear, sensors, dt):
+    """Spectral radius of ``ctrl`` (unlimited) on ``linear`` read through ``sensors`` (a
+    MeasurementModel), each sampled at ``dt``."""
+    from flexarm.controllers.lqg_model import first_order_model, with_sensors
+
+    A, Bu, Bd, _, _, T = first_order_model(linear, None, None)
+    Phi, G, Cm = with_sensors(T, sensors, dt, A, Bu, Bd)
+    d, Gu = ctrl.discrete_matrices(), G[:, 0]
+    Acl = np.block([[Phi + np.outer(Gu, d.Dy @ Cm), np.outer(Gu, d.Cc)],
+                    [d.By @ Cm + np.outer(d.Bu, d.Dy @ Cm), d.Ac + np.outer(d.Bu, d.Cc)]])
+    return float(np.max(np.abs(np.linalg.eigvals(Acl))))
+
+
+@pytest.mark.parametrize("case", ["lqg_tuned", "lqi_tuned", "adrc_tuned"])
+def test_the_raw_designs_are_stable_on_their_own_model_and_read_its_outputs(case):
+    """Each design on its own design model read through the same sensors: stable (the outputs and
+    the design agree); the rows it was built on are the equivalent model's, not the test arm's."""
+    from flexarm.controllers.specs import raw_sensors_on_design_model
+
+    ws = Workspace(arm_with_sensors(default_arm(), "raw"))
+    spec, ctx = ws.spec(case), ws.context()
+    dm, dt = spec.model(ctx), spec.sample_period(ctx)
+    mm = raw_sensors_on_design_model(ctx, dm, dt)
+    fit = dm.fit
+    po = point_outputs(fit.model, fit.static, fit.linear, fit.targets.A2)
+    assert mm.Ca == pytest.approx(po.acceleration_rows) and mm.C0 == pytest.approx(po.kinematic_rows)
+    assert mm.Ca.shape == (9, 3) and not np.any(mm.Df)
+    ctrl = ws.controller(case)
+    assert ctrl.n_y == 9 and ctrl.theta_ref == pytest.approx(ws.readings_at_rest())
+    assert _closed_loop_radius(ctrl, dm.linear, mm, dt) < 1.0
+
+
+def test_an_arm_with_a_drive_still_refuses_raw_for_the_equivalent_model_designs():
+    from flexarm.arm.reading import example_arm
+
+    arm = arm_with_sensors(example_arm("cylinder"), "raw")
+    with pytest.raises(ConfigError, match="sensors.kind.*raw.*drive"):
+        Workspace(arm).controller("lqg_tuned")
