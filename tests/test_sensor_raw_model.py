@@ -169,3 +169,19 @@ def test_an_arm_with_a_drive_still_refuses_raw_for_the_equivalent_model_designs(
     arm = arm_with_sensors(example_arm("cylinder"), "raw")
     with pytest.raises(ConfigError, match="sensors.kind.*raw.*drive"):
         Workspace(arm).controller("lqg_tuned")
+
+
+def test_the_tuners_gain_window_reads_the_raw_readings():
+    """The gain check runs the loop on the test arm read through the sensors: the packaged
+    lqg_tuned (weights tuned on ideal angles) fails it on raw readings (its 45 Hz mode), the winner
+    of ``flexarm tune --sensors raw --controller lqg --maxiter 1 --duration 3`` passes it."""
+    from dataclasses import replace
+
+    from flexarm.tuning.runs import _gain_ok, _sampled_raw
+
+    ws = Workspace(arm_with_sensors(default_arm(), "raw"))
+    spec = ws.spec("lqg_tuned")
+    plant = _sampled_raw(ws, 0.001)
+    assert plant.Cy.shape[0] == 9 and plant.Phi.shape[0] == plant.Cy.shape[1]
+    assert not _gain_ok(ws, ws.controller(spec))
+    assert _gain_ok(ws, ws.controller(replace(spec, r=2.9093e-05, q_rate=1.012e-05, sigma_w=3.2112)))

@@ -169,9 +169,10 @@ def _options(args):
         raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
     if args.load_estimate is not None and args.controller != "lqr":
         raise ConfigError("--load-estimate", args.load_estimate, "--controller lqr (the design scheduled on the load)")
-    if getattr(args, "sensors", None) == "raw" and args.controller != "lqr":
-        raise ConfigError("--sensors", "raw", "--controller lqr (only its observer takes the raw accelerometer and "
-                                              "gyro readings)")
+    model_based = args.controller in ("lqr", "lqg", "lqi") or (args.controller == "adrc" and args.structure == "model")
+    if getattr(args, "sensors", None) == "raw" and not model_based:
+        raise ConfigError("--sensors", "raw", "--controller lqr, lqg, lqi or adrc --structure model (only the "
+                                              "model-based observers take the raw accelerometer and gyro readings)")
     if args.load_error and args.load_estimate is None:
         raise ConfigError("--load-error", args.load_error, "0 without --load-estimate (the error of the estimate)")
     try:

@@ -28,10 +28,23 @@ def _simulate(ws: Workspace, controller, duration: float, sensors=None):
     return simulate(ws.discrete("torque", controller.dt, ws.arm.actuator.lag), controller, duration, impact=ws.impact, options=SimOptions(sensors=sensors))
 
 
+def _sampled_raw(ws: Workspace, dt: float):
+    """The torque-driven test arm sampled at ``dt`` [s] with its nine raw readings as outputs: the
+    arm, the sensors' low-pass and latency (:meth:`Workspace.measurement_model`), the delayed
+    readings' rows (:func:`flexarm.controllers.lqg_model.with_sensors` on the whole model)."""
+    from ..controllers.lqg_model import first_order_model, with_sensors
+    from ..linear import SampledPlant
+
+    A, Bu, Bd, _, _, T = first_order_model(ws.test_arm("torque").linear, None, None)
+    Phi, G, Cm = with_sensors(T, ws.measurement_model(dt), dt, A, Bu, Bd)
+    return SampledPlant(Phi, G[:, 0], Cm, float(dt))
+
+
 def _gain_ok(ws: Workspace, controller) -> bool:
     from ..controllers import closed_loop_matrix
 
-    plant = ws.sampled(controller.dt)
+    raw = getattr(controller, "n_y", 3) != 3      # nine raw readings: the plant read through the sensors
+    plant = _sampled_raw(ws, controller.dt) if raw else ws.sampled(controller.dt)
     m = controller.discrete_matrices()
     for g in GAIN_CHECKS:
         if np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(plant, m, g)))) >= 1.0:
