@@ -323,3 +323,61 @@ def test_the_runtime_sensors_take_their_defaults_from_the_arm_file_and_the_kind(
         assert from_file == replace(Sensors(kind=kind), rate=arm.sensors.rate)
     assert Sensors(kind="dynamic").gyro_bias == PRESETS["dynamic"].gyro_bias > 0
     assert Sensors(kind="dynamic", gyro_bias=0.0).gyro_bias == 0.0
+
+
+def test_the_full_scale_range_clips_the_specific_force(locked):
+    """An accelerometer range below g cos(theta): at rest the static inclinometer reads
+    ``atan2(g sin theta, r)`` (closed form), the reading at rest the controllers are tared on is
+    that one, and a run through an impact is the same in the compiled and the reference loop."""
+    from flexarm.plant import HalfSineImpact
+
+    th = np.asarray(locked.static_angles)
+    s0 = _bare("static")
+    g = np.hypot(*sensor_dynamics(locked, s0).inertial.static_force[0])       # the arm's own gravity
+    r = 0.8 * g                                       # the arm at 20-odd deg: g cos(theta) > 0.9 g
+    s = _bare("static", accel_range=r)
+    rest = simulate(locked, None, 0.1, options=SimOptions(dt=DT, sensors=s))
+    expect = np.arctan2(np.minimum(g * np.sin(th), r), np.minimum(g * np.cos(th), r))
+    for i in range(3):
+        np.testing.assert_allclose(rest[f"meas{i + 1}"], expect[i], atol=1e-9)
+    np.testing.assert_allclose(sensor_dynamics(locked, s).reading_at_rest(), expect, atol=1e-9)
+    assert np.all(np.abs(expect - th) > 1e-3)          # the clipping is visible
+    imp = HalfSineImpact(peak_force=200.0, duration=0.02, start=0.05, position=locked.force_position)
+    dyn = replace(PRESETS["static"], accel_range=1.5 * g, seed=2, quantisation=0.0)     # no gate: every value read
+    a = simulate(locked, None, 1.0, impact=imp, options=SimOptions(sensors=dyn))
+    b = simulate(locked, None, 1.0, impact=imp, options=SimOptions(sensors=dyn, method="reference"))
+    free = simulate(locked, None, 1.0, impact=imp, options=SimOptions(sensors=replace(dyn, accel_range=0.0)))
+    np.testing.assert_allclose(a["meas3"], b["meas3"], rtol=1e-6, atol=1e-8)
+    assert np.max(np.abs(a["meas3"] - free["meas3"])) > 1e-4          # the impact's few g were clipped
+
+
+def test_sensors_polled_in_turn_each_read_at_their_own_instant(locked):
+    """Three sensors at 100 Hz on a 1 kHz loop, polled in turn: sensor i's reading changes only at
+    samples ``k = 3 i (mod 10)`` (and all at k = 0); read at one instant, all at ``k = 0 (mod 10)``.
+    The compiled and the reference loop agree; a vibrating arm so that every reading moves."""
+    x0, _, _ = _first_mode(locked, 1e-2)
+    for kind in ("ideal", "dynamic"):
+        base = _bare(kind) if kind == "dynamic" else Sensors()
+        s = replace(base, rate=100.0, polled=True)
+        assert s.poll_phases(DT).tolist() == [0, 3, 6]
+        a = simulate(locked, None, 0.3, initial_state=x0, options=SimOptions(dt=DT, sensors=s))
+        b = simulate(locked, None, 0.3, initial_state=x0, options=SimOptions(dt=DT, sensors=s, method="reference"))
+        sync = simulate(locked, None, 0.3, initial_state=x0, options=SimOptions(dt=DT, sensors=replace(s, polled=False)))
+        for i, phase in enumerate((0, 3, 6)):
+            m = a[f"meas{i + 1}"]
+            changed = np.nonzero(np.diff(m))[0] + 1
+            assert len(changed) > 20 and np.all(changed % 10 == phase)
+            assert np.all((np.nonzero(np.diff(sync[f"meas{i + 1}"]))[0] + 1) % 10 == 0)
+            np.testing.assert_allclose(m, b[f"meas{i + 1}"], rtol=1e-9, atol=1e-12)
+
+
+def test_the_range_and_the_polled_bus_are_kept_by_the_arm_file():
+    from flexarm.identify.armfile import arm_file_text
+    from flexarm.plant.sensors import arm_with_sensors
+
+    arm = arm_with_sensors(default_arm().with_elevation_deg(35.0),
+                           replace(PRESETS["dynamic"], polled=True, accel_range=2.0 * 9.80665))
+    again = parse_arm(arm_file_text(arm))
+    assert again.sensors == arm.sensors and again.sensors.polled and again.sensors.accel_range == 2.0 * 9.80665
+    with pytest.raises(ConfigError, match=r"^sensors\.polled = 'yes': expected true or false"):
+        parse_arm(default_arm_text().replace('kind = "ideal"', 'kind = "ideal"\npolled = "yes"'))

@@ -13,7 +13,7 @@ The public file format (see ``data/paper_arm.toml``)::
     [sensors]      rate, noise_deg, quantisation_deg, delay, seed, kind, output_rate, filter_hz,
                    fusion_time, accel_noise, gyro_noise_deg, gyro_bias_deg, misalignment_deg,
                    accel_gate, accel_bias, accel_walk, gyro_walk_deg, scale_error, cross_axis,
-                   accel_resolution, gyro_resolution_deg; injected faults: dropout_rate,
+                   accel_resolution, gyro_resolution_deg, accel_range, polled; injected faults: dropout_rate,
                    dropout_burst, nan_frame_rate, stuck_sensor, stuck_at, stuck_for, faults_from,
                    faults_until
     [impact]       position_fraction, duration, tip_swing_deg, peak_force

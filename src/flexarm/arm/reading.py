@@ -200,6 +200,8 @@ def _build(doc: dict, source: str) -> ArmSpec:
             accel_gate=s["accel_gate"],
             accel_resolution=s["accel_resolution"],
             gyro_resolution=None if s["gyro_resolution_deg"] is None else math.radians(s["gyro_resolution_deg"]),
+            accel_range=s["accel_range"],
+            polled=s["polled"],
             accel_bias=s["accel_bias"],
             accel_walk=s["accel_walk"],
             gyro_walk=None if s["gyro_walk_deg"] is None else math.radians(s["gyro_walk_deg"]),

@@ -70,6 +70,12 @@ def _sensor_kind(name: str, value: Any) -> str:
     return value
 
 
+def _flag(name: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise ConfigError(name, value, "true or false")
+    return value
+
+
 def _shape(name: str, value: Any) -> str:
     if value not in ("rect_tube", "custom"):
         raise ConfigError(name, value, 'one of "rect_tube", "custom"')
@@ -135,6 +141,8 @@ SCHEMA: dict[str, dict[str, Rule]] = {
         "accel_gate": (False, None, between(0.0, 10.0)),
         "accel_resolution": (False, None, between(0.0, 10.0)),
         "gyro_resolution_deg": (False, None, between(0.0, 100.0)),
+        "accel_range": (False, None, between(0.0, 2000.0)),
+        "polled": (False, False, _flag),
         "accel_bias": (False, None, between(0.0, 10.0)),
         "accel_walk": (False, None, between(0.0, 1.0)),
         "gyro_walk_deg": (False, None, between(0.0, 10.0)),

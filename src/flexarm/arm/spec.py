@@ -186,6 +186,10 @@ class SensorSpec:
         Acceleration rejection of the fusion, a fraction of g (0: off).
     accel_resolution, gyro_resolution : float or None
         Resolution of the raw readings [m/s^2], [rad/s] (``raw``).
+    accel_range : float or None
+        Full-scale range of each accelerometer axis [m/s^2] (0: not clipped).
+    polled : bool
+        The three sensors polled in turn on one bus (False: sampled at one instant).
     accel_bias : float or None
         Standard deviation of each accelerometer axis's constant bias [m/s^2].
     accel_walk : float or None
@@ -218,6 +222,8 @@ class SensorSpec:
     accel_gate: float | None = None
     accel_resolution: float | None = None
     gyro_resolution: float | None = None
+    accel_range: float | None = None
+    polled: bool = False
     accel_bias: float | None = None
     accel_walk: float | None = None
     gyro_walk: float | None = None

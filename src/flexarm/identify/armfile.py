@@ -103,7 +103,8 @@ def _drive_lines(arm: ArmSpec) -> list[str]:
 def sensors_table_lines(s) -> list[str]:
     """The ``key = value`` lines of the ``[sensors]`` table of ``s`` (a SensorSpec), faults aside."""
     return [f"rate = {_num(s.rate)}", f"noise_deg = {_deg(s.noise)}", f"quantisation_deg = {_deg(s.quantisation)}",
-            f"delay = {_num(s.delay)}", f"seed = {s.seed}", *_sensor_kind_lines(s)]
+            f"delay = {_num(s.delay)}", f"seed = {s.seed}", *(["polled = true"] if s.polled else []),
+            *_sensor_kind_lines(s)]
 
 
 def _sensor_kind_lines(s) -> list[str]:
@@ -118,9 +119,11 @@ def _sensor_kind_lines(s) -> list[str]:
                              ("accel_walk", s.accel_walk, _num), ("gyro_walk_deg", s.gyro_walk, _deg),
                              ("scale_error", s.scale_error, _num), ("cross_axis", s.cross_axis, _num),
                              ("accel_resolution", s.accel_resolution, _num),
-                             ("gyro_resolution_deg", s.gyro_resolution, _deg)):
+                             ("gyro_resolution_deg", s.gyro_resolution, _deg),
+                             ("accel_range", s.accel_range, _num)):
         if value is not None:
             out.append(f"{key} = {conv(value)}")
+
     if s.misalignment:
         out.append(f"misalignment_deg = {_deg(s.misalignment)}")
     return out

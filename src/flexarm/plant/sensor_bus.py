@@ -4,8 +4,9 @@ Every sample ``k`` of the loop, sensor ``i``'s value (the true angle, or what it
 :mod:`flexarm.plant.sensor_onboard`) is delayed by ``delay_samples`` samples (the bus latency),
 plus white Gaussian noise ``noise``, rounded to the resolution (``quantisation``; ``raw``: its
 readings' ``accel_resolution``, ``gyro_resolution``), and held for ``hold_samples`` loop
-samples (an output rate slower than the controller's).  The order is delay, noise, quantisation,
-hold.  :class:`SensorChain` is the reference (pure Python) loop's; the compiled loop runs the same
+samples (an output rate slower than the controller's; sensors ``polled`` in turn on one bus each
+take their value at their own instant of the output period, :meth:`Sensors.poll_phases`).  The order
+is delay, noise, quantisation, hold.  :class:`SensorChain` is the reference (pure Python) loop's; the compiled loop runs the same
 steps.
 """
 
@@ -47,6 +48,7 @@ class SensorChain:
         self.onboard = onboard
         self.delay = sensors.delay_samples(dt)
         self.hold = sensors.hold_samples(dt)
+        self.phase = sensors.poll_phases(dt)
         self.q = np.asarray(sensors.resolutions(), dtype=float)
         self.rounded = self.q > 0.0
         self.noise = sensors.noise_samples(n_samples) if noise is None else np.asarray(noise, dtype=float)
@@ -58,6 +60,15 @@ class SensorChain:
         absolute angles for ``ideal``, the static reading plus the sensor dynamics' output else)."""
         seen = np.array(true_angles, dtype=float)
         self.history.append(self.onboard.step(k, seen) if self.onboard is not None else seen)
+        if self.phase.any():     # polled in turn: each reading at its own instant, all at k = 0
+            take = (k == 0) | ((k >= self.phase) & ((k - self.phase) % self.hold == 0))
+            if not take.any():
+                return self.last.copy()
+            value = self.history[max(k - self.delay, 0)] + self.noise[k]
+            if self.rounded.any():
+                value = quantised(value, self.q)
+            self.last = np.where(take, value, self.last)
+            return self.last.copy()
         if k % self.hold != 0:
             return self.last.copy()
         value = self.history[max(k - self.delay, 0)] + self.noise[k]

@@ -96,19 +96,21 @@ class SensorDynamics:
         plus the misalignment, the axes' scale and cross-axis errors (:meth:`sensed_static_force`)
         and the accelerometers' biases through ``atan2`` (:func:`accel_biases`)
         and, for ``dynamic``, each complementary filter's steady offset ``T b`` from its gyro's bias
-        ``b`` (:func:`gyro_biases`).  A machine tares its controller on
-        these readings; the true angles are :attr:`static_reading` without the misalignment.
+        ``b`` (:func:`gyro_biases`), every accelerometer value clipped to its full-scale range.  A
+        machine tares its controller on these readings; the true angles are :attr:`static_reading` without the misalignment.
         ``raw``: ``(9,)``, per sensor the static specific force as its axes read it plus the
         accelerometer's biases [m/s^2], and the gyro's bias [rad/s]."""
         out = np.array(self.static_reading, dtype=float)
+        r = self.sensors.accel_range
+        clip = (lambda v: np.clip(v, -r, r)) if r > 0.0 else (lambda v: v)
         if self.sensors.kind == "raw":
             b = accel_biases(self.sensors)
-            out[0::3] += b[:, 0]
-            out[1::3] += b[:, 1]
+            out[0::3] = clip(out[0::3] + b[:, 0])
+            out[1::3] = clip(out[1::3] + b[:, 1])
             out[2::3] += gyro_biases(self.sensors)
             return out
         f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(3, 2)
-        f = self.sensed_static_force() + accel_biases(self.sensors)
+        f = clip(self.sensed_static_force() + accel_biases(self.sensors))
         out += np.arctan2(f[:, 0], f[:, 1]) - np.arctan2(f0[:, 0], f0[:, 1])
         if self.sensors.kind == "dynamic":
             out += self.sensors.fusion_time * gyro_biases(self.sensors)
@@ -116,13 +118,15 @@ class SensorDynamics:
 
     def onboard_parameters(self, dt: float) -> np.ndarray:
         """The numbers the on-board computation reads at loop period ``dt`` [s]:
-        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt]`` (``f0`` the static specific
+        ``[f0x1, f0y1, f0x2, f0y2, f0x3, f0y3, a, T, band, g, dt, range]`` (``f0`` the static specific
         force as the axes read it, :meth:`sensed_static_force`) with ``a = exp(-dt / T)``
-        (``T``, ``a`` 0 for ``static``) and ``band = accel_gate g`` [m/s^2] (0: no gating)."""
+        (``T``, ``a`` 0 for ``static``), ``band = accel_gate g`` [m/s^2] (0: no gating) and the
+        accelerometers' full-scale ``range`` [m/s^2] (0: not clipped)."""
         f0 = self.sensed_static_force().reshape(-1)
         T = float(self.sensors.fusion_time) if self.sensors.kind == "dynamic" else 0.0
         g = float(np.hypot(*np.asarray(self.inertial.static_force, dtype=float)[0]))
-        return np.concatenate([f0, [np.exp(-dt / T) if T > 0 else 0.0, T, self.sensors.accel_gate * g, g, dt]])
+        return np.concatenate([f0, [np.exp(-dt / T) if T > 0 else 0.0, T, self.sensors.accel_gate * g, g, dt,
+                                    self.sensors.accel_range]])
 
 
 #: ``OnBoard`` modes, as the compiled loop reads them.
@@ -139,8 +143,9 @@ class OnBoard:
     state; while the specific force is further than ``accel_gate g`` from the gravity the fused
     angle expects, ``g (sin theta, cos theta)`` (an acceleration, or a wrong direction), the gyro
     alone, ``theta <- theta + dt w``.  ``ideal``: the static angle plus the true deviation.
-    ``raw``: the nine values ``f0 + d f + n`` as they are (``static`` the readings at rest).  The
-    compiled loop runs the same steps (:mod:`flexarm.sim._kernel`).
+    ``raw``: the nine values ``f0 + d f + n`` as they are (``static`` the readings at rest).  With
+    a full-scale ``accel_range`` every accelerometer value is first clipped to it.  The compiled
+    loop runs the same steps (:mod:`flexarm.sim._kernel`).
 
     Parameters
     ----------
@@ -165,13 +170,19 @@ class OnBoard:
         else the 9 filtered deviations; ``raw``: the nine readings)."""
         if self.mode == 0:
             return self.static + rows
+        r = self.p[11]
         if self.mode == 3:
-            return self.static + rows + self.noise[k]
+            out = self.static + rows + self.noise[k]
+            if r > 0.0:
+                out[0::3], out[1::3] = np.clip(out[0::3], -r, r), np.clip(out[1::3], -r, r)
+            return out
         f = rows + self.noise[k]
         out = np.empty(3)
         a, T, band, g, dt = self.p[6:11]
         for i in range(3):
             fx, fy = self.p[2 * i] + f[3 * i], self.p[2 * i + 1] + f[3 * i + 1]
+            if r > 0.0:
+                fx, fy = min(max(fx, -r), r), min(max(fy, -r), r)
             ta = np.arctan2(fx, fy)
             if self.mode == 1:
                 out[i] = ta

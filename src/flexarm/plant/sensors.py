@@ -66,9 +66,11 @@ _FILE = SensorSpec()
 #: none of them.
 _G0 = 9.80665
 _NONE = dict(accel_resolution=0.0, gyro_resolution=0.0)      # (not read: the tilt kinds round the angle)
+#: every preset leaves its accelerometers unclipped (``accel_range`` 0); docs/sensors.md measures a range
 _PHYSICAL = MappingProxyType({
     "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
-                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0, **_NONE),
+                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0, accel_range=0.0,
+                  **_NONE),
     # SCL3300-class element in a packaged static inclinometer
     "static": dict(filter_hz=10.0,                  # SCL3300 inclination mode: 10 Hz LPF
                    fusion_time=1.0,                 # (not read: no fusion)
@@ -80,6 +82,7 @@ _PHYSICAL = MappingProxyType({
                    gyro_walk=0.0,                   # (no gyro)
                    scale_error=0.005,               # ASSUMED: 0.5 % per axis
                    cross_axis=0.01,                 # ASSUMED: 1 %
+                   accel_range=0.0,                 # not clipped
                    **_NONE),
     # QG65D-class dynamic (gyro-fused) CANopen inclinometer
     "dynamic": dict(filter_hz=40.0,                 # ASSUMED: internal LPF ahead of fusion
@@ -93,6 +96,7 @@ _PHYSICAL = MappingProxyType({
                     gyro_walk=0.001 * _DEG,         # ASSUMED: 0.001 deg/s/sqrt(s) bias random walk
                     scale_error=0.005,              # ASSUMED: 0.5 % per axis
                     cross_axis=0.01,                # ASSUMED: 1 %
+                    accel_range=0.0,                # not clipped
                     **_NONE),
     # a raw 6-axis MEMS IMU, BMI088-class (Bosch Sensortec BMI088 data sheet, BST-BMI088-DS001:
     # 16-bit accelerometer of range +-3..24 g, 16-bit gyro of range +-125..2000 deg/s)
@@ -107,6 +111,7 @@ _PHYSICAL = MappingProxyType({
                 gyro_walk=0.001 * _DEG,             # ASSUMED: 0.001 deg/s/sqrt(s) (as dynamic)
                 scale_error=0.005,                  # ASSUMED: 0.5 % per axis (as dynamic)
                 cross_axis=0.01,                    # ASSUMED: 1 % (as dynamic)
+                accel_range=0.0,                    # not clipped
                 accel_resolution=12.0 * _G0 / 2**16,     # 16 bit over +-6 g (ASSUMED range: an impact's few g)
                 gyro_resolution=500.0 * _DEG / 2**16),   # 16 bit over +-250 deg/s (ASSUMED range)
 })
@@ -161,6 +166,13 @@ class Sensors:
     accel_resolution, gyro_resolution : float or None
         Resolution of the raw outputs [m/s^2], [rad/s] (``raw``: its readings are rounded to these
         instead of ``quantisation``; ``accel_resolution``, ``gyro_resolution_deg`` in the file).
+    accel_range : float or None
+        Full-scale range of each accelerometer axis [m/s^2]: the sensed specific force is clipped
+        to +- this before ``atan2`` (or as the raw reading); 0: not clipped.
+    polled : bool
+        The three sensors polled in turn on one bus: sensor ``i`` (0, 1, 2) is sampled ``i / 3`` of
+        an output period after sensor 0 (:meth:`poll_phases`); False: all three at one instant (a
+        synchronised bus, e.g. CANopen SYNC).
     """
 
     rate: float | None = _FILE.output_rate
@@ -183,6 +195,8 @@ class Sensors:
     cross_axis: float | None = None
     accel_resolution: float | None = None
     gyro_resolution: float | None = None
+    accel_range: float | None = None
+    polled: bool = _FILE.polled
 
     def __post_init__(self):
         if self.kind in _PHYSICAL:  # a value left None is the kind's (checked below when the kind is not)
@@ -195,7 +209,7 @@ class Sensors:
             raise ConfigError("sensors.kind", self.kind, "one of " + ", ".join(f'"{k}"' for k in SENSOR_KINDS))
         for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
                      "accel_bias", "accel_walk", "gyro_walk", "scale_error", "cross_axis",
-                     "accel_resolution", "gyro_resolution"):
+                     "accel_resolution", "gyro_resolution", "accel_range"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"sensors.{name}", v, "a finite number >= 0")
@@ -203,6 +217,8 @@ class Sensors:
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0.0):
                 raise ConfigError(f"sensors.{name}", v, "a finite number > 0")
+        if not isinstance(self.polled, bool):
+            raise ConfigError("sensors.polled", self.polled, "true or false")
         if not (np.isfinite(self.misalignment) and abs(self.misalignment) < np.pi / 2):
             raise ConfigError("sensors.misalignment", self.misalignment, "a finite angle below 90 deg [rad]")
         if self.kind == "raw":
@@ -238,6 +254,14 @@ class Sensors:
         if self.kind == "raw":
             return np.tile([self.accel_resolution, self.accel_resolution, self.gyro_resolution], 3).astype(float)
         return np.full(3, float(self.quantisation))
+
+    def poll_phases(self, dt: float) -> np.ndarray:
+        """``(n_readings,)`` int: the loop sample, within each output period, at which each reading is
+        taken (every reading of sensor ``i`` at ``(i hold) // 3`` when :attr:`polled`, else 0)."""
+        per = self.n_readings // 3
+        if not self.polled:
+            return np.zeros(self.n_readings, dtype=np.int64)
+        return np.repeat((np.arange(3) * self.hold_samples(dt)) // 3, per).astype(np.int64)
 
     def delay_samples(self, dt: float) -> int:
         """Delay in loop samples of ``dt`` [s]."""
@@ -347,8 +371,9 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
     values = {name: (None if s.kind == "ideal" else getattr(s, name)) for name in physical}
     values.update({name: (getattr(s, name) if s.kind == "raw" else None)
                    for name in ("accel_resolution", "gyro_resolution")})
+    values["accel_range"] = s.accel_range if s.kind != "ideal" and s.accel_range else None   # 0: every kind's
     spec = replace(arm.sensors, output_rate=s.rate, noise=s.noise, quantisation=s.quantisation, delay=s.delay,
-                   seed=s.seed, kind=s.kind, misalignment=s.misalignment, **values)
+                   seed=s.seed, kind=s.kind, misalignment=s.misalignment, polled=s.polled, **values)
     return replace(arm, sensors=spec)
 
 
@@ -356,7 +381,7 @@ def sensors_from_arm(arm: ArmSpec) -> Sensors:
     """The arm file's ``[sensors]`` as the runtime's :class:`Sensors`: its values, and for the physical
     values it leaves unset (``filter_hz``, ``fusion_time``, ``accel_noise``, ``gyro_noise``,
     ``gyro_bias``, ``accel_gate``, ``accel_bias``, ``accel_walk``, ``gyro_walk``, ``scale_error``,
-    ``cross_axis``, ``accel_resolution``, ``gyro_resolution``) those of its ``kind``.  Rate, noise, resolution and delay are
+    ``cross_axis``, ``accel_resolution``, ``gyro_resolution``, ``accel_range``) those of its ``kind``.  Rate, noise, resolution and delay are
     always the file's."""
     s = arm.sensors
     same = {f.name: getattr(s, f.name) for f in fields(Sensors) if f.name != "rate"}  # None: the kind's value

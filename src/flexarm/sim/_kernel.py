@@ -1,5 +1,8 @@
 """The compiled per-sample loop (numba).  Internal: called by :mod:`flexarm.sim.loop` only.
 
+(Over 400 lines on purpose: one compiled loop, its hooks and its cache handling; a step moved to
+another module would be another compiled call per sample.)
+
 One sample ``k`` (``t_k = k dt``), in this order:
 
 1. plant signals ``s_k = Cm z_k`` (the torque row's feedthrough is added in step 5);
@@ -10,7 +13,9 @@ One sample ``k`` (``t_k = k dt``), in this order:
    ``atan2``, and for ``dynamic`` the complementary filter; ``raw`` passes the nine filtered values
    on (their values at rest plus the rows plus the inertial noise); each value delayed by
    ``delay`` samples, plus noise, quantised to its resolution ``quant[i]``, held for ``hold``
-   samples; then the injected faults of the plan ``fcode``
+   samples (each reading taken at ``k = phase[i]`` modulo ``hold`` when the sensors are polled in
+   turn, all at ``k = 0``); an accelerometer value is first clipped to the full-scale range
+   ``sp[11]`` (0: none); then the injected faults of the plan ``fcode``
    (:func:`flexarm.plant.sensor_faults.inject`, this very function compiled).  The loop carries
    ``n_meas = MEAS.shape[1]`` readings: 3 tilts, or the 9 raw readings;
 4. controller: the readings through the sensor-fault guard
@@ -65,7 +70,7 @@ def _make_loop(ns):
     def _run_loop(dense, smode, has_faults, tracking, drive_on, ctrl_on, pred_on,
                   d0, dsup, dsub, Ad, Bmu, Bmf, Cm, Dm, z0, force, n_steps,
                   Ac, By, Bc, Cc, Dy, xc0, u_lim_ctrl, u_lim_act,
-                  y_static, theta_ref, ref_dev, u_ff, noise, quant, delay, hold, div_limit,
+                  y_static, theta_ref, ref_dev, u_ff, noise, quant, delay, hold, phase, div_limit,
                   fp, g, Ry, S, MEAS, URAW, UC, STATUS, ZF, rows, DPAR, DG, DLOG, fcode,
                   sp, inoise, SH, Cp):
         nz = z0.shape[0]
@@ -90,6 +95,10 @@ def _make_loop(ns):
         for i in range(nm):
             tgt[i] = theta_ref[i] + 0.0
         hk = 0
+        polled = False
+        for i in range(nm):
+            if phase[i] != 0:
+                polled = True
         for k in range(n_steps + 1):
             # 1. plant signals, eight rows side by side (their sums in the order of one row at a time)
             for b in range(nb):
@@ -138,7 +147,10 @@ def _make_loop(ns):
             # 3. sensors: what each computes on board (plant.sensors.OnBoard), then the bus
             if smode == 3:
                 for i in range(nm):
-                    SH[k, i] = y_static[i] + S[k, rows[i]] + inoise[k, i]
+                    v = y_static[i] + S[k, rows[i]] + inoise[k, i]
+                    if sp[11] > 0.0 and i % 3 != 2:
+                        v = min(max(v, -sp[11]), sp[11])
+                    SH[k, i] = v
             else:
                 for i in range(3):
                     if smode == 0:
@@ -146,6 +158,9 @@ def _make_loop(ns):
                     else:
                         fx = sp[2 * i] + S[k, rows[3 * i]] + inoise[k, 3 * i]
                         fy = sp[2 * i + 1] + S[k, rows[3 * i + 1]] + inoise[k, 3 * i + 1]
+                        if sp[11] > 0.0:
+                            fx = min(max(fx, -sp[11]), sp[11])
+                            fy = min(max(fy, -sp[11]), sp[11])
                         ta = np.arctan2(fx, fy)
                         if smode == 1:
                             SH[k, i] = ta
@@ -158,10 +173,17 @@ def _make_loop(ns):
                                 SH[k, i] = SH[k - 1, i] + sp[10] * w
                             else:
                                 SH[k, i] = sp[6] * SH[k - 1, i] + (1.0 - sp[6]) * (ta + sp[7] * w)
-            if hk == 0:  # k % hold == 0
-                kd = k - delay
-                if kd < 0:
-                    kd = 0
+            kd = k - delay
+            if kd < 0:
+                kd = 0
+            if polled:  # each reading at its own instant: k = phase[i] (mod hold), all at k = 0
+                for i in range(nm):
+                    if k == 0 or (k >= phase[i] and (k - phase[i]) % hold == 0):
+                        v = SH[kd, i] + noise[k, i]
+                        if quant[i] > 0.0:
+                            v = np.round(v / quant[i]) * quant[i]
+                        meas[i] = v
+            elif hk == 0:  # k % hold == 0
                 for i in range(nm):
                     v = SH[kd, i] + noise[k, i]
                     if quant[i] > 0.0:

@@ -324,6 +324,7 @@ def _run_compiled(run: _Run, controller):
                       a(plant.sensor_static), a(theta_ref), a(ref_dev), a(u_ff), a(noise),
                       a(sensors.resolutions()),
                       int(sensors.delay_samples(plant.dt)), int(sensors.hold_samples(plant.dt)),
+                      sensors.poll_phases(plant.dt),
                       float(divergence_angle), *(a(m) for m in guard), S, MEAS, URAW, UC, STATUS, ZF,
                       np.ascontiguousarray(plant.sensor_rows, dtype=np.int64),
                       *((a(drive[0]), a(drive[1])) if drive is not None else (np.zeros(15), np.zeros(1))), DLOG,
@@ -335,7 +336,7 @@ def _run_compiled(run: _Run, controller):
 def _onboard(plant, sensors, n_samples) -> OnBoard:
     """The sensors' on-board computation for a run of ``n_samples``."""
     if plant.sensors is None:        # ideal: no inertial noise read
-        return OnBoard(0, np.zeros(11), plant.sensor_static, np.zeros((1, 9)))
+        return OnBoard(0, np.zeros(12), plant.sensor_static, np.zeros((1, 9)))
     return OnBoard(ONBOARD_MODES[sensors.kind], plant.sensors.onboard_parameters(plant.dt), plant.sensor_static,
                    inertial_noise(sensors, plant.dt, n_samples))
 
