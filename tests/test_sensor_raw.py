@@ -162,8 +162,10 @@ def test_cli_raw_preset(capsys):
     assert main(["simulate", "--sensors", "raw", "--controller", "adrc_tuned", "--duration", "1"]) == 2
     err = capsys.readouterr().err
     assert "sensors.kind" in err and "raw" in err and "Traceback" not in err
-    assert main(["tune", "--sensors", "raw", "--controller", "adrc"]) == 2
-    assert "--controller lqr" in capsys.readouterr().err
+    for controller in ("adrc", "lqr"):      # refused before any search (the gain window reads tilts)
+        assert main(["tune", "--sensors", "raw", "--controller", controller]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("flexarm tune: error: --sensors = 'raw': expected a tilt preset")
 
 
 @pytest.mark.slow

@@ -169,9 +169,10 @@ def _options(args):
         raise ConfigError("--structure", args.structure, "--controller adrc (the structure of the ADRC)")
     if args.load_estimate is not None and args.controller != "lqr":
         raise ConfigError("--load-estimate", args.load_estimate, "--controller lqr (the design scheduled on the load)")
-    if getattr(args, "sensors", None) == "raw" and args.controller != "lqr":
-        raise ConfigError("--sensors", "raw", "--controller lqr (only its observer takes the raw accelerometer and "
-                                              "gyro readings)")
+    if getattr(args, "sensors", None) == "raw":
+        raise ConfigError("--sensors", "raw", "a tilt preset (the search's gain-window check closes the loop on the "
+                                              "three tilt angles, a raw design reads nine values: tune with --sensors "
+                                              "dynamic and run the result with --sensors raw, docs/sensors.md)")
     if args.load_error and args.load_estimate is None:
         raise ConfigError("--load-error", args.load_error, "0 without --load-estimate (the error of the estimate)")
     try:

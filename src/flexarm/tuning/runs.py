@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from ..errors import ConfigError
+
 from ..experiments import Workspace
 
 __all__ = ["checked_delay", "delay_check", "GAIN_CHECKS"]
@@ -33,6 +35,9 @@ def _gain_ok(ws: Workspace, controller) -> bool:
 
     plant = ws.sampled(controller.dt)
     m = controller.discrete_matrices()
+    if m.Dy.shape[-1] != plant.Cy.shape[0]:
+        raise ConfigError("sensors.kind", ws.arm.sensors.kind, "sensors read as the three tilt angles (the gain "
+                                                               "window closes the loop on them)")
     for g in GAIN_CHECKS:
         if np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(plant, m, g)))) >= 1.0:
             return False
