@@ -58,62 +58,27 @@ _UG = 9.80665e-6
 _FILE = SensorSpec()
 
 #: The physical values of each kind that a sensor description leaves unset (None) takes: the one
-#: place they are written (the presets and the arm file's unset values both read them).  Sources:
-#: the Murata SCL3300 datasheet (3-axis inclinometer: inclination modes with a 10 Hz low-pass, noise
-#: density about 0.001 deg/sqrt(Hz), i.e. about 17 ug/sqrt(Hz)); vendors' pages of CANopen / RS485
-#: dynamic inclinometers (QG65D-class: gyro-fused, gyro bias 0.05-0.5 deg/s).  Values not taken
-#: from a datasheet are ASSUMED (the table in docs/sensors.md marks each one).  ``ideal`` reads
-#: none of them.
+#: place they are written (the presets and the arm file's unset values both read them).  Where
+#: each comes from (a datasheet, or ASSUMED) is :data:`PRESET_SOURCES`; ``ideal`` reads none of them,
+#: and no kind clips its accelerometers (``accel_range`` 0).
 _G0 = 9.80665
 _NONE = dict(accel_resolution=0.0, gyro_resolution=0.0)      # (not read: the tilt kinds round the angle)
-#: every preset leaves its accelerometers unclipped (``accel_range`` 0); docs/sensors.md measures a range
+_NO_GYRO = dict(gyro_noise=0.0, gyro_bias=0.0, gyro_walk=0.0)
+_ERRORS = dict(accel_bias=1e-3 * _G0, accel_walk=20.0 * _UG, scale_error=0.005, cross_axis=0.01, accel_range=0.0)
 _PHYSICAL = MappingProxyType({
-    "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
-                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0, accel_range=0.0,
-                  **_NONE),
-    # SCL3300-class element in a packaged static inclinometer
-    "static": dict(filter_hz=10.0,                  # SCL3300 inclination mode: 10 Hz LPF
-                   fusion_time=1.0,                 # (not read: no fusion)
-                   accel_noise=17.0 * _UG,          # SCL3300: ~0.001 deg/sqrt(Hz)
-                   gyro_noise=0.0, gyro_bias=0.0,   # (no gyro)
-                   accel_gate=0.0,
-                   accel_bias=1e-3 * 9.80665,       # ASSUMED: 1 mg per axis after calibration
-                   accel_walk=20.0 * _UG,           # ASSUMED: 20 ug/sqrt(s) bias random walk
-                   gyro_walk=0.0,                   # (no gyro)
-                   scale_error=0.005,               # ASSUMED: 0.5 % per axis
-                   cross_axis=0.01,                 # ASSUMED: 1 %
-                   accel_range=0.0,                 # not clipped
-                   **_NONE),
-    # QG65D-class dynamic (gyro-fused) CANopen inclinometer
-    "dynamic": dict(filter_hz=40.0,                 # ASSUMED: internal LPF ahead of fusion
-                    fusion_time=1.0,                # ASSUMED: crossover 0.16 Hz
-                    accel_noise=17.0 * _UG,         # SCL3300-class element
-                    gyro_noise=0.01 * _DEG,         # ASSUMED: MEMS gyro ~0.01 deg/s/sqrt(Hz)
-                    gyro_bias=0.1 * _DEG,           # vendor range 0.05-0.5 deg/s
-                    accel_gate=0.1,                 # ASSUMED: "acceleration compensation"
-                    accel_bias=1e-3 * 9.80665,      # ASSUMED: 1 mg per axis after calibration
-                    accel_walk=20.0 * _UG,          # ASSUMED: 20 ug/sqrt(s) bias random walk
-                    gyro_walk=0.001 * _DEG,         # ASSUMED: 0.001 deg/s/sqrt(s) bias random walk
-                    scale_error=0.005,              # ASSUMED: 0.5 % per axis
-                    cross_axis=0.01,                # ASSUMED: 1 %
-                    accel_range=0.0,                # not clipped
-                    **_NONE),
-    # a raw 6-axis MEMS IMU, BMI088-class (Bosch Sensortec BMI088 data sheet, BST-BMI088-DS001:
-    # 16-bit accelerometer of range +-3..24 g, 16-bit gyro of range +-125..2000 deg/s)
-    "raw": dict(filter_hz=40.0,                     # ASSUMED: the on-chip digital low-pass, as a first order
-                fusion_time=1.0,                    # (not read: no fusion)
-                accel_noise=175.0 * _UG,            # BMI088 data sheet: accelerometer noise density (typ.)
-                gyro_noise=0.014 * _DEG,            # BMI088 data sheet: gyro rate noise density (typ.)
-                gyro_bias=1.0 * _DEG,               # BMI088 data sheet: zero-rate offset +-1 deg/s (taken as 1 sigma)
-                accel_gate=0.0,                     # (not read)
-                accel_bias=1e-3 * 9.80665,          # ASSUMED: 1 mg per axis after calibration (as dynamic)
-                accel_walk=20.0 * _UG,              # ASSUMED: 20 ug/sqrt(s) (as dynamic)
-                gyro_walk=0.001 * _DEG,             # ASSUMED: 0.001 deg/s/sqrt(s) (as dynamic)
-                scale_error=0.005,                  # ASSUMED: 0.5 % per axis (as dynamic)
-                cross_axis=0.01,                    # ASSUMED: 1 % (as dynamic)
-                accel_range=0.0,                    # not clipped
-                accel_resolution=12.0 * _G0 / 2**16,     # 16 bit over +-6 g (ASSUMED range: an impact's few g)
-                gyro_resolution=500.0 * _DEG / 2**16),   # 16 bit over +-250 deg/s (ASSUMED range)
+    "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, accel_gate=0.0, **_NO_GYRO,
+                  **{k: 0.0 for k in _ERRORS}, **_NONE),
+    # an SCL3300-class element in a packaged static inclinometer (fusion_time, accel_gate: not read)
+    "static": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=17.0 * _UG, accel_gate=0.0, **_NO_GYRO,
+                   **_ERRORS, **_NONE),
+    # a QG65D-class dynamic (gyro-fused) CANopen inclinometer
+    "dynamic": dict(filter_hz=40.0, fusion_time=1.0, accel_noise=17.0 * _UG, gyro_noise=0.01 * _DEG,
+                    gyro_bias=0.1 * _DEG, gyro_walk=0.001 * _DEG, accel_gate=0.1, **_ERRORS, **_NONE),
+    # a raw 6-axis MEMS IMU, BMI088-class (fusion_time, accel_gate: not read)
+    "raw": dict(filter_hz=40.0, fusion_time=1.0, accel_noise=175.0 * _UG, gyro_noise=0.014 * _DEG,
+                gyro_bias=1.0 * _DEG, gyro_walk=0.001 * _DEG, accel_gate=0.0, **_ERRORS,
+                accel_resolution=12.0 * _G0 / 2**16,       # 16 bit over +-6 g
+                gyro_resolution=500.0 * _DEG / 2**16),     # 16 bit over +-250 deg/s
 })
 
 
@@ -286,20 +251,9 @@ class Sensors:
 #: 10-50 ms latency and a 0.01 deg resolution; the static sensor's bus is ASSUMED alike.
 PRESETS: MappingProxyType[str, Sensors] = MappingProxyType({
     "ideal": Sensors(),
-    "static": Sensors(kind="static",
-                      rate=100.0,                               # ASSUMED: a packaged bus sensor
-                      delay=0.010,                              # ASSUMED: bus latency
-                      quantisation=0.01 * _DEG,                 # typical packaged output resolution
-                      seed=1),
-    "dynamic": Sensors(kind="dynamic",
-                       rate=100.0,                              # vendors: 100 Hz output
-                       delay=0.015,                             # vendors: 10-50 ms; the issue's 10-20 ms
-                       quantisation=0.01 * _DEG,                # vendors: 0.01 deg resolution
-                       seed=1),
-    "raw": Sensors(kind="raw",
-                   rate=100.0,                                  # ASSUMED: the dynamic preset's bus
-                   delay=0.015,                                 # ASSUMED: the dynamic preset's latency
-                   seed=1),
+    "static": Sensors(kind="static", rate=100.0, delay=0.010, quantisation=0.01 * _DEG, seed=1),
+    "dynamic": Sensors(kind="dynamic", rate=100.0, delay=0.015, quantisation=0.01 * _DEG, seed=1),
+    "raw": Sensors(kind="raw", rate=100.0, delay=0.015, seed=1),
 })
 
 
