@@ -167,8 +167,11 @@ def test_an_arm_with_a_drive_still_refuses_raw_for_the_equivalent_model_designs(
     from flexarm.arm.reading import example_arm
 
     arm = arm_with_sensors(example_arm("cylinder"), "raw")
-    with pytest.raises(ConfigError, match="sensors.kind.*raw.*drive"):
-        Workspace(arm).controller("lqg_tuned")
+    ws = Workspace(arm)
+    with pytest.raises(ConfigError, match="sensors.kind.*raw.*tilt kind"):
+        ws.controller("lqg_tuned")
+    assert "lqg_tuned" not in ws.cases() and "adrc_tuned" not in ws.cases()
+    assert "lqg_tuned" in Workspace(arm_with_sensors(default_arm(), "raw")).cases()
 
 
 def test_the_tuners_gain_window_reads_the_raw_readings():

@@ -199,14 +199,17 @@ class DesignContext:
     tip_mass_at_rest: Callable[[str], float] | None = None
 
 
-def takes_raw_readings(spec: ControllerSpec) -> bool:
+def takes_raw_readings(spec: ControllerSpec, arm=None) -> bool:
     """Whether the design of ``spec`` takes the nine raw readings of ``[sensors] kind = "raw"``
     (specific forces and rates): the model-based observers, whose model explains them as linear
     outputs (the sensor-aware LQG on the test arm, :class:`LQRSpec`; the LQG, LQI and model-based
     ADRC on the equivalent model, :class:`LQGSpec` and :class:`ModelADRCSpec`, through its
-    sensor-point outputs, :mod:`flexarm.equivalent.sensing`), and no controller; the designs on
-    the flat output need the three tilts."""
-    return isinstance(spec, (FreeSpec, LQRSpec, LQGSpec, ModelADRCSpec))
+    sensor-point outputs, :mod:`flexarm.equivalent.sensing`; not on an ``arm`` luffed by a
+    cylinder, whose design model's input is the drive's), and no controller; the designs on the
+    flat output need the three tilts."""
+    if isinstance(spec, (LQGSpec, ModelADRCSpec)):
+        return not getattr(getattr(arm, "drive", None), "is_cylinder", False)
+    return isinstance(spec, (FreeSpec, LQRSpec))
 
 
 def design(spec: ControllerSpec, context: DesignContext):
@@ -215,10 +218,11 @@ def design(spec: ControllerSpec, context: DesignContext):
     if not isinstance(spec, ControllerSpec):
         raise ConfigError("spec", type(spec).__name__, "a controller spec (flexarm.controllers.specs)")
     kind = getattr(getattr(context.arm, "sensors", None), "kind", None)
-    if kind == "raw" and not takes_raw_readings(spec):
+    if kind == "raw" and not takes_raw_readings(spec, context.arm):
         raise ConfigError("sensors.kind", "raw", f"a tilt kind (ideal, static, dynamic) for {type(spec).__name__}: "
                                                   "only the model-based observers (lqr, lqr_sensed, lqr_tuned; lqg_tuned, lqi_tuned, "
-                                                  "adrc_tuned) take the raw accelerometer and gyro readings")
+                                                  "adrc_tuned, these not on an arm luffed by a cylinder) take the raw accelerometer and "
+                                                  "gyro readings")
     controller = spec.design(context)
     if controller is not None and hasattr(controller, "set_fault_policy") and context.arm is not None:
         from .sensor_faults import SensorFaultPolicy

@@ -307,7 +307,7 @@ class Workspace:
         if self.arm.sensors.kind == "raw":
             from ..controllers.registry import takes_raw_readings
 
-            names = tuple(n for n in names if takes_raw_readings(self.spec(n)))
+            names = tuple(n for n in names if takes_raw_readings(self.spec(n), self.arm))
         return names
 
     def spec(self, case: str) -> ControllerSpec:
