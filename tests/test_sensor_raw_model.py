@@ -43,7 +43,10 @@ def test_outputs_match_the_nonlinear_equations_differenced(fitted):
     pts = sensor_points(fit.model, fit.targets.A2)
     x0 = np.concatenate([fit.static.angles, np.zeros(3)])
     tau0, h = fit.static.holding_torque, 1e-6
-    f = lambda x, tau: _nonlinear_readings(fit.model, pts, x, tau)
+
+    def f(x, tau):
+        return _nonlinear_readings(fit.model, pts, x, tau)
+
     Cfd = np.column_stack([(f(x0 + h * e, tau0) - f(x0 - h * e, tau0)) / (2 * h) for e in np.eye(6)])
     Dfd = (f(x0, tau0 + h) - f(x0, tau0 - h)) / (2 * h)
     assert np.max(np.abs(Cfd - po.C)) < 1e-7 * np.max(np.abs(po.C))
