@@ -107,6 +107,11 @@ def impact_response(test_arm, impact: HalfSineImpact, t: np.ndarray, outputs=(2,
     - after it: ``z(t') = e^{lam (t' - T)} z(T)``, ``z(T) = b F w (1 + e^{lam T}) / (lam^2 + w^2)``.
 
     This is independent of the sampled loop (no zero-order hold), which is why the tests use it.
+    After the pulse, times on a uniform grid (``numpy.arange``, to round-off) are evaluated in
+    blocks: ``e^{lam (a_m + j h)} = e^{lam a_m} e^{lam j h}`` with ``a_m`` the first time of block
+    ``m``, both factors evaluated directly (no recurrence, so no error builds up), which turns the
+    sum over the modes into one matrix product and needs about ``2 sqrt(n)`` exponentials per
+    eigenvalue instead of ``n``; other times are evaluated one by one.  The two agree to round-off.
 
     Parameters
     ----------
@@ -139,8 +144,33 @@ def impact_response(test_arm, impact: HalfSineImpact, t: np.ndarray, outputs=(2,
         z = (b / den)[:, None] * (w * np.exp(lam[:, None] * td) - lam[:, None] * np.sin(w * td) - w * np.cos(w * td))
         out[:, during] = np.real(C @ z)
     if np.any(after):
-        ta = tt[after][None, :] - T
-        out[:, after] = np.real(C @ (zT[:, None] * np.exp(lam[:, None] * ta)))
+        out[:, after] = _exponential_sum(C * zT[None, :], lam, tt[after] - T)
+    return out
+
+
+def _exponential_sum(g: np.ndarray, lam: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``Re sum_i g[:, i] e^{lam_i t}`` at the times ``t`` [s]: ``(len(g), len(t))``.
+
+    On a uniform grid (to round-off) by blocks of ``N`` samples, one matrix product (see
+    :func:`impact_response`); otherwise one exponential per eigenvalue and time, ``chunk`` times
+    at once (bounded memory)."""
+    n = len(t)
+    chunk = 4096
+    if n >= 64:
+        h = (t[-1] - t[0]) / (n - 1)
+        grid = t[0] + h * np.arange(n)
+        if h > 0.0 and np.max(np.abs(t - grid)) <= 16.0 * np.finfo(float).eps * max(abs(t[0]), abs(t[-1])):
+            N = int(np.ceil(np.sqrt(n)))
+            M = -(-n // N)
+            base = np.exp(lam[:, None] * (h * np.arange(N))[None, :])       # (modes, N)
+            anchor = np.exp(t[::N][:, None] * lam[None, :])                 # (M, modes)
+            P = (anchor[None, :, :] * g[:, None, :]).reshape(len(g) * M, len(lam))
+            out = P.real @ base.real - P.imag @ base.imag                   # Re(P base)
+            return out.reshape(len(g), M * N)[:, :n]
+    out = np.empty((len(g), n))
+    for k in range(0, n, chunk):
+        tk = t[k:k + chunk]
+        out[:, k:k + chunk] = np.real(g @ np.exp(lam[:, None] * tk[None, :]))
     return out
 
 
