@@ -35,13 +35,18 @@ __all__ = ["CONDITIONS_USED", "branches", "fit"]
 CONDITIONS_USED = ("S2", "S3", "M", "wh1", "wh2")
 
 
+_KEPT = np.array([[1, 2], [0, 2], [0, 1]])   # the rows (columns) left when row (column) i is deleted
+_R0, _R1 = _KEPT[:, 0][:, None], _KEPT[:, 1][:, None]
+_C0, _C1 = _KEPT[:, 0][None, :], _KEPT[:, 1][None, :]
+_SIGN = np.array([[1.0, -1.0, 1.0], [-1.0, 1.0, -1.0], [1.0, -1.0, 1.0]])
+
+
 def _adjugate3(M: np.ndarray) -> np.ndarray:
-    """Adjugate of a 3 x 3 matrix by cofactors (defined for singular ``M`` too)."""
-    c = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            minor = np.delete(np.delete(M, i, 0), j, 1)
-            c[i, j] = (-1) ** (i + j) * (minor[0, 0] * minor[1, 1] - minor[0, 1] * minor[1, 0])
+    """Adjugate of a 3 x 3 matrix by cofactors (defined for singular ``M`` too).
+
+    Cofactor ``(i, j)`` is ``(-1)^(i+j) (m00 m11 - m01 m10)`` of the minor without row ``i`` and
+    column ``j``, all nine at once (the same products in the same order as one by one)."""
+    c = _SIGN * (M[_R0, _C0] * M[_R1, _C1] - M[_R0, _C1] * M[_R1, _C0])
     return c.T
 
 
