@@ -165,7 +165,8 @@ class SensorSpec:
         Seed of the noise generator.
     kind : str
         What the sensors measure: ``"ideal"`` (the true angle), ``"static"`` (accelerometer-only
-        tilt) or ``"dynamic"`` (accelerometer and gyro fused on board); see
+        tilt), ``"dynamic"`` (accelerometer and gyro fused on board) or ``"raw"`` (the
+        accelerometers' specific force and the gyros' rates themselves); see
         :mod:`flexarm.plant.sensors`.  The values below left None take the kind's preset.
     output_rate : float or None
         The sensors' own output rate [Hz] (None: ``rate``).
@@ -183,6 +184,8 @@ class SensorSpec:
         Mounting misalignment of the sensor frames [rad].
     accel_gate : float or None
         Acceleration rejection of the fusion, a fraction of g (0: off).
+    accel_resolution, gyro_resolution : float or None
+        Resolution of the raw readings [m/s^2], [rad/s] (``raw``).
     accel_bias : float or None
         Standard deviation of each accelerometer axis's constant bias [m/s^2].
     accel_walk : float or None
@@ -213,6 +216,8 @@ class SensorSpec:
     gyro_bias: float | None = None
     misalignment: float = 0.0
     accel_gate: float | None = None
+    accel_resolution: float | None = None
+    gyro_resolution: float | None = None
     accel_bias: float | None = None
     accel_walk: float | None = None
     gyro_walk: float | None = None

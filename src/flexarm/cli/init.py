@@ -20,7 +20,7 @@ def register(sub) -> None:
     p.add_argument("--example", choices=EXAMPLES, default=None,
                    help="a packaged example instead of the paper arm: " + ", ".join(EXAMPLES.values()))
     p.add_argument("--sensors", default=None, metavar="PRESET",
-                   help="write the [sensors] table of a preset (static, dynamic; docs/sensors.md), each value with "
+                   help="write the [sensors] table of a preset (static, dynamic, raw; docs/sensors.md), each value with "
                         "its source or ASSUMED")
     p.set_defaults(run=run)
 
@@ -40,6 +40,7 @@ def with_sensor_preset(text: str, name: str) -> str:
     del new["rate"]                                            # the loop's rate stays the file's
     field = {"output_rate": "rate", "noise_deg": "noise", "quantisation_deg": "quantisation",
              "gyro_noise_deg": "gyro_noise", "gyro_bias_deg": "gyro_bias", "gyro_walk_deg": "gyro_walk",
+             "gyro_resolution_deg": "gyro_resolution",
              "misalignment_deg": "misalignment"}
 
     def line(key, comment=""):

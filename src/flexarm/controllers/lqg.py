@@ -43,7 +43,8 @@ from scipy.linalg import solve_discrete_are
 
 from ..errors import ConfigError
 from ..linear import LinearModel, zoh
-from .base import DiscreteController, DiscreteMatrices, check_common
+from . import sensor_faults as sf
+from .base import DiscreteController, DiscreteMatrices, check_common, real_readings
 from .lqg_model import MeasurementModel, first_order_model, with_input_disturbance, with_sensors
 
 __all__ = ["LQG", "LQGParts", "LQGWeights", "design_lqg", "DEFAULT_LQG", "lqg_weights"]
@@ -173,13 +174,14 @@ class LQG(DiscreteController):
 
     def __init__(self, parts: LQGParts, dt, u_limit, theta_ref, weights):
         self.Phi, self.Gam, self.Cy = parts.Phi, parts.Gam, parts.Cy
+        self.n_y = int(self.Cy.shape[0])
         self.K, self.L = parts.K, parts.L
         self.Kz = float(parts.Kz)
         w = parts.int_weights
         self.int_weights = None if w is None else np.asarray(w, dtype=float).reshape(3)
         self.dt, self.u_limit, self.theta_ref = dt, u_limit, theta_ref
         self.weights = weights
-        self.c = np.array([0.0, 0.0, 1.0])
+        self.c = np.array([0.0, 0.0, 1.0]) if self.n_y == 3 else np.zeros(self.n_y)   # raw: no angle read
         self.signals: dict[str, float] = {}
         self.reset(theta_ref)
 
@@ -206,12 +208,48 @@ class LQG(DiscreteController):
         self._xbar = self.Phi @ xhat + self.Gam * u
         if self.int_weights is not None:
             self._z += self.dt * float(self.int_weights @ y)
-        self.signals = {"F": float(y[2]), "u_raw": u_raw, "u": u}
+        self.signals = {"F": float(y[2]) if self.n_y == 3 else 0.0, "u_raw": u_raw, "u": u}
         return u
+
+    # -- nine raw readings (``[sensors] kind = "raw"``): the readings pass unguarded (the sensor-fault
+    #    guard handles three tilt readings; the loops refuse injected faults with raw readings), a
+    #    command that is not finite restarts the estimator with the safe command
+
+    def reset(self, angles, u: float = 0.0) -> None:
+        """Bumpless start (:meth:`DiscreteController.reset`); with nine raw readings [m/s^2, rad/s]
+        no guard: they must be finite."""
+        if self.n_y == 3:
+            return super().reset(angles, u)
+        a = real_readings(angles, self.n_y, "readings")
+        if isinstance(u, (bool, complex, str)) or not np.isfinite(float(u)):
+            raise ConfigError("u", u, "a finite command [N m]")
+        self._status = 0
+        self._start(a, float(u))
+
+    def step_checked(self, readings) -> tuple[float, int]:
+        """One sample (:meth:`DiscreteController.step_checked`); with nine raw readings unguarded."""
+        if self.n_y == 3:
+            return super().step_checked(readings)
+        a = real_readings(readings, self.n_y, "readings")
+        if not hasattr(self, "_xbar"):
+            self.reset(self.theta_ref)
+        u = self._update(a)
+        word = 0
+        if not (np.isfinite(u) and np.isfinite(self.signals.get("u_raw", u))):
+            word = sf.COMMAND_FAULT
+            self._start(a, sf.SAFE_COMMAND)
+            u = sf.SAFE_COMMAND
+            self.signals = {**self.signals, "u_raw": u, "u": u}
+        self._status = word
+        self.signals["status"] = float(word)
+        return u, word
 
     def prediction_rows(self) -> np.ndarray:
         """``Cp = [Cy, 0]``: the estimator's predicted readings ``Cy xbar`` (a rejected reading is
-        replaced by it: the estimator coasts on its model for that sensor)."""
+        replaced by it: the estimator coasts on its model for that sensor); None with nine raw
+        readings (no guard)."""
+        if self.n_y != 3:
+            return None
         Cp = np.zeros((3, self.state.shape[0]))
         Cp[:, :self.nx] = self.Cy
         return Cp
@@ -232,6 +270,24 @@ class LQG(DiscreteController):
             By = np.vstack([By, self.dt * self.int_weights[None, :]])
             Bu, Cc, states = np.append(Bu, 0.0), np.append(Cc, -self.Kz), states + ("z",)
         return DiscreteMatrices(Ac=Ac, By=By, Bu=Bu, Cc=Cc, Dy=-self.K @ self.L, dt=self.dt, states=states)
+
+
+def _observer_modes(modes: int | None, sensors: MeasurementModel, n: int) -> int | None:
+    """The modes the observer keeps: the design's ``modes``, or more when the sensors ask for more
+    (:attr:`MeasurementModel.observer_modes`: raw accelerometers see every mode their low-pass
+    passes); None: the full model."""
+    want = getattr(sensors, "observer_modes", None)
+    if modes is None or want is None or want <= modes:
+        return modes
+    return int(min(want, n - 1))      # (a modal truncation: the law is padded in modal coordinates)
+
+
+def _padded_gain(K: np.ndarray, m: int, m_obs: int) -> np.ndarray:
+    """The law ``K`` on ``[q_r, v_r]`` of ``m`` modes as a row on ``m_obs >= m`` modes (zero on the
+    modes it does not act on; the slowest ``m`` come first in both)."""
+    out = np.zeros(2 * m_obs)
+    out[:m], out[m_obs:m_obs + m] = K[:m], K[m:2 * m]
+    return out
 
 
 def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG, u_limit: float | None = None,
@@ -260,7 +316,9 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         ``[x; z]`` with ``z+ = z + dt w . Cy x``.
     sensors : MeasurementModel, optional
         What the sensors read, as linear dynamics of ``model`` (an accelerometer tilt behind its
-        filter, a complementary filter, the latency): the Kalman filter estimates the state from
+        filter, a complementary filter, the latency; or the nine raw specific forces and rates,
+        then ``theta_ref`` is their nine values at rest and the controller takes nine readings,
+        each reading's noise ``sigma_y`` times its ``scale``): the Kalman filter estimates the state from
         the readings through them (its model is ``[x; xs; delay line]``), while the regulator
         weighs the true angles (its gain is zero on the sensor states: they do not act on the arm).
         None: the readings are the angles.
@@ -284,8 +342,11 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         v = getattr(weights, name)
         if not (np.isfinite(v) and v >= 0):
             raise ConfigError(f"weights.{name}", v, "a finite value >= 0")
-    dt, u_limit, ref = check_common(dt, u_limit, theta_ref, 3)
+    n_y = 3 if sensors is None else sensors.n_readings
+    dt, u_limit, ref = check_common(dt, u_limit, theta_ref, n_y)
     w_int = None
+    if weights.q_int > 0 and n_y != 3:
+        raise ConfigError("weights.q_int", weights.q_int, f"0 with {n_y} raw readings (the integral is of an angle)")
     if weights.q_int > 0:
         w_int = None if int_weights is None else np.asarray(int_weights, dtype=float).reshape(-1)
         if w_int is None or w_int.shape != (3,) or not np.all(np.isfinite(w_int)) or not np.any(w_int):
@@ -309,7 +370,13 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
             P = solve_discrete_are(Phi_z, Gam_z[:, None], Q_z, R)
             K_z = np.linalg.solve(R + Gam_z[None, :] @ P @ Gam_z[:, None], Gam_z[None, :] @ P @ Phi_z)[0]
             K, Kz = K_z[:nx], float(K_z[nx])
+        rho_c = np.max(np.abs(np.linalg.eigvals(Phi - np.outer(Gam, K))))
         if sensors is not None:       # the observer's model: the arm, the sensors, the latency
+            m_obs = _observer_modes(weights.modes, sensors, model.n)
+            if m_obs != weights.modes:    # the observer keeps more modes than the law acts on
+                A, Bu, Bd, _, _, T = first_order_model(model, m_obs, B_dist)
+                K = _padded_gain(K, nx // 2, A.shape[0] // 2)
+                nx = A.shape[0]
             Phi, G, Cmeas = with_sensors(T, sensors, dt, A, Bu, Bd)
             Gam, Gam_d = G[:, 0], G[:, 1]
             K = np.concatenate([K, np.zeros(Phi.shape[0] - nx)])
@@ -317,12 +384,14 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
         if weights.sigma_d > 0:  # the extended state d at the input: estimated, then cancelled
             Phi, Gam, Cmeas, K, W = with_input_disturbance(Phi, Gam, Cmeas, K, W, weights.sigma_d**2 * dt)
         W = W + 1e-12 * np.eye(Phi.shape[0])
-        V = weights.sigma_y**2 * np.eye(3)
+        if sensors is None or sensors.scale is None:
+            V = weights.sigma_y**2 * np.eye(3)
+        else:                         # each reading's noise in proportion (raw: specific force, rate)
+            V = weights.sigma_y**2 * np.diag(np.asarray(sensors.scale, dtype=float)**2)
         S = solve_discrete_are(Phi.T, Cmeas.T, W, V)       # a-priori error covariance
         L = S @ Cmeas.T @ np.linalg.inv(Cmeas @ S @ Cmeas.T + V)  # current-estimator gain
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise ConfigError("weights", weights, f"weights with a stabilising Riccati solution ({exc})") from None
-    rho_c = np.max(np.abs(np.linalg.eigvals(Phi[:nx, :nx] - np.outer(Gam[:nx], K[:nx]))))
     rho_o = np.max(np.abs(np.linalg.eigvals(Phi - L @ Cmeas @ Phi)))
     log.info("LQG (%d states, dt %g s): regulator |z|max %.6f, estimator |z|max %.6f", Phi.shape[0], dt, rho_c,
              rho_o)

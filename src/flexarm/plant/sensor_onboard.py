@@ -5,7 +5,7 @@ linear inertial outputs (:func:`sensor_dynamics`, :mod:`flexarm.plant.inertial`)
 appends its states to the plant's, discretised exactly with it.  What each sensor computes from the
 filtered values is not linearised (:class:`OnBoard`, run by the compiled loop and the reference
 loop alike): ``atan2`` of the specific force and, for the ``dynamic`` kind, the complementary
-filter on it.  The accelerometers' and gyros' noise (white, given as densities) passes through the
+filter on it; the ``raw`` kind passes the filtered specific force and rates on as they are.  The accelerometers' and gyros' noise (white, given as densities) passes through the
 same low-pass, and the gyro biases add to the rates (:func:`inertial_noise`).  The sensor
 description itself (:class:`~flexarm.plant.sensors.Sensors`) and its presets are in
 :mod:`flexarm.plant.sensors`; what the bus does afterwards in :mod:`flexarm.plant.sensor_bus`.
@@ -18,7 +18,7 @@ import numpy as np
 
 
 __all__ = ["SensorDynamics", "sensor_dynamics", "OnBoard", "ONBOARD_MODES", "inertial_noise", "gyro_biases",
-           "accel_biases", "sensing_matrix"]
+           "accel_biases", "sensing_matrix", "raw_rest"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,7 +37,9 @@ class SensorDynamics:
     inertial : InertialOutputs
         The arm's outputs that drive it (``C``, ``D`` on the plant's ``[x, (u, f)]``).
     static_reading : numpy.ndarray
-        ``(3,)`` readings at rest [rad]: the section angles plus the misalignment.
+        ``(3,)`` readings at rest [rad]: the section angles plus the misalignment (``raw``:
+        ``(9,)``, per sensor the static specific force ``f_x, f_y`` as the axes read it, ``C f0``
+        [m/s^2], and the rate 0).
     sensors : Sensors
     """
 
@@ -56,7 +58,11 @@ class SensorDynamics:
         """``(A, B, C)``: the whole chain linearised about rest, ``xs' = A xs + B y_in``, the three
         readings' deviations ``C xs`` [rad]: the low-pass, ``atan2`` linearised at the static
         specific force ``f0`` (``d theta_a = (f0y d fx - f0x d fy) / |f0|^2``) and, for
-        ``dynamic``, the complementary filter's three states.  What an observer may model."""
+        ``dynamic``, the complementary filter's three states; for ``raw`` the nine filtered
+        deviations themselves (``C = I``, the nominal axes: specific force and rate are linear in
+        the arm's state and input, no ``atan2``, no fusion).  What an observer may model."""
+        if self.sensors.kind == "raw":
+            return self.A.copy(), self.B.copy(), np.eye(9)
         f0 = np.asarray(self.inertial.static_force)
         grad = np.zeros((3, 9))
         for i in range(3):
@@ -91,8 +97,16 @@ class SensorDynamics:
         and the accelerometers' biases through ``atan2`` (:func:`accel_biases`)
         and, for ``dynamic``, each complementary filter's steady offset ``T b`` from its gyro's bias
         ``b`` (:func:`gyro_biases`).  A machine tares its controller on
-        these readings; the true angles are :attr:`static_reading` without the misalignment."""
+        these readings; the true angles are :attr:`static_reading` without the misalignment.
+        ``raw``: ``(9,)``, per sensor the static specific force as its axes read it plus the
+        accelerometer's biases [m/s^2], and the gyro's bias [rad/s]."""
         out = np.array(self.static_reading, dtype=float)
+        if self.sensors.kind == "raw":
+            b = accel_biases(self.sensors)
+            out[0::3] += b[:, 0]
+            out[1::3] += b[:, 1]
+            out[2::3] += gyro_biases(self.sensors)
+            return out
         f0 = np.asarray(self.inertial.static_force, dtype=float).reshape(3, 2)
         f = self.sensed_static_force() + accel_biases(self.sensors)
         out += np.arctan2(f[:, 0], f[:, 1]) - np.arctan2(f0[:, 0], f0[:, 1])
@@ -112,7 +126,7 @@ class SensorDynamics:
 
 
 #: ``OnBoard`` modes, as the compiled loop reads them.
-ONBOARD_MODES = {"ideal": 0, "static": 1, "dynamic": 2}
+ONBOARD_MODES = {"ideal": 0, "static": 1, "dynamic": 2, "raw": 3}
 
 
 class OnBoard:
@@ -124,8 +138,9 @@ class OnBoard:
     held over the sample, ``theta <- a theta + (1 - a) (theta_a + T w)``, started in its steady
     state; while the specific force is further than ``accel_gate g`` from the gravity the fused
     angle expects, ``g (sin theta, cos theta)`` (an acceleration, or a wrong direction), the gyro
-    alone, ``theta <- theta + dt w``.  ``ideal``: the static angle plus the true deviation.  The compiled loop runs the same
-    steps (:mod:`flexarm.sim._kernel`).
+    alone, ``theta <- theta + dt w``.  ``ideal``: the static angle plus the true deviation.
+    ``raw``: the nine values ``f0 + d f + n`` as they are (``static`` the readings at rest).  The
+    compiled loop runs the same steps (:mod:`flexarm.sim._kernel`).
 
     Parameters
     ----------
@@ -134,7 +149,7 @@ class OnBoard:
     params : numpy.ndarray
         :meth:`SensorDynamics.onboard_parameters` (unused for ``ideal``).
     static : numpy.ndarray
-        ``(3,)`` static readings [rad] (``ideal``).
+        ``(3,)`` static readings [rad] (``ideal``; ``raw``: the ``(9,)`` readings at rest).
     inertial_noise : numpy.ndarray
         ``(n_samples, 9)`` added to the filtered ``fx, fy, rate`` [m/s^2, rad/s].
     """
@@ -147,9 +162,11 @@ class OnBoard:
 
     def step(self, k: int, rows: np.ndarray) -> np.ndarray:
         """The three values at sample ``k`` [rad] from the sensed rows (3 deviations for ``ideal``,
-        else the 9 filtered deviations)."""
+        else the 9 filtered deviations; ``raw``: the nine readings)."""
         if self.mode == 0:
             return self.static + rows
+        if self.mode == 3:
+            return self.static + rows + self.noise[k]
         f = rows + self.noise[k]
         out = np.empty(3)
         a, T, band, g, dt = self.p[6:11]
@@ -179,10 +196,21 @@ def sensor_dynamics(test_arm, sensors) -> SensorDynamics | None:
     io = inertial_outputs(test_arm, sensors.misalignment)
     wc = 2.0 * np.pi * sensors.filter_hz
     A, B, C = -wc * np.eye(9), wc * np.eye(9), sensing_matrix(sensors)
-    static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
+    if sensors.kind == "raw":
+        static = raw_rest(io, C)
+    else:
+        static = np.asarray(test_arm.static_angles, dtype=float) + io.misalignment
     for m in (A, B, C, static):
         m.setflags(write=False)
     return SensorDynamics(A, B, C, io, static, sensors)
+
+
+def raw_rest(inertial, C) -> np.ndarray:
+    """``(9,)`` the raw readings at rest without biases: per sensor the static specific force as the
+    axes ``C`` read it [m/s^2] and the rate 0."""
+    f0 = np.zeros(9)
+    f0[0::3], f0[1::3] = np.asarray(inertial.static_force, dtype=float).T
+    return C @ f0
 
 
 def gyro_biases(sensors) -> np.ndarray:
@@ -222,15 +250,15 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
     - white accelerometer and gyro noise of the given densities (per-sample standard deviation
       ``density / sqrt(2 dt)``, held over the sample) through the internal low-pass (stepped exactly)
       and the axes' scale and cross-axis errors (:func:`sensing_matrix`);
-    - each accelerometer axis's constant bias (:func:`accel_biases`) and, for ``dynamic``, each
-      gyro's (:func:`gyro_biases`);
+    - each accelerometer axis's constant bias (:func:`accel_biases`) and, for ``dynamic`` and
+      ``raw``, each gyro's (:func:`gyro_biases`);
     - the biases' random walk from the run's start (``accel_walk``, ``gyro_walk``: increments of
       standard deviation ``walk sqrt(dt)`` per sample), which a tare at rest does not remove.
     """
     out = np.zeros((n_samples, 9))
     if sensors.kind == "ideal":
         return out
-    gyro = 1.0 if sensors.kind == "dynamic" else 0.0     # a static inclinometer has no gyro
+    gyro = 1.0 if sensors.kind in ("dynamic", "raw") else 0.0     # a static inclinometer has no gyro
     if sensors.accel_noise > 0.0 or sensors.gyro_noise > 0.0:
         from scipy.signal import lfilter
 
@@ -248,17 +276,6 @@ def inertial_noise(sensors, dt: float, n_samples: int) -> np.ndarray:
     b = accel_biases(sensors)
     out[:, 0::3] += b[:, 0]
     out[:, 1::3] += b[:, 1]
-    if sensors.kind == "dynamic":
-        out[:, 2::3] += gyro_biases(sensors)
-    return out
-    if sensors.accel_noise > 0.0 or sensors.gyro_noise > 0.0:
-        from scipy.signal import lfilter
-
-        rng = np.random.default_rng([int(sensors.seed), 13])
-        sd = np.tile([sensors.accel_noise, sensors.accel_noise, sensors.gyro_noise], 3) / np.sqrt(2.0 * dt)
-        w = rng.standard_normal((n_samples, 9)) * sd    # row by row: a longer run starts with the same noise
-        a = np.exp(-2.0 * np.pi * sensors.filter_hz * dt)
-        out = lfilter([0.0, 1.0 - a], [1.0, -a], w, axis=0)          # x[k+1] = a x[k] + (1 - a) w[k]
-    if sensors.kind == "dynamic":
+    if sensors.kind in ("dynamic", "raw"):
         out[:, 2::3] += gyro_biases(sensors)
     return out

@@ -7,6 +7,12 @@
   frame (:mod:`flexarm.plant.inertial`) behind its internal first-order low-pass ``filter_hz``.
   It reads the angle at rest and is corrupted by the arm's own acceleration while it moves (to
   first order by ``a_x / g``, ``a_x`` the horizontal acceleration of its point).
+- ``"raw"``: a raw 6-axis IMU: the controller receives the filtered specific force ``f_x, f_y``
+  [m/s^2] and the rate [rad/s] of each sensor themselves (nine readings, per sensor in the order
+  of :data:`~flexarm.plant.inertial.INERTIAL_OUTPUTS`), with the same low-pass, noise, gyro bias
+  and bus (latency, output rate) as the other kinds, rounded to ``accel_resolution`` and
+  ``gyro_resolution``; no tilt is computed on board (a model-based observer takes them as linear
+  outputs of its model, :meth:`SensorDynamics.linear_reading`).
 - ``"dynamic"``: a gyro-fused ("dynamic") inclinometer: the same accelerometer tilt ``theta_a``
   and the gyro's rate ``w`` (same internal low-pass) fused on board by a complementary filter of
   crossover time ``fusion_time`` ``T``: ``theta' = w + (theta_a - theta) / T``, i.e. the gyro
@@ -39,11 +45,11 @@ from ..arm.spec import SensorSpec
 from ..errors import ConfigError
 
 __all__ = ["Sensors", "sensors_from_arm", "SensorChain", "SENSOR_KINDS", "PRESETS", "PRESET_SOURCES", "preset",
-           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "sensing_matrix", "arm_with_sensors", "OnBoard",
+           "SensorDynamics", "sensor_dynamics", "inertial_noise", "gyro_biases", "accel_biases", "sensing_matrix", "raw_rest", "arm_with_sensors", "OnBoard",
            "ONBOARD_MODES"]
 
 #: What a sensor measures (module text).
-SENSOR_KINDS = ("ideal", "static", "dynamic")
+SENSOR_KINDS = ("ideal", "static", "dynamic", "raw")
 
 _DEG = np.pi / 180.0
 _UG = 9.80665e-6
@@ -58,9 +64,11 @@ _FILE = SensorSpec()
 #: dynamic inclinometers (QG65D-class: gyro-fused, gyro bias 0.05-0.5 deg/s).  Values not taken
 #: from a datasheet are ASSUMED (the table in docs/sensors.md marks each one).  ``ideal`` reads
 #: none of them.
+_G0 = 9.80665
+_NONE = dict(accel_resolution=0.0, gyro_resolution=0.0)      # (not read: the tilt kinds round the angle)
 _PHYSICAL = MappingProxyType({
     "ideal": dict(filter_hz=10.0, fusion_time=1.0, accel_noise=0.0, gyro_noise=0.0, gyro_bias=0.0, accel_gate=0.0,
-                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0),
+                  accel_bias=0.0, accel_walk=0.0, gyro_walk=0.0, scale_error=0.0, cross_axis=0.0, **_NONE),
     # SCL3300-class element in a packaged static inclinometer
     "static": dict(filter_hz=10.0,                  # SCL3300 inclination mode: 10 Hz LPF
                    fusion_time=1.0,                 # (not read: no fusion)
@@ -71,7 +79,8 @@ _PHYSICAL = MappingProxyType({
                    accel_walk=20.0 * _UG,           # ASSUMED: 20 ug/sqrt(s) bias random walk
                    gyro_walk=0.0,                   # (no gyro)
                    scale_error=0.005,               # ASSUMED: 0.5 % per axis
-                   cross_axis=0.01),                # ASSUMED: 1 %
+                   cross_axis=0.01,                 # ASSUMED: 1 %
+                   **_NONE),
     # QG65D-class dynamic (gyro-fused) CANopen inclinometer
     "dynamic": dict(filter_hz=40.0,                 # ASSUMED: internal LPF ahead of fusion
                     fusion_time=1.0,                # ASSUMED: crossover 0.16 Hz
@@ -83,7 +92,23 @@ _PHYSICAL = MappingProxyType({
                     accel_walk=20.0 * _UG,          # ASSUMED: 20 ug/sqrt(s) bias random walk
                     gyro_walk=0.001 * _DEG,         # ASSUMED: 0.001 deg/s/sqrt(s) bias random walk
                     scale_error=0.005,              # ASSUMED: 0.5 % per axis
-                    cross_axis=0.01),               # ASSUMED: 1 %
+                    cross_axis=0.01,                # ASSUMED: 1 %
+                    **_NONE),
+    # a raw 6-axis MEMS IMU, BMI088-class (Bosch Sensortec BMI088 data sheet, BST-BMI088-DS001:
+    # 16-bit accelerometer of range +-3..24 g, 16-bit gyro of range +-125..2000 deg/s)
+    "raw": dict(filter_hz=40.0,                     # ASSUMED: the on-chip digital low-pass, as a first order
+                fusion_time=1.0,                    # (not read: no fusion)
+                accel_noise=175.0 * _UG,            # BMI088 data sheet: accelerometer noise density (typ.)
+                gyro_noise=0.014 * _DEG,            # BMI088 data sheet: gyro rate noise density (typ.)
+                gyro_bias=1.0 * _DEG,               # BMI088 data sheet: zero-rate offset +-1 deg/s (taken as 1 sigma)
+                accel_gate=0.0,                     # (not read)
+                accel_bias=1e-3 * 9.80665,          # ASSUMED: 1 mg per axis after calibration (as dynamic)
+                accel_walk=20.0 * _UG,              # ASSUMED: 20 ug/sqrt(s) (as dynamic)
+                gyro_walk=0.001 * _DEG,             # ASSUMED: 0.001 deg/s/sqrt(s) (as dynamic)
+                scale_error=0.005,                  # ASSUMED: 0.5 % per axis (as dynamic)
+                cross_axis=0.01,                    # ASSUMED: 1 % (as dynamic)
+                accel_resolution=12.0 * _G0 / 2**16,     # 16 bit over +-6 g (ASSUMED range: an impact's few g)
+                gyro_resolution=500.0 * _DEG / 2**16),   # 16 bit over +-250 deg/s (ASSUMED range)
 })
 
 
@@ -104,7 +129,7 @@ class Sensors:
     seed : int
         Seed of the noise.
     kind : str
-        One of :data:`SENSOR_KINDS`: ``"ideal"``, ``"static"``, ``"dynamic"``.
+        One of :data:`SENSOR_KINDS`: ``"ideal"``, ``"static"``, ``"dynamic"``, ``"raw"``.
     filter_hz : float or None
         (None, as every physical value below left None: the kind's value.)  Cutoff of the internal first-order low-pass of the accelerometer and gyro [Hz]
         (``static``, ``dynamic``).
@@ -133,6 +158,9 @@ class Sensors:
     scale_error, cross_axis : float
         Standard deviations of each axis's scale-factor error and of the accelerometers' cross-axis
         sensitivity [-], drawn from ``seed`` (:func:`sensing_matrix`).
+    accel_resolution, gyro_resolution : float or None
+        Resolution of the raw outputs [m/s^2], [rad/s] (``raw``: its readings are rounded to these
+        instead of ``quantisation``; ``accel_resolution``, ``gyro_resolution_deg`` in the file).
     """
 
     rate: float | None = _FILE.output_rate
@@ -153,6 +181,8 @@ class Sensors:
     gyro_walk: float | None = None
     scale_error: float | None = None
     cross_axis: float | None = None
+    accel_resolution: float | None = None
+    gyro_resolution: float | None = None
 
     def __post_init__(self):
         if self.kind in _PHYSICAL:  # a value left None is the kind's (checked below when the kind is not)
@@ -164,7 +194,8 @@ class Sensors:
         if self.kind not in SENSOR_KINDS:
             raise ConfigError("sensors.kind", self.kind, "one of " + ", ".join(f'"{k}"' for k in SENSOR_KINDS))
         for name in ("noise", "quantisation", "delay", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate",
-                     "accel_bias", "accel_walk", "gyro_walk", "scale_error", "cross_axis"):
+                     "accel_bias", "accel_walk", "gyro_walk", "scale_error", "cross_axis",
+                     "accel_resolution", "gyro_resolution"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"sensors.{name}", v, "a finite number >= 0")
@@ -174,6 +205,12 @@ class Sensors:
                 raise ConfigError(f"sensors.{name}", v, "a finite number > 0")
         if not (np.isfinite(self.misalignment) and abs(self.misalignment) < np.pi / 2):
             raise ConfigError("sensors.misalignment", self.misalignment, "a finite angle below 90 deg [rad]")
+        if self.kind == "raw":
+            for name, instead in (("noise", "accel_noise and gyro_noise"),
+                                  ("quantisation", "accel_resolution and gyro_resolution")):
+                if getattr(self, name) != 0.0:
+                    raise ConfigError(f"sensors.{name}", getattr(self, name),
+                                      f'0 with kind = "raw" (an angle\'s; its readings have {instead})')
 
     @property
     def ideal(self) -> bool:
@@ -187,7 +224,20 @@ class Sensors:
             return ()
         axes = (int(self.seed), float(self.scale_error), float(self.cross_axis)) if (
             self.scale_error or self.cross_axis) else ()
+        if self.kind == "raw":       # its readings at rest are the specific force and rates, not the angles
+            axes = axes + ("raw",)
         return (float(self.filter_hz), float(self.misalignment)) + axes
+
+    @property
+    def n_readings(self) -> int:
+        """Readings per sample: 9 for ``raw`` (per sensor ``f_x, f_y, rate``), else 3 (the tilts)."""
+        return 9 if self.kind == "raw" else 3
+
+    def resolutions(self) -> np.ndarray:
+        """``(n_readings,)`` the resolution of each reading [rad, or m/s^2 and rad/s for ``raw``]."""
+        if self.kind == "raw":
+            return np.tile([self.accel_resolution, self.accel_resolution, self.gyro_resolution], 3).astype(float)
+        return np.full(3, float(self.quantisation))
 
     def delay_samples(self, dt: float) -> int:
         """Delay in loop samples of ``dt`` [s]."""
@@ -200,9 +250,10 @@ class Sensors:
         return max(1, int(round(1.0 / (self.rate * dt))))
 
     def noise_samples(self, n_samples: int) -> np.ndarray:
-        """``(n_samples, 3)`` white output noise [rad], drawn from the seeded generator."""
+        """``(n_samples, 3)`` white output noise [rad], drawn from the seeded generator (``raw``:
+        ``(n_samples, 9)`` zeros: its noise is the accelerometers' and gyros')."""
         if self.noise == 0.0:
-            return np.zeros((n_samples, 3))
+            return np.zeros((n_samples, self.n_readings))
         return np.random.default_rng(self.seed).normal(0.0, self.noise, (n_samples, 3))
 
 
@@ -221,6 +272,10 @@ PRESETS: MappingProxyType[str, Sensors] = MappingProxyType({
                        delay=0.015,                             # vendors: 10-50 ms; the issue's 10-20 ms
                        quantisation=0.01 * _DEG,                # vendors: 0.01 deg resolution
                        seed=1),
+    "raw": Sensors(kind="raw",
+                   rate=100.0,                                  # ASSUMED: the dynamic preset's bus
+                   delay=0.015,                                 # ASSUMED: the dynamic preset's latency
+                   seed=1),
 })
 
 
@@ -255,6 +310,21 @@ PRESET_SOURCES: MappingProxyType[str, dict] = MappingProxyType({
         "scale_error": "ASSUMED: 0.5 % per axis",
         "cross_axis": "ASSUMED: 1 %",
     },
+    "raw": {
+        "rate": "Hz; ASSUMED: the dynamic preset's bus (100 Hz)",
+        "delay": "s; ASSUMED: the dynamic preset's latency",
+        "filter_hz": "Hz; ASSUMED: the IMU's digital low-pass as a first order",
+        "accel_noise": "(m/s^2)/sqrt(Hz); Bosch BMI088 data sheet: accelerometer noise density 175 ug/sqrt(Hz)",
+        "gyro_noise": "(deg/s)/sqrt(Hz); BMI088 data sheet: gyro rate noise density 0.014 deg/s/sqrt(Hz)",
+        "gyro_bias": "deg/s; BMI088 data sheet: zero-rate offset +-1 deg/s, taken as one sigma",
+        "accel_bias": "m/s^2; ASSUMED: 1 mg per axis after calibration",
+        "accel_walk": "(m/s^2)/sqrt(s); ASSUMED: 20 ug/sqrt(s)",
+        "gyro_walk": "(deg/s)/sqrt(s); ASSUMED",
+        "scale_error": "ASSUMED: 0.5 % per axis",
+        "cross_axis": "ASSUMED: 1 %",
+        "accel_resolution": "m/s^2; BMI088: 16 bit, over an ASSUMED +-6 g range",
+        "gyro_resolution": "deg/s; BMI088: 16 bit, over an ASSUMED +-250 deg/s range",
+    },
 })
 
 
@@ -270,12 +340,15 @@ def arm_with_sensors(arm: ArmSpec, sensors: Sensors | str) -> ArmSpec:
     rate stays the arm's, ``sensors.rate`` becomes the sensors' output rate.  What ``--sensors``
     does: the designs of a workspace on the result see the sensors too."""
     s = preset(sensors) if isinstance(sensors, str) else sensors
+    physical = ("filter_hz", "fusion_time", "accel_noise", "gyro_noise", "gyro_bias", "accel_gate", "accel_bias",
+                "accel_walk", "gyro_walk", "scale_error", "cross_axis")
+    # what a kind does not read is left unset (the file's default), so that the arm's physical identity
+    # is that of its sensors: ideal reads no physical value, only raw its resolutions
+    values = {name: (None if s.kind == "ideal" else getattr(s, name)) for name in physical}
+    values.update({name: (getattr(s, name) if s.kind == "raw" else None)
+                   for name in ("accel_resolution", "gyro_resolution")})
     spec = replace(arm.sensors, output_rate=s.rate, noise=s.noise, quantisation=s.quantisation, delay=s.delay,
-                   seed=s.seed, kind=s.kind, filter_hz=s.filter_hz, fusion_time=s.fusion_time,
-                   accel_noise=s.accel_noise, gyro_noise=s.gyro_noise, gyro_bias=s.gyro_bias,
-                   misalignment=s.misalignment, accel_gate=s.accel_gate, accel_bias=s.accel_bias,
-                   accel_walk=s.accel_walk, gyro_walk=s.gyro_walk, scale_error=s.scale_error,
-                   cross_axis=s.cross_axis)
+                   seed=s.seed, kind=s.kind, misalignment=s.misalignment, **values)
     return replace(arm, sensors=spec)
 
 
@@ -283,7 +356,7 @@ def sensors_from_arm(arm: ArmSpec) -> Sensors:
     """The arm file's ``[sensors]`` as the runtime's :class:`Sensors`: its values, and for the physical
     values it leaves unset (``filter_hz``, ``fusion_time``, ``accel_noise``, ``gyro_noise``,
     ``gyro_bias``, ``accel_gate``, ``accel_bias``, ``accel_walk``, ``gyro_walk``, ``scale_error``,
-    ``cross_axis``) those of its ``kind``.  Rate, noise, resolution and delay are
+    ``cross_axis``, ``accel_resolution``, ``gyro_resolution``) those of its ``kind``.  Rate, noise, resolution and delay are
     always the file's."""
     s = arm.sensors
     same = {f.name: getattr(s, f.name) for f in fields(Sensors) if f.name != "rate"}  # None: the kind's value
@@ -293,4 +366,4 @@ def sensors_from_arm(arm: ArmSpec) -> Sensors:
 # the on-board computation and the bus, re-exported here (one place to import the sensors from)
 from .sensor_bus import SensorChain  # noqa: E402
 from .sensor_onboard import (ONBOARD_MODES, OnBoard, SensorDynamics, accel_biases, gyro_biases,  # noqa: E402
-                             inertial_noise, sensing_matrix, sensor_dynamics)
+                             inertial_noise, raw_rest, sensing_matrix, sensor_dynamics)
