@@ -53,6 +53,7 @@ import numpy as np
 from ..controllers.sensor_faults import COMMAND_FAULT, RECOVERED, SAFE, guard_step, predict_faulty
 from ..plant.drive_step import drive_step
 from ..plant.sensor_faults import inject
+from ._numba_cache import compile_locked
 
 __all__ = ["run_loop", "Features"]
 
@@ -288,6 +289,10 @@ def _restart_py(xc, Ry, clean, theta_ref):
 # its own entry in one index.  Without a cache folder, numba refuses cache=True ("cannot cache
 # function"); the loops then compile uncached (every new process pays the compile) and say so once.
 #
+# numba's cache index is not safe for two processes saving different counts at once (a sweep's Dask
+# workers on a new machine): a loop is compiled (or loaded) before its first call with new argument
+# types under a lock in its cache folder (:mod:`flexarm.sim._numba_cache`).
+#
 # numba's cache does not see a change in a function the cached one calls: the kernel's cache key
 # is this file and _run_loop's bytecode, not those of the functions it calls from other modules.
 # GUARD_SOURCE_SHA256 pins the source of controllers.sensor_faults.guard_step, predict_faulty and
@@ -379,9 +384,11 @@ def run_loop(features: Features, *args):
     """The compiled loop for a run with ``features`` (module text); ``args`` as :func:`_make_loop`'s
     loop's after its feature flags."""
     loop = _loop(features)
+    full = (*_flags(features), *args)
     try:
-        return loop(*_flags(features), *args)
+        compile_locked(loop, full)
+        return loop(*full)
     except OSError as exc:  # the cache folder was found but writing the compiled code failed
         if not _compiled.get("cached"):
             raise
-        return _uncached(features, f"writing the cache failed: {exc}")(*_flags(features), *args)
+        return _uncached(features, f"writing the cache failed: {exc}")(*full)
