@@ -15,16 +15,11 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-# Under pytest-xdist (``make test`` runs the suite on every core) each worker compiles into its own
-# numba cache folder.  numba's cache index is not safe for two processes compiling different
-# specialisations of one function at once: both read the index, both pick the same data-file number,
-# and the last writer's index can point at the other one's machine code.  One folder per worker
-# (kept between runs, under the tests' ``__pycache__``; NUMBA_CACHE_DIR from the environment, if set,
-# is the parent) has one writer at a time; the command-line tests' processes inherit it.  A serial
-# run keeps numba's default (the cache next to the kernel's source).
-if os.environ.get("PYTEST_XDIST_WORKER"):
-    _parent = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(__file__), "__pycache__", "numba")
-    os.environ["NUMBA_CACHE_DIR"] = os.path.join(_parent, os.environ["PYTEST_XDIST_WORKER"])
+# Under pytest-xdist (``make test`` runs the suite on every core) the workers share one numba cache
+# (next to the kernel's source, or NUMBA_CACHE_DIR): numba's cache index is not safe for two
+# processes saving different specialisations at once, so the loop compiles or loads under a file
+# lock in that folder (flexarm.sim._numba_cache; tests/test_kernel_cache_lock.py), and a row count
+# one worker compiled the other loads.
 
 import pytest  # noqa: E402
 
