@@ -17,7 +17,7 @@ import numpy as np
 from flexarm.arm import default_arm
 from flexarm.experiments import run_case
 from flexarm.plant.sensors import arm_with_sensors
-from flexarm.sim import _numba_cache
+from flexarm.sim import _kernel
 
 out = {}
 for preset in sys.argv[1:]:
