@@ -381,3 +381,20 @@ def test_the_range_and_the_polled_bus_are_kept_by_the_arm_file():
     assert again.sensors == arm.sensors and again.sensors.polled and again.sensors.accel_range == 2.0 * 9.80665
     with pytest.raises(ConfigError, match=r"^sensors\.polled = 'yes': expected true or false"):
         parse_arm(default_arm_text().replace('kind = "ideal"', 'kind = "ideal"\npolled = "yes"'))
+
+
+def test_a_workspace_run_with_another_fusion_time_reads_its_own_fusion():
+    """The discretised plant is shared by sensor sets with the same low-pass, misalignment and axes;
+    the on-board computation is the run's own: a second run in one workspace with a 5 s fusion and
+    no gate reads what a fresh workspace reads, not the first run's 1 s fusion."""
+    from flexarm.experiments import Workspace, run_case
+
+    d1 = PRESETS["dynamic"]
+    d5 = replace(d1, fusion_time=5.0, accel_gate=0.0)
+    arm = default_arm().with_tip_mass(0.3)
+    ws = Workspace(arm)
+    first = run_case(ws, "free", 1.0, options=SimOptions(sensors=d1))
+    shared = run_case(ws, "free", 1.0, options=SimOptions(sensors=d5))
+    fresh = run_case(Workspace(arm), "free", 1.0, options=SimOptions(sensors=d5))
+    assert np.array_equal(shared["meas3"], fresh["meas3"])
+    assert not np.array_equal(shared["meas3"], first["meas3"])

@@ -253,3 +253,19 @@ def test_on_the_exudyn_arm_the_raw_readings_agree_with_the_linear_arms():
             ml, me = rl[f"meas_{name}{i}"], re[f"meas_{name}{i}"]
             dl, de = ml - ml[0], me - me[0]
             assert np.sqrt(np.mean((de - dl) ** 2)) < tol * np.sqrt(np.mean(dl ** 2)), (name, i)
+
+
+def test_raw_readings_at_the_loop_rate_are_judged_on_their_own_loop(tmp_path, capsys):
+    """An IMU read every loop sample (the verdict then takes the loop's poles): the raw readings are
+    linear in the state, so the loop is closed through their rows; the run settles, exit 0 (it was an
+    internal error: three angle rows against nine readings)."""
+    from flexarm.arm import example_arm_text
+    from flexarm.cli import main
+    from flexarm.cli.init import with_sensor_preset
+
+    text = with_sensor_preset(example_arm_text("paper"), "raw").replace("output_rate = 100.0", "output_rate = 1000.0", 1)
+    path = tmp_path / "raw1k.toml"
+    path.write_text(text)
+    assert main(["simulate", str(path), "--controller", "lqr_sensed", "--duration", "5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["metrics"]["verdict"] == "settled"

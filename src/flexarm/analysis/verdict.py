@@ -108,6 +108,8 @@ def loop_poles(plant, controller, delay_samples: int = 0, hold_samples: int = 1)
         Sensor delay in loop samples (the loop reads ``y[k] = C x[k - d]``).
     hold_samples : int
         Loop samples per sensor sample; above 1 the loop is periodic, not time-invariant: None.
+        Static or dynamic inclinometers (``atan2``, the fusion's gate): None too; raw readings are
+        linear in the state and read through their rows.
         An electric-cylinder drive (its force limits and self-locking nut are stepped nonlinearly in
         the loop, :mod:`flexarm.plant.drive_step`): None too.
 
@@ -121,25 +123,30 @@ def loop_poles(plant, controller, delay_samples: int = 0, hold_samples: int = 1)
 
     if hold_samples > 1 or drive_parameters(plant) is not None:
         return None
+    kind = None if plant.sensors is None else plant.sensors.sensors.kind
+    if kind in ("static", "dynamic"):        # atan2 and the fusion's gate: not a linear loop
+        return None
     Ad = np.asarray(plant.Ad, dtype=float)
     if controller is None:
         return np.linalg.eigvals(Ad)
     nx = Ad.shape[0]
-    Cy = np.asarray(plant.Cs, dtype=float)[:3]
+    # what the controller reads: the three angles, or the raw readings' rows (linear in the state)
+    Cy = np.asarray(plant.Cs, dtype=float)[np.arange(3) if kind is None else plant.sensor_rows]
+    m = Cy.shape[0]
     d = max(int(delay_samples), 0)
     # the delay line s_j = y[k - j] (j = 1..d) after the plant state; the controller reads s_d
-    Phi = np.zeros((nx + 3 * d, nx + 3 * d))
+    Phi = np.zeros((nx + m * d, nx + m * d))
     Phi[:nx, :nx] = Ad
-    Gam = np.zeros(nx + 3 * d)
+    Gam = np.zeros(nx + m * d)
     Gam[:nx] = np.asarray(plant.Bd, dtype=float)[:, 0]
     if d == 0:
         C = Cy
     else:
-        Phi[nx:nx + 3, :nx] = Cy
+        Phi[nx:nx + m, :nx] = Cy
         for j in range(1, d):
-            Phi[nx + 3 * j:nx + 3 * j + 3, nx + 3 * (j - 1):nx + 3 * j] = np.eye(3)
-        C = np.zeros((3, nx + 3 * d))
-        C[:, nx + 3 * (d - 1):] = np.eye(3)
+            Phi[nx + m * j:nx + m * j + m, nx + m * (j - 1):nx + m * j] = np.eye(m)
+        C = np.zeros((m, nx + m * d))
+        C[:, nx + m * (d - 1):] = np.eye(m)
     sampled = _Sampled(Phi, Gam, C)
     return np.linalg.eigvals(closed_loop_matrix(sampled, controller.discrete_matrices()))
 

@@ -117,6 +117,15 @@ def check_out_file(option: str, path) -> None:
         raise ConfigError(option, str(path), "a file path in an existing folder")
 
 
+def refuse_raw_sensors(arm, command: str) -> None:
+    """One line for ``command`` on an arm whose sensors read raw IMU values: its loop analysis is on
+    the three tilt angles."""
+    if arm.sensors.kind == "raw":
+        raise ConfigError("sensors.kind", "raw", f"tilt sensors for flexarm {command} (its loop analysis reads the "
+                                                 "three tilt angles; simulate and compare take raw readings: "
+                                                 "docs/sensors.md)")
+
+
 def workspace_from_args(args: argparse.Namespace):
     """The arm's :class:`~flexarm.experiments.Workspace` with the ``--gains`` file (and ``--peak-force``)."""
     from ..controllers.gains_file import load_gains

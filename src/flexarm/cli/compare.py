@@ -29,8 +29,8 @@ def _provenance_note(ws, cases, given_gains) -> str:
     unknown = [c for c in cases if c in ws.gains.specs and ws.gains.provenance(c).matches(ws.arm) is None]
     note = ""
     if elsewhere:
-        note += (f"; {', '.join(elsewhere)} tuned for another arm (their rows say which; flexarm tune ARM --out DIR "
-                 "tunes for this one)")
+        note += (f"; {', '.join(elsewhere)} tuned for another arm or other values of it (their rows say which; "
+                 "flexarm tune ARM --out DIR tunes for this one)")
     if unknown and not (ws.arm.source == "<built-in paper arm>" or given_gains):
         where = "the packaged cylinder example" if ws.arm.drive.is_cylinder else "the built-in paper arm"
         note += f"; {', '.join(unknown)}: the arm tuned for is not recorded (packaged: tuned on {where})"
@@ -143,6 +143,11 @@ def run(args: argparse.Namespace) -> int:
                              plant=args.plant, cross_plant=args.cross_plant, workers=args.workers)
     res = compare(ws, None, options, progress=show)
     warn_tuned_elsewhere("compare", ws, ws.cases())    # after the runs: a bad option is the only line
+    if ws.arm.sensors.kind == "raw":
+        left = [n for n in ws.cases(any_sensors=True) if n not in ws.cases()]
+        if left:
+            print(f"flexarm compare: left out with raw IMU readings (their designs read tilt angles): "
+                  f"{', '.join(left)}", file=sys.stderr)
     cases, impact, results = res.cases, ws.impact, res.results
     if not args.quiet:
         end_progress(f"[{len(cases)}/{len(cases)}] done ({time.perf_counter() - started:5.1f} s)")

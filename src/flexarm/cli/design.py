@@ -61,11 +61,12 @@ def run(args: argparse.Namespace) -> int:
     gains = given_gains(args)
     from ..analysis.frequency import loop_analysis
     from ..controllers.registry import resolve_case
-    from ._cases import warn_tuned_elsewhere, workspace_from_args
+    from ._cases import refuse_raw_sensors, warn_tuned_elsewhere, workspace_from_args
     from ._common import output_dir
 
     names = None if args.controller is None else [resolve_case(c, "--controller").name for c in args.controller]
     ws = workspace_from_args(args)
+    refuse_raw_sensors(ws.arm, "design")
     names = [n for n in ws.cases() if n != "free"] if names is None else list(dict.fromkeys(names))
     warn_tuned_elsewhere("design", ws, names)
     eq, flat = ws.fit, ws.flat

@@ -38,6 +38,9 @@ def run(args: argparse.Namespace) -> int:
     from ..report import build_report, to_html
 
     arm = arm_from_args(args)
+    from ._cases import refuse_raw_sensors
+
+    refuse_raw_sensors(arm, "report")
     report = build_report(arm, args.sweep, cases, args.duration, args.gains,
                           progress=lambda title: progress(f"flexarm report: {title} ..."))
     end_progress()

@@ -156,7 +156,7 @@ def case_verdict(ws: Workspace, controller, result, *, sensors=None, actuator=No
 
     sensors = sensors_from_arm(ws.arm) if sensors is None else sensors
     lag = (actuator or ws.arm.actuator).lag
-    plant = ws.discrete(result.root, result.dt, lag)
+    plant = ws.discrete(result.root, result.dt, lag, sensors)
     poles = loop_poles(plant, controller, sensors.delay_samples(result.dt), sensors.hold_samples(result.dt))
     return run_verdict(result, poles, metrics)
 

@@ -299,12 +299,12 @@ class Workspace:
 
         return self._once(("measurement model", float(dt)), build)
 
-    def cases(self) -> tuple[str, ...]:
+    def cases(self, any_sensors: bool = False) -> tuple[str, ...]:
         """The cases that can run here: those with a built-in spec, and those the gains file has (with
         ``[sensors] kind = "raw"`` only those whose design takes its readings,
-        :func:`~flexarm.controllers.registry.takes_raw_readings`)."""
+        :func:`~flexarm.controllers.registry.takes_raw_readings`, unless ``any_sensors``)."""
         names = tuple(n for n, c in CASES.items() if c.builtin is not None or n in self.gains.specs)
-        if self.arm.sensors.kind == "raw":
+        if self.arm.sensors.kind == "raw" and not any_sensors:
             from ..controllers.registry import takes_raw_readings
 
             names = tuple(n for n in names if takes_raw_readings(self.spec(n)))

@@ -271,6 +271,8 @@ PRESET_SOURCES: MappingProxyType[str, dict] = MappingProxyType({
         "accel_walk": "(m/s^2)/sqrt(s); ASSUMED: 20 ug/sqrt(s)",
         "scale_error": "ASSUMED: 0.5 % per axis",
         "cross_axis": "ASSUMED: 1 %",
+        "fusion_time": "not read by a static inclinometer (no fusion)",
+        "accel_gate": "not read by a static inclinometer (no fusion)",
     },
     "dynamic": {
         "rate": "Hz; vendors of CANopen / RS485 dynamic inclinometers (QG65D-class): 100 Hz output",
@@ -302,6 +304,8 @@ PRESET_SOURCES: MappingProxyType[str, dict] = MappingProxyType({
         "cross_axis": "ASSUMED: 1 %",
         "accel_resolution": "m/s^2; BMI088: 16 bit, over an ASSUMED +-6 g range",
         "gyro_resolution": "deg/s; BMI088: 16 bit, over an ASSUMED +-250 deg/s range",
+        "fusion_time": "not read by a raw IMU (no fusion)",
+        "accel_gate": "not read by a raw IMU (no fusion)",
     },
 })
 

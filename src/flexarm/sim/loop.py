@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -337,7 +337,10 @@ def _onboard(plant, sensors, n_samples) -> OnBoard:
     """The sensors' on-board computation for a run of ``n_samples``."""
     if plant.sensors is None:        # ideal: no inertial noise read
         return OnBoard(0, np.zeros(12), plant.sensor_static, np.zeros((1, 9)))
-    return OnBoard(ONBOARD_MODES[sensors.kind], plant.sensors.onboard_parameters(plant.dt), plant.sensor_static,
+    # the run's own sensors: the plant's dynamics are shared by every sensor set with the same
+    # low-pass, misalignment and axes (Sensors.dynamics), not the fusion time, gate or range
+    onboard = replace(plant.sensors, sensors=sensors)
+    return OnBoard(ONBOARD_MODES[sensors.kind], onboard.onboard_parameters(plant.dt), plant.sensor_static,
                    inertial_noise(sensors, plant.dt, n_samples))
 
 
