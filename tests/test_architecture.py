@@ -237,7 +237,7 @@ def test_code_and_docs_state_their_requirements_themselves():
     import re
 
     root = SRC.parents[1]
-    pattern = re.compile(r"\bissue\s+#?\d+|MATH\.md|\.\./shared", re.IGNORECASE)
+    pattern = re.compile(r"\bissue[\s-]*#?\d+|MATH\.md|\.\./shared", re.IGNORECASE)
     files = sorted(SRC.rglob("*.py")) + sorted((root / "docs").rglob("*.md")) + [root / "README.md"]
     hits = [f"{p.relative_to(root)}:{i}: {line.strip()[:80]}"
             for p in files for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)

@@ -298,7 +298,7 @@ def design_lqg(model: LinearModel, dt: float, weights: LQGWeights = DEFAULT_LQG,
     ----------
     model : LinearModel
         Plant; ``C_out`` rows 0..2 = the tilt-angle deviations [rad], input ``u`` [N m].  Pass the
-        high-fidelity arm's model for the issue-6 reference.
+        high-fidelity arm's model for the reference design that knows everything (case ``lqr``).
     dt : float
         Sample period [s].
     weights : LQGWeights
