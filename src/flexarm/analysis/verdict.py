@@ -131,7 +131,7 @@ def loop_poles(plant, controller, delay_samples: int = 0, hold_samples: int = 1)
         return np.linalg.eigvals(Ad)
     nx = Ad.shape[0]
     # what the controller reads: the three angles, or the raw readings' rows (linear in the state)
-    Cy = np.asarray(plant.Cs, dtype=float)[np.arange(3) if kind is None else plant.sensor_rows]
+    Cy = np.asarray(plant.Cs, dtype=float)[plant.sensor_rows]
     m = Cy.shape[0]
     d = max(int(delay_samples), 0)
     # the delay line s_j = y[k - j] (j = 1..d) after the plant state; the controller reads s_d

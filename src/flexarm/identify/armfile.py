@@ -68,8 +68,10 @@ def arm_file_text(arm: ArmSpec, comments: tuple[str, ...] = ()) -> str:
 def _value(v) -> str:
     if isinstance(v, str):
         return f'"{v}"'
-    if isinstance(v, bool) or isinstance(v, int):
-        return str(v).lower() if isinstance(v, bool) else str(v)
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
     if isinstance(v, (tuple, list)):
         return "[" + ", ".join(_num(x) for x in v) + "]"
     return _num(v)

@@ -60,19 +60,12 @@ class SensorChain:
         absolute angles for ``ideal``, the static reading plus the sensor dynamics' output else)."""
         seen = np.array(true_angles, dtype=float)
         self.history.append(self.onboard.step(k, seen) if self.onboard is not None else seen)
-        if self.phase.any():     # polled in turn: each reading at its own instant, all at k = 0
-            take = (k == 0) | ((k >= self.phase) & ((k - self.phase) % self.hold == 0))
-            if not take.any():
-                return self.last.copy()
-            value = self.history[max(k - self.delay, 0)] + self.noise[k]
-            if self.rounded.any():
-                value = quantised(value, self.q)
-            self.last = np.where(take, value, self.last)
-            return self.last.copy()
-        if k % self.hold != 0:
+        # each reading at its own instant of the output period (all at one with no polling), all at k = 0
+        take = (k == 0) | ((k >= self.phase) & ((k - self.phase) % self.hold == 0))
+        if not take.any():
             return self.last.copy()
         value = self.history[max(k - self.delay, 0)] + self.noise[k]
         if self.rounded.any():
             value = quantised(value, self.q)
-        self.last = value
-        return value.copy()
+        self.last = np.where(take, value, self.last)
+        return self.last.copy()

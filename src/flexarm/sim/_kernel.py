@@ -95,11 +95,10 @@ def _make_loop(ns):
         tgt = np.zeros(nm)
         for i in range(nm):
             tgt[i] = theta_ref[i] + 0.0
-        hk = 0
-        polled = False
+        # hk[i] = (k - phase[i]) mod hold: reading i is taken when it is 0 (and at k = 0)
+        hk = np.empty(nm, np.int64)
         for i in range(nm):
-            if phase[i] != 0:
-                polled = True
+            hk[i] = (hold - phase[i] % hold) % hold
         for k in range(n_steps + 1):
             # 1. plant signals, eight rows side by side (their sums in the order of one row at a time)
             for b in range(nb):
@@ -177,22 +176,15 @@ def _make_loop(ns):
             kd = k - delay
             if kd < 0:
                 kd = 0
-            if polled:  # each reading at its own instant: k = phase[i] (mod hold), all at k = 0
-                for i in range(nm):
-                    if k == 0 or (k >= phase[i] and (k - phase[i]) % hold == 0):
-                        v = SH[kd, i] + noise[k, i]
-                        if quant[i] > 0.0:
-                            v = np.round(v / quant[i]) * quant[i]
-                        meas[i] = v
-            elif hk == 0:  # k % hold == 0
-                for i in range(nm):
+            for i in range(nm):
+                if k == 0 or hk[i] == 0:
                     v = SH[kd, i] + noise[k, i]
                     if quant[i] > 0.0:
                         v = np.round(v / quant[i]) * quant[i]
                     meas[i] = v
-            hk += 1
-            if hk == hold:
-                hk = 0
+                hk[i] += 1
+                if hk[i] == hold:
+                    hk[i] = 0
             for i in range(nm):
                 fm[i] = meas[i]
             if has_faults:

@@ -13,7 +13,6 @@ import math
 
 import numpy as np
 
-from ..errors import ConfigError
 
 from ..experiments import Workspace
 
@@ -48,9 +47,6 @@ def _gain_ok(ws: Workspace, controller) -> bool:
     raw = getattr(controller, "n_y", 3) != 3      # nine raw readings: the plant read through the sensors
     plant = _sampled_raw(ws, controller.dt) if raw else ws.sampled(controller.dt)
     m = controller.discrete_matrices()
-    if m.Dy.shape[-1] != plant.Cy.shape[0]:
-        raise ConfigError("sensors.kind", ws.arm.sensors.kind, "sensors read as the three tilt angles (the gain "
-                                                               "window closes the loop on them)")
     for g in GAIN_CHECKS:
         if np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(plant, m, g)))) >= 1.0:
             return False
